@@ -1,0 +1,25 @@
+"""graspq-verify: evaluate, bound and certify the classical L1 (Ferrari–Canny) grasp quality.
+
+Re-verifies Pokorny & Kragic, "Classical Grasp Quality Evaluation: New Algorithms and Theory".
+"""
+
+from __future__ import annotations
+
+from .bounds import contact_radius, error_bound, grasp_distance, lipschitz_constant
+from .cones import friction_edges, rotation_to_normal
+from .errors import HullError, InvalidGraspError
+from .grasp import Grasp, GraspBatch
+from .hull import hull_quality, quality_lower, quality_outer
+from .sampling import sample_grasps
+from .wrench import grasp_matrix, subgradient, support_function
+
+__version__ = "0.1.0"
+
+__all__ = [
+    "Grasp", "GraspBatch", "InvalidGraspError", "HullError",
+    "quality_lower", "quality_outer", "hull_quality",
+    "support_function", "subgradient", "grasp_matrix",
+    "friction_edges", "rotation_to_normal",
+    "error_bound", "lipschitz_constant", "grasp_distance", "contact_radius",
+    "sample_grasps", "__version__",
+]

@@ -1,0 +1,67 @@
+"""Friction-cone edges: the paper's assignment ``R(n)`` and the inscribed / circumscribed l-gons.
+
+Section III ("Continuity"): ``D_l(n) = R(n) D_l(e3)`` with ``R(n)`` the rotation taking
+``e3`` to ``n`` about ``e3 x n`` (Rodrigues' formula) and ``R(-e3) = diag(1, -1, -1)``, the
+``theta = pi/2`` limit.  The map is continuous on the punctured sphere (Lemma 3.4).
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InvalidGraspError
+
+
+def rotation_to_normal(normals: np.ndarray) -> np.ndarray:
+    """``R(n)`` for unit normals of shape ``(..., 3)``; returns ``(..., 3, 3)``.
+
+    With ``k = e3 x n = (-n_y, n_x, 0)`` and ``c = n_z``, Rodrigues' formula reads
+    ``R = I + [k]_x + [k]_x^2 / (1 + c)``.  Near the south pole ``1 / (1 + c)`` is evaluated
+    as ``(1 - c) / (n_x^2 + n_y^2)``, which keeps full precision; at ``n = -e3`` exactly the
+    paper's choice ``diag(1, -1, -1)`` is returned.
+    """
+    n = np.asarray(normals, dtype=float)
+    x, y, c = n[..., 0], n[..., 1], n[..., 2]
+    s2 = x * x + y * y
+    pole = (c < 0) & (s2 == 0.0)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        f = np.where(c >= 0, 1.0 / (1.0 + np.maximum(c, 0.0)), (1.0 - c) / np.where(pole, 1.0, s2))
+    one = np.ones_like(x)
+    rot = np.stack([
+        np.stack([one - f * x * x, -f * x * y, x], axis=-1),
+        np.stack([-f * x * y, one - f * y * y, y], axis=-1),
+        np.stack([-x, -y, one - f * s2], axis=-1),
+    ], axis=-2)
+    south = np.diag([1.0, -1.0, -1.0])
+    rot[pole] = south
+    return rot
+
+
+def edge_angles(edges: int) -> np.ndarray:
+    """The angles ``2 pi j / l`` for ``j = 1..l``."""
+    return 2.0 * np.pi * np.arange(1, edges + 1) / edges
+
+
+def check_edges(edges: int) -> int:
+    """Validate the number of cone edges (``l >= 3``)."""
+    if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)) or edges < 3:
+        raise InvalidGraspError("edges", f"must be an integer >= 3, got {edges!r}")
+    return int(edges)
+
+
+def friction_edges(normals: np.ndarray, mu: np.ndarray, edges: int, circumscribed: bool = False) -> np.ndarray:
+    """Edges ``f_ij = R(n_i)(rho cos(2 pi j / l), rho sin(2 pi j / l), 1)`` of the l-gon discs.
+
+    ``normals`` has shape ``(n, m, 3)`` and ``mu`` shape ``(n,)``; the result has shape
+    ``(n, m, l, 3)``.  ``rho = mu`` gives the inscribed polygon ``D_l(n) ⊂ D(n)`` on the circle
+    ``C(n)``; ``circumscribed=True`` uses ``rho = mu / cos(pi / l)``, a polygon containing ``D(n)``.
+    """
+    edges = check_edges(edges)
+    rot = rotation_to_normal(normals)                      # (n, m, 3, 3)
+    rho = np.asarray(mu, dtype=float)
+    if circumscribed:
+        rho = rho / np.cos(np.pi / edges)
+    phi = edge_angles(edges)
+    t1, t2, nz = rot[..., :, 0], rot[..., :, 1], rot[..., :, 2]   # columns: R e1, R e2, R e3 = n
+    radial = (np.cos(phi)[:, None] * t1[..., None, :] + np.sin(phi)[:, None] * t2[..., None, :])
+    return nz[..., None, :] + rho[:, None, None, None] * radial

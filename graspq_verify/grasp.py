@@ -1,0 +1,251 @@
+"""Grasp data: contacts, inward unit normals, centre of mass and friction coefficient.
+
+A grasp ``g = (c_1..c_m, n_1..n_m, z, mu)`` as in Eq. (1) of the paper.  ``Grasp`` holds one
+grasp with ``(m, 3)`` arrays; ``GraspBatch`` holds ``n`` grasps of ``m`` contacts each with
+``(n, m, 3)`` arrays.  Both validate on construction and load/save JSON (batches also NPZ)
+with the keys ``contacts``, ``normals``, ``mu``, ``center_of_mass``.
+"""
+
+from __future__ import annotations
+
+import json
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any, Iterator, Union
+
+import numpy as np
+
+from .errors import InvalidGraspError
+
+#: Normals whose length is within this of 1 are normalised; others are rejected.
+UNIT_TOLERANCE = 1e-6
+
+KEYS = ("contacts", "normals", "mu", "center_of_mass")
+
+
+def _as_float_array(value: Any, field: str) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError) as exc:
+        raise InvalidGraspError(field, f"not an array of numbers ({exc})") from None
+    if not np.all(np.isfinite(arr)):
+        raise InvalidGraspError(field, "contains NaN or infinity")
+    return arr
+
+
+def _unit_normals(normals: np.ndarray) -> np.ndarray:
+    norms = np.linalg.norm(normals, axis=-1)
+    bad = np.abs(norms - 1.0) > UNIT_TOLERANCE
+    if np.any(bad):
+        worst = float(norms[bad].flat[0])
+        raise InvalidGraspError(
+            "normals", f"must be unit vectors (within {UNIT_TOLERANCE:g}); found length {worst:.6g}")
+    return normals / norms[..., None]
+
+
+def _positive_mu(mu: Any, shape: tuple) -> np.ndarray:
+    arr = _as_float_array(mu, "mu")
+    if arr.shape not in ((), shape):
+        raise InvalidGraspError("mu", f"must be a number or have shape {shape}, got {arr.shape}")
+    if np.any(arr <= 0):
+        raise InvalidGraspError("mu", "friction coefficient must be > 0")
+    return arr
+
+
+def _read_mapping(source: Union[str, Path, dict]) -> dict:
+    if isinstance(source, dict):
+        data = source
+    else:
+        path = Path(source)
+        try:
+            text = path.read_text()
+        except OSError as exc:
+            raise InvalidGraspError("file", f"cannot read {path}: {exc.strerror}") from None
+        try:
+            data = json.loads(text)
+        except json.JSONDecodeError as exc:
+            raise InvalidGraspError("file", f"{path} is not valid JSON ({exc.msg}, line {exc.lineno})") from None
+    if not isinstance(data, dict):
+        raise InvalidGraspError("file", "the JSON document must be an object with keys " + ", ".join(KEYS))
+    for key in ("contacts", "normals", "mu"):
+        if key not in data:
+            raise InvalidGraspError(key, "missing key")
+    return data
+
+
+@dataclass(frozen=True, init=False)
+class Grasp:
+    """One grasp with ``m >= 1`` contacts (arrays of shape ``(m, 3)``)."""
+
+    contacts: np.ndarray
+    normals: np.ndarray
+    mu: float
+    center_of_mass: np.ndarray
+
+    def __init__(self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)) -> None:
+        c = _as_float_array(contacts, "contacts")
+        if c.ndim != 2 or c.shape[1] != 3 or c.shape[0] < 1:
+            raise InvalidGraspError("contacts", f"must have shape (m, 3) with m >= 1, got {c.shape}")
+        n = _as_float_array(normals, "normals")
+        if n.shape != c.shape:
+            raise InvalidGraspError("normals", f"must have the shape of contacts {c.shape}, got {n.shape}")
+        z = _as_float_array(center_of_mass, "center_of_mass")
+        if z.shape != (3,):
+            raise InvalidGraspError("center_of_mass", f"must have shape (3,), got {z.shape}")
+        m = _positive_mu(mu, ())
+        object.__setattr__(self, "contacts", c)
+        object.__setattr__(self, "normals", _unit_normals(n))
+        object.__setattr__(self, "mu", float(m))
+        object.__setattr__(self, "center_of_mass", z)
+        for arr in (self.contacts, self.normals, self.center_of_mass):
+            arr.setflags(write=False)
+
+    @property
+    def m(self) -> int:
+        """Number of contacts."""
+        return self.contacts.shape[0]
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """Contact positions relative to the centre of mass, ``c_i - z``, shape ``(m, 3)``."""
+        return self.contacts - self.center_of_mass
+
+    def as_batch(self) -> "GraspBatch":
+        """This grasp as a batch of one."""
+        return GraspBatch(self.contacts[None], self.normals[None], self.mu, self.center_of_mass)
+
+    def to_dict(self) -> dict:
+        return {"contacts": self.contacts.tolist(), "normals": self.normals.tolist(),
+                "mu": self.mu, "center_of_mass": self.center_of_mass.tolist()}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "Grasp":
+        data = _read_mapping(data)
+        return cls(data["contacts"], data["normals"], data["mu"], data.get("center_of_mass", (0.0, 0.0, 0.0)))
+
+    def to_json(self) -> str:
+        return json.dumps(self.to_dict())
+
+    def save(self, path: Union[str, Path]) -> None:
+        """Write the grasp as JSON."""
+        Path(path).write_text(json.dumps(self.to_dict(), indent=2) + "\n")
+
+    @classmethod
+    def load(cls, path: Union[str, Path]) -> "Grasp":
+        """Read a grasp from a JSON file."""
+        return cls.from_dict(_read_mapping(path))
+
+
+@dataclass(frozen=True, init=False)
+class GraspBatch:
+    """``n >= 1`` grasps of ``m >= 1`` contacts each: arrays of shape ``(n, m, 3)``.
+
+    ``mu`` is a number or one value per grasp; it is stored as an ``(n,)`` array, and
+    ``center_of_mass`` as ``(n, 3)``.
+    """
+
+    contacts: np.ndarray
+    normals: np.ndarray
+    mu: np.ndarray
+    center_of_mass: np.ndarray
+
+    def __init__(self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)) -> None:
+        c = _as_float_array(contacts, "contacts")
+        if c.ndim != 3 or c.shape[2] != 3 or c.shape[1] < 1:
+            raise InvalidGraspError("contacts", f"must have shape (n, m, 3) with m >= 1, got {c.shape}")
+        if c.shape[0] < 1:
+            raise InvalidGraspError("contacts", "the batch is empty")
+        n_grasps = c.shape[0]
+        n = _as_float_array(normals, "normals")
+        if n.shape != c.shape:
+            raise InvalidGraspError("normals", f"must have the shape of contacts {c.shape}, got {n.shape}")
+        z = _as_float_array(center_of_mass, "center_of_mass")
+        if z.shape == (3,):
+            z = np.broadcast_to(z, (n_grasps, 3)).copy()
+        if z.shape != (n_grasps, 3):
+            raise InvalidGraspError("center_of_mass", f"must have shape (3,) or ({n_grasps}, 3), got {z.shape}")
+        m = _positive_mu(mu, (n_grasps,))
+        object.__setattr__(self, "contacts", c)
+        object.__setattr__(self, "normals", _unit_normals(n))
+        object.__setattr__(self, "mu", np.broadcast_to(m, (n_grasps,)).copy())
+        object.__setattr__(self, "center_of_mass", z)
+        for arr in (self.contacts, self.normals, self.mu, self.center_of_mass):
+            arr.setflags(write=False)
+
+    def __len__(self) -> int:
+        return self.contacts.shape[0]
+
+    def __getitem__(self, index: int) -> Grasp:
+        return Grasp(self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index])
+
+    def __iter__(self) -> Iterator[Grasp]:
+        return (self[i] for i in range(len(self)))
+
+    @property
+    def m(self) -> int:
+        """Number of contacts per grasp."""
+        return self.contacts.shape[1]
+
+    @property
+    def offsets(self) -> np.ndarray:
+        """``c_i - z`` for every grasp, shape ``(n, m, 3)``."""
+        return self.contacts - self.center_of_mass[:, None, :]
+
+    def subset(self, index: Any) -> "GraspBatch":
+        """The grasps selected by a mask or an index array."""
+        return GraspBatch(self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index])
+
+    @classmethod
+    def from_grasps(cls, grasps: list) -> "GraspBatch":
+        if not grasps:
+            raise InvalidGraspError("contacts", "the batch is empty")
+        if len({g.m for g in grasps}) != 1:
+            raise InvalidGraspError("contacts", "every grasp of a batch needs the same number of contacts")
+        return cls(np.stack([g.contacts for g in grasps]), np.stack([g.normals for g in grasps]),
+                   np.array([g.mu for g in grasps]), np.stack([g.center_of_mass for g in grasps]))
+
+    def to_dict(self) -> dict:
+        return {"contacts": self.contacts.tolist(), "normals": self.normals.tolist(),
+                "mu": self.mu.tolist(), "center_of_mass": self.center_of_mass.tolist()}
+
+    @classmethod
+    def from_dict(cls, data: dict) -> "GraspBatch":
+        data = _read_mapping(data)
+        return cls(data["contacts"], data["normals"], data["mu"], data.get("center_of_mass", (0.0, 0.0, 0.0)))
+
+    def save(self, path: Union[str, Path]) -> None:
+        """Write the batch as ``.npz`` (by extension) or JSON."""
+        path = Path(path)
+        if path.suffix == ".npz":
+            np.savez(path, contacts=self.contacts, normals=self.normals, mu=self.mu,
+                     center_of_mass=self.center_of_mass)
+        else:
+            path.write_text(json.dumps(self.to_dict()) + "\n")
+
+    @classmethod
+    def load(cls, path: Union[str, Path]) -> "GraspBatch":
+        """Read a batch from ``.npz`` or JSON; a single-grasp JSON file becomes a batch of one."""
+        path = Path(path)
+        if path.suffix != ".npz":
+            data = _read_mapping(path)
+            if np.ndim(data["contacts"]) == 2:
+                return Grasp.from_dict(data).as_batch()
+            return cls.from_dict(data)
+        try:
+            with np.load(path, allow_pickle=False) as npz:
+                data = {key: npz[key] for key in npz.files}
+        except (OSError, ValueError) as exc:
+            raise InvalidGraspError("file", f"cannot read {path} as NPZ ({exc})") from None
+        return cls.from_dict(data)
+
+
+AnyGrasp = Union[Grasp, GraspBatch]
+
+
+def as_batch(g: AnyGrasp) -> GraspBatch:
+    """A ``GraspBatch`` view of a grasp or a batch."""
+    if isinstance(g, GraspBatch):
+        return g
+    if isinstance(g, Grasp):
+        return g.as_batch()
+    raise InvalidGraspError("grasp", f"expected a Grasp or GraspBatch, got {type(g).__name__}")

@@ -1,0 +1,170 @@
+"""The classical quality ``Q_l^-`` (Ferrari–Canny) by Qhull on the ``m * l`` edge wrenches.
+
+``S_l^-(g) = conv{w_i(f_ij)}`` (Section II).  scipy's Qhull writes each facet ``k`` as
+``normal_k . x + offset_k <= 0`` with a unit normal, so ``lambda_k = -offset_k`` (Eq. 3) and
+
+    Q_l^-(g) = max(0, min_k lambda_k)          (signed variant: min_k lambda_k).
+
+The circumscribed polygons (``mu / cos(pi / l)``) give an outer polytope ``S_l^+ ⊇ S`` and,
+through the same code, ``Q_l^+ >= Q`` (Lemma 3.1's counterpart); its signed value is ``>= q``.
+
+Degenerate input is handled before Qhull sees it: a wrench set of affine rank < 6 (one or two
+contacts, an antipodal pinch) has no interior, so ``Q_l^- = 0``; its signed value is computed
+inside its affine hull.  A Qhull error on near-degenerate input is retried with other options
+and never reaches the caller.
+"""
+
+from __future__ import annotations
+
+import os
+from concurrent.futures import ThreadPoolExecutor
+from dataclasses import dataclass
+from typing import Any, Callable, Optional, Sequence
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from .cones import check_edges, friction_edges
+from .errors import HullError
+from .grasp import AnyGrasp, Grasp, as_batch
+from .wrench import wrenches
+
+#: Affine rank: singular values of the centred wrench points below this fraction of the
+#: largest count as zero.  A set that flat has an inscribed radius of at most its smallest
+#: singular value (``<= RANK_TOLERANCE * s_max``), so calling it ``Q = 0`` errs by no more.
+RANK_TOLERANCE = 1e-9
+#: Facet distances within this fraction of the largest wrench norm are Qhull round-off
+#: (a pinch with ``q = 0`` otherwise comes out as ``+-1e-16``) and are reported as 0.
+ROUNDOFF = 1e-12
+#: Option sets tried in turn; scipy's default for 6-D input is "Qx" (and "Qt" always).
+QHULL_OPTIONS: Sequence[Optional[str]] = (None, "Qx Q12", "Qx Q12 C-0", "QJ")
+
+
+@dataclass(frozen=True)
+class HullResult:
+    """Per-grasp facet margin ``min_k lambda_k`` (or its positive part) and how it was obtained.
+
+    ``rank`` is the affine rank of the wrench points; ``method`` is ``"qhull"`` (default
+    options), ``"qhull:<options>"`` after a retry, or ``"flat"`` (rank < 6: no Qhull call in
+    6-D, ``Q = 0``).
+    """
+
+    value: np.ndarray
+    rank: np.ndarray
+    method: np.ndarray
+
+
+def polytope_wrenches(g: AnyGrasp, edges: int, circumscribed: bool = False) -> np.ndarray:
+    """The vertices ``w_i(f_ij)`` of ``S_l^-`` (or of the outer ``S_l^+``): shape ``(n, m * l, 6)``."""
+    batch = as_batch(g)
+    f = friction_edges(batch.normals, batch.mu, edges, circumscribed)   # (n, m, l, 3)
+    w = wrenches(batch.offsets, f)
+    return w.reshape(len(batch), -1, 6)
+
+
+def _min_facet_distance(points: np.ndarray, origin: np.ndarray) -> tuple:
+    """``min_k lambda_k`` of ``conv(points)`` seen from ``origin``, retrying Qhull options.
+
+    Returns ``(value, method)``, or ``(None, "flat")`` when Qhull finds the input flat.
+    """
+    errors = []
+    for opts in QHULL_OPTIONS:
+        try:
+            hull = ConvexHull(points, qhull_options=opts)
+        except QhullError as exc:
+            message = str(exc)
+            if "QH6154" in message:            # initial simplex is flat
+                return None, "flat"
+            errors.append(f"{opts or 'default'}: {message.splitlines()[0] if message else 'error'}")
+            continue
+        eq = hull.equations
+        lam = -(eq[:, :-1] @ origin + eq[:, -1])
+        return float(lam.min()), "qhull" if opts is None else f"qhull:{opts}"
+    raise HullError("Qhull failed under every option set: " + "; ".join(errors))
+
+
+def _flat_signed_distance(points: np.ndarray, rank: int) -> float:
+    """Signed facet margin of a polytope of affine rank < 6, computed inside its affine hull.
+
+    In R^6 the polytope is bounded by its facets within the affine hull ``A`` and by the two
+    sides of ``A`` itself; the latter contribute ``-dist(0, A)``.  The result is ``<= 0``.
+    """
+    mean = points.mean(axis=0)
+    if rank == 0:
+        return -float(np.linalg.norm(mean))
+    _, _, vt = np.linalg.svd(points - mean, full_matrices=False)
+    basis = vt[:rank]
+    local = (points - mean) @ basis.T
+    origin = -mean @ basis.T
+    off_plane = float(np.linalg.norm(-mean - origin @ basis))
+    if rank == 1:
+        inner = float(min(origin[0] - local[:, 0].min(), local[:, 0].max() - origin[0]))
+    else:
+        inner, method = _min_facet_distance(local, origin)
+        if inner is None:                      # flatter than our rank estimate: one dimension less
+            return _flat_signed_distance(points, rank - 1)
+    return min(inner, -off_plane)
+
+
+def _affine_ranks(points: np.ndarray) -> np.ndarray:
+    sv = np.linalg.svd(points - points.mean(axis=1, keepdims=True), compute_uv=False)
+    return np.sum(sv > RANK_TOLERANCE * sv[:, :1], axis=1)
+
+
+def thread_map(fn: Callable[[int], Any], n: int, workers: Optional[int] = None) -> list:
+    """``[fn(i) for i in range(n)]`` on a thread pool (Qhull releases the GIL)."""
+    workers = os.cpu_count() or 1 if workers is None else int(workers)
+    if workers <= 1 or n < 2:
+        return [fn(i) for i in range(n)]
+    with ThreadPoolExecutor(max_workers=workers) as pool:
+        return list(pool.map(fn, range(n)))
+
+
+def hull_quality(g: AnyGrasp, edges: int = 8, signed: bool = False, circumscribed: bool = False,
+                 workers: Optional[int] = None) -> HullResult:
+    """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, with rank and method."""
+    edges = check_edges(edges)
+    points = polytope_wrenches(g, edges, circumscribed)
+    ranks = _affine_ranks(points)
+    scale = np.linalg.norm(points, axis=-1).max(axis=-1)
+    origin = np.zeros(6)
+
+    def one(i: int) -> tuple:
+        if ranks[i] >= 6:
+            value, method = _min_facet_distance(points[i], origin)
+            if value is not None:
+                return value, method
+            rank, method = 5, "flat"
+        else:
+            rank, method = int(ranks[i]), "flat"
+        return (_flat_signed_distance(points[i], rank) if signed else 0.0), method
+
+    out = thread_map(one, len(points), workers)
+    value = np.array([v for v, _ in out], dtype=float)
+    value[np.abs(value) <= ROUNDOFF * scale] = 0.0
+    if not signed:
+        value = np.maximum(value, 0.0)
+    return HullResult(value, ranks, np.array([m for _, m in out], dtype=object))
+
+
+def _scalar_or_array(g: AnyGrasp, values: np.ndarray) -> Any:
+    return float(values[0]) if isinstance(g, Grasp) else values
+
+
+def quality_lower(g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Optional[int] = None) -> Any:
+    """``Q_l^-(g) = max(0, min_k lambda_k)`` over the inscribed l-edge cones (Section II, Eq. 3).
+
+    ``signed=True`` returns ``min_k lambda_k`` (negative when the origin is outside
+    ``S_l^-``; not a bound on ``q`` then).  Batches are evaluated on a thread pool.
+    """
+    return _scalar_or_array(g, hull_quality(g, edges, signed, False, workers).value)
+
+
+def quality_outer(g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Optional[int] = None) -> Any:
+    """``Q_l^+ >= Q`` from the circumscribed cones (``mu / cos(pi / l)``), by the same Qhull code.
+
+    ``S(g) ⊆ S_l^+(g)``, so the inscribed radius can only grow; the signed value is ``>= q``
+    (outside, every facet margin is at least ``-dist(0, S_l^+) >= -dist(0, S)``).
+    """
+    return _scalar_or_array(g, hull_quality(g, edges, signed, True, workers).value)
+

@@ -1,0 +1,39 @@
+"""The paper's distribution D(r) = B(r)^m x (S^2)^m x {0} of random grasps (Section IV)."""
+
+from __future__ import annotations
+
+import numpy as np
+
+from .errors import InvalidGraspError
+from .grasp import GraspBatch
+
+
+def unit_vectors(rng: np.random.Generator, shape: tuple) -> np.ndarray:
+    """Directions uniform on the sphere ``S^2``: normalised Gaussians, shape ``shape + (3,)``."""
+    while True:
+        x = rng.standard_normal(shape + (3,))
+        norm = np.linalg.norm(x, axis=-1, keepdims=True)
+        if np.all(norm > 1e-12):
+            return x / norm
+
+
+def points_in_ball(rng: np.random.Generator, shape: tuple, r: float) -> np.ndarray:
+    """Points uniform in the ball ``B(r)`` of R^3: a direction times ``r U^(1/3)``."""
+    return unit_vectors(rng, shape) * (r * rng.random(shape) ** (1.0 / 3.0))[..., None]
+
+
+def sample_grasps(n: int, m: int = 3, r: float = 2.0, mu: float = 1.0, seed: int = 0) -> GraspBatch:
+    """``n`` grasps drawn from D(r): contacts uniform in ``B(r)``, normals uniform on ``S^2``, ``z = 0``.
+
+    The draw is determined by ``seed`` (numpy's ``default_rng``).
+    """
+    if int(n) < 1:
+        raise InvalidGraspError("n", f"must be >= 1, got {n}")
+    if int(m) < 1:
+        raise InvalidGraspError("m", f"must be >= 1, got {m}")
+    if not r > 0:
+        raise InvalidGraspError("r", f"must be > 0, got {r}")
+    rng = np.random.default_rng(seed)
+    contacts = points_in_ball(rng, (int(n), int(m)), float(r))
+    normals = unit_vectors(rng, (int(n), int(m)))
+    return GraspBatch(contacts, normals, mu)

@@ -1,0 +1,30 @@
+"""Test configuration: Hypothesis profiles and seeded global RNGs.
+
+Under ``CI=true`` Hypothesis loads its built-in ``ci`` profile (derandomised).  Locally the
+``dev`` profile is used; ``HYPOTHESIS_PROFILE=thorough`` runs ten times as many examples.
+"""
+
+from __future__ import annotations
+
+import os
+import random
+
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, settings
+
+settings.register_profile("dev", deadline=None, max_examples=60,
+                          suppress_health_check=[HealthCheck.too_slow])
+settings.register_profile("thorough", deadline=None, max_examples=1000,
+                          suppress_health_check=[HealthCheck.too_slow])
+if os.environ.get("HYPOTHESIS_PROFILE"):
+    settings.load_profile(os.environ["HYPOTHESIS_PROFILE"])
+elif settings._current_profile != "ci":  # the built-in ci profile is already active under CI=true
+    settings.load_profile("dev")
+
+
+@pytest.fixture(autouse=True)
+def _seed_global_rngs() -> None:
+    """Seed the global RNGs so that any code path that uses them reproduces."""
+    random.seed(0)
+    np.random.seed(0)

@@ -1,0 +1,58 @@
+"""Hypothesis strategies for grasps, built by construction (no heavy filtering)."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import strategies as st
+
+from graspq_verify import Grasp, GraspBatch
+
+
+@st.composite
+def unit_vectors(draw, min_z: float = -1.0) -> np.ndarray:
+    """A unit vector in R^3: ``z`` uniform in ``[min_z, 1]`` and an azimuth (area-uniform for ``min_z = -1``)."""
+    z = draw(st.floats(min_z, 1.0, allow_nan=False))
+    phi = draw(st.floats(0.0, 2.0 * np.pi, allow_nan=False))
+    s = np.sqrt(max(0.0, 1.0 - z * z))
+    v = np.array([s * np.cos(phi), s * np.sin(phi), z])
+    return v / np.linalg.norm(v)
+
+
+@st.composite
+def points_in_ball(draw, r: float = 2.0) -> np.ndarray:
+    """A point of the closed ball ``B(r)``: a direction times a radius in ``[0, r]``."""
+    return draw(unit_vectors()) * draw(st.floats(0.0, r, allow_nan=False))
+
+
+@st.composite
+def directions(draw, dim: int = 6) -> np.ndarray:
+    """A unit vector in R^dim (normalised box draw, rejecting the tiny ones)."""
+    x = np.array(draw(st.lists(st.floats(-1.0, 1.0, allow_nan=False), min_size=dim, max_size=dim)))
+    if np.linalg.norm(x) < 1e-3:
+        x = np.eye(dim)[0]
+    return x / np.linalg.norm(x)
+
+
+@st.composite
+def grasps(draw, m: int = 3, r: float = 2.0, mu=st.floats(0.1, 2.0, allow_nan=False)) -> Grasp:
+    """A grasp of ``m`` contacts in ``B(r)`` with unit normals, ``z`` in ``B(r / 4)`` and friction ``mu``."""
+    contacts = np.array([draw(points_in_ball(r)) for _ in range(m)])
+    normals = np.array([draw(unit_vectors()) for _ in range(m)])
+    z = draw(points_in_ball(r / 4))
+    mu_value = draw(mu) if isinstance(mu, st.SearchStrategy) else float(mu)
+    return Grasp(contacts + z, normals, mu_value, z)
+
+
+def inward_batch(n: int, m: int = 3, mu: float = 0.5, noise: float = 0.4, seed: int = 0) -> GraspBatch:
+    """Seeded grasps that are often force-closure: contacts at radius in ``[0.5, 2]``, normals
+    pointing roughly at the centre (``-c/|c|`` plus Gaussian noise of scale ``noise``), ``z = 0``.
+
+    D(2) at low friction is almost never stable; these keep the ``Q > 0`` branch of a claim tested.
+    """
+    rng = np.random.default_rng(seed)
+    direction = rng.standard_normal((n, m, 3))
+    direction /= np.linalg.norm(direction, axis=-1, keepdims=True)
+    contacts = direction * rng.uniform(0.5, 2.0, (n, m, 1))
+    normals = -direction + noise * rng.standard_normal((n, m, 3))
+    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
+    return GraspBatch(contacts, normals, mu)
