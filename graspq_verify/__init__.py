@@ -11,6 +11,7 @@ from .errors import HullError, InvalidGraspError
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality, quality_lower, quality_outer
 from .sampling import sample_grasps
+from .subgradient import RejectionResult, UpperBoundResult, reject_unstable, upper_bound
 from .wrench import grasp_matrix, subgradient, support_function
 
 __version__ = "0.1.0"
@@ -18,6 +19,7 @@ __version__ = "0.1.0"
 __all__ = [
     "Grasp", "GraspBatch", "InvalidGraspError", "HullError",
     "quality_lower", "quality_outer", "hull_quality",
+    "reject_unstable", "upper_bound", "RejectionResult", "UpperBoundResult",
     "support_function", "subgradient", "grasp_matrix",
     "friction_edges", "rotation_to_normal",
     "error_bound", "lipschitz_constant", "grasp_distance", "contact_radius",

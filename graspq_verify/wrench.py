@@ -107,6 +107,19 @@ def support_point(offsets: np.ndarray, normals: np.ndarray, mu: np.ndarray, u: n
     return SupportPoint(np.max(h, axis=-1), index, force, wrench, smooth)
 
 
+def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Rows ``(n_i, r_i x n_i)``, ``(t1_i, r_i x t1_i)``, ``(t2_i, r_i x t2_i)`` per contact: ``(n, m, 3, 6)``.
+
+    With ``t1, t2 = R(n_i) e1, R(n_i) e2`` and ``y = Z_i u`` these give Lemma 3.5 as
+    ``h_i(u) = y_0 + mu sqrt(y_1^2 + y_2^2)``, since ``<x, v_i> = <w_i(x), u>``: the three rows
+    are the wrenches of ``n_i``, ``t1_i`` and ``t2_i``.  Precomputing them turns every
+    evaluation of ``h_S`` into one batched matrix-vector product.
+    """
+    rot = rotation_to_normal(normals)                                   # (n, m, 3, 3)
+    axes = np.stack([rot[..., :, 2], rot[..., :, 0], rot[..., :, 1]], axis=-2)   # n, t1, t2
+    return np.concatenate([axes, np.cross(offsets[..., None, :], axes)], axis=-1)
+
+
 def _directions(g: AnyGrasp, u: Any) -> tuple:
     """Validate directions for a grasp or batch; return the batch, ``(n, k, 6)`` directions and the output shape."""
     batch = as_batch(g)

@@ -56,3 +56,21 @@ def inward_batch(n: int, m: int = 3, mu: float = 0.5, noise: float = 0.4, seed: 
     normals = -direction + noise * rng.standard_normal((n, m, 3))
     normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
     return GraspBatch(contacts, normals, mu)
+
+
+@st.composite
+def pinch_grasps(draw, extra: int = 1, mu: float = 0.5) -> Grasp:
+    """A grasp holding an antipodal pinch: two contacts squeezing along their joining line.
+
+    The pinch forces ``f`` and ``-f`` along the line lie in both cones and cancel, so ``0 in S``
+    and ``q >= 0``; with nothing else the origin is on the boundary (``q = 0``).
+    """
+    axis = draw(unit_vectors())
+    centre = draw(points_in_ball(1.0))
+    half = draw(st.floats(0.2, 1.0))
+    contacts = [centre + half * axis, centre - half * axis]
+    normals = [-axis, axis]
+    for _ in range(extra):
+        contacts.append(draw(points_in_ball(2.0)))
+        normals.append(draw(unit_vectors()))
+    return Grasp(np.array(contacts), np.array(normals), mu)

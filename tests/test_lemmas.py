@@ -1,6 +1,6 @@
 """One test per claim of the paper (Pokorny & Kragic 2013); each states the inequality it checks.
 
-Later issues add Lemma 3.7, Algorithm 2 (Lemma 3.1 upper half) and the exact-layer checks.
+Later issues add the exact-layer checks (the SOCP values of q and h_S).
 """
 
 from __future__ import annotations
@@ -10,8 +10,9 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from graspq_verify import (Grasp, contact_radius, error_bound, quality_lower, quality_outer,
-                           rotation_to_normal, sample_grasps, subgradient, support_function)
+from graspq_verify import (Grasp, GraspBatch, contact_radius, error_bound, quality_lower, quality_outer,
+                           reject_unstable, rotation_to_normal, sample_grasps, subgradient, support_function,
+                           upper_bound)
 from graspq_verify.wrench import adjoint
 
 from .strategies import directions, grasps, inward_batch
@@ -217,3 +218,50 @@ def test_theorem_3_6_translation_invariance(g: Grasp, shift: list) -> None:
     assert quality_lower(moved, 4) == pytest.approx(quality_lower(g, 4), abs=HULL_ATOL)
     u = np.eye(6)
     np.testing.assert_allclose(support_function(moved, u), support_function(g, u), atol=1e-12)
+
+
+# --- Lemma 3.7: q >= 0 iff min_{|u| <= 1} h_S(u) = 0; Algorithm 1 rejects only with a witness --
+
+@pytest.mark.parametrize("method", ["paper", "minnorm"])
+def test_lemma_3_7_stable_grasps_are_never_rejected(method: str) -> None:
+    """``Q_l^- > 0  =>  q > 0  =>  h_S(u) >= 0`` on the unit ball: no grasp with ``Q_8^- > 0`` is rejected."""
+    batch = GraspBatch.from_grasps(list(sample_grasps(300, seed=31)) + list(inward_batch(300, mu=0.5, seed=2)))
+    stable = quality_lower(batch, 8) > 0
+    assert stable.sum() >= 40
+    result = reject_unstable(batch, method=method)
+    assert not np.any(result.unstable[stable])
+
+
+@pytest.mark.parametrize("method", ["paper", "minnorm"])
+def test_lemma_3_7_rejected_grasps_have_negative_q(method: str) -> None:
+    """A rejected grasp has ``|u| <= 1`` and ``h_S(u) < 0``, so ``q <= h_S(u / |u|) < 0`` and every ``Q_l^- = 0``.
+
+    The witness is re-evaluated here by ``support_function``, and the consequence ``Q_l^- = 0``
+    is checked by Qhull, a method that shares nothing with the subgradient code.
+    """
+    batch = sample_grasps(300, seed=32)
+    result = reject_unstable(batch, method=method)
+    rows = np.flatnonzero(result.unstable)
+    assert rows.size > 150
+    u = result.witness[rows]
+    assert np.all(np.linalg.norm(u, axis=1) <= 1 + 1e-12)
+    h = support_function(batch.subset(rows), u)
+    assert np.all(h < 0)
+    np.testing.assert_allclose(result.q_upper[rows], h / np.linalg.norm(u, axis=1), rtol=1e-12, atol=1e-14)
+    assert np.all(quality_lower(batch.subset(rows), 8) == 0.0)
+
+
+# --- Lemma 3.1 (upper half): Q_l^- <= Q <= Q^+ with Q^+ from Algorithm 2 ------------------------
+
+def test_lemma_3_1_q_l_below_algorithm_2() -> None:
+    """``Q_l^- <= Q <= Q^+ = max(0, q^+)`` for every ``l``; ``q^+ = h_S(u)`` at a unit ``u`` is ``>= q``."""
+    batch = GraspBatch.from_grasps(list(sample_grasps(60, seed=33)) + list(inward_batch(60, mu=0.5, seed=3)))
+    plus = upper_bound(batch, restarts=3, iters=300, seed=0)
+    assert np.all(np.abs(np.linalg.norm(plus.witness, axis=1) - 1) < 1e-12)
+    np.testing.assert_allclose(support_function(batch, plus.witness), plus.q_upper, atol=1e-12)
+    positives = 0
+    for l in (3, 4, 6, 8, 12):
+        lower = quality_lower(batch, l)
+        assert np.all(lower <= plus.Q_upper + HULL_ATOL), (l, np.max(lower - plus.Q_upper))
+        positives += int(np.sum(lower > 0))
+    assert positives > 20

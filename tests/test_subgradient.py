@@ -1,0 +1,112 @@
+"""Algorithms 1 and 2 as printed, and the min-norm-point rejection method."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from hypothesis import given
+
+from graspq_verify import InvalidGraspError, reject_unstable, sample_grasps, subgradient, support_function, upper_bound
+from graspq_verify.subgradient import REJECT_MARGIN
+
+from .strategies import pinch_grasps
+
+
+def algorithm_1(g, n_max: int, margin: float):
+    """The paper's Algorithm 1 transcribed line by line for one grasp (with the soundness margin)."""
+    i, u, q = 0, np.zeros(6), np.inf
+    witness = None
+    while q >= -margin * np.linalg.norm(u) and i < n_max:
+        h = support_function(g, u)
+        if h < -margin * np.linalg.norm(u):
+            witness = u.copy()
+        q = min(q, h)
+        if witness is not None:
+            return True, witness, i + 1
+        s = subgradient(g, u)
+        u = u - s / ((1 + i) * np.linalg.norm(s))
+        if np.linalg.norm(u) > 1:
+            u = u / np.linalg.norm(u)
+        i += 1
+    return False, None, i
+
+
+def test_paper_method_is_algorithm_1_as_printed() -> None:
+    batch = sample_grasps(60, seed=8)
+    result = reject_unstable(batch, max_iter=100, method="paper")
+    r = np.linalg.norm(batch.offsets, axis=-1).max(axis=-1)
+    for k, g in enumerate(batch):
+        margin = REJECT_MARGIN * (1 + g.mu) * (1 + r[k])
+        rejected, witness, used = algorithm_1(g, 100, margin)
+        assert rejected == result.unstable[k]
+        assert used == result.iterations[k]
+        if rejected:
+            np.testing.assert_allclose(result.witness[k], witness, atol=1e-12)
+
+
+def algorithm_2(g, starts: np.ndarray, n_iter: int) -> float:
+    """The paper's Algorithm 2 transcribed for one grasp, from given starting directions."""
+    q_plus = np.inf
+    for u in starts:
+        for i in range(1, n_iter + 1):
+            q_plus = min(q_plus, support_function(g, u))
+            s = subgradient(g, u)
+            u = u - s / (4 * np.sqrt(i) * np.linalg.norm(s))
+            u = u / np.linalg.norm(u)
+    return q_plus
+
+
+def test_upper_bound_is_algorithm_2_as_printed() -> None:
+    batch = sample_grasps(4, seed=2)
+    result = upper_bound(batch, restarts=3, iters=50, seed=7)
+    starts = np.random.default_rng(7).standard_normal((4, 3, 6))
+    starts /= np.linalg.norm(starts, axis=-1, keepdims=True)
+    for k, g in enumerate(batch):
+        assert result.q_upper[k] == pytest.approx(algorithm_2(g, starts[k], 50), abs=1e-12)
+        assert support_function(g, result.witness[k]) == pytest.approx(result.q_upper[k], abs=1e-12)
+    np.testing.assert_array_equal(result.Q_upper, np.maximum(result.q_upper, 0.0))
+
+
+def test_determinism_under_a_seed() -> None:
+    batch = sample_grasps(30, seed=3)
+    a, b = upper_bound(batch, 2, 40, seed=1), upper_bound(batch, 2, 40, seed=1)
+    np.testing.assert_array_equal(a.q_upper, b.q_upper)
+    np.testing.assert_array_equal(a.witness, b.witness)
+    assert not np.array_equal(a.witness, upper_bound(batch, 2, 40, seed=2).witness)
+    for method in ("paper", "minnorm"):
+        r1, r2 = reject_unstable(batch, method=method), reject_unstable(batch, method=method)
+        np.testing.assert_array_equal(r1.unstable, r2.unstable)
+        np.testing.assert_array_equal(r1.witness, r2.witness)
+
+
+@pytest.mark.parametrize("method", ["paper", "minnorm"])
+@given(pinch_grasps(extra=1))
+def test_pinches_are_never_rejected(method: str, g) -> None:
+    """A pinch keeps the origin in ``S`` (``q >= 0``): no ``u`` has ``h_S(u) < 0``, and none may be reported."""
+    assert not reject_unstable(g, method=method).unstable[0]
+
+
+def test_minnorm_rejects_at_least_what_the_paper_does() -> None:
+    batch = sample_grasps(400, seed=12)
+    paper, ours = reject_unstable(batch, method="paper"), reject_unstable(batch, method="minnorm")
+    assert np.all(ours.unstable >= paper.unstable)
+    assert ours.unstable.sum() > paper.unstable.sum()
+
+
+def test_result_fields() -> None:
+    batch = sample_grasps(50, seed=4)
+    r = reject_unstable(batch)
+    assert r.unstable.shape == (50,) and r.witness.shape == (50, 6) and r.iterations.shape == (50,)
+    assert np.all(np.isnan(r.q_upper[~r.unstable]))
+    assert np.all(r.q_upper[r.unstable] < 0)
+    assert np.all(np.linalg.norm(r.witness, axis=1) <= 1 + 1e-12)
+    assert reject_unstable(batch[0]).unstable.shape == (1,)
+
+
+@pytest.mark.parametrize("kwargs, field", [(dict(method="fast"), "method"), (dict(max_iter=0), "max_iter"),
+                                           (dict(max_iter=2.5), "max_iter")])
+def test_bad_arguments(kwargs, field) -> None:
+    with pytest.raises(InvalidGraspError, match=f"^{field}"):
+        reject_unstable(sample_grasps(2), **kwargs)
+    with pytest.raises(InvalidGraspError, match="^restarts"):
+        upper_bound(sample_grasps(2), restarts=0)
