@@ -5,6 +5,7 @@ Re-verifies Pokorny & Kragic, "Classical Grasp Quality Evaluation: New Algorithm
 
 from __future__ import annotations
 
+from . import socp
 from .bounds import contact_radius, error_bound, grasp_distance, lipschitz_constant
 from .cones import friction_edges, rotation_to_normal
 from .errors import HullError, InvalidGraspError
@@ -12,7 +13,7 @@ from .grasp import Grasp, GraspBatch
 from .hull import hull_quality, quality_lower, quality_outer
 from .sampling import sample_grasps
 from .subgradient import RejectionResult, UpperBoundResult, reject_unstable, upper_bound
-from .wrench import grasp_matrix, subgradient, support_function
+from .wrench import grasp_matrix, support_function, support_subgradient
 
 __version__ = "0.1.0"
 
@@ -20,8 +21,8 @@ __all__ = [
     "Grasp", "GraspBatch", "InvalidGraspError", "HullError",
     "quality_lower", "quality_outer", "hull_quality",
     "reject_unstable", "upper_bound", "RejectionResult", "UpperBoundResult",
-    "support_function", "subgradient", "grasp_matrix",
+    "support_function", "support_subgradient", "grasp_matrix",
     "friction_edges", "rotation_to_normal",
     "error_bound", "lipschitz_constant", "grasp_distance", "contact_radius",
-    "sample_grasps", "__version__",
+    "sample_grasps", "socp", "__version__",
 ]

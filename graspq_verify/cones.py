@@ -26,12 +26,10 @@ def rotation_to_normal(normals: np.ndarray) -> np.ndarray:
     pole = (c < 0) & (s2 == 0.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         f = np.where(c >= 0, 1.0 / (1.0 + np.maximum(c, 0.0)), (1.0 - c) / np.where(pole, 1.0, s2))
-    one = np.ones_like(x)
-    rot = np.stack([
-        np.stack([one - f * x * x, -f * x * y, x], axis=-1),
-        np.stack([-f * x * y, one - f * y * y, y], axis=-1),
-        np.stack([-x, -y, one - f * s2], axis=-1),
-    ], axis=-2)
+    rot = np.empty(n.shape[:-1] + (3, 3))
+    rot[..., 0, 0], rot[..., 0, 1], rot[..., 0, 2] = 1.0 - f * x * x, -f * x * y, x
+    rot[..., 1, 0], rot[..., 1, 1], rot[..., 1, 2] = -f * x * y, 1.0 - f * y * y, y
+    rot[..., 2, 0], rot[..., 2, 1], rot[..., 2, 2] = -x, -y, 1.0 - f * s2
     south = np.diag([1.0, -1.0, -1.0])
     rot[pole] = south
     return rot

@@ -175,7 +175,9 @@ class GraspBatch:
     def __len__(self) -> int:
         return self.contacts.shape[0]
 
-    def __getitem__(self, index: int) -> Grasp:
+    def __getitem__(self, index: Any) -> Any:
+        if isinstance(index, slice):
+            return self.subset(index)
         return Grasp(self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index])
 
     def __iter__(self) -> Iterator[Grasp]:

@@ -4,10 +4,10 @@ min-norm-point rejection method that reaches the ceiling.
 * ``reject_unstable(batch, method="paper")`` — Algorithm 1 as printed: projected subgradient
   on the unit ball from ``u = 0`` with step ``1 / (1 + i)``, stopping at the first ``u`` with
   ``h_S(u) < 0`` (Lemma 3.7: then ``q <= h_S(u / |u|) < 0``).
-* ``reject_unstable(batch, method="minnorm")`` (the default) — a short Algorithm 1 phase, then
-  a fully corrective Frank–Wolfe / Gilbert min-norm-point iteration on ``S(g)`` with the
-  closed-form support point of Lemma 3.5 as its oracle.  Its iterate ``x`` is a point of
-  ``S``; ``u = -x / |x|`` is tried as a witness at every step.
+* ``reject_unstable(batch, method="minnorm")`` (the default) — the min-norm point of ``S(g)``
+  by Gilbert's steps and then Wolfe's algorithm (GJK), with the closed-form support point of
+  Lemma 3.5 as the oracle.  Every iterate ``x`` is a point of ``S``; ``u = -x / |x|`` is
+  tried as a witness at every step, and ``|x| ~ 0`` certifies ``q >= -|x|``.
 * ``upper_bound(batch)`` — Algorithm 2 as printed: ``M`` random restarts on ``S^5``, ``N``
   steps of ``1 / (4 sqrt(i))``, ``q^+ = min h_S(u) >= q``.
 
@@ -20,8 +20,6 @@ round-off from ever rejecting a grasp with ``q = 0`` (a pinch).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
-
 import numpy as np
 
 from .errors import InvalidGraspError
@@ -40,13 +38,16 @@ class RejectionResult:
 
     ``unstable[k]`` is True only with a witness ``witness[k]`` (``|u| <= 1``) whose
     ``h_S`` re-checked negative; ``q_upper[k] = h_S(u / |u|)`` is then an upper bound on
-    ``q < 0`` (``nan`` where not rejected).  ``iterations[k]`` counts the evaluations of
-    ``h_S`` spent on grasp ``k``.
+    ``q < 0`` (``nan`` where not rejected).  ``q_lower[k] = -|x|`` is a lower bound on ``q``
+    where the min-norm method found a point ``x`` of ``S`` within its tolerance of the origin
+    (``nan`` elsewhere): such a grasp has ``q`` too close to zero, or above it, to reject.
+    ``iterations[k]`` counts the evaluations of ``h_S`` spent on grasp ``k``.
     """
 
     unstable: np.ndarray
     witness: np.ndarray
     q_upper: np.ndarray
+    q_lower: np.ndarray
     iterations: np.ndarray
     method: str
 
@@ -65,6 +66,11 @@ def _scale(batch) -> np.ndarray:
     return (1.0 + batch.mu) * (1.0 + r)
 
 
+def _norms(x: np.ndarray) -> np.ndarray:
+    """Row norms of ``(k, 6)`` arrays (cheaper than ``np.linalg.norm`` in the hot loops)."""
+    return np.sqrt(np.einsum("ij,ij->i", x, x))
+
+
 def _evaluate(frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: bool) -> tuple:
     """``h_S(u)`` and the support point's wrench (a subgradient) for ``k`` grasps at once.
 
@@ -72,74 +78,101 @@ def _evaluate(frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: bool) -
     maximising contact is taken; where its tangential part vanishes the subgradient is the
     disc centre's wrench when ``centre`` (the paper's choice), else the circle point ``n + mu t1``.
     """
-    y = np.matmul(frames, u[:, None, :, None])[..., 0]                 # (k, m, 3)
-    tangential = np.hypot(y[..., 1], y[..., 2])
+    y = np.einsum("nmkj,nj->nmk", frames, u)                           # (k, m, 3)
+    tangential = np.sqrt(y[..., 1] * y[..., 1] + y[..., 2] * y[..., 2])
     per_contact = y[..., 0] + mu[:, None] * tangential
     best = np.argmax(per_contact, axis=1)
     rows = np.arange(len(u))
     h = per_contact[rows, best]
-    t, y1, y2 = tangential[rows, best], y[rows, best, 1], y[rows, best, 2]
-    smooth = t > 1e-13 * (np.abs(y[rows, best, 0]) + t + 1e-300)
-    safe = np.where(smooth, t, 1.0)
-    c1 = np.where(smooth, y1 / safe, 0.0 if centre else 1.0)
-    c2 = np.where(smooth, y2 / safe, 0.0)
-    z = frames[rows, best]                                              # (k, 3, 6)
-    grad = z[:, 0] + mu[:, None] * (c1[:, None] * z[:, 1] + c2[:, None] * z[:, 2])
+    t, yb = tangential[rows, best], y[rows, best]
+    smooth = t > 1e-13 * (np.abs(yb[:, 0]) + t + 1e-300)
+    coef = np.empty_like(yb)                       # the force n + mu t in the frame (n, t1, t2)
+    coef[:, 0] = 1.0
+    safe_mu = mu / np.where(smooth, t, 1.0)
+    coef[:, 1] = np.where(smooth, safe_mu * yb[:, 1], 0.0 if centre else mu)
+    coef[:, 2] = np.where(smooth, safe_mu * yb[:, 2], 0.0)
+    grad = np.einsum("nk,nkj->nj", coef, frames[rows, best])
     return h, grad
+
+
+@dataclass
+class _Outcome:
+    """The per-grasp outputs that the phases fill in."""
+
+    unstable: np.ndarray
+    witness: np.ndarray
+    iterations: np.ndarray
+    q_lower: np.ndarray
 
 
 class _Working:
     """The grasps still undecided: their indices, frames, friction and thresholds, compressed as they leave."""
 
-    def __init__(self, batch, idx: np.ndarray, threshold: np.ndarray) -> None:
+    def __init__(self, frames: np.ndarray, mu: np.ndarray, threshold: np.ndarray, idx: np.ndarray) -> None:
         self.idx = idx
-        self.frames = contact_frames(batch.offsets[idx], batch.normals[idx])
-        self.mu = batch.mu[idx]
-        self.threshold = threshold[idx]
+        self.frames, self.mu, self.threshold = frames[idx], mu[idx], threshold[idx]
 
     def keep(self, mask: np.ndarray) -> None:
         self.idx, self.frames = self.idx[mask], self.frames[mask]
         self.mu, self.threshold = self.mu[mask], self.threshold[mask]
 
 
-def _paper_phase(batch, max_iter: int, unstable, witness, iterations, threshold) -> None:
-    """Algorithm 1 on all grasps at once; updates the output arrays in place."""
-    work = _Working(batch, np.arange(len(batch)), threshold)
-    u = np.zeros((len(batch), 6))
+def _paper_phase(work: _Working, max_iter: int, out: _Outcome) -> None:
+    """Algorithm 1 on all grasps of ``work`` at once; fills ``out`` in place."""
+    u = np.zeros((work.idx.size, 6))
     for i in range(max_iter):
         if work.idx.size == 0:
             break
         h, s = _evaluate(work.frames, work.mu, u, centre=True)
-        iterations[work.idx] += 1
-        neg = h < -work.threshold * np.linalg.norm(u, axis=1)
+        out.iterations[work.idx] += 1
+        neg = h < -work.threshold * _norms(u)
         if np.any(neg):
-            unstable[work.idx[neg]] = True
-            witness[work.idx[neg]] = u[neg]
+            out.unstable[work.idx[neg]] = True
+            out.witness[work.idx[neg]] = u[neg]
             keep = ~neg
             work.keep(keep)
             u, s = u[keep], s[keep]
-        norm = np.linalg.norm(s, axis=1, keepdims=True)
+        norm = _norms(s)[:, None]
         u = u - s / ((1.0 + i) * np.where(norm > 0, norm, 1.0))
-        length = np.linalg.norm(u, axis=1, keepdims=True)
+        length = _norms(u)[:, None]
         u = np.where(length > 1.0, u / np.where(length > 0, length, 1.0), u)
+
+
+def _spd_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Solve ``a x = b`` for a batch of small symmetric positive definite systems ``(n, k, k)``.
+
+    Gaussian elimination without pivoting (stable for SPD matrices), vectorised over the
+    batch: for ``k = 8`` it is much cheaper than one LAPACK call per system.
+    """
+    a, b = a.copy(), b.copy()
+    k = a.shape[1]
+    for j in range(k - 1):
+        f = a[:, j + 1:, j] / a[:, j, j][:, None]
+        a[:, j + 1:, j + 1:] -= f[:, :, None] * a[:, None, j, j + 1:]
+        b[:, j + 1:] -= f * b[:, j, None]
+    x = np.empty_like(b)
+    for j in range(k - 1, -1, -1):
+        x[:, j] = (b[:, j] - np.einsum("nk,nk->n", a[:, j, j + 1:], x[:, j + 1:])) / a[:, j, j]
+    return x
 
 
 def _affine_minimiser(gram: np.ndarray, corral: np.ndarray) -> np.ndarray:
     """Barycentric weights of the min-norm point of the affine hull of the corral atoms.
 
-    Solves ``[[G, 1], [1^T, 0]] [alpha; nu] = [0; 1]`` restricted to the corral (other atoms get
-    ``alpha = 0``); a relative ``1e-13`` ridge keeps affinely dependent corrals solvable.
+    ``alpha = G^-1 1 / (1^T G^-1 1)`` on the corral (the KKT conditions of
+    ``min |A^T alpha|^2, sum alpha = 1``), other atoms get ``alpha = 0``.  A relative ``1e-13``
+    ridge keeps ``G`` positive definite when the origin is (nearly) in the affine hull; then
+    the weights tend to the combination that reaches it.
     """
     n, k = corral.shape
-    system = np.zeros((n, k + 1, k + 1))
-    both = corral[:, :, None] & corral[:, None, :]
-    ridge = 1e-13 * np.maximum(np.einsum("nkk->n", gram), 1e-300)
-    system[:, :k, :k] = np.where(both, gram, 0.0) + np.where(corral, ridge[:, None], 1.0)[:, :, None] * np.eye(k)
-    system[:, :k, k] = corral
-    system[:, k, :k] = corral
-    rhs = np.zeros((n, k + 1))
-    rhs[:, k] = 1.0
-    return np.linalg.solve(system, rhs[..., None])[:, :k, 0]
+    used = int(np.max(k - np.argmax(corral[:, ::-1], axis=1)))   # slots beyond the last corral atom are idle
+    c, g = corral[:, :used], gram[:, :used, :used]
+    both = c[:, :, None] & c[:, None, :]
+    ridge = 1e-13 * np.maximum(np.einsum("nkk->n", g), 1e-300)
+    system = np.where(both, g, 0.0) + np.where(c, ridge[:, None], 1.0)[:, :, None] * np.eye(used)
+    y = np.zeros((n, k))
+    y[:, :used] = _spd_solve(system, c.astype(float))
+    return y / np.sum(y, axis=1, keepdims=True)
 
 
 def _minor_cycles(gram: np.ndarray, corral: np.ndarray, weight: np.ndarray) -> None:
@@ -170,26 +203,56 @@ def _minor_cycles(gram: np.ndarray, corral: np.ndarray, weight: np.ndarray) -> N
         pending = idx
 
 
-def _minnorm_phase(batch, idx: np.ndarray, max_iter: int, unstable, witness, iterations, threshold,
-                   inside_tol: float = 1e-9) -> None:
-    """Wolfe's min-norm-point algorithm on ``S(g)`` (GJK with the support point of Lemma 3.5 as
-    its oracle) for grasps ``idx``; updates the outputs in place.
+def _gilbert_phase(work: _Working, max_iter: int, out: _Outcome, x: np.ndarray) -> np.ndarray:
+    """Gilbert's min-norm-point iteration on ``S(g)``: ``x <- argmin |.|`` on the segment ``[x, s]``.
 
-    The iterate ``x = sum_j w_j a_j`` is a convex combination of support points, hence in ``S``.
-    Each major cycle tries ``u = -x / |x|`` as a witness (``h_S(u) < 0``: reject), adds the
-    support point of ``u`` to the corral and runs the minor cycles.  At the min-norm point of a
-    grasp with ``q = -|x*| < 0`` the witness test succeeds, so only grasps with ``q`` near or
-    above zero exhaust the budget; one whose ``|x|`` drops below ``inside_tol`` times its scale
-    has ``q >= -|x|`` and leaves undetermined.
+    ``s`` is the support point of ``u = -x / |x|``; every iterate is a point of ``S``.  Each step
+    tries ``u`` as a witness.  Cheap per step (one evaluation of ``h_S``), it decides most grasps
+    in a few steps; it returns the iterates of the grasps left in ``work`` (compressed in place).
     """
-    if idx.size == 0 or max_iter <= 0:
+    for _ in range(max_iter):
+        if work.idx.size == 0:
+            break
+        nx = _norms(x)
+        u = -x / np.where(nx > 0, nx, 1.0)[:, None]
+        h, s = _evaluate(work.frames, work.mu, u, centre=False)
+        out.iterations[work.idx] += 1
+        neg = (h < -work.threshold) & (nx > 0)
+        if np.any(neg):
+            out.unstable[work.idx[neg]] = True
+            out.witness[work.idx[neg]] = u[neg]
+            work.keep(~neg)
+            x, s = x[~neg], s[~neg]
+        d = x - s
+        dd = np.einsum("ij,ij->i", d, d)
+        gamma = np.clip(np.einsum("ij,ij->i", x, d) / np.where(dd > 0, dd, 1.0), 0.0, 1.0)
+        x = x - gamma[:, None] * d
+    return x
+
+
+def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: int = 10,
+                   inside_tol: float = 1e-9) -> None:
+    """Min-norm point of ``S(g)``: Gilbert steps, then Wolfe's algorithm (GJK with the support
+    point of Lemma 3.5 as its oracle) for the grasps still open; fills ``out`` in place.
+
+    Wolfe's iterate ``x = sum_j w_j a_j`` is a convex combination of points of ``S`` (Gilbert's
+    last iterate and support points).  Each major cycle tries ``u = -x / |x|`` as a witness
+    (``h_S(u) < 0``: reject), adds the support point of ``u`` to the corral and runs the minor
+    cycles.  At the min-norm point of a grasp with ``q = -|x*| < 0`` the witness test succeeds,
+    so only grasps with ``q`` near or above zero exhaust the budget; one whose ``|x|`` drops
+    below ``inside_tol`` times its scale has ``q >= -|x|`` and leaves undetermined.
+    """
+    if work.idx.size == 0 or max_iter <= 0:
         return
-    work = _Working(batch, idx, threshold)
-    n, k = idx.size, 8                                     # a corral in R^6 has at most 7 atoms
+    x = work.frames[:, :, 0, :].mean(axis=1)              # the mean of the disc centres' wrenches
+    first = min(gilbert_iter, max_iter)
+    x = _gilbert_phase(work, first, out, x)
+    max_iter -= first
+    if work.idx.size == 0 or max_iter <= 0:
+        return
+    n, k = work.idx.size, 8                                # a corral in R^6 has at most 7 atoms
     atoms = np.zeros((n, k, 6))
-    centres = work.frames[:, :, 0, :]                      # the disc centres' wrenches lie in S
-    start = np.argmin(np.linalg.norm(centres, axis=2), axis=1)
-    atoms[:, 0] = centres[np.arange(n), start]
+    atoms[:, 0] = x
     corral = np.zeros((n, k), dtype=bool)
     corral[:, 0] = True
     weight = corral.astype(float)
@@ -198,15 +261,16 @@ def _minnorm_phase(batch, idx: np.ndarray, max_iter: int, unstable, witness, ite
         if work.idx.size == 0:
             break
         x = np.matmul(weight[:, None, :], atoms)[:, 0]
-        nx = np.linalg.norm(x, axis=1)
+        nx = _norms(x)
         inside = nx <= inside_tol * work.threshold / REJECT_MARGIN
         u = -x / np.where(inside, 1.0, nx)[:, None]
         h, s = _evaluate(work.frames, work.mu, u, centre=False)
-        iterations[work.idx] += 1
+        out.iterations[work.idx] += 1
         neg = (h < -work.threshold) & ~inside
         if np.any(neg):
-            unstable[work.idx[neg]] = True
-            witness[work.idx[neg]] = u[neg]
+            out.unstable[work.idx[neg]] = True
+            out.witness[work.idx[neg]] = u[neg]
+        out.q_lower[work.idx[inside]] = -nx[inside]
         keep = ~neg & ~inside
         if not np.all(keep):
             work.keep(keep)
@@ -226,13 +290,13 @@ def _minnorm_phase(batch, idx: np.ndarray, max_iter: int, unstable, witness, ite
         _minor_cycles(gram, corral, weight)
 
 
-def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm",
-                    paper_iter: Optional[int] = None) -> RejectionResult:
+def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -> RejectionResult:
     """Reject grasps with ``q < 0`` by a witness ``u``, ``|u| <= 1``, with ``h_S(u) < 0`` (Lemma 3.7).
 
-    ``method="paper"``: Algorithm 1 with ``N = max_iter``.  ``method="minnorm"``: Algorithm 1
-    for ``paper_iter`` steps (default ``max_iter // 8``), then the min-norm-point iteration for
-    the rest of the budget on the survivors.  A grasp with ``Q_l^- > 0`` is never rejected.
+    ``method="paper"``: Algorithm 1 with ``N = max_iter``.  ``method="minnorm"`` (default):
+    the min-norm point of ``S(g)`` by Gilbert's steps, then Wolfe's algorithm, within
+    ``max_iter`` evaluations of ``h_S`` per grasp.  A grasp with ``q >= 0`` (in particular one
+    with ``Q_l^- > 0``) is never rejected.
     """
     if method not in METHODS:
         raise InvalidGraspError("method", f"must be one of {METHODS}, got {method!r}")
@@ -240,28 +304,24 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm",
         raise InvalidGraspError("max_iter", f"must be a positive integer, got {max_iter!r}")
     batch = as_batch(g)
     n = len(batch)
-    unstable = np.zeros(n, dtype=bool)
-    witness = np.zeros((n, 6))
-    iterations = np.zeros(n, dtype=int)
+    out = _Outcome(np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan))
+    frames = contact_frames(batch.offsets, batch.normals)
     threshold = REJECT_MARGIN * _scale(batch)
+    work = _Working(frames, batch.mu, threshold, np.arange(n))
     if method == "paper":
-        _paper_phase(batch, int(max_iter), unstable, witness, iterations, threshold)
+        _paper_phase(work, int(max_iter), out)
     else:
-        first = max(1, int(max_iter) // 8) if paper_iter is None else int(paper_iter)
-        _paper_phase(batch, min(first, int(max_iter)), unstable, witness, iterations, threshold)
-        survivors = np.flatnonzero(~unstable)
-        _minnorm_phase(batch, survivors, int(max_iter) - min(first, int(max_iter)),
-                       unstable, witness, iterations, threshold)
+        _minnorm_phase(work, int(max_iter), out)
     # Re-check every witness with the closed form, independently of how it was found.
     q_upper = np.full(n, np.nan)
-    if np.any(unstable):
-        rows = np.flatnonzero(unstable)
-        u = witness[rows]
-        h, _ = _evaluate(contact_frames(batch.offsets[rows], batch.normals[rows]), batch.mu[rows], u, centre=False)
+    rows = np.flatnonzero(out.unstable)
+    if rows.size:
+        u = out.witness[rows]
+        h, _ = _evaluate(frames[rows], batch.mu[rows], u, centre=False)
         ok = h < -threshold[rows] * np.linalg.norm(u, axis=1)
-        unstable[rows[~ok]] = False
+        out.unstable[rows[~ok]] = False
         q_upper[rows[ok]] = h[ok] / np.linalg.norm(u[ok], axis=1)
-    return RejectionResult(unstable, witness, q_upper, iterations, method)
+    return RejectionResult(out.unstable, out.witness, q_upper, out.q_lower, out.iterations, method)
 
 
 def upper_bound(g: AnyGrasp, restarts: int = 5, iters: int = 1000, seed: int = 0) -> UpperBoundResult:
@@ -289,9 +349,9 @@ def upper_bound(g: AnyGrasp, restarts: int = 5, iters: int = 1000, seed: int = 0
         better = h < best
         best[better] = h[better]
         best_u[better] = u[better]
-        norm = np.linalg.norm(s, axis=1, keepdims=True)
+        norm = _norms(s)[:, None]
         u = u - s / (4.0 * np.sqrt(i) * np.where(norm > 0, norm, 1.0))
-        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        u /= _norms(u)[:, None]
     best, best_u = best.reshape(n, restarts), best_u.reshape(n, restarts, 6)
     j = np.argmin(best, axis=1)
     rows = np.arange(n)

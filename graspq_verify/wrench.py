@@ -116,8 +116,14 @@ def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
     evaluation of ``h_S`` into one batched matrix-vector product.
     """
     rot = rotation_to_normal(normals)                                   # (n, m, 3, 3)
-    axes = np.stack([rot[..., :, 2], rot[..., :, 0], rot[..., :, 1]], axis=-2)   # n, t1, t2
-    return np.concatenate([axes, np.cross(offsets[..., None, :], axes)], axis=-1)
+    frames = np.empty(normals.shape[:-1] + (3, 6))
+    frames[..., 0, :3], frames[..., 1, :3], frames[..., 2, :3] = rot[..., :, 2], rot[..., :, 0], rot[..., :, 1]
+    axes = frames[..., :3]
+    r = offsets[..., None, :]
+    frames[..., 3] = r[..., 1] * axes[..., 2] - r[..., 2] * axes[..., 1]
+    frames[..., 4] = r[..., 2] * axes[..., 0] - r[..., 0] * axes[..., 2]
+    frames[..., 5] = r[..., 0] * axes[..., 1] - r[..., 1] * axes[..., 0]
+    return frames
 
 
 def _directions(g: AnyGrasp, u: Any) -> tuple:
@@ -150,7 +156,7 @@ def support_function(g: AnyGrasp, u: Any) -> Any:
     return float(out) if out.ndim == 0 else out
 
 
-def subgradient(g: AnyGrasp, u: Any) -> np.ndarray:
+def support_subgradient(g: AnyGrasp, u: Any) -> np.ndarray:
     """A subgradient of ``h_S`` at ``u`` (the gradient where smooth), shaped like ``u``.
 
     It is the wrench of the support point (Lemma 3.5): ``(x, (c_i - z) x x)`` with

@@ -10,9 +10,11 @@ import pytest
 from hypothesis import given
 from hypothesis import strategies as st
 
-from graspq_verify import (Grasp, GraspBatch, contact_radius, error_bound, quality_lower, quality_outer,
-                           reject_unstable, rotation_to_normal, sample_grasps, subgradient, support_function,
+from graspq_verify import (Grasp, GraspBatch, contact_radius, error_bound, grasp_distance, lipschitz_constant,
+                           quality_lower, quality_outer, socp,
+                           reject_unstable, rotation_to_normal, sample_grasps, support_function, support_subgradient,
                            upper_bound)
+from graspq_verify.hull import polytope_wrenches
 from graspq_verify.wrench import adjoint
 
 from .strategies import directions, grasps, inward_batch
@@ -74,7 +76,7 @@ def test_lemma_3_5_gradient_matches_finite_differences_where_smooth(g: Grasp, u:
     step = 1e-6
     fd = np.array([(support_function(g, u + step * e) - support_function(g, u - step * e)) / (2 * step)
                    for e in np.eye(6)])
-    np.testing.assert_allclose(subgradient(g, u), fd, atol=1e-6)
+    np.testing.assert_allclose(support_subgradient(g, u), fd, atol=1e-6)
 
 
 # --- Lemma 3.1 (lower half): S_l^- ⊂ S_kl^- ⊂ S ⊂ S_l^+ ------------------------------------------
@@ -265,3 +267,106 @@ def test_lemma_3_1_q_l_below_algorithm_2() -> None:
         assert np.all(lower <= plus.Q_upper + HULL_ATOL), (l, np.max(lower - plus.Q_upper))
         positives += int(np.sum(lower > 0))
     assert positives > 20
+
+
+# --- The exact layer (SOCP over the circular cones) ---------------------------------------------
+
+def test_lemma_3_5_closed_form_equals_the_socp() -> None:
+    """``|h_S^closed(u) - h_S^SOCP(u)| <= 1e-7`` (Clarabel's gap tolerance is 1e-9 relative)."""
+    batch = sample_grasps(15, seed=50)
+    rng = np.random.default_rng(50)
+    for g in batch:
+        for u in rng.standard_normal((3, 6)):
+            res = socp.support_function(g, u)
+            assert res.optimal
+            assert res.value == pytest.approx(support_function(g, u), abs=1e-7)
+
+
+def _exact_bracket_positive(g: Grasp, l: int = 24) -> tuple:
+    """``(lower, upper)`` on ``Q`` from the exact layer for a force-closure grasp.
+
+    Lower: the inscribed radius of ``l`` points per friction circle, each certified in ``S``
+    (``socp.contains_ball``).  Upper: ``rho(u)`` along the unit normal of that polytope's
+    nearest facet (``socp.ray_length``).
+    """
+    from scipy.spatial import ConvexHull
+
+    contact = np.repeat(np.arange(g.m), l)
+    angle = np.tile(2 * np.pi * np.arange(1, l + 1) / l, g.m)
+    points = socp.circle_wrenches(g, contact, angle)
+    ball = socp.contains_ball(g, 0.0, points, contact, angle)
+    assert ball.extra["contained"] is True
+    hull = ConvexHull(points)
+    nearest = hull.equations[np.argmin(-hull.equations[:, -1]), :-1]
+    rho = socp.ray_length(g, nearest)
+    assert rho.optimal
+    return ball.value, rho.value
+
+
+def test_lemma_3_1_exactly() -> None:
+    """Every vertex of ``S_l^-`` lies in ``S`` (SOCP membership), and ``Q_l^- <= Q <= Q_l^+`` with
+    ``Q`` from the exact layer: ``Q = 0`` where the force-closure sign is negative, else
+    ``lower <= Q <= upper`` certified as in ``_exact_bracket_positive``."""
+    batch = GraspBatch.from_grasps(list(sample_grasps(10, seed=51)) + list(inward_batch(12, mu=0.8, noise=0.2, seed=52)))
+    checked_positive = 0
+    for g in batch:
+        for w in polytope_wrenches(g, 5)[0]:
+            assert socp.contains_wrench(g, w).extra["contained"] is True
+        sign = socp.force_closure_margin(g).extra["sign"]
+        inner = {l: quality_lower(g, l) for l in (3, 4, 6, 8)}
+        outer = {l: quality_outer(g, l) for l in (3, 4, 6, 8)}
+        if sign == "negative":
+            assert all(v == 0.0 for v in inner.values())
+        elif sign == "positive":
+            lower, upper = _exact_bracket_positive(g)
+            assert all(v <= upper + HULL_ATOL for v in inner.values())
+            assert all(v >= lower - HULL_ATOL for v in outer.values())
+            checked_positive += 1
+    assert checked_positive >= 3
+
+
+def _nearby(g: Grasp, step: float, rng: np.random.Generator) -> Grasp:
+    normals = g.normals + step * rng.standard_normal(g.normals.shape)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return Grasp(g.contacts + step * rng.standard_normal(g.contacts.shape), normals, g.mu, g.center_of_mass)
+
+
+def test_theorem_3_6_lipschitz_bound() -> None:
+    """``|q(g) - q(g')| <= L d(g, g')``, ``L = (1 + mu)(1 + r)``, on pairs of nearby grasps.
+
+    Where both are unstable (negative force-closure sign), ``q = -dist(0, S)`` exactly (SOCP,
+    to 1e-8).  Where ``q > 0``, certified brackets stand in: ``lower(g) - upper(g') <= L d``.
+    """
+    rng = np.random.default_rng(53)
+    base = list(sample_grasps(12, seed=53)) + list(inward_batch(10, mu=0.8, noise=0.2, seed=54))
+    exact_pairs = bracket_pairs = 0
+    for g in base:
+        for step in (1e-3, 1e-2):
+            h = _nearby(g, step, rng)
+            L = lipschitz_constant(max(contact_radius(g), contact_radius(h)), g.mu)
+            d = grasp_distance(g, h)
+            signs = [socp.force_closure_margin(x).extra["sign"] for x in (g, h)]
+            if signs == ["negative", "negative"]:
+                qg = -socp.distance_to_wrench_set(g).value
+                qh = -socp.distance_to_wrench_set(h).value
+                assert abs(qg - qh) <= L * d + 2e-8
+                exact_pairs += 1
+            elif signs == ["positive", "positive"]:
+                (lo_g, up_g), (lo_h, up_h) = _exact_bracket_positive(g), _exact_bracket_positive(h)
+                assert lo_g - up_h <= L * d + HULL_ATOL and lo_h - up_g <= L * d + HULL_ATOL
+                bracket_pairs += 1
+    assert exact_pairs >= 10 and bracket_pairs >= 3
+
+
+def test_force_closure_sign_agrees_with_qhull_and_algorithm_1() -> None:
+    """``Q_l^- > 1e-6  =>  sign = positive``; rejected by Algorithm 1 (``h_S(u) < 0``)  =>  ``sign = negative``."""
+    batch = GraspBatch.from_grasps(list(sample_grasps(40, seed=55)) + list(inward_batch(20, mu=0.8, noise=0.2, seed=56)))
+    q8 = quality_lower(batch, 8)
+    rejected = reject_unstable(batch, method="paper").unstable
+    assert q8.max() > 1e-6 and rejected.any()
+    for k, g in enumerate(batch):
+        sign = socp.force_closure_margin(g).extra["sign"]
+        if q8[k] > 1e-6:
+            assert sign == "positive", k
+        if rejected[k]:
+            assert sign == "negative", k

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from hypothesis import given
 
-from graspq_verify import Grasp, InvalidGraspError, grasp_matrix, sample_grasps, subgradient, support_function
+from graspq_verify import Grasp, InvalidGraspError, grasp_matrix, sample_grasps, support_function, support_subgradient
 from graspq_verify.hull import polytope_wrenches
 
 from .strategies import directions, grasps
@@ -31,7 +31,7 @@ def test_support_function_bounds_every_edge_wrench(g: Grasp, u: np.ndarray) -> N
 def test_subgradient_is_a_point_of_s_attaining_h(g: Grasp, u: np.ndarray) -> None:
     """The returned subgradient ``s = (x, (c_i - z) x x)`` has ``<s, u> = h_S(u)`` with ``x`` in the disc ``D(n_i)``,
     hence ``h_S(u') >= <s, u'>`` for every ``u'`` (the subgradient inequality of a support function)."""
-    s = subgradient(g, u)
+    s = support_subgradient(g, u)
     assert s @ u == pytest.approx(support_function(g, u), abs=1e-12)
     other = np.random.default_rng(0).standard_normal((32, 6))
     assert np.all(support_function(g, other) >= other @ s - 1e-12)
@@ -43,7 +43,7 @@ def test_batch_shapes() -> None:
     h = support_function(batch, u)
     assert h.shape == (5, 7)
     assert support_function(batch, u[:, 0]).shape == (5,)
-    assert subgradient(batch, u).shape == (5, 7, 6)
+    assert support_subgradient(batch, u).shape == (5, 7, 6)
     for i in range(5):
         np.testing.assert_allclose(support_function(batch[i], u[i]), h[i], atol=1e-15)
     with pytest.raises(InvalidGraspError, match="^u"):

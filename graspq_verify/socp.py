@@ -1,0 +1,418 @@
+"""Exact second-order-cone formulations over the true circular friction cones.
+
+With ``K_i = {F : ||F - <F, n_i> n_i|| <= mu <F, n_i>}``, ``G`` the ``6 x 3m`` grasp matrix and
+``S = {G F : F in prod K_i, sum_i <F_i, n_i> = 1}`` (DESIGN.md, "Exact convex formulations"):
+
+===========================  =====================================================  ======================
+function                     program                                                certifies
+===========================  =====================================================  ======================
+``support_function(g, u)``   max ``<u, G F>`` over ``S``                            Lemma 3.5 cross-check
+``contains_wrench(g, w)``    min ``||G F - w||`` over ``S`` (or ``conv({0} ∪ S)``)  membership
+``ray_length(g, u)``         max ``t``: ``t u`` in ``conv({0} ∪ S)``                ``Q <= rho(u)``
+``force_closure_margin(g)``  max ``s``: ``G F = 0``, ``||F_t|| <= mu F_n - s``     sign of ``q`` (with rank G)
+``distance_to_wrench_set``   min ``||G F||`` over ``S``                             ``q = -dist`` if ``q <= 0``
+``contains_ball(g, r, P)``   points of ``S`` whose hull holds ``B(0, r)``           ``Q >= r``
+===========================  =====================================================  ======================
+
+Each function has two paths: ``path="cvxpy"`` builds a readable cvxpy model solved by Clarabel
+(the reference), and ``path="fast"`` (default) hands the same program to Clarabel's own API
+with conic data assembled directly by numpy.  Both return an ``SocpResult`` carrying the
+solver status, the contact forces and, where one exists, the dual certificate; a status other
+than optimal is reported as such and its ``value`` is ``None`` — never a silent number.
+
+This module shares no code with ``hull`` or ``subgradient``: agreement between them means
+something.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any, Optional
+
+import numpy as np
+import scipy.sparse as sp
+
+from .cones import rotation_to_normal
+from .errors import InvalidGraspError
+from .grasp import Grasp
+from .wrench import grasp_matrix
+
+__all__ = ["SocpResult", "support_function", "contains_wrench", "ray_length", "force_closure_margin",
+           "distance_to_wrench_set", "contains_ball", "circle_wrenches", "grasp_matrix_rank", "grasp_matrix"]
+
+#: Clarabel tolerances: gaps and feasibility to 1e-9, ten times tighter than Clarabel's
+#: default, so that distances and margins are accurate well below the 1e-6 of a certificate.
+#: (At 1e-10, about 2% of the distance programs on D(2) end "AlmostSolved".)
+SETTINGS = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9, "max_iter": 200}
+#: Tried in turn when a solve does not end "Solved": Clarabel's own defaults (1e-8), then
+#: the same without equilibration.  Every attempt's status is kept in ``SocpResult.attempts``.
+RETRY_SETTINGS = ({"max_iter": 200}, {"max_iter": 400, "equilibrate_enable": False})
+#: Membership: a wrench is taken to lie in the set when its SOCP distance is at most this.
+MEMBERSHIP_TOL = 1e-8
+#: Force-closure margins within this of zero do not decide the sign of ``q``.
+MARGIN_TOL = 1e-8
+#: ``rank G`` counts singular values above this fraction of the largest.
+RANK_TOL = 1e-10
+PATHS = ("fast", "cvxpy")
+
+
+@dataclass(frozen=True)
+class SocpResult:
+    """Outcome of one second-order-cone program.
+
+    ``value`` is the optimal value when ``optimal`` (else ``None``); ``status`` is the
+    solver's own word (Clarabel's ``Solved``, ``AlmostSolved``, ``PrimalInfeasible``,
+    ``InsufficientProgress``, ``NumericalError``, ``MaxIterations`` ... or cvxpy's
+    ``optimal``, ``optimal_inaccurate``, ``infeasible`` ...).  ``forces`` are the contact
+    forces ``F`` ``(m, 3)`` of the primal solution, ``dual`` the certificate (see each
+    function), ``extra`` problem-specific fields; ``attempts`` lists the status of every
+    solver attempt (the fast path retries a failed solve with ``RETRY_SETTINGS``).
+    """
+
+    value: Optional[float]
+    status: str
+    optimal: bool
+    forces: Optional[np.ndarray]
+    dual: Optional[np.ndarray]
+    path: str
+    extra: dict = field(default_factory=dict)
+    attempts: tuple = ()
+
+
+def _check(g: Any, path: str) -> Grasp:
+    if not isinstance(g, Grasp):
+        raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__} (loop over a batch)")
+    if path not in PATHS:
+        raise InvalidGraspError("path", f"must be one of {PATHS}, got {path!r}")
+    return g
+
+
+def _vector(value: Any, field_name: str, size: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.shape != (size,) or not np.all(np.isfinite(arr)):
+        raise InvalidGraspError(field_name, f"must be {size} finite numbers, got shape {arr.shape}")
+    return arr
+
+
+# --- conic data shared by the fast path ------------------------------------------------------
+
+class _Conic:
+    """Assembles ``min 1/2 x'Px + q'x  s.t.  A x + s = b, s in K`` row block by row block.
+
+    Variables are the ``3m`` contact forces followed by ``extra`` scalars.
+    """
+
+    def __init__(self, g: Grasp, extra: int) -> None:
+        self.g, self.m = g, g.m
+        self.n_var = 3 * g.m + extra
+        self.rows: list = []
+        self.rhs: list = []
+        self.cones: list = []
+
+    def add(self, kind: str, a: np.ndarray, b: np.ndarray) -> None:
+        import clarabel
+
+        self.rows.append(np.atleast_2d(a))
+        self.rhs.append(np.atleast_1d(b))
+        size = self.rows[-1].shape[0]
+        self.cones.append({"zero": clarabel.ZeroConeT, "nonneg": clarabel.NonnegativeConeT,
+                           "soc": clarabel.SecondOrderConeT}[kind](size))
+
+    def friction_cones(self, slack: Optional[int] = None) -> None:
+        """``(mu <F_i, n_i> - s, <F_i, t1_i>, <F_i, t2_i>) in SOC(3)`` for every contact."""
+        g = self.g
+        rot = rotation_to_normal(g.normals)                       # columns t1, t2, n
+        for i in range(self.m):
+            a = np.zeros((3, self.n_var))
+            a[0, 3 * i:3 * i + 3] = -g.mu * g.normals[i]
+            a[1, 3 * i:3 * i + 3] = -rot[i][:, 0]
+            a[2, 3 * i:3 * i + 3] = -rot[i][:, 1]
+            if slack is not None:
+                a[0, slack] = 1.0
+            self.add("soc", a, np.zeros(3))
+
+    def normal_sum(self) -> np.ndarray:
+        """The row ``sum_i <F_i, n_i>``."""
+        row = np.zeros(self.n_var)
+        row[: 3 * self.m] = self.g.normals.ravel()
+        return row
+
+    def solve(self, q: np.ndarray) -> tuple:
+        """Solve with ``SETTINGS``, then each of ``RETRY_SETTINGS`` while the status is not "Solved".
+
+        Returns ``(status, ok, x, z, attempts)``.
+        """
+        import clarabel
+
+        A = sp.csc_matrix(np.vstack(self.rows))
+        b = np.concatenate(self.rhs)
+        P = sp.csc_matrix((self.n_var, self.n_var))
+        q = np.asarray(q, dtype=float)
+        attempts = []
+        for options in (SETTINGS,) + tuple(RETRY_SETTINGS):
+            settings = clarabel.DefaultSettings()
+            settings.verbose = False
+            for key, value in options.items():
+                setattr(settings, key, value)
+            solution = clarabel.DefaultSolver(P, q, A, b, self.cones, settings).solve()
+            status = str(solution.status).split(".")[-1]
+            attempts.append(status)
+            if status in ("Solved", "PrimalInfeasible"):
+                break
+        return status, status == "Solved", np.asarray(solution.x), np.asarray(solution.z), tuple(attempts)
+
+
+def _cvxpy_solve(problem) -> tuple:
+    import cvxpy as cp
+
+    try:
+        problem.solve(solver=cp.CLARABEL, **SETTINGS)
+    except cp.error.SolverError as exc:
+        return f"solver_error: {exc}", False
+    return str(problem.status), problem.status == cp.OPTIMAL
+
+
+def _cvxpy_cones(g: Grasp, F, slack=None) -> list:
+    import cvxpy as cp
+
+    cons = []
+    for i in range(g.m):
+        n = g.normals[i]
+        tangential = F[i] - (F[i] @ n) * n
+        rhs = g.mu * (F[i] @ n) if slack is None else g.mu * (F[i] @ n) - slack
+        cons.append(cp.norm(tangential) <= rhs)
+    return cons
+
+
+def _forces(x: np.ndarray, m: int) -> np.ndarray:
+    return np.asarray(x[: 3 * m], dtype=float).reshape(m, 3)
+
+
+# --- the programs ------------------------------------------------------------------------------
+
+def support_function(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
+    """``h_S(u) = max <u, G F>`` over ``F in prod K_i``, ``sum <F_i, n_i> = 1`` (cross-checks Lemma 3.5).
+
+    ``dual`` is the multiplier of the normalisation ``sum <F_i, n_i> = 1``.
+    """
+    g = _check(g, path)
+    u = _vector(u, "u", 6)
+    G = grasp_matrix(g)
+    if path == "cvxpy":
+        import cvxpy as cp
+
+        F = cp.Variable((g.m, 3))
+        cons = _cvxpy_cones(g, F) + [sum(F[i] @ g.normals[i] for i in range(g.m)) == 1]
+        problem = cp.Problem(cp.Maximize((G.T @ u) @ cp.vec(F, order="C")), cons)
+        status, ok = _cvxpy_solve(problem)
+        dual = None if not ok else np.atleast_1d(cons[-1].dual_value).astype(float)
+        return SocpResult(float(problem.value) if ok else None, status, ok,
+                          np.asarray(F.value) if ok else None, dual, path, attempts=(status,))
+    conic = _Conic(g, extra=0)
+    conic.add("zero", conic.normal_sum(), 1.0)
+    conic.friction_cones()
+    status, ok, x, z, attempts = conic.solve(-(G.T @ u))
+    F = _forces(x, g.m)
+    return SocpResult(float(u @ (G @ F.ravel())) if ok else None, status, ok, F if ok else None,
+                      z[:1] if ok else None, path, attempts=attempts)
+
+
+def _distance(g: Grasp, w: np.ndarray, with_origin: bool, path: str) -> SocpResult:
+    """``min t``: ``(t, G F - w) in SOC(7)``, ``F`` in the cones, ``sum <F_i, n_i> = 1`` (``<= 1``: ``W``).
+
+    ``dual`` is the unit vector of the SOC multiplier's vector part: the separating direction
+    ``u`` with ``h(u) = <u, w> - dist`` (more accurate than the direction of the residual).
+    """
+    G = grasp_matrix(g)
+    if path == "cvxpy":
+        import cvxpy as cp
+
+        F, t = cp.Variable((g.m, 3)), cp.Variable()
+        total = sum(F[i] @ g.normals[i] for i in range(g.m))
+        ball = cp.SOC(t, G @ cp.vec(F, order="C") - w)
+        cons = _cvxpy_cones(g, F) + [total <= 1 if with_origin else total == 1, ball]
+        problem = cp.Problem(cp.Minimize(t), cons)
+        status, ok = _cvxpy_solve(problem)
+        forces = np.asarray(F.value) if ok else None
+        multiplier = np.asarray(ball.dual_value[1], dtype=float).ravel() if ok else None
+        attempts = (status,)
+    else:
+        conic = _Conic(g, extra=1)
+        t = 3 * g.m
+        conic.add("nonneg" if with_origin else "zero", conic.normal_sum(), 1.0)
+        a = np.zeros((7, conic.n_var))
+        a[0, t] = -1.0
+        a[1:, :t] = -G
+        conic.add("soc", a, np.concatenate([[0.0], -w]))
+        conic.friction_cones()
+        q = np.zeros(conic.n_var)
+        q[t] = 1.0
+        status, ok, x, z, attempts = conic.solve(q)
+        forces = _forces(x, g.m) if ok else None
+        multiplier = z[2:8] if ok else None
+    if not ok:
+        return SocpResult(None, status, False, None, None, path, attempts=attempts)
+    point = G @ forces.ravel()
+    dist = float(np.linalg.norm(point - w))
+    size = np.linalg.norm(multiplier)
+    direction = multiplier / size if size > 0 else None
+    return SocpResult(dist, status, True, forces, direction, path, {"point": point}, attempts)
+
+
+def distance_to_wrench_set(g: Grasp, path: str = "fast") -> SocpResult:
+    """``dist(0, S) = min ||G F||`` over ``S``; when ``q <= 0``, ``q = -dist`` exactly (Theorem 3.6's ``q``).
+
+    ``extra["point"] = G F`` is a point of ``S`` (so ``q >= -|G F|``); ``dual`` is the unit
+    separating direction from the SOC multiplier: ``h_S(dual)``, evaluated in closed form,
+    bounds ``q`` from above (``= -dist`` at the optimum).
+    """
+    return _distance(_check(g, path), np.zeros(6), False, path)
+
+
+def contains_wrench(g: Grasp, w: Any, with_origin: bool = False, path: str = "fast") -> SocpResult:
+    """Is ``w`` in ``S`` (``with_origin``: in ``W = conv({0} ∪ S)``)?  By the distance ``min ||G F - w||``.
+
+    ``extra["contained"]`` is True when the distance is at most ``MEMBERSHIP_TOL``, False
+    beyond it, ``None`` when the solver did not succeed.  ``dual`` is the unit separating
+    direction ``u``: ``h(u) = <u, w> - dist`` at the optimum.
+    """
+    g = _check(g, path)
+    res = _distance(g, _vector(w, "w", 6), with_origin, path)
+    contained = None if not res.optimal else bool(res.value <= MEMBERSHIP_TOL)
+    return SocpResult(res.value, res.status, res.optimal, res.forces, res.dual, path,
+                      {**res.extra, "contained": contained}, res.attempts)
+
+
+def ray_length(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
+    """``rho(u) = max {t : t u in conv({0} ∪ S)}``; for a unit ``u``, ``Q <= rho(u)``."""
+    g = _check(g, path)
+    u = _vector(u, "u", 6)
+    G = grasp_matrix(g)
+    if path == "cvxpy":
+        import cvxpy as cp
+
+        F, t = cp.Variable((g.m, 3)), cp.Variable()
+        cons = _cvxpy_cones(g, F) + [G @ cp.vec(F, order="C") == t * u,
+                                     sum(F[i] @ g.normals[i] for i in range(g.m)) <= 1]
+        problem = cp.Problem(cp.Maximize(t), cons)
+        status, ok = _cvxpy_solve(problem)
+        return SocpResult(float(t.value) if ok else None, status, ok, np.asarray(F.value) if ok else None,
+                          None, path, attempts=(status,))
+    conic = _Conic(g, extra=1)
+    k = 3 * g.m
+    a = np.zeros((6, conic.n_var))
+    a[:, :k] = G
+    a[:, k] = -u
+    conic.add("zero", a, np.zeros(6))
+    conic.add("nonneg", conic.normal_sum(), 1.0)
+    conic.friction_cones()
+    q = np.zeros(conic.n_var)
+    q[k] = -1.0
+    status, ok, x, _, attempts = conic.solve(q)
+    return SocpResult(float(x[k]) if ok else None, status, ok, _forces(x, g.m) if ok else None, None, path,
+                      attempts=attempts)
+
+
+def grasp_matrix_rank(g: Grasp) -> int:
+    """``rank G`` with singular values below ``RANK_TOL`` of the largest counted as zero."""
+    sv = np.linalg.svd(grasp_matrix(g), compute_uv=False)
+    return int(np.sum(sv > RANK_TOL * sv[0]))
+
+
+def force_closure_margin(g: Grasp, path: str = "fast") -> SocpResult:
+    """``max s``: ``G F = 0``, ``sum <F_i, n_i> = 1``, ``||F_i - <F_i, n_i> n_i|| <= mu <F_i, n_i> - s``.
+
+    With ``rank G`` it decides the sign of ``q`` (``extra["sign"]``): ``s > 0`` and rank 6:
+    internal forces strictly inside the cones, force closure, ``q > 0``; ``s > 0`` with rank
+    < 6: the origin is in the flat ``S``, ``q = 0``; ``s < 0`` or an infeasible program: the
+    origin is not in ``S``, ``q < 0``.  ``|s| <= MARGIN_TOL`` or a failed solve: ``"undecided"``.
+    ``forces`` are the internal forces (a certificate of force closure when ``s > 0``).
+    """
+    g = _check(g, path)
+    G = grasp_matrix(g)
+    rank = grasp_matrix_rank(g)
+    if path == "cvxpy":
+        import cvxpy as cp
+
+        F, s = cp.Variable((g.m, 3)), cp.Variable()
+        cons = _cvxpy_cones(g, F, slack=s) + [G @ cp.vec(F, order="C") == 0,
+                                              sum(F[i] @ g.normals[i] for i in range(g.m)) == 1]
+        problem = cp.Problem(cp.Maximize(s), cons)
+        status, ok = _cvxpy_solve(problem)
+        infeasible = problem.status == cp.INFEASIBLE
+        value = float(s.value) if ok else None
+        forces = np.asarray(F.value) if ok else None
+        attempts = (status,)
+    else:
+        conic = _Conic(g, extra=1)
+        k = 3 * g.m
+        a = np.zeros((7, conic.n_var))
+        a[:6, :k] = G
+        a[6] = conic.normal_sum()
+        conic.add("zero", a, np.concatenate([np.zeros(6), [1.0]]))
+        conic.friction_cones(slack=k)
+        q = np.zeros(conic.n_var)
+        q[k] = -1.0
+        status, ok, x, _, attempts = conic.solve(q)
+        infeasible = status == "PrimalInfeasible"
+        value = float(x[k]) if ok else None
+        forces = _forces(x, g.m) if ok else None
+    if infeasible:
+        sign = "negative"
+    elif not ok or abs(value) <= MARGIN_TOL:
+        sign = "undecided"
+    elif value < 0:
+        sign = "negative"
+    else:
+        sign = "positive" if rank == 6 else "zero"
+    return SocpResult(value, status, ok, forces, None, path, {"rank": rank, "sign": sign}, attempts)
+
+
+def circle_wrenches(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """``w_i(n_i + mu (cos a t1_i + sin a t2_i))``: points of ``S`` on the friction circles, ``(k, 6)``."""
+    contact = np.asarray(contact, dtype=int)
+    angle = np.asarray(angle, dtype=float)
+    if contact.shape != angle.shape or contact.ndim != 1 or np.any((contact < 0) | (contact >= g.m)):
+        raise InvalidGraspError("contact", f"contact indices must lie in [0, {g.m}) and match the angles")
+    rot = rotation_to_normal(g.normals[contact])
+    f = rot[:, :, 2] + g.mu * (np.cos(angle)[:, None] * rot[:, :, 0] + np.sin(angle)[:, None] * rot[:, :, 1])
+    return np.concatenate([f, np.cross(g.offsets[contact], f)], axis=1)
+
+
+def contains_ball(g: Grasp, r: float, points: Any, contact: Any = None, angle: Any = None,
+                  path: str = "fast") -> SocpResult:
+    """Certified ``B(0, r) ⊆ conv(points) ⊆ S``, hence ``Q >= r``.
+
+    Each point is first shown to lie in ``S``: in closed form when it is given as a friction
+    circle point (``contact`` index and ``angle``; it must equal ``circle_wrenches`` to 1e-12),
+    otherwise by SOCP membership.  Then Qhull's facets of the points give the inscribed radius
+    about the origin.  ``value`` is that radius; ``extra["contained"]`` is True when every point
+    is a member and the radius is ``>= r``, None when a membership or the hull could not be
+    decided.
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    g = _check(g, path)
+    pts = np.asarray(points, dtype=float)
+    if pts.ndim != 2 or pts.shape[1] != 6 or pts.shape[0] < 7 or not np.all(np.isfinite(pts)):
+        raise InvalidGraspError("points", f"need at least 7 finite points of R^6, got shape {pts.shape}")
+    members = np.zeros(len(pts), dtype=bool)
+    statuses = []
+    if contact is not None:
+        exact = circle_wrenches(g, np.asarray(contact), np.asarray(angle))
+        members = np.linalg.norm(exact - pts, axis=1) <= 1e-12 * (1.0 + np.linalg.norm(pts, axis=1))
+    for k in np.flatnonzero(~members):
+        res = contains_wrench(g, pts[k], path=path)
+        statuses.append(res.status)
+        if res.extra["contained"] is None:
+            return SocpResult(None, res.status, False, None, None, path, {"contained": None, "members": members})
+        members[k] = res.extra["contained"]
+    try:
+        hull = ConvexHull(pts)
+    except QhullError as exc:
+        first = str(exc).splitlines()[0] if str(exc) else "Qhull error"
+        return SocpResult(None, f"qhull: {first}", False, None, None, path, {"contained": None, "members": members})
+    radius = float(np.min(-hull.equations[:, -1]))
+    contained = bool(np.all(members) and radius >= r)
+    return SocpResult(radius, "Solved" if not statuses else statuses[-1], True, None, None, path,
+                      {"contained": contained, "members": members})
