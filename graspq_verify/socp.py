@@ -27,7 +27,10 @@ something.
 from __future__ import annotations
 
 from dataclasses import dataclass, field
+from functools import lru_cache
 from typing import Any, Optional
+
+import threading
 
 import numpy as np
 import scipy.sparse as sp
@@ -38,7 +41,8 @@ from .grasp import Grasp
 from .wrench import grasp_matrix
 
 __all__ = ["SocpResult", "support_function", "contains_wrench", "ray_length", "force_closure_margin",
-           "distance_to_wrench_set", "contains_ball", "circle_wrenches", "grasp_matrix_rank", "grasp_matrix"]
+           "distance_to_wrench_set", "contains_ball", "circle_wrenches", "grasp_matrix_rank", "grasp_matrix",
+           "reset_solvers"]
 
 #: Clarabel tolerances: gaps and feasibility to 1e-9, ten times tighter than Clarabel's
 #: default, so that distances and margins are accurate well below the 1e-6 of a certificate.
@@ -96,6 +100,20 @@ def _vector(value: Any, field_name: str, size: int) -> np.ndarray:
 
 # --- conic data shared by the fast path ------------------------------------------------------
 
+def _csc(dense: np.ndarray) -> sp.csc_matrix:
+    """A dense matrix in compressed-sparse-column form, built directly (scipy's converter is slower)."""
+    cols, rows = np.nonzero(dense.T)
+    indptr = np.zeros(dense.shape[1] + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cols, minlength=dense.shape[1]), out=indptr[1:])
+    return sp.csc_matrix((dense.T[cols, rows], rows.astype(np.int64), indptr), shape=dense.shape)
+
+
+@lru_cache(maxsize=64)
+def _zero_matrix(n: int) -> sp.csc_matrix:
+    """The (empty) quadratic term ``P`` of a linear conic program with ``n`` variables."""
+    return sp.csc_matrix((n, n))
+
+
 class _Conic:
     """Assembles ``min 1/2 x'Px + q'x  s.t.  A x + s = b, s in K`` row block by row block.
 
@@ -120,16 +138,22 @@ class _Conic:
 
     def friction_cones(self, slack: Optional[int] = None) -> None:
         """``(mu <F_i, n_i> - s, <F_i, t1_i>, <F_i, t2_i>) in SOC(3)`` for every contact."""
-        g = self.g
+        import clarabel
+
+        g, m = self.g, self.m
         rot = rotation_to_normal(g.normals)                       # columns t1, t2, n
-        for i in range(self.m):
-            a = np.zeros((3, self.n_var))
-            a[0, 3 * i:3 * i + 3] = -g.mu * g.normals[i]
-            a[1, 3 * i:3 * i + 3] = -rot[i][:, 0]
-            a[2, 3 * i:3 * i + 3] = -rot[i][:, 1]
-            if slack is not None:
-                a[0, slack] = 1.0
-            self.add("soc", a, np.zeros(3))
+        block = np.zeros((m, 3, m, 3))
+        idx = np.arange(m)
+        block[idx, 0, idx] = -g.mu * g.normals
+        block[idx, 1, idx] = -rot[:, :, 0]
+        block[idx, 2, idx] = -rot[:, :, 1]
+        rows = np.zeros((3 * m, self.n_var))
+        rows[:, : 3 * m] = block.reshape(3 * m, 3 * m)
+        if slack is not None:
+            rows[0::3, slack] = 1.0
+        self.rows.append(rows)
+        self.rhs.append(np.zeros(3 * m))
+        self.cones.extend(clarabel.SecondOrderConeT(3) for _ in range(m))
 
     def normal_sum(self) -> np.ndarray:
         """The row ``sum_i <F_i, n_i>``."""
@@ -137,29 +161,74 @@ class _Conic:
         row[: 3 * self.m] = self.g.normals.ravel()
         return row
 
-    def solve(self, q: np.ndarray) -> tuple:
+    def solve(self, q: np.ndarray, key: Optional[tuple] = None) -> tuple:
         """Solve with ``SETTINGS``, then each of ``RETRY_SETTINGS`` while the status is not "Solved".
 
+        With a ``key`` naming the program's structure, the first attempt reuses a persistent
+        Clarabel solver for that structure (``A`` stored dense, so its sparsity never changes)
+        and only updates ``q``, ``A`` and ``b``: no new set-up or symbolic factorisation.
         Returns ``(status, ok, x, z, attempts)``.
         """
         import clarabel
 
-        A = sp.csc_matrix(np.vstack(self.rows))
+        dense = np.vstack(self.rows)
         b = np.concatenate(self.rhs)
-        P = sp.csc_matrix((self.n_var, self.n_var))
+        P = _zero_matrix(self.n_var)
         q = np.asarray(q, dtype=float)
         attempts = []
-        for options in (SETTINGS,) + tuple(RETRY_SETTINGS):
-            settings = clarabel.DefaultSettings()
-            settings.verbose = False
-            for key, value in options.items():
-                setattr(settings, key, value)
-            solution = clarabel.DefaultSolver(P, q, A, b, self.cones, settings).solve()
+        for k, options in enumerate((SETTINGS,) + tuple(RETRY_SETTINGS)):
+            if k == 0 and key is not None:
+                solution = _persistent_solve(key, P, q, dense, b, self.cones)
+            else:
+                solution = clarabel.DefaultSolver(P, q, _csc(dense), b, self.cones, _settings(options)).solve()
             status = str(solution.status).split(".")[-1]
             attempts.append(status)
             if status in ("Solved", "PrimalInfeasible"):
                 break
         return status, status == "Solved", np.asarray(solution.x), np.asarray(solution.z), tuple(attempts)
+
+
+def _settings(options: dict, persistent: bool = False):
+    import clarabel
+
+    settings = clarabel.DefaultSettings()
+    settings.verbose = False
+    for name, value in options.items():
+        setattr(settings, name, value)
+    if persistent:                      # data updates need the problem kept exactly as given
+        settings.presolve_enable = False
+        settings.input_sparse_dropzeros = False
+    return settings
+
+
+_LOCAL = threading.local()
+
+
+def _dense_csc(dense: np.ndarray) -> sp.csc_matrix:
+    rows, cols = dense.shape
+    return sp.csc_matrix((dense.T.ravel(), np.tile(np.arange(rows), cols), np.arange(0, rows * cols + 1, rows)),
+                         shape=dense.shape)
+
+
+def reset_solvers() -> None:
+    """Drop this thread's persistent Clarabel solvers (the next solve of each structure sets up anew)."""
+    _LOCAL.solvers = {}
+
+
+def _persistent_solve(key: tuple, P, q: np.ndarray, dense: np.ndarray, b: np.ndarray, cones: list):
+    """Solve on this thread's persistent solver for ``key``, creating it on first use."""
+    import clarabel
+
+    cache = getattr(_LOCAL, "solvers", None)
+    if cache is None:
+        cache = _LOCAL.solvers = {}
+    solver = cache.get(key)
+    if solver is None:
+        solver = cache[key] = clarabel.DefaultSolver(P, q, _dense_csc(dense), b, cones,
+                                                     _settings(SETTINGS, persistent=True))
+    else:
+        solver.update(q=q, A=dense.T.ravel().copy(), b=b)
+    return solver.solve()
 
 
 def _cvxpy_solve(problem) -> tuple:
@@ -211,7 +280,7 @@ def support_function(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
     conic = _Conic(g, extra=0)
     conic.add("zero", conic.normal_sum(), 1.0)
     conic.friction_cones()
-    status, ok, x, z, attempts = conic.solve(-(G.T @ u))
+    status, ok, x, z, attempts = conic.solve(-(G.T @ u), key=("support", g.m))
     F = _forces(x, g.m)
     return SocpResult(float(u @ (G @ F.ravel())) if ok else None, status, ok, F if ok else None,
                       z[:1] if ok else None, path, attempts=attempts)
@@ -247,7 +316,7 @@ def _distance(g: Grasp, w: np.ndarray, with_origin: bool, path: str) -> SocpResu
         conic.friction_cones()
         q = np.zeros(conic.n_var)
         q[t] = 1.0
-        status, ok, x, z, attempts = conic.solve(q)
+        status, ok, x, z, attempts = conic.solve(q, key=("distance", g.m, with_origin))
         forces = _forces(x, g.m) if ok else None
         multiplier = z[2:8] if ok else None
     if not ok:
@@ -308,7 +377,7 @@ def ray_length(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
     conic.friction_cones()
     q = np.zeros(conic.n_var)
     q[k] = -1.0
-    status, ok, x, _, attempts = conic.solve(q)
+    status, ok, x, _, attempts = conic.solve(q, key=("ray", g.m))
     return SocpResult(float(x[k]) if ok else None, status, ok, _forces(x, g.m) if ok else None, None, path,
                       attempts=attempts)
 
@@ -353,7 +422,7 @@ def force_closure_margin(g: Grasp, path: str = "fast") -> SocpResult:
         conic.friction_cones(slack=k)
         q = np.zeros(conic.n_var)
         q[k] = -1.0
-        status, ok, x, _, attempts = conic.solve(q)
+        status, ok, x, _, attempts = conic.solve(q, key=("margin", g.m))
         infeasible = status == "PrimalInfeasible"
         value = float(x[k]) if ok else None
         forces = _forces(x, g.m) if ok else None

@@ -28,19 +28,24 @@ def wrenches(offsets: np.ndarray, forces: np.ndarray) -> np.ndarray:
     return np.concatenate([forces, torques], axis=-1)
 
 
+def grasp_matrix_of(offsets: np.ndarray) -> np.ndarray:
+    """``G`` from contact offsets ``c_i - z`` of shape ``(..., m, 3)``: ``(..., 6, 3m)``."""
+    r = np.asarray(offsets, dtype=float)
+    m = r.shape[-2]
+    G = np.zeros(r.shape[:-2] + (6, m, 3))
+    eye = np.arange(3)
+    G[..., eye, :, eye] = 1.0                              # force rows: F_i itself
+    G[..., 3, :, 1], G[..., 3, :, 2] = -r[..., 2], r[..., 1]   # torque rows: [r_i]_x F_i
+    G[..., 4, :, 0], G[..., 4, :, 2] = r[..., 2], -r[..., 0]
+    G[..., 5, :, 0], G[..., 5, :, 1] = -r[..., 1], r[..., 0]
+    return G.reshape(r.shape[:-2] + (6, 3 * m))
+
+
 def grasp_matrix(g: AnyGrasp) -> np.ndarray:
     """The grasp matrix ``G`` (``6 x 3m``; ``(n, 6, 3m)`` for a batch) with ``G F = sum_i w_i(F_i)``."""
-    batch = as_batch(g)
-    r = batch.offsets                                     # (n, m, 3)
-    n, m, _ = r.shape
-    cross = np.zeros((n, m, 3, 3))                        # [r]_x, so that [r]_x f = r x f
-    cross[..., 0, 1], cross[..., 0, 2] = -r[..., 2], r[..., 1]
-    cross[..., 1, 0], cross[..., 1, 2] = r[..., 2], -r[..., 0]
-    cross[..., 2, 0], cross[..., 2, 1] = -r[..., 1], r[..., 0]
-    top = np.broadcast_to(np.eye(3), (n, m, 3, 3))
-    blocks = np.concatenate([top, cross], axis=-2)        # (n, m, 6, 3)
-    G = blocks.transpose(0, 2, 1, 3).reshape(n, 6, 3 * m)
-    return G[0] if isinstance(g, Grasp) else G
+    if isinstance(g, Grasp):
+        return grasp_matrix_of(g.offsets)
+    return grasp_matrix_of(as_batch(g).offsets)
 
 
 def adjoint(offsets: np.ndarray, u: np.ndarray) -> np.ndarray:

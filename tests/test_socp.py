@@ -101,6 +101,14 @@ def test_contains_ball_certifies_the_inner_polytope() -> None:
     assert res.extra["contained"] is False and not res.extra["members"][0]
 
 
+@pytest.fixture
+def fresh_solvers():
+    """Fault injection replaces Clarabel's solver class: no persistent solver may outlive it."""
+    socp.reset_solvers()
+    yield
+    socp.reset_solvers()
+
+
 class _FakeSolution:
     def __init__(self, status: str, n: int, m: int) -> None:
         import clarabel
@@ -110,12 +118,15 @@ class _FakeSolution:
 
 
 @pytest.mark.parametrize("status", ["InsufficientProgress", "NumericalError", "MaxIterations", "AlmostSolved"])
-def test_solver_failures_are_reported_not_turned_into_numbers(monkeypatch, status: str) -> None:
+def test_solver_failures_are_reported_not_turned_into_numbers(monkeypatch, fresh_solvers, status: str) -> None:
     import clarabel
 
     class Failing:
         def __init__(self, P, q, A, b, cones, settings) -> None:
             self.shape = (A.shape[1], A.shape[0])
+
+        def update(self, **data) -> None:
+            pass
 
         def solve(self):
             return _FakeSolution(status, *self.shape)
@@ -131,7 +142,7 @@ def test_solver_failures_are_reported_not_turned_into_numbers(monkeypatch, statu
     assert socp.contains_wrench(g, np.zeros(6)).extra["contained"] is None
 
 
-def test_a_failed_first_attempt_is_retried_and_recorded(monkeypatch) -> None:
+def test_a_failed_first_attempt_is_retried_and_recorded(monkeypatch, fresh_solvers) -> None:
     import clarabel
 
     real = clarabel.DefaultSolver
@@ -141,6 +152,9 @@ def test_a_failed_first_attempt_is_retried_and_recorded(monkeypatch) -> None:
         calls.append(settings.tol_gap_abs)
         if len(calls) == 1:
             class Once:
+                def update(self, **data) -> None:
+                    pass
+
                 def solve(self):
                     return _FakeSolution("InsufficientProgress", A.shape[1], A.shape[0])
             return Once()
