@@ -38,9 +38,10 @@ class RejectionResult:
 
     ``unstable[k]`` is True only with a witness ``witness[k]`` (``|u| <= 1``) whose
     ``h_S`` re-checked negative; ``q_upper[k] = h_S(u / |u|)`` is then an upper bound on
-    ``q < 0`` (``nan`` where not rejected).  ``q_lower[k] = -|x|`` is a lower bound on ``q``
-    where the min-norm method found a point ``x`` of ``S`` within its tolerance of the origin
-    (``nan`` elsewhere): such a grasp has ``q`` too close to zero, or above it, to reject.
+    ``q < 0`` (``nan`` where not rejected).  ``q_lower[k]`` is a lower bound on ``q`` where the
+    min-norm method holds the origin (nearly) in ``S``: ``0`` for a pinch (``pinch_pairs``),
+    ``-|x|`` where it found a point ``x`` of ``S`` within its tolerance of the origin; ``nan``
+    elsewhere.  Such a grasp has ``q`` too close to zero, or above it, to reject.
     ``iterations[k]`` counts the evaluations of ``h_S`` spent on grasp ``k``.
     """
 
@@ -203,6 +204,28 @@ def _minor_cycles(gram: np.ndarray, corral: np.ndarray, weight: np.ndarray) -> N
         pending = idx
 
 
+def pinch_pairs(batch) -> np.ndarray:
+    """For each grasp, whether two of its contacts pinch: the line joining them lies in both cones.
+
+    Then ``f = +-(c_j - c_i)`` (squeezing or spreading) is in ``K_i``, ``-f`` in ``K_j``, and their wrenches cancel
+    (the torques ``(c_i - z) x f + (c_j - z) x (-f) = (c_i - c_j) x f`` vanish), so the origin is
+    in ``S`` and ``q >= 0``: no witness can exist.  The cone test keeps a ``1e-12`` margin.
+    """
+    c, n = batch.contacts, batch.normals
+    found = np.zeros(len(batch), dtype=bool)
+    cos_cone = 1.0 / np.sqrt(1.0 + batch.mu ** 2)
+    for i in range(batch.m):
+        for j in range(i + 1, batch.m):
+            d = c[:, j] - c[:, i]
+            length = np.sqrt(np.einsum("ij,ij->i", d, d))
+            d = d / np.where(length > 0, length, 1.0)[:, None]
+            along_i, along_j = np.einsum("ij,ij->i", d, n[:, i]), np.einsum("ij,ij->i", d, n[:, j])
+            squeeze = (along_i >= cos_cone + 1e-12) & (-along_j >= cos_cone + 1e-12)   # f = +d at c_i
+            spread = (-along_i >= cos_cone + 1e-12) & (along_j >= cos_cone + 1e-12)    # f = -d at c_i
+            found |= (squeeze | spread) & (length > 0)
+    return found
+
+
 def _gilbert_phase(work: _Working, max_iter: int, out: _Outcome, x: np.ndarray) -> np.ndarray:
     """Gilbert's min-norm-point iteration on ``S(g)``: ``x <- argmin |.|`` on the segment ``[x, s]``.
 
@@ -230,7 +253,7 @@ def _gilbert_phase(work: _Working, max_iter: int, out: _Outcome, x: np.ndarray) 
     return x
 
 
-def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: int = 10,
+def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: int = 20,
                    inside_tol: float = 1e-9) -> None:
     """Min-norm point of ``S(g)``: Gilbert steps, then Wolfe's algorithm (GJK with the support
     point of Lemma 3.5 as its oracle) for the grasps still open; fills ``out`` in place.
@@ -307,11 +330,12 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
     out = _Outcome(np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan))
     frames = contact_frames(batch.offsets, batch.normals)
     threshold = REJECT_MARGIN * _scale(batch)
-    work = _Working(frames, batch.mu, threshold, np.arange(n))
     if method == "paper":
-        _paper_phase(work, int(max_iter), out)
+        _paper_phase(_Working(frames, batch.mu, threshold, np.arange(n)), int(max_iter), out)
     else:
-        _minnorm_phase(work, int(max_iter), out)
+        pinched = pinch_pairs(batch)                    # q >= 0 in closed form: nothing to search
+        out.q_lower[pinched] = 0.0
+        _minnorm_phase(_Working(frames, batch.mu, threshold, np.flatnonzero(~pinched)), int(max_iter), out)
     # Re-check every witness with the closed form, independently of how it was found.
     q_upper = np.full(n, np.nan)
     rows = np.flatnonzero(out.unstable)

@@ -114,3 +114,31 @@ def test_bad_arguments(kwargs, field) -> None:
         reject_unstable(sample_grasps(2), **kwargs)
     with pytest.raises(InvalidGraspError, match="^restarts"):
         upper_bound(sample_grasps(2), restarts=0)
+
+
+@given(pinch_grasps(extra=1))
+def test_pinch_pairs_are_found_and_hold_the_origin(g) -> None:
+    """``pinch_pairs`` flags the pinch, and the pinch forces ``+-f`` along the line sum to the zero wrench."""
+    from graspq_verify.grasp import as_batch
+    from graspq_verify.subgradient import pinch_pairs
+    from graspq_verify.wrench import grasp_matrix
+
+    assert pinch_pairs(as_batch(g))[0]
+    d = g.contacts[1] - g.contacts[0]
+    F = np.zeros((g.m, 3))
+    F[0], F[1] = d, -d                                  # squeezing: contact 0 pushes towards contact 1
+    np.testing.assert_allclose(grasp_matrix(g) @ F.ravel(), 0.0, atol=1e-12)
+    assert reject_unstable(g).q_lower[0] == 0.0
+
+
+def test_spreading_pinch_is_found() -> None:
+    """Two contacts pushing apart (normals facing away from each other) also cancel."""
+    from graspq_verify import Grasp
+    from graspq_verify.grasp import as_batch
+    from graspq_verify.subgradient import pinch_pairs
+
+    g = Grasp([[1, 0, 0], [-1, 0, 0], [0, 0, 1]], [[1, 0, 0], [-1, 0, 0], [0, 0, -1]], 0.3)
+    assert pinch_pairs(as_batch(g))[0]
+    assert not reject_unstable(g).unstable[0]
+    far = Grasp([[1, 0, 0], [-1, 0, 0], [0, 0, 1]], [[0, 1, 0], [0, 1, 0], [0, 0, -1]], 0.3)
+    assert not pinch_pairs(as_batch(far))[0]
