@@ -7,6 +7,8 @@ from __future__ import annotations
 
 from . import socp
 from .bounds import contact_radius, error_bound, grasp_distance, lipschitz_constant
+from .bracket import Bracket, exact_bracket
+from .certify import Certificate, certify, check_certificate, verify_certificate
 from .cones import friction_edges, rotation_to_normal
 from .errors import HullError, InvalidGraspError
 from .grasp import Grasp, GraspBatch
@@ -24,5 +26,6 @@ __all__ = [
     "support_function", "support_subgradient", "grasp_matrix",
     "friction_edges", "rotation_to_normal",
     "error_bound", "lipschitz_constant", "grasp_distance", "contact_radius",
+    "exact_bracket", "Bracket", "certify", "Certificate", "check_certificate", "verify_certificate",
     "sample_grasps", "socp", "__version__",
 ]

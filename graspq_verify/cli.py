@@ -14,8 +14,9 @@ import numpy as np
 
 from . import __version__
 from .bounds import contact_radius, error_bound, lipschitz_constant
+from .certify import certify, check_certificate
 from .errors import InvalidGraspError
-from .grasp import GraspBatch
+from .grasp import Grasp, GraspBatch
 from .hull import hull_quality
 
 EXIT_OK, EXIT_NOT_STABLE, EXIT_BAD_INPUT = 0, 1, 2
@@ -57,6 +58,31 @@ def _quality(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _certify(args: argparse.Namespace) -> int:
+    g = Grasp.load(args.file)
+    if not (args.tol > 0):
+        raise InvalidGraspError("tol", f"must be > 0, got {args.tol}")
+    cert = certify(g, tol=args.tol)
+    checks = check_certificate(g, cert)
+    if args.json:
+        print(cert.to_json())
+    else:
+        print(f"verdict: {cert.verdict}" + (f"  ({cert.reason})" if cert.reason else ""))
+        print(f"q in [{cert.q_lower:.9g}, {cert.q_upper:.9g}]  (width {cert.q_upper - cert.q_lower:.2g}, "
+              f"tolerance {cert.tolerance:g}; method {cert.method})")
+        print(f"Q in [{cert.Q_lower:.9g}, {cert.Q_upper:.9g}]")
+        if cert.certified_radius > 0:
+            kind = "force closure" if cert.verdict == "stable" else "q < 0"
+            print(f"certified radius {cert.certified_radius:.6g}: every grasp g' with d(g, g') < it keeps {kind} "
+                  f"(Theorem 3.6, L = {cert.lipschitz_constant:.6g})")
+        print("classical: " + ", ".join(f"Q_{l}^- = {v:.6g} (Err {cert.error_bound[l]:.3g})"
+                                       for l, v in cert.quality_lower.items()))
+        print(f"checks without a solver: {sum(checks.values())}/{len(checks)} passed")
+        for name, ok in checks.items():
+            print(f"  [{'ok' if ok else 'FAILED'}] {name}")
+    return EXIT_OK if cert.verdict == "stable" else EXIT_NOT_STABLE
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="graspq-verify", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"graspq-verify {__version__}")
@@ -69,6 +95,14 @@ def build_parser() -> argparse.ArgumentParser:
     q.add_argument("--mu", type=float, default=None, help="override the friction coefficient")
     q.add_argument("--json", action="store_true", help="machine-readable output")
     q.set_defaults(run=_quality)
+    c = sub.add_parser("certify", help="certify one grasp: verdict, q bracket, certified radius, evidence",
+                       description="Bracket the signed quality q to --tol, gather evidence that re-checks without a "
+                                   "solver, and print the verdict. Exit 0 stable, 1 not stable or undecided, "
+                                   "2 bad input.")
+    c.add_argument("file", help="grasp JSON with keys contacts, normals, mu, center_of_mass")
+    c.add_argument("--tol", type=float, default=1e-6, help="width of the q bracket (default 1e-6)")
+    c.add_argument("--json", action="store_true", help="print the certificate as JSON")
+    c.set_defaults(run=_certify)
     return parser
 
 

@@ -52,7 +52,9 @@ SETTINGS = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9, "max_ite
 #: the same without equilibration.  Every attempt's status is kept in ``SocpResult.attempts``.
 RETRY_SETTINGS = ({"max_iter": 200}, {"max_iter": 400, "equilibrate_enable": False})
 #: Membership: a wrench is taken to lie in the set when its SOCP distance is at most this.
-MEMBERSHIP_TOL = 1e-8
+#: A zero distance sits at the apex of the distance cone, where Clarabel at 1e-9 tolerances
+#: returns up to ~1e-8 (7.5e-9 measured on the vertices of S_5^- of 22 grasps).
+MEMBERSHIP_TOL = 1e-7
 #: Force-closure margins within this of zero do not decide the sign of ``q``.
 MARGIN_TOL = 1e-8
 #: ``rank G`` counts singular values above this fraction of the largest.

@@ -1,0 +1,288 @@
+"""A certified bracket ``lower <= q <= upper`` on the signed quality, closed to a tolerance.
+
+``q > 0`` is the inscribed radius of a convex body, not a convex program, so it is bracketed:
+
+* below by the inscribed radius of an inner polytope whose vertices lie exactly on the
+  friction circles (``P ⊂ S``, so ``q >= inradius(P)`` when the origin is inside ``P``);
+* above by ``h_S(v)`` at the unit normal ``v`` of ``P``'s facet nearest the origin (any unit
+  direction bounds ``q = min h_S`` from above, Theorem 3.6);
+
+and refined by cutting planes (as in Zheng 2013): each contact's support point in direction
+``v`` (closed form, Lemma 3.5) is added to ``P``, which cuts that facet away.
+
+``q < 0`` (a grasp rejected with a witness, Lemma 3.7) is the negative distance ``-dist(0, S)``,
+a convex program: its primal forces, pushed exactly into the cones, give a point ``x`` of
+``S`` and ``q >= -|x|``; its dual direction ``u`` gives ``q <= h_S(u)``.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+from scipy.spatial import ConvexHull, QhullError
+
+from . import socp
+from .errors import HullError, InvalidGraspError
+from .hull import QHULL_OPTIONS
+from .grasp import Grasp
+from .subgradient import reject_unstable
+from .wrench import contact_frames, grasp_matrix, support_function
+
+#: Default width of the bracket.
+TOLERANCE = 1e-6
+#: Friction-circle points per contact in the first inner polytope.
+INITIAL_ANGLES = 4
+#: Cutting-plane rounds (Qhull builds) before the bracket gives up.
+MAX_ROUNDS = 60
+#: Facets near the nearest one that each round cuts (all of a symmetric family at once).
+FACETS_PER_ROUND = 1
+
+
+@dataclass(frozen=True)
+class Bracket:
+    """``lower <= q <= upper``; ``converged`` when ``upper - lower <= tol`` (else ``reason`` says why not).
+
+    Evidence for a later check without any solver:
+
+    * ``direction``: a unit ``u`` with ``h_S(u) = upper`` (the upper bound);
+    * ``inner_contact``, ``inner_angle``: the inner polytope's vertices
+      ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` (the lower bound when ``lower > 0``);
+    * ``forces``: contact forces in the cones with ``sum <F_i, n_i> = 1`` whose wrench ``x``
+      gives ``lower = -|x|`` (the lower bound when ``lower <= 0``);
+    * ``witness``: a direction with ``h_S < 0`` when the grasp was rejected (``q < 0``).
+    """
+
+    lower: float
+    upper: float
+    converged: bool
+    reason: str
+    method: str
+    direction: Optional[np.ndarray] = None
+    inner_contact: Optional[np.ndarray] = None
+    inner_angle: Optional[np.ndarray] = None
+    forces: Optional[np.ndarray] = None
+    witness: Optional[np.ndarray] = None
+    rounds: int = 0
+    solver_status: tuple = field(default_factory=tuple)
+
+    @property
+    def width(self) -> float:
+        return self.upper - self.lower
+
+
+def circle_points(frames: np.ndarray, mu: float, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Wrenches of friction-circle points: ``Z_i0 + mu (cos a Z_i1 + sin a Z_i2)`` with ``Z = contact_frames``."""
+    z = frames[contact]
+    return z[:, 0] + mu * (np.cos(angle)[:, None] * z[:, 1] + np.sin(angle)[:, None] * z[:, 2])
+
+
+def into_cones(g: Grasp, forces: np.ndarray) -> np.ndarray:
+    """Contact forces moved exactly into the friction cones and rescaled to ``sum <F_i, n_i> = 1``.
+
+    A solver's forces satisfy the cones only to its tolerance; shrinking each tangential part to
+    ``mu <F_i, n_i>`` (and a negative normal part to zero) makes ``G F`` a point of ``S`` itself.
+    """
+    F = np.asarray(forces, dtype=float).reshape(g.m, 3)
+    fn = np.maximum(np.sum(F * g.normals, axis=1), 0.0)
+    ft = F - np.sum(F * g.normals, axis=1)[:, None] * g.normals
+    norm_t = np.linalg.norm(ft, axis=1)
+    scale = np.where(norm_t > g.mu * fn, g.mu * fn / np.where(norm_t > 0, norm_t, 1.0), 1.0)
+    F = fn[:, None] * g.normals + scale[:, None] * ft
+    total = np.sum(fn)
+    if not total > 0:
+        raise ValueError("forces with no normal component")
+    return F / total
+
+
+def _unit(v: np.ndarray) -> np.ndarray:
+    return v / np.linalg.norm(v)
+
+
+def _negative_bracket(g: Grasp, witness: np.ndarray, tol: float) -> Bracket:
+    """``q < 0``: the SOCP distance ``dist(0, S)``, checked through the closed form."""
+    res = socp.distance_to_wrench_set(g)
+    h_witness = support_function(g, _unit(witness))
+    if not res.optimal:
+        return Bracket(-np.inf, h_witness, False, f"distance SOCP ended {res.status}", "socp-distance",
+                       direction=_unit(witness), witness=witness, solver_status=res.attempts)
+    forces = into_cones(g, res.forces)
+    lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
+    direction, upper = _unit(witness), h_witness
+    if res.dual is not None:
+        h_dual = support_function(g, res.dual)
+        if h_dual < upper:
+            direction, upper = res.dual, h_dual
+    converged = upper - lower <= tol
+    reason = "" if converged else f"distance bracket {upper - lower:.3g} wider than {tol:g}"
+    return Bracket(lower, upper, converged, reason, "socp-distance", direction=direction, forces=forces,
+                   witness=witness, solver_status=res.attempts)
+
+
+def _flat_upper(g: Grasp, points: np.ndarray) -> tuple:
+    """A flat ``S`` (affine rank < 6) lies in a hyperplane; its normal ``u`` gives ``q <= min h_S(+-u)``."""
+    _, _, vt = np.linalg.svd(points, full_matrices=True)
+    u = vt[-1]
+    hp, hm = support_function(g, u), support_function(g, -u)
+    return (hp, u) if hp <= hm else (hm, -u)
+
+
+def _initial_angles(m: int, k: int) -> tuple:
+    """``k`` angles per contact, each contact's set turned by a golden-ratio offset.
+
+    Exactly symmetric starting points (the same angles on every circle of a symmetric grasp)
+    give Qhull many coplanar facets; the offsets keep the points exact and in general position.
+    """
+    offset = (np.arange(m) * 0.6180339887498949) % 1.0
+    contact = np.repeat(np.arange(m), k)
+    angle = 2 * np.pi * (np.tile(np.arange(k), m) + np.repeat(offset, k)) / k
+    return contact, angle
+
+
+def supporting_facets(points: np.ndarray) -> Optional[tuple]:
+    """Facet distances ``lambda_k`` and unit normals of ``conv(points)``, checked to support it.
+
+    Only option sets that keep facets exact are used (Qhull's default, then ``C-0``): never the
+    wide merges of ``Q12`` or the joggle of ``QJ``.  Every facet is then checked to be a
+    supporting hyperplane: the largest ``<p_j, v_k> - lambda_k`` over all points and facets is
+    subtracted from the distances, so that ``min_k lambda_k`` stays a lower bound of the
+    inscribed radius.  Returns None for a flat point set; raises ``HullError`` if Qhull fails
+    or a facet is off by more than ``1e-9``.
+    """
+    for opts in (None, "Qx C-0"):
+        try:
+            eq = ConvexHull(points, qhull_options=opts).equations
+        except QhullError as exc:
+            if "QH6154" in str(exc):
+                return None
+            continue
+        normals = eq[:, :-1] / np.linalg.norm(eq[:, :-1], axis=1, keepdims=True)
+        lam = -eq[:, -1] / np.linalg.norm(eq[:, :-1], axis=1)
+        slack = float(np.max(points @ normals.T - lam))
+        if slack > 1e-9:
+            raise HullError(f"a Qhull facet misses a point by {slack:.3g}: the hull is not reliable")
+        return lam - max(slack, 0.0), normals
+    raise HullError("Qhull failed on the inner polytope under every exact option set")
+
+
+class _InnerHull:
+    """The inner polytope's facets, rebuilt from its exact points whenever points are added.
+
+    (Qhull's incremental mode is not used: after a precision error in ``add_points`` it can end
+    the whole process.)
+    """
+
+    def __init__(self, points: np.ndarray) -> None:
+        self.points = points
+        self.lam: Optional[np.ndarray] = None
+        self.normals: Optional[np.ndarray] = None
+        self.flat = False
+        self._rebuild()
+
+    def _rebuild(self) -> None:
+        facets = supporting_facets(self.points)
+        if facets is None:
+            self.flat = True
+        else:
+            self.lam, self.normals = facets
+
+    def add(self, new: np.ndarray) -> None:
+        """Add points; on a Qhull failure the polytope (and its facets) stay as they were."""
+        before = self.points
+        self.points = np.concatenate([self.points, new])
+        try:
+            self._rebuild()
+        except HullError:
+            self.points = before
+            raise
+
+    def nearest_facets(self, band: float, most: int) -> tuple:
+        """Distances and unit normals of the facets within ``band`` of the nearest (at most ``most``)."""
+        order = np.argsort(self.lam)[:most]
+        order = order[self.lam[order] <= self.lam[order[0]] + band]
+        return self.lam[order], self.normals[order]
+
+
+def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int) -> Bracket:
+    """Cutting planes on an inner polytope of circle points (``q`` near or above zero)."""
+    frames = contact_frames(g.offsets[None], g.normals[None])[0]          # (m, 3, 6)
+    contact, angle = _initial_angles(g.m, INITIAL_ANGLES)
+    upper, direction = np.inf, None
+    lower, rounds = floor, 0
+    try:
+        inner = _InnerHull(circle_points(frames, g.mu, contact, angle))
+    except HullError as exc:
+        return Bracket(lower, upper, False, str(exc), "cutting-plane", None, contact, angle)
+    if inner.flat:
+        upper, direction = _flat_upper(g, inner.points)
+        converged = upper - lower <= tol
+        return Bracket(lower, upper, converged, "" if converged else "flat wrench set", "flat", direction,
+                       contact, angle)
+    for rounds in range(1, max_rounds + 1):
+        gap = upper - lower if np.isfinite(upper - lower) else np.inf
+        radii, normals = inner.nearest_facets(min(0.5 * gap, 1.0), FACETS_PER_ROUND)
+        h = support_function(g, normals)                                # (k,): upper bounds on q
+        best = int(np.argmin(h))
+        if h[best] < upper:
+            upper, direction = float(h[best]), normals[best]
+        lower = max(lower, float(radii[0]))
+        if upper - lower <= tol:
+            return Bracket(lower, upper, True, "", "cutting-plane", direction, contact, angle, rounds=rounds)
+        # each contact's support point in each facet's normal; only those beyond their facet cut it
+        y = np.einsum("mkj,fj->fmk", frames, normals)                   # (k, m, 3): <Z_ik, v_f>
+        new_angle = np.arctan2(y[..., 2], y[..., 1])                      # (k, m)
+        new_contact = np.broadcast_to(np.arange(g.m), new_angle.shape)
+        new = circle_points(frames, g.mu, new_contact.ravel(), new_angle.ravel()).reshape(len(normals), g.m, 6)
+        cuts = (np.einsum("fmj,fj->fm", new, normals) > radii[:, None] + 1e-12).ravel()
+        new, new_contact, new_angle = new.reshape(-1, 6)[cuts], new_contact.ravel()[cuts], new_angle.ravel()[cuts]
+        _, first = np.unique(np.round(new, 12), axis=0, return_index=True)
+        fresh = np.zeros(len(new), dtype=bool)
+        fresh[first] = True
+        if len(new):
+            fresh &= np.min(np.linalg.norm(inner.points[:, None] - new[None], axis=2), axis=0) > 1e-12
+        if not np.any(fresh):
+            break
+        try:
+            inner.add(new[fresh])
+        except HullError as exc:
+            # the evidence stays the last polytope whose facets were checked: it gave ``lower``
+            return Bracket(lower, upper, False, str(exc), "cutting-plane", direction, contact, angle, rounds=rounds)
+        contact = np.concatenate([contact, new_contact[fresh]])
+        angle = np.concatenate([angle, new_angle[fresh]])
+    return Bracket(lower, upper, False, f"{rounds} cutting-plane rounds left a gap of {upper - lower:.3g}",
+                   "cutting-plane", direction, contact, angle, rounds=rounds)
+
+
+def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS) -> Bracket:
+    """``lower <= q <= upper`` with ``upper - lower <= tol`` unless ``converged`` is False (``reason``).
+
+    A grasp that the min-norm rejection proves unstable is bracketed by the SOCP distance;
+    every other grasp by cutting planes.  While the inner polytope does not hold the origin,
+    the min-norm method's point of ``S`` near the origin bounds ``q`` from below; in the end
+    such a lower bound is taken from the SOCP distance's forces, which a check can re-verify.
+    """
+    if not isinstance(g, Grasp):
+        raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
+    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not np.isfinite(tol) or tol <= 0:
+        raise InvalidGraspError("tol", f"must be a positive number, got {tol!r}")
+    rejection = reject_unstable(g, max_iter=1000)
+    if rejection.unstable[0]:
+        return _negative_bracket(g, rejection.witness[0], tol)
+    floor = float(rejection.q_lower[0]) if np.isfinite(rejection.q_lower[0]) else -np.inf
+    result = _cutting_plane(g, tol, floor, max_rounds)
+    if result.lower > 0:
+        return result
+    # The lower bound is not the inner polytope's: replace it by a re-checkable one.
+    res = socp.distance_to_wrench_set(g)
+    if not res.optimal:
+        return Bracket(-np.inf, result.upper, False, f"distance SOCP ended {res.status}", result.method,
+                       result.direction, result.inner_contact, result.inner_angle, rounds=result.rounds,
+                       solver_status=res.attempts)
+    forces = into_cones(g, res.forces)
+    lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
+    converged = result.upper - lower <= tol
+    reason = "" if converged else (result.reason or f"bracket {result.upper - lower:.3g} wider than {tol:g}")
+    return Bracket(lower, result.upper, converged, reason, result.method + "+socp-distance", result.direction,
+                   result.inner_contact, result.inner_angle, forces, rounds=result.rounds,
+                   solver_status=res.attempts)
