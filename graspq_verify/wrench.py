@@ -99,7 +99,10 @@ def support_point(offsets: np.ndarray, normals: np.ndarray, mu: np.ndarray, u: n
     n_sel = np.take_along_axis(np.broadcast_to(normals[:, None], v.shape), take, axis=2)[:, :, 0]
     r_sel = np.take_along_axis(np.broadcast_to(offsets[:, None], v.shape), take, axis=2)[:, :, 0]
     vt_sel = np.take_along_axis(vt, take, axis=2)[:, :, 0]
-    norm_sel = np.take_along_axis(vt_norm, index[..., None], axis=2)[..., 0]
+    # a second projection: when v is nearly parallel to n the first leaves a normal part of
+    # relative size eps / |v_t|, which would lift the support point off the circle's plane
+    vt_sel = vt_sel - np.einsum("nki,nki->nk", vt_sel, n_sel)[..., None] * n_sel
+    norm_sel = np.linalg.norm(vt_sel, axis=-1)
     # A tangential part at round-off level carries no direction: treat it as zero.
     smooth = norm_sel > 1e-13 * (1.0 + np.linalg.norm(v, axis=-1).max(axis=-1))
     with np.errstate(invalid="ignore", divide="ignore"):

@@ -56,3 +56,12 @@ def test_support_function_is_positively_homogeneous() -> None:
     g = sample_grasps(1, seed=4)[0]
     u = np.random.default_rng(3).standard_normal((10, 6))
     np.testing.assert_allclose(support_function(g, 3.5 * u), 3.5 * support_function(g, u), rtol=1e-12)
+
+
+def test_support_point_when_v_is_nearly_parallel_to_n() -> None:
+    """Found by Hypothesis: ``v`` within 1e-6 of ``n`` made the tangent lose orthogonality to ``n``."""
+    n = np.array([[1, 0, 0], [1, 0, 0], [1, 1e-6, 0.0]])
+    g = Grasp(np.zeros((3, 3)), n / np.linalg.norm(n, axis=1, keepdims=True), 1.0)
+    u = np.eye(6)[0]
+    s = support_subgradient(g, u)
+    assert s @ u == pytest.approx(support_function(g, u), abs=1e-15)
