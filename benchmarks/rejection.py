@@ -60,8 +60,11 @@ def main() -> None:
 
     u_prime = build_u_prime(args.n, args.seed)
     t_q8, _ = best_time(lambda: quality_lower(u_prime, 8), 1)
+    part = u_prime.subset(np.arange(min(2000, len(u_prime))))
+    t_serial = best_time(lambda: quality_lower(part, 8, workers=1), 1)[0] * len(u_prime) / len(part)
     print(f"U': {len(u_prime)} grasps of D(2), m = 3, mu = 1 with Q_20^- = 0 (seed {args.seed})")
-    print(f"naive Q_8^- on U' (thread pool): {t_q8:.2f} s  ({1e3 * t_q8 / len(u_prime):.3f} ms per grasp)")
+    print(f"naive Q_8^- on U' (thread pool): {t_q8:.2f} s  ({1e3 * t_q8 / len(u_prime):.3f} ms per grasp); "
+          f"one thread: {t_serial:.2f} s (from {len(part)} grasps)")
     print("paper (Fig. 7): 97% of U' rejected in 0.086 s per 10 000 grasps, ~140x faster than Q_8^-\n")
 
     reference = reject_unstable(u_prime, max_iter=1000, method="minnorm")
@@ -72,12 +75,13 @@ def main() -> None:
           f"certified q >= -1e-9 scale {100 * near_zero.mean():.2f}%, unknown {100 * unknown.mean():.2f}%")
     print(f"coverage of q < -1e-6 is at least {100 * rejected.sum() / max(1, rejected.sum() + unknown.sum()):.3f}%\n")
 
-    print(f"{'method':>8} {'N':>5} {'rejected %':>11} {'time s':>9} {'x Q_8':>8} {'mean iter':>10}")
+    print(f"{'method':>8} {'N':>5} {'rejected %':>11} {'time s':>9} {'x Q_8':>8} {'x Q_8 1 thread':>15} "
+          f"{'mean iter':>10}")
     for method in ("paper", "minnorm"):
         for budget in args.budgets:
             t, result = best_time(lambda: reject_unstable(u_prime, max_iter=budget, method=method), args.repeats)
             print(f"{method:>8} {budget:>5} {100 * result.unstable.mean():>11.2f} {t:>9.4f} {t_q8 / t:>8.0f} "
-                  f"{result.iterations.mean():>10.1f}")
+                  f"{t_serial / t:>15.0f} {result.iterations.mean():>10.1f}")
 
 
 if __name__ == "__main__":

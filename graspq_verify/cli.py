@@ -83,6 +83,78 @@ def _certify(args: argparse.Namespace) -> int:
     return EXIT_OK if cert.verdict == "stable" else EXIT_NOT_STABLE
 
 
+def _evaluate(args: argparse.Namespace) -> int:
+    from .pipeline import evaluate
+
+    batch = GraspBatch.load(args.file)
+    if args.mu is not None:
+        batch = GraspBatch(batch.contacts, batch.normals, args.mu, batch.center_of_mass)
+    if args.out is not None and not args.out.endswith((".npz", ".csv")):
+        raise InvalidGraspError("out", f"must end in .npz or .csv, got {args.out!r}")
+    bar = None
+    if len(batch) >= 2000 or args.certified:
+        from tqdm import tqdm
+
+        bar = tqdm(total=len(batch) * (2 if args.certified else 1), unit="grasp", desc="evaluate",
+                   file=sys.stderr, leave=False)
+    result = evaluate(batch, args.edges, certified=args.certified, progress=None if bar is None else bar.update)
+    if bar is not None:
+        bar.close()
+    columns = {"Q_lower": result.values, "decided_by": result.decided_by.astype(str)}
+    if args.certified:
+        columns.update(q_lower=result.lower, q_upper=result.upper, converged=result.converged)
+    if args.out is not None:
+        if args.out.endswith(".npz"):
+            np.savez(args.out, edges=args.edges, **columns)
+        else:
+            names = list(columns)
+            with open(args.out, "w") as fh:
+                fh.write(",".join(names) + "\n")
+                for k in range(len(batch)):
+                    fh.write(",".join(repr(float(columns[c][k])) if c != "decided_by" else columns[c][k]
+                                      for c in names) + "\n")
+    summary = {"grasps": len(batch), "edges": args.edges, "stable": int(np.sum(result.values > 0)),
+               "decided_by": result.counts, "seconds": {k: round(v, 4) for k, v in result.timings.items()}}
+    if args.certified:
+        summary["brackets_closed"] = int(np.sum(result.converged))
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"{summary['grasps']} grasps, Q_{args.edges}^- > 0 for {summary['stable']}")
+        print("decided by: " + ", ".join(f"{k} {v}" for k, v in result.counts.items()))
+        print("seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in result.timings.items()))
+        if args.certified:
+            print(f"certified brackets closed: {summary['brackets_closed']} of {len(batch)}")
+        if args.out is not None:
+            print(f"wrote {args.out}")
+    return EXIT_OK
+
+
+def _bench(args: argparse.Namespace) -> int:
+    from . import benchmark
+
+    n = 400 if args.quick else 4000
+    edges = (3, 8, 20) if args.quick else range(3, 21)
+    print(f"(a) pipeline vs naive Q_l^- on {n} grasps of D(2), same thread pool (Figs. 8-10)")
+    rows = benchmark.pipeline_table(n=n, edges=edges, seed=args.seed)
+    print(benchmark.format_rows(rows, ["mu", "edges", "naive_s", "pipeline_s", "speedup", "equal", "stable_pct",
+                                       "witness", "polytope", "qhull"]))
+    errors = benchmark.error_table(n=60 if args.quick else 400, seed=args.seed,
+                                   edges=(3, 8, 20) if args.quick else range(3, 21),
+                                   restarts=(5,) if args.quick else (5, 10, 20))
+    print(f"\n(b) errors against the certified Q on {errors['grasps']} grasps "
+          f"({errors['not_closed']} brackets not closed, left out) (Figs. 5-6)")
+    print(benchmark.format_rows(errors["lower"], ["edges", "mean", "std", "worst", "seconds"]))
+    print(benchmark.format_rows(errors["upper"], ["restarts", "mean", "std", "worst", "seconds"]))
+    sizes = (1000, 4000) if args.quick else (1000, 10000, 100000)
+    print("\n(c) growth with the batch size and the number of contacts (pipeline, l = 8)")
+    print(benchmark.format_rows(benchmark.scaling_table(sizes=sizes, contacts=(3, 5) if args.quick else (3, 4, 6, 8),
+                                                        seed=args.seed),
+                                ["grasps", "contacts", "seconds", "us_per_grasp", "peak_MB", "witness", "polytope",
+                                 "qhull"]))
+    return EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="graspq-verify", description=__doc__.splitlines()[0])
     parser.add_argument("--version", action="version", version=f"graspq-verify {__version__}")
@@ -103,6 +175,22 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("--tol", type=float, default=1e-6, help="width of the q bracket (default 1e-6)")
     c.add_argument("--json", action="store_true", help="print the certificate as JSON")
     c.set_defaults(run=_certify)
+    e = sub.add_parser("evaluate", help="Q_l^- of a batch, rejecting provably zero grasps first",
+                       description="The pipeline: witnesses on the circular cones, separation of the edge polytope, "
+                                   "Qhull on the rest; values equal the naive Q_l^-.")
+    e.add_argument("file", help="batch .npz or .json with keys contacts, normals, mu, center_of_mass")
+    e.add_argument("--edges", type=int, default=8, help="edges per friction cone (default 8)")
+    e.add_argument("--mu", type=float, default=None, help="override the friction coefficient")
+    e.add_argument("--certified", action="store_true", help="also bracket q for every grasp (slow)")
+    e.add_argument("--out", default=None, help="write per-grasp results to .npz or .csv")
+    e.add_argument("--json", action="store_true", help="machine-readable summary")
+    e.set_defaults(run=_evaluate)
+    b = sub.add_parser("bench", help="run the benchmark suite and print its tables",
+                       description="Pipeline vs naive Q_l^- (Figs. 8-10), errors against the certified Q (Figs. 5-6), "
+                                   "growth with size; every ratio measured in this run.")
+    b.add_argument("--quick", action="store_true", help="small sizes (about a minute)")
+    b.add_argument("--seed", type=int, default=0)
+    b.set_defaults(run=_bench)
     return parser
 
 

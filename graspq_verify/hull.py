@@ -111,20 +111,30 @@ def _affine_ranks(points: np.ndarray) -> np.ndarray:
     return np.sum(sv > RANK_TOLERANCE * sv[:, :1], axis=1)
 
 
-def thread_map(fn: Callable[[int], Any], n: int, workers: Optional[int] = None) -> list:
-    """``[fn(i) for i in range(n)]`` on a thread pool (Qhull releases the GIL)."""
+def thread_map(fn: Callable[[int], Any], n: int, workers: Optional[int] = None,
+               progress: Optional[Callable[[int], Any]] = None) -> list:
+    """``[fn(i) for i in range(n)]`` on a thread pool (Qhull releases the GIL).
+
+    ``progress``, if given, is called with 1 as each item finishes (e.g. ``tqdm.update``).
+    """
     workers = os.cpu_count() or 1 if workers is None else int(workers)
+    run = fn if progress is None else (lambda i: (fn(i), progress(1))[0])
     if workers <= 1 or n < 2:
-        return [fn(i) for i in range(n)]
+        return [run(i) for i in range(n)]
     with ThreadPoolExecutor(max_workers=workers) as pool:
-        return list(pool.map(fn, range(n)))
+        return list(pool.map(run, range(n)))
 
 
 def hull_quality(g: AnyGrasp, edges: int = 8, signed: bool = False, circumscribed: bool = False,
-                 workers: Optional[int] = None) -> HullResult:
+                 workers: Optional[int] = None, progress: Optional[Callable[[int], Any]] = None) -> HullResult:
     """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, with rank and method."""
     edges = check_edges(edges)
-    points = polytope_wrenches(g, edges, circumscribed)
+    return facet_margins(polytope_wrenches(g, edges, circumscribed), signed, workers, progress)
+
+
+def facet_margins(points: np.ndarray, signed: bool = False, workers: Optional[int] = None,
+                  progress: Optional[Callable[[int], Any]] = None) -> HullResult:
+    """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)`` (``hull_quality``'s core)."""
     ranks = _affine_ranks(points)
     scale = np.linalg.norm(points, axis=-1).max(axis=-1)
     origin = np.zeros(6)
@@ -139,7 +149,7 @@ def hull_quality(g: AnyGrasp, edges: int = 8, signed: bool = False, circumscribe
             rank, method = int(ranks[i]), "flat"
         return (_flat_signed_distance(points[i], rank) if signed else 0.0), method
 
-    out = thread_map(one, len(points), workers)
+    out = thread_map(one, len(points), workers, progress)
     value = np.array([v for v, _ in out], dtype=float)
     value[np.abs(value) <= ROUNDOFF * scale] = 0.0
     if not signed:

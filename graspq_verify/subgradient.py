@@ -24,7 +24,8 @@ import numpy as np
 
 from .errors import InvalidGraspError
 from .grasp import AnyGrasp, as_batch
-from .wrench import contact_frames
+from .cones import friction_edges
+from .wrench import contact_frames, wrenches
 
 #: A witness must satisfy ``h_S(u) < -REJECT_MARGIN * |u| * (1 + mu)(1 + r)``: far above the
 #: round-off of the closed form (~1e-15 of that scale), far below any ``q`` of interest.
@@ -117,6 +118,33 @@ class _Working:
         self.idx, self.frames = self.idx[mask], self.frames[mask]
         self.mu, self.threshold = self.mu[mask], self.threshold[mask]
 
+    def support(self, u: np.ndarray) -> tuple:
+        """``h_S(u)`` and a support point of ``S(g)`` on a friction circle (Lemma 3.5)."""
+        return _evaluate(self.frames, self.mu, u, centre=False)
+
+    def start(self) -> np.ndarray:
+        """A point of ``S``: the mean of the disc centres' wrenches."""
+        return self.frames[:, :, 0, :].mean(axis=1)
+
+
+class _PolytopeWorking(_Working):
+    """The same search on a polytope ``conv(vertices)`` (``S_l^-``): its support point is a vertex."""
+
+    def __init__(self, vertices: np.ndarray, threshold: np.ndarray, idx: np.ndarray) -> None:
+        self.idx, self.vertices, self.threshold = idx, vertices[idx], threshold[idx]
+
+    def keep(self, mask: np.ndarray) -> None:
+        self.idx, self.vertices, self.threshold = self.idx[mask], self.vertices[mask], self.threshold[mask]
+
+    def support(self, u: np.ndarray) -> tuple:
+        values = np.einsum("nkj,nj->nk", self.vertices, u)
+        best = np.argmax(values, axis=1)
+        rows = np.arange(len(u))
+        return values[rows, best], self.vertices[rows, best]
+
+    def start(self) -> np.ndarray:
+        return self.vertices.mean(axis=1)
+
 
 def _paper_phase(work: _Working, max_iter: int, out: _Outcome) -> None:
     """Algorithm 1 on all grasps of ``work`` at once; fills ``out`` in place."""
@@ -204,16 +232,42 @@ def _minor_cycles(gram: np.ndarray, corral: np.ndarray, weight: np.ndarray) -> N
         pending = idx
 
 
+@dataclass(frozen=True)
+class Pinch:
+    """Pinches in closed form, per grasp of a batch.
+
+    ``pinched``: two contacts pinch (see ``pinch_pairs``), so ``0 in S`` and ``q >= 0``.
+    ``direction``: for a pinched grasp, the unit ``u = +-(r_i x d, d)`` (``d`` along the pinch
+    line, ``r_i = c_i - z``), the only candidate supporting direction at the origin: it has
+    ``v_i = v_j = 0``.  ``h`` is ``h_S(u)``: ``h <= 0`` (to round-off) means the origin is on the
+    boundary of ``S`` — ``q = 0`` exactly and ``Q_l^- = 0`` for every ``l`` — while ``h > 0`` for
+    both signs means the pinch sits inside a force-closure grasp.  ``nan`` where not pinched.
+    """
+
+    pinched: np.ndarray
+    direction: np.ndarray
+    h: np.ndarray
+
+
 def pinch_pairs(batch) -> np.ndarray:
     """For each grasp, whether two of its contacts pinch: the line joining them lies in both cones.
 
-    Then ``f = +-(c_j - c_i)`` (squeezing or spreading) is in ``K_i``, ``-f`` in ``K_j``, and their wrenches cancel
-    (the torques ``(c_i - z) x f + (c_j - z) x (-f) = (c_i - c_j) x f`` vanish), so the origin is
-    in ``S`` and ``q >= 0``: no witness can exist.  The cone test keeps a ``1e-12`` margin.
+    Then ``f = +-(c_j - c_i)`` (squeezing or spreading) is in ``K_i``, ``-f`` in ``K_j``, and their
+    wrenches cancel (the torques ``(c_i - z) x f + (c_j - z) x (-f) = (c_i - c_j) x f`` vanish), so
+    the origin is in ``S`` and ``q >= 0``: no witness can exist.  The cone test keeps a ``1e-12`` margin.
     """
-    c, n = batch.contacts, batch.normals
-    found = np.zeros(len(batch), dtype=bool)
+    return pinch_support(batch, directions=False).pinched
+
+
+def pinch_support(batch, directions: bool = True) -> Pinch:
+    """Closed-form pinch test and, for pinched grasps, the supporting direction at the origin (``Pinch``)."""
+    c, n, r = batch.contacts, batch.normals, batch.offsets
+    size = len(batch)
+    found = np.zeros(size, dtype=bool)
+    direction = np.full((size, 6), np.nan)
+    best = np.full(size, np.inf)
     cos_cone = 1.0 / np.sqrt(1.0 + batch.mu ** 2)
+    frames = contact_frames(batch.offsets, batch.normals) if directions else None
     for i in range(batch.m):
         for j in range(i + 1, batch.m):
             d = c[:, j] - c[:, i]
@@ -222,8 +276,18 @@ def pinch_pairs(batch) -> np.ndarray:
             along_i, along_j = np.einsum("ij,ij->i", d, n[:, i]), np.einsum("ij,ij->i", d, n[:, j])
             squeeze = (along_i >= cos_cone + 1e-12) & (-along_j >= cos_cone + 1e-12)   # f = +d at c_i
             spread = (-along_i >= cos_cone + 1e-12) & (along_j >= cos_cone + 1e-12)    # f = -d at c_i
-            found |= (squeeze | spread) & (length > 0)
-    return found
+            here = (squeeze | spread) & (length > 0)
+            found |= here
+            if not directions or not np.any(here):
+                continue
+            u = np.concatenate([np.cross(r[:, i], d), d], axis=1)
+            u /= _norms(u)[:, None]
+            for sign in (1.0, -1.0):
+                h, _ = _evaluate(frames, batch.mu, sign * u, centre=False)
+                better = here & (h < best)
+                best[better] = h[better]
+                direction[better] = sign * u[better]
+    return Pinch(found, direction, np.where(found, best, np.nan))
 
 
 def _gilbert_phase(work: _Working, max_iter: int, out: _Outcome, x: np.ndarray) -> np.ndarray:
@@ -238,7 +302,7 @@ def _gilbert_phase(work: _Working, max_iter: int, out: _Outcome, x: np.ndarray) 
             break
         nx = _norms(x)
         u = -x / np.where(nx > 0, nx, 1.0)[:, None]
-        h, s = _evaluate(work.frames, work.mu, u, centre=False)
+        h, s = work.support(u)
         out.iterations[work.idx] += 1
         neg = (h < -work.threshold) & (nx > 0)
         if np.any(neg):
@@ -267,7 +331,7 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
     """
     if work.idx.size == 0 or max_iter <= 0:
         return
-    x = work.frames[:, :, 0, :].mean(axis=1)              # the mean of the disc centres' wrenches
+    x = work.start()
     first = min(gilbert_iter, max_iter)
     x = _gilbert_phase(work, first, out, x)
     max_iter -= first
@@ -287,7 +351,7 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
         nx = _norms(x)
         inside = nx <= inside_tol * work.threshold / REJECT_MARGIN
         u = -x / np.where(inside, 1.0, nx)[:, None]
-        h, s = _evaluate(work.frames, work.mu, u, centre=False)
+        h, s = work.support(u)
         out.iterations[work.idx] += 1
         neg = (h < -work.threshold) & ~inside
         if np.any(neg):
@@ -381,3 +445,29 @@ def upper_bound(g: AnyGrasp, restarts: int = 5, iters: int = 1000, seed: int = 0
     rows = np.arange(n)
     q_upper = best[rows, j]
     return UpperBoundResult(q_upper, np.maximum(q_upper, 0.0), best_u[rows, j])
+
+
+def reject_polytope(g: AnyGrasp, edges: int, max_iter: int = 400) -> RejectionResult:
+    """Prove that ``S_l^-(g)`` misses the origin: ``u`` with ``max_ij <u, w_ij> < 0``, so ``Q_l^- = 0``.
+
+    The min-norm machinery of ``reject_unstable`` run on the ``m * l`` edge wrenches (the support
+    point of a polytope is its best vertex).  Beyond the circular cones, this also decides the
+    grasps with ``q >= 0`` but ``Q_l^- = 0`` (linearisation loss, pinches).  ``q_upper`` holds
+    ``max_ij <u, w_ij> / |u|`` (an upper bound on ``Q_l^-``'s signed value), ``q_lower`` where the
+    iterate came within tolerance of the origin (``S_l^-`` then holds it, or nearly).
+    """
+    batch = as_batch(g)
+    n = len(batch)
+    out = _Outcome(np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan))
+    vertices = wrenches(batch.offsets, friction_edges(batch.normals, batch.mu, edges)).reshape(n, -1, 6)
+    threshold = REJECT_MARGIN * _scale(batch)
+    _minnorm_phase(_PolytopeWorking(vertices, threshold, np.arange(n)), int(max_iter), out)
+    q_upper = np.full(n, np.nan)
+    rows = np.flatnonzero(out.unstable)
+    if rows.size:                                   # re-check every witness on the vertices
+        u = out.witness[rows]
+        h = np.max(np.einsum("nkj,nj->nk", vertices[rows], u), axis=1)
+        ok = h < -threshold[rows] * _norms(u)
+        out.unstable[rows[~ok]] = False
+        q_upper[rows[ok]] = h[ok] / _norms(u[ok])
+    return RejectionResult(out.unstable, out.witness, q_upper, out.q_lower, out.iterations, "polytope")

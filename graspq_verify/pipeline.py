@@ -1,0 +1,117 @@
+"""Batch evaluation of ``Q_l^-``: reject what is provably zero first, run Qhull on the rest.
+
+The paper's scheme (Section IV, Figs. 8-10) with one more stage:
+
+1. ``reject_unstable`` on the circular cones: a witness ``h_S(u) < 0`` proves ``q < 0``, so the
+   origin is outside ``S ⊇ S_l^-`` and ``Q_l^- = 0``;
+2. pinches in closed form (``pinch_support``): two contacts whose joining line lies in both
+   cones, with the supporting direction ``u`` at the origin: ``h_S(u) ~ 0`` bounds the
+   inscribed radius of ``S_l^- ⊂ S`` by round-off, so ``Q_l^- = 0`` (naive Qhull returns
+   ``+-1e-16`` there, which it reports as 0);
+3. ``reject_polytope`` on the ``m * l`` edge wrenches: ``max_ij <u, w_ij> < 0`` proves the origin
+   is outside ``S_l^-`` itself, so ``Q_l^- = 0`` — this also decides grasps with ``q >= 0`` but
+   ``Q_l^- = 0`` (linearisation loss, most pinches), which stage 1 cannot;
+4. Qhull (``facet_margins``, threads) on the survivors' edge wrenches.
+
+Every value equals the naive ``Q_l^-`` (the same Qhull input where Qhull runs; 0, which naive
+Qhull also returns, where a witness proves it).
+"""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Optional
+
+import numpy as np
+
+from .bracket import exact_bracket
+from .errors import InvalidGraspError
+from .grasp import AnyGrasp, as_batch
+from .cones import check_edges
+from .hull import facet_margins, polytope_wrenches
+from .hull import ROUNDOFF
+from .subgradient import pinch_support, reject_polytope, reject_unstable
+
+METHODS = ("pipeline", "naive")
+#: How each grasp was decided.
+DECIDED_BY = ("witness", "pinch", "polytope", "qhull")
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Values per grasp (``Q_l^-``; with ``certified``, the bracket on ``q`` in ``lower``/``upper``),
+    the stage that decided each grasp, and the seconds spent per stage."""
+
+    values: np.ndarray
+    decided_by: np.ndarray
+    timings: dict
+    edges: int
+    lower: Optional[np.ndarray] = None
+    upper: Optional[np.ndarray] = None
+    converged: Optional[np.ndarray] = None
+    counts: dict = field(default_factory=dict)
+
+
+def evaluate(g: AnyGrasp, edges: int = 8, method: str = "pipeline", certified: bool = False,
+             max_iter: int = 400, workers: Optional[int] = None, progress=None) -> Evaluation:
+    """``Q_l^-`` for every grasp of a batch, equal to the naive value; see the module doc.
+
+    ``method="naive"`` runs Qhull on every grasp (the baseline).  ``certified=True`` adds the
+    certified bracket on ``q`` for every grasp (``exact_bracket``, one grasp at a time).
+    ``progress``, if given, is called with the number of grasps each stage finishes (``n`` in
+    all, ``2 n`` with ``certified``), e.g. ``tqdm.update``.
+    """
+    if method not in METHODS:
+        raise InvalidGraspError("method", f"must be one of {METHODS}, got {method!r}")
+    batch = as_batch(g)
+    edges = check_edges(edges)
+    n = len(batch)
+    points = polytope_wrenches(batch, edges)           # one Qhull input for both methods
+    values = np.zeros(n)
+    decided = np.full(n, "qhull", dtype=object)
+    timings: dict = {}
+    start = time.perf_counter()
+    if method == "naive":
+        values = facet_margins(points, workers=workers, progress=progress).value
+        timings["qhull"] = time.perf_counter() - start
+    else:
+        tick = progress if progress is not None else (lambda k: None)
+        rejected = reject_unstable(batch, max_iter=max_iter).unstable
+        decided[rejected] = "witness"
+        tick(int(rejected.sum()))
+        timings["witness"] = time.perf_counter() - start
+        rest = np.flatnonzero(~rejected)
+        mark = time.perf_counter()
+        if rest.size:
+            pinch = pinch_support(batch.subset(rest))
+            scale = np.linalg.norm(points[rest], axis=-1).max(axis=-1)
+            flat = pinch.pinched & (pinch.h <= 0.1 * ROUNDOFF * scale)
+            decided[rest[flat]] = "pinch"
+            tick(int(flat.sum()))
+            rest = rest[~flat]
+        timings["pinch"] = time.perf_counter() - mark
+        mark = time.perf_counter()
+        if rest.size:
+            separated = reject_polytope(batch.subset(rest), edges, max_iter=max_iter).unstable
+            decided[rest[separated]] = "polytope"
+            tick(int(separated.sum()))
+            rest = rest[~separated]
+        timings["polytope"] = time.perf_counter() - mark
+        mark = time.perf_counter()
+        if rest.size:
+            values[rest] = facet_margins(points[rest], workers=workers, progress=progress).value
+        timings["qhull"] = time.perf_counter() - mark
+    lower = upper = converged = None
+    if certified:
+        mark = time.perf_counter()
+        lower, upper, converged = np.empty(n), np.empty(n), np.zeros(n, dtype=bool)
+        for k in range(n):
+            b = exact_bracket(batch[k])
+            lower[k], upper[k], converged[k] = b.lower, b.upper, b.converged
+            if progress is not None:
+                progress(1)
+        timings["bracket"] = time.perf_counter() - mark
+    timings["total"] = time.perf_counter() - start
+    counts = {name: int(np.sum(decided == name)) for name in DECIDED_BY if np.any(decided == name)}
+    return Evaluation(values, decided, timings, int(edges), lower, upper, converged, counts)

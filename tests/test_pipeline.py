@@ -1,0 +1,107 @@
+"""The evaluation pipeline: every value equals the naive Q_l^-; each stage's decisions are sound."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+
+from graspq_verify import GraspBatch, InvalidGraspError, quality_lower, sample_grasps
+from graspq_verify.cli import main
+from graspq_verify.pipeline import evaluate
+from graspq_verify.subgradient import reject_polytope
+
+from .strategies import inward_batch
+
+
+@pytest.mark.parametrize("edges", [3, 8, 12])
+@pytest.mark.parametrize("mu", [0.2, 1.0])
+def test_pipeline_values_equal_naive(edges: int, mu: float) -> None:
+    batch = sample_grasps(300, mu=mu, seed=80 + edges)
+    fast, naive = evaluate(batch, edges), evaluate(batch, edges, method="naive")
+    np.testing.assert_array_equal(fast.values, naive.values)
+    assert set(fast.decided_by) <= {"witness", "pinch", "polytope", "qhull"}
+    assert fast.counts.get("witness", 0) > 100
+
+
+def test_pipeline_on_stable_batches() -> None:
+    batch = GraspBatch.from_grasps(list(inward_batch(150, mu=0.8, noise=0.2, seed=81)))
+    fast = evaluate(batch, 8)
+    np.testing.assert_array_equal(fast.values, quality_lower(batch, 8))
+    assert np.all(fast.values[fast.decided_by != "qhull"] == 0.0)
+    assert np.sum(fast.values > 0) > 30
+
+
+def test_polytope_separation_is_sound() -> None:
+    """A polytope witness has ``max_ij <u, w_ij> < 0`` (re-checked), and then naive ``Q_l^- = 0``."""
+    from graspq_verify.hull import polytope_wrenches
+
+    batch = sample_grasps(300, seed=82)
+    result = reject_polytope(batch, 6)
+    rows = np.flatnonzero(result.unstable)
+    assert rows.size > 150
+    vertices = polytope_wrenches(batch.subset(rows), 6)
+    assert np.all(np.max(np.einsum("nkj,nj->nk", vertices, result.witness[rows]), axis=1) < 0)
+    assert np.all(quality_lower(batch.subset(rows), 6) == 0.0)
+
+
+def test_certified_option_gives_brackets() -> None:
+    batch = sample_grasps(12, seed=83)
+    result = evaluate(batch, 8, certified=True)
+    assert np.all(result.converged)
+    assert np.all(result.values <= np.maximum(result.upper, 0.0) + 1e-9)
+    assert np.all(result.lower <= result.upper)
+
+
+def test_bad_method() -> None:
+    with pytest.raises(InvalidGraspError, match="^method"):
+        evaluate(sample_grasps(3), method="fast")
+
+
+def test_cli_evaluate(tmp_path, capsys) -> None:
+    path = tmp_path / "b.npz"
+    batch = sample_grasps(50, seed=84)
+    batch.save(path)
+    out_npz, out_csv = tmp_path / "r.npz", tmp_path / "r.csv"
+    assert main(["evaluate", str(path), "--edges", "6", "--out", str(out_npz), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["grasps"] == 50
+    with np.load(out_npz) as data:
+        np.testing.assert_array_equal(data["Q_lower"], quality_lower(batch, 6))
+    assert main(["evaluate", str(path), "--out", str(out_csv)]) == 0
+    lines = out_csv.read_text().splitlines()
+    assert lines[0] == "Q_lower,decided_by" and len(lines) == 51
+    assert main(["evaluate", str(path), "--out", str(tmp_path / "r.txt")]) == 2
+
+
+def test_pinch_support_direction_decides_the_pinches() -> None:
+    """For a pinch, ``u = +-(r_i x d, d)`` is the only candidate supporting direction at 0:
+    ``h_S(u) ~ 0``  =>  no force closure and every ``Q_l^- = 0``;  ``h_S(+-u) > 0``  =>  force closure."""
+    from graspq_verify import socp
+    from graspq_verify.subgradient import pinch_support
+
+    batch = sample_grasps(900, seed=85)
+    pinch = pinch_support(batch)
+    flat = np.flatnonzero(pinch.pinched & (pinch.h <= 1e-12))
+    closed = np.flatnonzero(pinch.pinched & (pinch.h > 1e-6))
+    assert flat.size >= 10 and closed.size >= 10
+    assert np.all(quality_lower(batch.subset(flat), 8) == 0.0)
+    for k in flat[:15]:
+        assert socp.force_closure_margin(batch[int(k)]).extra["sign"] in ("zero", "undecided")
+    for k in closed[:15]:
+        assert socp.force_closure_margin(batch[int(k)]).extra["sign"] == "positive"
+
+
+def test_benchmark_tables_on_tiny_sizes() -> None:
+    from graspq_verify import benchmark
+
+    rows = benchmark.pipeline_table(n=40, mus=(1.0,), edges=(4,))
+    assert rows[0]["equal"] and rows[0]["speedup"] > 0
+    errors = benchmark.error_table(n=8, edges=(4,), restarts=(2,))
+    assert errors["grasps"] + errors["not_closed"] == 8
+    assert all(r["worst"] <= 1e-9 for r in errors["lower"])        # Q_l^- <= Q (Lemma 3.1)
+    assert all(r["worst"] >= -1e-12 for r in errors["upper"])      # Q^+ >= Q
+    table = benchmark.scaling_table(sizes=(50,), contacts=(3, 4))
+    assert [r["contacts"] for r in table] == [3, 4] and all(r["peak_MB"] > 0 for r in table)
+    assert "speedup" in benchmark.format_rows(rows, ["speedup"])
