@@ -133,8 +133,8 @@ def _evaluate(args: argparse.Namespace) -> int:
 def _bench(args: argparse.Namespace) -> int:
     from . import benchmark
 
-    n = 400 if args.quick else 4000
-    edges = (3, 8, 20) if args.quick else range(3, 21)
+    n = 400 if args.quick else 2000
+    edges = (3, 8, 20) if args.quick else (3, 4, 5, 6, 8, 10, 12, 16, 20)
     print(f"(a) pipeline vs naive Q_l^- on {n} grasps of D(2), same thread pool (Figs. 8-10)")
     rows = benchmark.pipeline_table(n=n, edges=edges, seed=args.seed)
     print(benchmark.format_rows(rows, ["mu", "edges", "naive_s", "pipeline_s", "speedup", "equal", "stable_pct",
