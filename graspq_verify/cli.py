@@ -29,10 +29,22 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def _quality(args: argparse.Namespace) -> int:
+def _load_batch(args: argparse.Namespace) -> GraspBatch:
+    """The batch named on the command line, with ``--mu`` applied."""
     batch = GraspBatch.load(args.file)
     if args.mu is not None:
         batch = GraspBatch(batch.contacts, batch.normals, args.mu, batch.center_of_mass)
+    return batch
+
+
+def _batch_options(parser: argparse.ArgumentParser, file_help: str) -> None:
+    parser.add_argument("file", help=file_help)
+    parser.add_argument("--edges", type=int, default=8, help="edges per friction cone, l >= 3 (default 8)")
+    parser.add_argument("--mu", type=float, default=None, help="override the friction coefficient")
+
+
+def _quality(args: argparse.Namespace) -> int:
+    batch = _load_batch(args)
     lower = hull_quality(batch, args.edges)
     outer = hull_quality(batch, args.edges, circumscribed=True)
     r = contact_radius(batch)
@@ -86,9 +98,7 @@ def _certify(args: argparse.Namespace) -> int:
 def _evaluate(args: argparse.Namespace) -> int:
     from .pipeline import evaluate
 
-    batch = GraspBatch.load(args.file)
-    if args.mu is not None:
-        batch = GraspBatch(batch.contacts, batch.normals, args.mu, batch.center_of_mass)
+    batch = _load_batch(args)
     if args.out is not None and not args.out.endswith((".npz", ".csv")):
         raise InvalidGraspError("out", f"must end in .npz or .csv, got {args.out!r}")
     bar = None
@@ -162,9 +172,7 @@ def build_parser() -> argparse.ArgumentParser:
     q = sub.add_parser("quality", help="classical Q_l^- (and the outer Q_l^+) of a grasp file",
                        description="Q_l^- by Qhull on the l-edge cones, Q_l^+ on the circumscribed cones, "
                                    "Err(r, l) and the Lipschitz constant, for a grasp (.json) or batch (.json/.npz).")
-    q.add_argument("file", help="grasp JSON or batch NPZ with keys contacts, normals, mu, center_of_mass")
-    q.add_argument("--edges", type=int, default=8, help="edges per friction cone, l >= 3 (default 8)")
-    q.add_argument("--mu", type=float, default=None, help="override the friction coefficient")
+    _batch_options(q, "grasp JSON or batch NPZ with keys contacts, normals, mu, center_of_mass")
     q.add_argument("--json", action="store_true", help="machine-readable output")
     q.set_defaults(run=_quality)
     c = sub.add_parser("certify", help="certify one grasp: verdict, q bracket, certified radius, evidence",
@@ -178,9 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser("evaluate", help="Q_l^- of a batch, rejecting provably zero grasps first",
                        description="The pipeline: witnesses on the circular cones, separation of the edge polytope, "
                                    "Qhull on the rest; values equal the naive Q_l^-.")
-    e.add_argument("file", help="batch .npz or .json with keys contacts, normals, mu, center_of_mass")
-    e.add_argument("--edges", type=int, default=8, help="edges per friction cone (default 8)")
-    e.add_argument("--mu", type=float, default=None, help="override the friction coefficient")
+    _batch_options(e, "batch .npz or .json with keys contacts, normals, mu, center_of_mass")
     e.add_argument("--certified", action="store_true", help="also bracket q for every grasp (slow)")
     e.add_argument("--out", default=None, help="write per-grasp results to .npz or .csv")
     e.add_argument("--json", action="store_true", help="machine-readable summary")
