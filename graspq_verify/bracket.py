@@ -25,7 +25,6 @@ from scipy.spatial import ConvexHull, QhullError
 
 from . import socp
 from .errors import HullError, InvalidGraspError
-from .hull import QHULL_OPTIONS
 from .grasp import Grasp
 from .subgradient import reject_unstable
 from .wrench import contact_frames, grasp_matrix, support_function

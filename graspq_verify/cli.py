@@ -148,7 +148,7 @@ def _bench(args: argparse.Namespace) -> int:
     print(f"(a) pipeline vs naive Q_l^- on {n} grasps of D(2), same thread pool (Figs. 8-10)")
     rows = benchmark.pipeline_table(n=n, edges=edges, seed=args.seed)
     print(benchmark.format_rows(rows, ["mu", "edges", "naive_s", "pipeline_s", "speedup", "equal", "stable_pct",
-                                       "witness", "polytope", "qhull"]))
+                                       "witness", "pinch", "polytope", "qhull"]))
     errors = benchmark.error_table(n=60 if args.quick else 400, seed=args.seed,
                                    edges=(3, 8, 20) if args.quick else range(3, 21),
                                    restarts=(5,) if args.quick else (5, 10, 20))
@@ -160,7 +160,7 @@ def _bench(args: argparse.Namespace) -> int:
     print("\n(c) growth with the batch size and the number of contacts (pipeline, l = 8)")
     print(benchmark.format_rows(benchmark.scaling_table(sizes=sizes, contacts=(3, 5) if args.quick else (3, 4, 6, 8),
                                                         seed=args.seed),
-                                ["grasps", "contacts", "seconds", "us_per_grasp", "peak_MB", "witness", "polytope",
+                                ["grasps", "contacts", "seconds", "us_per_grasp", "peak_MB", "witness", "pinch", "polytope",
                                  "qhull"]))
     return EXIT_OK
 
