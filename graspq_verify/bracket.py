@@ -26,7 +26,7 @@ from scipy.spatial import ConvexHull, QhullError
 from . import socp
 from .errors import HullError, InvalidGraspError
 from .grasp import Grasp
-from .subgradient import reject_unstable
+from .subgradient import pinch_support, reject_unstable
 from .wrench import contact_frames, grasp_matrix, support_function
 
 #: Default width of the bracket.
@@ -268,6 +268,15 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
     rejection = reject_unstable(g, max_iter=1000)
     if rejection.unstable[0]:
         return _negative_bracket(g, rejection.witness[0], tol)
+    pinch = pinch_support(g.as_batch())
+    if pinch.pinched[0] and pinch.h[0] <= 0.5 * tol:
+        # q = 0 in closed form: the pinch forces balance (q >= -|G F| ~ 0) and u supports S at 0
+        forces = pinch.forces[0]
+        lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
+        upper = float(support_function(g, pinch.direction[0]))
+        converged = upper - lower <= tol
+        return Bracket(lower, upper, converged, "" if converged else "pinch bracket wider than tol", "pinch",
+                       direction=pinch.direction[0], forces=forces)
     floor = float(rejection.q_lower[0]) if np.isfinite(rejection.q_lower[0]) else -np.inf
     result = _cutting_plane(g, tol, floor, max_rounds)
     if result.lower > 0:

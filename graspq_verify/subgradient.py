@@ -241,12 +241,15 @@ class Pinch:
     line, ``r_i = c_i - z``), the only candidate supporting direction at the origin: it has
     ``v_i = v_j = 0``.  ``h`` is ``h_S(u)``: ``h <= 0`` (to round-off) means the origin is on the
     boundary of ``S`` — ``q = 0`` exactly and ``Q_l^- = 0`` for every ``l`` — while ``h > 0`` for
-    both signs means the pinch sits inside a force-closure grasp.  ``nan`` where not pinched.
+    both signs means the pinch sits inside a force-closure grasp.  ``forces`` are the pinch
+    forces ``(m, 3)`` per grasp, scaled to ``sum <F_i, n_i> = 1``, with ``G F = 0``.  ``nan``
+    where not pinched.
     """
 
     pinched: np.ndarray
     direction: np.ndarray
     h: np.ndarray
+    forces: np.ndarray
 
 
 def pinch_pairs(batch) -> np.ndarray:
@@ -265,6 +268,7 @@ def pinch_support(batch, directions: bool = True) -> Pinch:
     size = len(batch)
     found = np.zeros(size, dtype=bool)
     direction = np.full((size, 6), np.nan)
+    forces = np.full((size, batch.m, 3), np.nan)
     best = np.full(size, np.inf)
     cos_cone = 1.0 / np.sqrt(1.0 + batch.mu ** 2)
     frames = contact_frames(batch.offsets, batch.normals) if directions else None
@@ -282,12 +286,17 @@ def pinch_support(batch, directions: bool = True) -> Pinch:
                 continue
             u = np.concatenate([np.cross(r[:, i], d), d], axis=1)
             u /= _norms(u)[:, None]
+            push = np.where(squeeze, 1.0, -1.0)[:, None] * d            # the force at c_i
+            pair = np.zeros((size, batch.m, 3))
+            pair[:, i], pair[:, j] = push, -push
+            pair /= (np.einsum("ij,ij->i", push, n[:, i]) - np.einsum("ij,ij->i", push, n[:, j]))[:, None, None]
             for sign in (1.0, -1.0):
                 h, _ = _evaluate(frames, batch.mu, sign * u, centre=False)
                 better = here & (h < best)
                 best[better] = h[better]
                 direction[better] = sign * u[better]
-    return Pinch(found, direction, np.where(found, best, np.nan))
+                forces[better] = pair[better]
+    return Pinch(found, direction, np.where(found, best, np.nan), forces)
 
 
 def _gilbert_phase(work: _Working, max_iter: int, out: _Outcome, x: np.ndarray) -> np.ndarray:

@@ -4,12 +4,13 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
+from hypothesis import given, settings
 
 from graspq_verify import (Grasp, GraspBatch, InvalidGraspError, exact_bracket, quality_lower, sample_grasps, socp,
                            support_function, upper_bound)
 from graspq_verify.bracket import into_cones
 
-from .strategies import inward_batch
+from .strategies import inward_batch, pinch_grasps
 
 HULL_ATOL = 1e-9
 
@@ -83,3 +84,19 @@ def test_bad_arguments() -> None:
         exact_bracket(sample_grasps(1)[0], tol=0.0)
     with pytest.raises(InvalidGraspError, match="^grasp"):
         exact_bracket(sample_grasps(2))
+
+
+@settings(max_examples=40)
+@given(pinch_grasps(extra=1))
+def test_pinch_brackets(g) -> None:
+    """A pinch has ``q >= 0``: its bracket's upper end is never negative and the exact layer never
+    calls it unstable.  When the closed-form supporting direction closes it (method "pinch"),
+    ``-1e-12 <= q <= tol``; a force-closure sign then needs ``upper > 0`` (q tiny but positive)."""
+    b = exact_bracket(g)
+    assert b.upper >= -1e-12
+    sign = socp.force_closure_margin(g).extra["sign"]
+    assert sign != "negative"
+    if b.method == "pinch":
+        assert b.converged and -1e-12 <= b.lower <= b.upper <= 1e-6
+        if sign == "positive":
+            assert b.upper > 0
