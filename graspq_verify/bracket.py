@@ -147,7 +147,7 @@ def supporting_facets(points: np.ndarray) -> Optional[tuple]:
     supporting hyperplane: the largest ``<p_j, v_k> - lambda_k`` over all points and facets is
     subtracted from the distances, so that ``min_k lambda_k`` stays a lower bound of the
     inscribed radius.  Returns None for a flat point set; raises ``HullError`` if Qhull fails
-    or a facet is off by more than ``1e-9``.
+    or a facet is off by more than ``1e-9`` of the points' scale.
     """
     for opts in (None, "Qx C-0"):
         try:
@@ -159,7 +159,7 @@ def supporting_facets(points: np.ndarray) -> Optional[tuple]:
         normals = eq[:, :-1] / np.linalg.norm(eq[:, :-1], axis=1, keepdims=True)
         lam = -eq[:, -1] / np.linalg.norm(eq[:, :-1], axis=1)
         slack = float(np.max(points @ normals.T - lam))
-        if slack > 1e-9:
+        if slack > 1e-9 * (1.0 + float(np.max(np.linalg.norm(points, axis=1)))):
             raise HullError(f"a Qhull facet misses a point by {slack:.3g}: the hull is not reliable")
         return lam - max(slack, 0.0), normals
     raise HullError("Qhull failed on the inner polytope under every exact option set")

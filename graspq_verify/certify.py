@@ -208,8 +208,10 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict:
     checks: dict = {}
     try:
         stored = Grasp.from_dict(cert.grasp)
+        # normals are normalised again on loading, which may move them by an ulp
         checks["same grasp"] = bool(stored.m == g.m and np.array_equal(stored.contacts, g.contacts)
-                                    and np.array_equal(stored.normals, g.normals) and stored.mu == g.mu
+                                    and np.allclose(stored.normals, g.normals, rtol=0.0, atol=1e-14)
+                                    and stored.mu == g.mu
                                     and np.array_equal(stored.center_of_mass, g.center_of_mass))
     except (InvalidGraspError, TypeError, KeyError):
         checks["same grasp"] = False

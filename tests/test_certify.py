@@ -144,3 +144,14 @@ def test_certify_rejects_bad_arguments() -> None:
         certify("not a grasp")
     with pytest.raises(InvalidGraspError):
         verify_certificate(Grasp.load(EXAMPLES / "unstable_top.json"), {"verdict": "stable"})
+
+
+def test_renormalised_normals_still_match() -> None:
+    """Found by fuzzing: loading a grasp normalises its normals again, which can move them by an ulp
+    (these normals do move); the certificate must still be recognised as the grasp's."""
+    normals = [[0.4626269395113354, -0.28473245577728235, 0.8395854592984643],
+               [-0.755398783778719, -0.3784502745415972, 0.5349280953221863]]
+    g = Grasp([[1.0, 0.0, 0.0], [-1.0, 0.5, 0.0]], normals, 0.5)
+    assert not np.array_equal(Grasp.from_dict(g.to_dict()).normals, g.normals)
+    cert = certify(g)
+    assert check_certificate(g, cert)["same grasp"] and verify_certificate(g, cert)

@@ -1,0 +1,64 @@
+"""Near-degenerate grasps: the methods never contradict each other beyond their proven bounds.
+
+Nearly tangent normals, collinear and coplanar contacts, friction from 1e-3 to 10 and up to 8
+contacts.  For each grasp: a rejection (witness ``h_S(u) < 0``) forces ``Q_l^- = 0`` and a
+force-closure sign that is not positive; ``Q_l^- > 1e-6`` forces a positive sign and no
+rejection; a certificate's verdict agrees with both and re-checks.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from graspq_verify import Grasp, certify, quality_lower, reject_unstable, socp, verify_certificate
+
+from .strategies import points_in_ball, unit_vectors
+
+
+@st.composite
+def awkward_grasps(draw) -> Grasp:
+    m = draw(st.integers(2, 8))
+    kind = draw(st.sampled_from(["tangent", "collinear", "coplanar", "random"]))
+    mu = draw(st.sampled_from([1e-3, 0.05, 0.3, 1.0, 3.0, 10.0]))
+    contacts = np.array([draw(points_in_ball(2.0)) for _ in range(m)])
+    if kind == "collinear":
+        axis = draw(unit_vectors())
+        contacts = np.outer(np.linspace(-1.5, 1.5, m), axis)
+    elif kind == "coplanar":
+        contacts[:, 2] = 0.0
+    normals = np.array([draw(unit_vectors()) for _ in range(m)])
+    if kind == "tangent":                       # normals nearly tangent to the sphere through the contact
+        radial = contacts / np.maximum(np.linalg.norm(contacts, axis=1, keepdims=True), 1e-9)
+        normals = normals - np.sum(normals * radial, axis=1, keepdims=True) * radial + 1e-4 * radial
+        bad = np.linalg.norm(normals, axis=1) < 1e-6
+        normals[bad] = np.array([0.0, 0.0, 1.0])
+        normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return Grasp(contacts, normals, mu)
+
+
+@settings(max_examples=40)
+@given(awkward_grasps())
+def test_methods_agree_on_awkward_grasps(g: Grasp) -> None:
+    q8 = quality_lower(g, 8)
+    rejection = reject_unstable(g)
+    sign = socp.force_closure_margin(g).extra["sign"]
+    if rejection.unstable[0]:
+        assert q8 == 0.0 and sign in ("negative", "undecided")
+    if q8 > 1e-6:
+        assert not rejection.unstable[0] and sign in ("positive", "undecided")
+
+
+@settings(max_examples=15)
+@given(awkward_grasps().filter(lambda g: g.m <= 4))
+def test_certificates_on_awkward_grasps(g: Grasp) -> None:
+    cert = certify(g)
+    assert verify_certificate(g, cert)
+    q8 = quality_lower(g, 8)
+    if cert.verdict == "unstable":
+        assert q8 == 0.0 and not reject_unstable(g).q_lower[0] >= 0
+    if cert.verdict == "stable":
+        assert q8 <= cert.Q_upper + 1e-9 and not reject_unstable(g).unstable[0]
+    if q8 > cert.tolerance:
+        assert cert.verdict in ("stable", "undecided")
