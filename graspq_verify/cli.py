@@ -166,7 +166,8 @@ def _bench(args: argparse.Namespace) -> int:
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="graspq-verify", description=__doc__.splitlines()[0])
+    parser = _Parser(prog="graspq-verify", description="Evaluate, bound and certify the classical L1 "
+                                                        "(Ferrari-Canny) grasp quality Q (Pokorny & Kragic 2013).")
     parser.add_argument("--version", action="version", version=f"graspq-verify {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     q = sub.add_parser("quality", help="classical Q_l^- (and the outer Q_l^+) of a grasp file",
