@@ -7,7 +7,7 @@ from __future__ import annotations
 
 import numpy as np
 import pytest
-from hypothesis import given
+from hypothesis import assume, given
 from hypothesis import strategies as st
 
 from graspq_verify import (Grasp, GraspBatch, contact_radius, error_bound, grasp_distance, lipschitz_constant,
@@ -71,8 +71,8 @@ def test_lemma_3_5_gradient_matches_finite_differences_where_smooth(g: Grasp, u:
     i = int(np.argmax(per_contact))
     v = adjoint(g.offsets[None], u[None, None])[0, 0, i]
     tangential = np.linalg.norm(np.cross(g.normals[i], v))
-    if top[-1] - top[-2] < 0.05 or tangential < 0.05:
-        return  # not a smooth point of h_S: Lemma 3.5's gradient formula does not apply
+    # only smooth points of h_S: there Lemma 3.5's gradient formula applies
+    assume(top[-1] - top[-2] >= 0.05 and tangential >= 0.05)
     step = 1e-6
     fd = np.array([(support_function(g, u + step * e) - support_function(g, u - step * e)) / (2 * step)
                    for e in np.eye(6)])
