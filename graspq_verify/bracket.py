@@ -25,6 +25,7 @@ from scipy.spatial import ConvexHull, QhullError
 
 from . import socp
 from .errors import HullError, InvalidGraspError
+from .hull import scaled_equations, wrench_scaling
 from .grasp import Grasp
 from .subgradient import pinch_support, reject_unstable
 from .wrench import contact_frames, grasp_matrix, support_function
@@ -149,15 +150,15 @@ def supporting_facets(points: np.ndarray) -> Optional[tuple]:
     inscribed radius.  Returns None for a flat point set; raises ``HullError`` if Qhull fails
     or a facet is off by more than ``1e-9`` of the points' scale.
     """
+    diag = wrench_scaling(points)
     for opts in (None, "Qx C-0"):
         try:
-            eq = ConvexHull(points, qhull_options=opts).equations
+            eq = ConvexHull(points * diag, qhull_options=opts).equations
         except QhullError as exc:
             if "QH6154" in str(exc):
                 return None
             continue
-        normals = eq[:, :-1] / np.linalg.norm(eq[:, :-1], axis=1, keepdims=True)
-        lam = -eq[:, -1] / np.linalg.norm(eq[:, :-1], axis=1)
+        normals, lam = scaled_equations(eq, diag)
         slack = float(np.max(points @ normals.T - lam))
         if slack > 1e-9 * (1.0 + float(np.max(np.linalg.norm(points, axis=1)))):
             raise HullError(f"a Qhull facet misses a point by {slack:.3g}: the hull is not reliable")

@@ -62,15 +62,42 @@ def polytope_wrenches(g: AnyGrasp, edges: int, circumscribed: bool = False) -> n
     return w.reshape(len(batch), -1, 6)
 
 
-def _min_facet_distance(points: np.ndarray, origin: np.ndarray) -> tuple:
+def wrench_scaling(points: np.ndarray) -> np.ndarray:
+    """Diagonal ``D`` (``(..., 6)``) that brings torques to the scale of forces for Qhull.
+
+    With contacts at ``1e9`` (or ``1e-9``) the torque coordinates dwarf (or vanish beside) the
+    forces and Qhull loses the small directions.  The hull of ``P D`` is the image of the hull
+    of ``P``, so facets computed there and mapped back (``scaled_equations``) are the same
+    hyperplanes.  Scaling is applied only when the ratio leaves ``[1e-3, 1e3]``, so ordinary
+    input goes to Qhull unchanged.
+    """
+    force = np.linalg.norm(points[..., :3], axis=-1).max(axis=-1)
+    torque = np.linalg.norm(points[..., 3:], axis=-1).max(axis=-1)
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(force > 0, torque / force, 1.0)
+    ratio = np.where((ratio > 1e3) | ((ratio < 1e-3) & (ratio > 0)), ratio, 1.0)
+    diag = np.ones(np.shape(ratio) + (6,))
+    diag[..., 3:] = 1.0 / ratio[..., None]
+    return diag
+
+
+def scaled_equations(equations: np.ndarray, diag: np.ndarray) -> tuple:
+    """Facets ``n'.x' + o' <= 0`` of ``conv(P D)`` as unit normals and distances ``lambda`` for ``conv(P)``."""
+    normals = equations[:, :-1] * diag
+    length = np.linalg.norm(normals, axis=1)
+    return normals / length[:, None], -equations[:, -1] / length
+
+
+def _min_facet_distance(points: np.ndarray, origin: np.ndarray, diag: Optional[np.ndarray] = None) -> tuple:
     """``min_k lambda_k`` of ``conv(points)`` seen from ``origin``, retrying Qhull options.
 
+    ``diag`` (6-D wrench points only) runs Qhull on ``points * diag`` (``wrench_scaling``).
     Returns ``(value, method)``, or ``(None, "flat")`` when Qhull finds the input flat.
     """
     errors = []
     for opts in QHULL_OPTIONS:
         try:
-            hull = ConvexHull(points, qhull_options=opts)
+            hull = ConvexHull(points if diag is None else points * diag, qhull_options=opts)
         except QhullError as exc:
             message = str(exc)
             if "QH6154" in message:            # initial simplex is flat
@@ -78,7 +105,11 @@ def _min_facet_distance(points: np.ndarray, origin: np.ndarray) -> tuple:
             errors.append(f"{opts or 'default'}: {message.splitlines()[0] if message else 'error'}")
             continue
         eq = hull.equations
-        lam = -(eq[:, :-1] @ origin + eq[:, -1])
+        if diag is None:
+            lam = -(eq[:, :-1] @ origin + eq[:, -1])
+        else:
+            normals, offsets = scaled_equations(eq, diag)
+            lam = offsets - normals @ origin
         return float(lam.min()), "qhull" if opts is None else f"qhull:{opts}"
     raise HullError("Qhull failed under every option set: " + "; ".join(errors))
 
@@ -135,13 +166,15 @@ def hull_quality(g: AnyGrasp, edges: int = 8, signed: bool = False, circumscribe
 def facet_margins(points: np.ndarray, signed: bool = False, workers: Optional[int] = None,
                   progress: Optional[Callable[[int], Any]] = None) -> HullResult:
     """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)`` (``hull_quality``'s core)."""
-    ranks = _affine_ranks(points)
+    diag = wrench_scaling(points)
+    ranks = _affine_ranks(points * diag[:, None, :])
+    scaled = np.any(diag != 1.0, axis=1)
     scale = np.linalg.norm(points, axis=-1).max(axis=-1)
     origin = np.zeros(6)
 
     def one(i: int) -> tuple:
         if ranks[i] >= 6:
-            value, method = _min_facet_distance(points[i], origin)
+            value, method = _min_facet_distance(points[i], origin, diag[i] if scaled[i] else None)
             if value is not None:
                 return value, method
             rank, method = 5, "flat"

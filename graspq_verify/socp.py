@@ -402,6 +402,12 @@ def force_closure_margin(g: Grasp, path: str = "fast") -> SocpResult:
     g = _check(g, path)
     G = grasp_matrix(g)
     rank = grasp_matrix_rank(g)
+    # G F = 0 is unchanged by scaling its torque rows: bring them to the forces' scale when the
+    # contacts are very far from (or very near) the centre, so the solver stays well conditioned
+    reach = float(np.max(np.linalg.norm(g.offsets, axis=1)))
+    if reach > 1e3 or 0 < reach < 1e-3:
+        G = G.copy()
+        G[3:] /= reach
     if path == "cvxpy":
         import cvxpy as cp
 

@@ -8,13 +8,18 @@ rejection; a certificate's verdict agrees with both and re-checks.
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
+import pytest
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from graspq_verify import Grasp, certify, quality_lower, reject_unstable, socp, verify_certificate
 
 from .strategies import points_in_ball, unit_vectors
+
+EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 @st.composite
@@ -62,3 +67,22 @@ def test_certificates_on_awkward_grasps(g: Grasp) -> None:
         assert q8 <= cert.Q_upper + 1e-9 and not reject_unstable(g).unstable[0]
     if q8 > cert.tolerance:
         assert cert.verdict in ("stable", "undecided")
+
+
+@pytest.mark.parametrize("scale", [1e-9, 1e-6, 1e6, 1e9])
+def test_extreme_coordinate_scales(scale: float) -> None:
+    """Scaling the contacts (z = 0) is a linear map of the torque coordinates: it keeps the origin
+    inside ``S_l^-`` and ``S``, so ``Q_8^- > 0`` and force closure survive at 1e-9 and 1e9, and a
+    certificate never contradicts them (``Q_8^- <= Q_upper``) and re-checks."""
+    g0 = Grasp.load(EXAMPLES / "three_finger_stable.json")
+    g = Grasp(g0.contacts * scale, g0.normals, g0.mu)
+    q8 = quality_lower(g, 8)
+    assert q8 > 0 and quality_lower(g, 8, signed=True) == q8
+    assert socp.force_closure_margin(g).extra["sign"] == "positive"
+    cert = certify(g)
+    assert cert.verdict in ("stable", "marginal") and verify_certificate(g, cert)
+    assert q8 <= cert.Q_upper + 1e-9 and cert.q_lower > 0
+    unstable = Grasp.load(EXAMPLES / "unstable_top.json")
+    h = Grasp(unstable.contacts * scale, unstable.normals, unstable.mu)
+    assert reject_unstable(h).unstable[0] and quality_lower(h, 8) == 0.0
+    assert certify(h).verdict == "unstable"
