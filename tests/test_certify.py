@@ -155,3 +155,34 @@ def test_renormalised_normals_still_match() -> None:
     assert not np.array_equal(Grasp.from_dict(g.to_dict()).normals, g.normals)
     cert = certify(g)
     assert check_certificate(g, cert)["same grasp"] and verify_certificate(g, cert)
+
+
+def test_a_failing_solver_never_yields_a_wrong_verdict(monkeypatch) -> None:
+    """With every Clarabel solve failing, certificates fall back to ``undecided`` — except the pinch,
+    whose bracket is closed form — and whatever is issued still re-checks."""
+    import clarabel
+
+    class Failing:
+        def __init__(self, P, q, A, b, cones, settings) -> None:
+            self.shape = (A.shape[1], A.shape[0])
+
+        def update(self, **data) -> None:
+            pass
+
+        def solve(self):
+            class Solution:
+                status = clarabel.SolverStatus.NumericalError
+                x, z = np.zeros(self.shape[0]), np.zeros(self.shape[1])
+            return Solution()
+
+    socp.reset_solvers()
+    monkeypatch.setattr(clarabel, "DefaultSolver", Failing)
+    try:
+        for name in ("three_finger_stable", "unstable_top", "pinch_marginal", "fig3_sphere"):
+            g = Grasp.load(EXAMPLES / f"{name}.json")
+            cert = certify(g)
+            expected = "marginal" if name == "pinch_marginal" else "undecided"
+            assert cert.verdict == expected, (name, cert.verdict, cert.reason)
+            assert verify_certificate(g, cert)
+    finally:
+        socp.reset_solvers()
