@@ -227,10 +227,13 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict:
         checks["Lipschitz radius (Theorem 3.6)"] = bool(
             abs(cert.lipschitz_constant - L) <= CHECK_ATOL * L
             and abs(cert.certified_radius - _radius(cert.verdict, cert.q_lower, cert.q_upper, L)) <= CHECK_ATOL)
-        values = quality_lower(g.as_batch(), 4), quality_lower(g.as_batch(), 8), quality_lower(g.as_batch(), 20)
+        if cert.evidence.get("witness") is not None and _check_witness(g, cert):
+            values = [0.0] * len(EDGES)           # q < 0: the origin is outside S ⊇ S_l^-, Q_l^- = 0
+        else:
+            values = [quality_lower(g, l) for l in EDGES]
         checks["Q_l^- and Err(r, l) recomputed"] = bool(
             set(cert.quality_lower) == set(EDGES)
-            and all(abs(cert.quality_lower[l] - float(v[0])) <= HULL_ATOL for l, v in zip(EDGES, values))
+            and all(abs(cert.quality_lower[l] - float(v)) <= HULL_ATOL for l, v in zip(EDGES, values))
             and all(abs(cert.error_bound[l] - float(error_bound(contact_radius(g), l, g.mu))) <= CHECK_ATOL
                     for l in EDGES))
         if cert.verdict != "undecided" or np.isfinite(cert.q_upper):
@@ -285,7 +288,8 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
         reasons.append(f"q > 0 is proven (q >= {bracket.lower:.9g}) but the bracket is wider than {tol:g}")
     elif verdict == "undecided" and bracket.upper < -tol:
         reasons.append(f"q < 0 is proven (q <= {bracket.upper:.9g}) but the bracket is wider than {tol:g}")
-    values = {l: float(quality_lower(g, l)) for l in EDGES}
+    # a witness (h_S(u) < 0) proves Q_l^- = 0 for every l: no Qhull call needed
+    values = {l: 0.0 if bracket.witness is not None else float(quality_lower(g, l)) for l in EDGES}
     cert = Certificate(
         verdict=verdict, q_lower=float(bracket.lower), q_upper=float(bracket.upper),
         Q_lower=max(0.0, float(bracket.lower)), Q_upper=max(0.0, float(bracket.upper)), tolerance=float(tol),
