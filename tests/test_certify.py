@@ -12,6 +12,8 @@ from graspq_verify import (Certificate, Grasp, InvalidGraspError, certify, check
                            socp, verify_certificate)
 from graspq_verify.cli import main
 
+from .fakes import failing_solver
+
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
@@ -162,21 +164,8 @@ def test_a_failing_solver_never_yields_a_wrong_verdict(monkeypatch) -> None:
     whose bracket is closed form — and whatever is issued still re-checks."""
     import clarabel
 
-    class Failing:
-        def __init__(self, P, q, A, b, cones, settings) -> None:
-            self.shape = (A.shape[1], A.shape[0])
-
-        def update(self, **data) -> None:
-            pass
-
-        def solve(self):
-            class Solution:
-                status = clarabel.SolverStatus.NumericalError
-                x, z = np.zeros(self.shape[0]), np.zeros(self.shape[1])
-            return Solution()
-
     socp.reset_solvers()
-    monkeypatch.setattr(clarabel, "DefaultSolver", Failing)
+    monkeypatch.setattr(clarabel, "DefaultSolver", failing_solver("NumericalError"))
     try:
         for name in ("three_finger_stable", "unstable_top", "pinch_marginal", "fig3_sphere"):
             g = Grasp.load(EXAMPLES / f"{name}.json")

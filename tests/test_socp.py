@@ -9,6 +9,7 @@ from graspq_verify import (Grasp, InvalidGraspError, hull_quality, quality_lower
                            socp, support_function)
 from graspq_verify.hull import polytope_wrenches
 
+from .fakes import FakeSolution, failing_solver
 from .strategies import inward_batch
 
 #: Two solves of the same program by Clarabel (tolerances 1e-9) agree to this.
@@ -109,29 +110,11 @@ def fresh_solvers():
     socp.reset_solvers()
 
 
-class _FakeSolution:
-    def __init__(self, status: str, n: int, m: int) -> None:
-        import clarabel
-
-        self.status = getattr(clarabel.SolverStatus, status)
-        self.x, self.z, self.s = np.zeros(n), np.zeros(m), np.zeros(m)
-
-
 @pytest.mark.parametrize("status", ["InsufficientProgress", "NumericalError", "MaxIterations", "AlmostSolved"])
 def test_solver_failures_are_reported_not_turned_into_numbers(monkeypatch, fresh_solvers, status: str) -> None:
     import clarabel
 
-    class Failing:
-        def __init__(self, P, q, A, b, cones, settings) -> None:
-            self.shape = (A.shape[1], A.shape[0])
-
-        def update(self, **data) -> None:
-            pass
-
-        def solve(self):
-            return _FakeSolution(status, *self.shape)
-
-    monkeypatch.setattr(clarabel, "DefaultSolver", Failing)
+    monkeypatch.setattr(clarabel, "DefaultSolver", failing_solver(status))
     g = sample_grasps(1, seed=1)[0]
     for res in (socp.distance_to_wrench_set(g), socp.support_function(g, np.eye(6)[0]),
                 socp.ray_length(g, np.eye(6)[0]), socp.force_closure_margin(g),
@@ -156,7 +139,7 @@ def test_a_failed_first_attempt_is_retried_and_recorded(monkeypatch, fresh_solve
                     pass
 
                 def solve(self):
-                    return _FakeSolution("InsufficientProgress", A.shape[1], A.shape[0])
+                    return FakeSolution("InsufficientProgress", A.shape[1], A.shape[0])
             return Once()
         return real(P, q, A, b, cones, settings)
 
