@@ -17,7 +17,6 @@ import time
 import traceback
 from collections import Counter
 
-import numpy as np
 
 from graspq_verify import certify, quality_lower, reject_unstable, sample_grasps, socp, verify_certificate
 
