@@ -28,7 +28,7 @@ from .errors import HullError, InvalidGraspError
 from .hull import scaled_equations, wrench_scaling
 from .grasp import Grasp
 from .subgradient import pinch_support, reject_unstable
-from .wrench import contact_frames, grasp_matrix, support_function
+from .wrench import circle_wrenches, contact_frames, grasp_matrix, support_function
 
 #: Default width of the bracket.
 TOLERANCE = 1e-6
@@ -70,12 +70,6 @@ class Bracket:
     @property
     def width(self) -> float:
         return self.upper - self.lower
-
-
-def circle_points(frames: np.ndarray, mu: float, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """Wrenches of friction-circle points: ``Z_i0 + mu (cos a Z_i1 + sin a Z_i2)`` with ``Z = contact_frames``."""
-    z = frames[contact]
-    return z[:, 0] + mu * (np.cos(angle)[:, None] * z[:, 1] + np.sin(angle)[:, None] * z[:, 2])
 
 
 def into_cones(g: Grasp, forces: np.ndarray) -> np.ndarray:
@@ -211,7 +205,7 @@ def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int) -> Brack
     upper, direction = np.inf, None
     lower, rounds = floor, 0
     try:
-        inner = _InnerHull(circle_points(frames, g.mu, contact, angle))
+        inner = _InnerHull(circle_wrenches(frames, g.mu, contact, angle))
     except HullError as exc:
         return Bracket(lower, upper, False, str(exc), "cutting-plane", None, contact, angle)
     if inner.flat:
@@ -233,7 +227,7 @@ def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int) -> Brack
         y = np.einsum("mkj,fj->fmk", frames, normals)                   # (k, m, 3): <Z_ik, v_f>
         new_angle = np.arctan2(y[..., 2], y[..., 1])                      # (k, m)
         new_contact = np.broadcast_to(np.arange(g.m), new_angle.shape)
-        new = circle_points(frames, g.mu, new_contact.ravel(), new_angle.ravel()).reshape(len(normals), g.m, 6)
+        new = circle_wrenches(frames, g.mu, new_contact.ravel(), new_angle.ravel()).reshape(len(normals), g.m, 6)
         cuts = (np.einsum("fmj,fj->fm", new, normals) > radii[:, None] + 1e-12).ravel()
         new, new_contact, new_angle = new.reshape(-1, 6)[cuts], new_contact.ravel()[cuts], new_angle.ravel()[cuts]
         _, first = np.unique(np.round(new, 12), axis=0, return_index=True)

@@ -25,12 +25,12 @@ import numpy as np
 
 from . import socp
 from .bounds import contact_radius, error_bound, lipschitz_constant
-from .bracket import TOLERANCE, circle_points, exact_bracket, supporting_facets
+from .bracket import TOLERANCE, exact_bracket, supporting_facets
 from .errors import HullError, InvalidGraspError
 from .grasp import Grasp
 from .hull import quality_lower
-from .subgradient import REJECT_MARGIN
-from .wrench import contact_frames, grasp_matrix, support_function
+from .subgradient import witness_threshold
+from .wrench import circle_wrenches, contact_frames, grasp_matrix, support_function
 
 VERDICTS = ("stable", "unstable", "marginal", "undecided")
 EDGES = (4, 8, 20)
@@ -157,8 +157,7 @@ def _check_witness(g: Grasp, cert: Certificate) -> bool:
     u = _array(cert.evidence.get("witness"), (6,))
     if u is None:
         return False
-    scale = (1.0 + g.mu) * (1.0 + contact_radius(g))
-    return bool(support_function(g, u) < -REJECT_MARGIN * scale * np.linalg.norm(u))
+    return bool(support_function(g, u) < -witness_threshold(g.as_batch())[0] * np.linalg.norm(u))
 
 
 def _check_inner_points(g: Grasp, cert: Certificate) -> bool:
@@ -166,7 +165,7 @@ def _check_inner_points(g: Grasp, cert: Certificate) -> bool:
     angle = _array(cert.evidence.get("inner_angle", []), contact.shape)
     if contact.ndim != 1 or contact.size < 7 or np.any((contact < 0) | (contact >= g.m)):
         return False
-    points = circle_points(contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle)
+    points = circle_wrenches(contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle)
     try:
         facets = supporting_facets(points)
     except HullError:

@@ -38,6 +38,7 @@ import scipy.sparse as sp
 from .cones import rotation_to_normal
 from .errors import InvalidGraspError
 from .grasp import Grasp
+from . import wrench
 from .wrench import grasp_matrix
 
 __all__ = ["SocpResult", "support_function", "contains_wrench", "ray_length", "force_closure_margin",
@@ -101,14 +102,6 @@ def _vector(value: Any, field_name: str, size: int) -> np.ndarray:
 
 
 # --- conic data shared by the fast path ------------------------------------------------------
-
-def _csc(dense: np.ndarray) -> sp.csc_matrix:
-    """A dense matrix in compressed-sparse-column form, built directly (scipy's converter is slower)."""
-    cols, rows = np.nonzero(dense.T)
-    indptr = np.zeros(dense.shape[1] + 1, dtype=np.int64)
-    np.cumsum(np.bincount(cols, minlength=dense.shape[1]), out=indptr[1:])
-    return sp.csc_matrix((dense.T[cols, rows], rows.astype(np.int64), indptr), shape=dense.shape)
-
 
 @lru_cache(maxsize=64)
 def _zero_matrix(n: int) -> sp.csc_matrix:
@@ -206,10 +199,22 @@ def _settings(options: dict, persistent: bool = False):
 _LOCAL = threading.local()
 
 
-def _dense_csc(dense: np.ndarray) -> sp.csc_matrix:
-    rows, cols = dense.shape
-    return sp.csc_matrix((dense.T.ravel(), np.tile(np.arange(rows), cols), np.arange(0, rows * cols + 1, rows)),
-                         shape=dense.shape)
+def _csc(dense: np.ndarray, structural: bool = False) -> sp.csc_matrix:
+    """A small dense matrix in compressed-sparse-column form, built directly.
+
+    ``structural=True`` stores every entry (zeros too), so that the sparsity pattern never
+    changes and a persistent solver can take new values; otherwise only the nonzeros are kept,
+    which the fresh solves of the retries need (with explicit zeros the retries of a distance
+    program at coordinates of 1e6 all ended NumericalError).
+    """
+    if structural:
+        rows, cols = dense.shape
+        return sp.csc_matrix((dense.T.ravel(), np.tile(np.arange(rows), cols), np.arange(0, rows * cols + 1, rows)),
+                             shape=dense.shape)
+    cols, rows = np.nonzero(dense.T)
+    indptr = np.zeros(dense.shape[1] + 1, dtype=np.int64)
+    np.cumsum(np.bincount(cols, minlength=dense.shape[1]), out=indptr[1:])
+    return sp.csc_matrix((dense.T[cols, rows], rows.astype(np.int64), indptr), shape=dense.shape)
 
 
 def reset_solvers() -> None:
@@ -226,7 +231,7 @@ def _persistent_solve(key: tuple, P, q: np.ndarray, dense: np.ndarray, b: np.nda
         cache = _LOCAL.solvers = {}
     solver = cache.get(key)
     if solver is None:
-        solver = cache[key] = clarabel.DefaultSolver(P, q, _dense_csc(dense), b, cones,
+        solver = cache[key] = clarabel.DefaultSolver(P, q, _csc(dense, structural=True), b, cones,
                                                      _settings(SETTINGS, persistent=True))
     else:
         solver.update(q=q, A=dense.T.ravel().copy(), b=b)
@@ -451,9 +456,7 @@ def circle_wrenches(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndar
     angle = np.asarray(angle, dtype=float)
     if contact.shape != angle.shape or contact.ndim != 1 or np.any((contact < 0) | (contact >= g.m)):
         raise InvalidGraspError("contact", f"contact indices must lie in [0, {g.m}) and match the angles")
-    rot = rotation_to_normal(g.normals[contact])
-    f = rot[:, :, 2] + g.mu * (np.cos(angle)[:, None] * rot[:, :, 0] + np.sin(angle)[:, None] * rot[:, :, 1])
-    return np.concatenate([f, np.cross(g.offsets[contact], f)], axis=1)
+    return wrench.circle_wrenches(wrench.contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle)
 
 
 def contains_ball(g: Grasp, r: float, points: Any, contact: Any = None, angle: Any = None,

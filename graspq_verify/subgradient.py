@@ -24,8 +24,9 @@ import numpy as np
 
 from .errors import InvalidGraspError
 from .grasp import AnyGrasp, as_batch
+from .bounds import contact_radius, lipschitz_constant
 from .cones import friction_edges
-from .wrench import contact_frames, wrenches
+from .wrench import contact_frames, frame_support, wrenches
 
 #: A witness must satisfy ``h_S(u) < -REJECT_MARGIN * |u| * (1 + mu)(1 + r)``: far above the
 #: round-off of the closed form (~1e-15 of that scale), far below any ``q`` of interest.
@@ -63,38 +64,18 @@ class UpperBoundResult:
     witness: np.ndarray
 
 
-def _scale(batch) -> np.ndarray:
-    r = np.linalg.norm(batch.offsets, axis=-1).max(axis=-1)
-    return (1.0 + batch.mu) * (1.0 + r)
+def witness_threshold(batch) -> np.ndarray:
+    """``REJECT_MARGIN (1 + mu)(1 + r)`` per grasp: a witness needs ``h_S(u) < -threshold |u|``.
+
+    ``(1 + mu)(1 + r)`` (Theorem 3.6's Lipschitz constant) bounds ``|h_S(u)| / |u|``, so the
+    margin is relative to the size of the numbers the closed form adds up.
+    """
+    return REJECT_MARGIN * lipschitz_constant(contact_radius(batch), batch.mu)
 
 
 def _norms(x: np.ndarray) -> np.ndarray:
     """Row norms of ``(k, 6)`` arrays (cheaper than ``np.linalg.norm`` in the hot loops)."""
     return np.sqrt(np.einsum("ij,ij->i", x, x))
-
-
-def _evaluate(frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: bool) -> tuple:
-    """``h_S(u)`` and the support point's wrench (a subgradient) for ``k`` grasps at once.
-
-    ``frames`` are ``contact_frames`` ``(k, m, 3, 6)``, ``u`` is ``(k, 6)``.  The first
-    maximising contact is taken; where its tangential part vanishes the subgradient is the
-    disc centre's wrench when ``centre`` (the paper's choice), else the circle point ``n + mu t1``.
-    """
-    y = np.einsum("nmkj,nj->nmk", frames, u)                           # (k, m, 3)
-    tangential = np.sqrt(y[..., 1] * y[..., 1] + y[..., 2] * y[..., 2])
-    per_contact = y[..., 0] + mu[:, None] * tangential
-    best = np.argmax(per_contact, axis=1)
-    rows = np.arange(len(u))
-    h = per_contact[rows, best]
-    t, yb = tangential[rows, best], y[rows, best]
-    smooth = t > 1e-13 * (np.abs(yb[:, 0]) + t + 1e-300)
-    coef = np.empty_like(yb)                       # the force n + mu t in the frame (n, t1, t2)
-    coef[:, 0] = 1.0
-    safe_mu = mu / np.where(smooth, t, 1.0)
-    coef[:, 1] = np.where(smooth, safe_mu * yb[:, 1], 0.0 if centre else mu)
-    coef[:, 2] = np.where(smooth, safe_mu * yb[:, 2], 0.0)
-    grad = np.einsum("nk,nkj->nj", coef, frames[rows, best])
-    return h, grad
 
 
 @dataclass
@@ -120,7 +101,7 @@ class _Working:
 
     def support(self, u: np.ndarray) -> tuple:
         """``h_S(u)`` and a support point of ``S(g)`` on a friction circle (Lemma 3.5)."""
-        return _evaluate(self.frames, self.mu, u, centre=False)
+        return frame_support(self.frames, self.mu, u, centre=False)
 
     def start(self) -> np.ndarray:
         """A point of ``S``: the mean of the disc centres' wrenches."""
@@ -152,7 +133,7 @@ def _paper_phase(work: _Working, max_iter: int, out: _Outcome) -> None:
     for i in range(max_iter):
         if work.idx.size == 0:
             break
-        h, s = _evaluate(work.frames, work.mu, u, centre=True)
+        h, s = frame_support(work.frames, work.mu, u, centre=True)
         out.iterations[work.idx] += 1
         neg = h < -work.threshold * _norms(u)
         if np.any(neg):
@@ -291,7 +272,7 @@ def pinch_support(batch, directions: bool = True) -> Pinch:
             pair[:, i], pair[:, j] = push, -push
             pair /= (np.einsum("ij,ij->i", push, n[:, i]) - np.einsum("ij,ij->i", push, n[:, j]))[:, None, None]
             for sign in (1.0, -1.0):
-                h, _ = _evaluate(frames, batch.mu, sign * u, centre=False)
+                h, _ = frame_support(frames, batch.mu, sign * u, centre=False)
                 better = here & (h < best)
                 best[better] = h[better]
                 direction[better] = sign * u[better]
@@ -402,7 +383,7 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
     n = len(batch)
     out = _Outcome(np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan))
     frames = contact_frames(batch.offsets, batch.normals)
-    threshold = REJECT_MARGIN * _scale(batch)
+    threshold = witness_threshold(batch)
     if method == "paper":
         _paper_phase(_Working(frames, batch.mu, threshold, np.arange(n)), int(max_iter), out)
     else:
@@ -414,7 +395,7 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
     rows = np.flatnonzero(out.unstable)
     if rows.size:
         u = out.witness[rows]
-        h, _ = _evaluate(frames[rows], batch.mu[rows], u, centre=False)
+        h, _ = frame_support(frames[rows], batch.mu[rows], u, centre=False)
         ok = h < -threshold[rows] * np.linalg.norm(u, axis=1)
         out.unstable[rows[~ok]] = False
         q_upper[rows[ok]] = h[ok] / np.linalg.norm(u[ok], axis=1)
@@ -442,7 +423,7 @@ def upper_bound(g: AnyGrasp, restarts: int = 5, iters: int = 1000, seed: int = 0
     best = np.full(n * restarts, np.inf)
     best_u = u.copy()
     for i in range(1, iters + 1):
-        h, s = _evaluate(frames, mu, u, centre=True)
+        h, s = frame_support(frames, mu, u, centre=True)
         better = h < best
         best[better] = h[better]
         best_u[better] = u[better]
@@ -469,7 +450,7 @@ def reject_polytope(g: AnyGrasp, edges: int, max_iter: int = 400) -> RejectionRe
     n = len(batch)
     out = _Outcome(np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan))
     vertices = wrenches(batch.offsets, friction_edges(batch.normals, batch.mu, edges)).reshape(n, -1, 6)
-    threshold = REJECT_MARGIN * _scale(batch)
+    threshold = witness_threshold(batch)
     _minnorm_phase(_PolytopeWorking(vertices, threshold, np.arange(n)), int(max_iter), out)
     q_upper = np.full(n, np.nan)
     rows = np.flatnonzero(out.unstable)

@@ -12,7 +12,6 @@ directions ``(n, k, 6)``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
 from typing import Any
 
 import numpy as np
@@ -62,59 +61,6 @@ def contact_support(offsets: np.ndarray, normals: np.ndarray, mu: np.ndarray, u:
     return vn + mu[:, None, None] * np.linalg.norm(vt, axis=-1)
 
 
-@dataclass(frozen=True)
-class SupportPoint:
-    """``h_S(u)``, the maximising contact and the maximising wrench, for each direction.
-
-    ``force`` is a point of the friction circle ``C(n_i)`` of the maximising contact ``i``
-    (``index``) with ``<force, v_i> = h_S(u)``; ``wrench = w_i(force)`` is a point of ``S(g)``
-    and a subgradient of ``h_S`` at ``u``.  ``smooth`` is False where ``n_i x v_i = 0``: there
-    every point of the circle attains the maximum.
-    """
-
-    value: np.ndarray
-    index: np.ndarray
-    force: np.ndarray
-    wrench: np.ndarray
-    smooth: np.ndarray
-
-
-def support_point(offsets: np.ndarray, normals: np.ndarray, mu: np.ndarray, u: np.ndarray,
-                  centre_if_degenerate: bool = False) -> SupportPoint:
-    """The support point of ``S(g)`` in each direction ``u`` (``(n, k, 6)``), in closed form.
-
-    The first contact attaining ``h_S`` is chosen (as in the paper's Algorithm 1).  Its
-    maximiser on ``C(n_i)`` is ``n_i + mu t``, ``t`` the unit tangential part of ``v_i``; the
-    gradient of ``h_i`` is that point's wrench.  Where ``n_i x v_i = 0`` the paper's
-    subgradient ``(n_i, (c_i - z) x n_i)`` (the disc's centre) is used when
-    ``centre_if_degenerate``, otherwise a point of the circle (``n_i + mu R(n_i) e1``).
-    """
-    v = adjoint(offsets, u)                                             # (n, k, m, 3)
-    vn = np.einsum("nkmi,nmi->nkm", v, normals)
-    vt = v - vn[..., None] * normals[:, None, :, :]
-    vt_norm = np.linalg.norm(vt, axis=-1)
-    h = vn + mu[:, None, None] * vt_norm
-    index = np.argmax(h, axis=-1)                                       # first maximiser
-    take = index[..., None, None]
-    n_sel = np.take_along_axis(np.broadcast_to(normals[:, None], v.shape), take, axis=2)[:, :, 0]
-    r_sel = np.take_along_axis(np.broadcast_to(offsets[:, None], v.shape), take, axis=2)[:, :, 0]
-    vt_sel = np.take_along_axis(vt, take, axis=2)[:, :, 0]
-    # a second projection: when v is nearly parallel to n the first leaves a normal part of
-    # relative size eps / |v_t|, which would lift the support point off the circle's plane
-    vt_sel = vt_sel - np.einsum("nki,nki->nk", vt_sel, n_sel)[..., None] * n_sel
-    norm_sel = np.linalg.norm(vt_sel, axis=-1)
-    # A tangential part at round-off level carries no direction: treat it as zero.
-    smooth = norm_sel > 1e-13 * (1.0 + np.linalg.norm(v, axis=-1).max(axis=-1))
-    with np.errstate(invalid="ignore", divide="ignore"):
-        tangent = np.where(smooth[..., None], vt_sel / norm_sel[..., None], 0.0)
-    if not centre_if_degenerate and not np.all(smooth):
-        fallback = rotation_to_normal(n_sel)[..., :, 0]
-        tangent = np.where(smooth[..., None], tangent, fallback)
-    force = n_sel + mu[:, None, None] * tangent
-    wrench = np.concatenate([force, np.cross(r_sel, force)], axis=-1)
-    return SupportPoint(np.max(h, axis=-1), index, force, wrench, smooth)
-
-
 def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Rows ``(n_i, r_i x n_i)``, ``(t1_i, r_i x t1_i)``, ``(t2_i, r_i x t2_i)`` per contact: ``(n, m, 3, 6)``.
 
@@ -132,6 +78,43 @@ def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
     frames[..., 4] = r[..., 2] * axes[..., 0] - r[..., 0] * axes[..., 2]
     frames[..., 5] = r[..., 0] * axes[..., 1] - r[..., 1] * axes[..., 0]
     return frames
+
+
+def frame_support(frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: bool = False) -> tuple:
+    """``h_S(u)`` and a support point's wrench (a subgradient of ``h_S``) for ``k`` grasps at once.
+
+    Lemma 3.5 in the contact frames: ``y = Z_i u`` gives ``h_i = y_0 + mu |(y_1, y_2)|``, and the
+    maximiser on ``C(n_i)`` is the force ``n_i + mu (y_1 t1_i + y_2 t2_i) / |(y_1, y_2)|``, whose
+    wrench is the gradient of ``h_i``.  ``frames`` are ``contact_frames`` ``(k, m, 3, 6)``, ``u``
+    is ``(k, 6)``.  The first maximising contact is taken (as in Algorithm 1); where its
+    tangential part vanishes, the subgradient is the disc centre's wrench when ``centre`` (the
+    paper's choice), else the circle point ``n + mu t1``.  The frame is orthonormal, so the
+    point lies on the circle to round-off even when ``v`` is nearly parallel to ``n``.
+    """
+    y = np.einsum("nmkj,nj->nmk", frames, u)                           # (k, m, 3)
+    tangential = np.sqrt(y[..., 1] * y[..., 1] + y[..., 2] * y[..., 2])
+    per_contact = y[..., 0] + mu[:, None] * tangential
+    best = np.argmax(per_contact, axis=1)
+    rows = np.arange(len(u))
+    h = per_contact[rows, best]
+    t, yb = tangential[rows, best], y[rows, best]
+    smooth = t > 1e-13 * (np.abs(yb[:, 0]) + t + 1e-300)
+    coef = np.empty_like(yb)                       # the force n + mu t in the frame (n, t1, t2)
+    coef[:, 0] = 1.0
+    safe_mu = mu / np.where(smooth, t, 1.0)
+    coef[:, 1] = np.where(smooth, safe_mu * yb[:, 1], 0.0 if centre else mu)
+    coef[:, 2] = np.where(smooth, safe_mu * yb[:, 2], 0.0)
+    grad = np.einsum("nk,nkj->nj", coef, frames[rows, best])
+    return h, grad
+
+
+def circle_wrenches(frames: np.ndarray, mu: float, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """Wrenches ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` of friction-circle points: ``Z_i0 + mu (cos a Z_i1 + sin a Z_i2)``.
+
+    ``frames`` are one grasp's ``contact_frames`` ``(m, 3, 6)``; ``contact`` and ``angle`` ``(k,)``.
+    """
+    z = frames[contact]
+    return z[:, 0] + mu * (np.cos(angle)[:, None] * z[:, 1] + np.sin(angle)[:, None] * z[:, 2])
 
 
 def _directions(g: AnyGrasp, u: Any) -> tuple:
@@ -172,5 +155,7 @@ def support_subgradient(g: AnyGrasp, u: Any) -> np.ndarray:
     ``(n_i, (c_i - z) x n_i)`` where ``n_i x v_i = 0``.
     """
     batch, dirs, shape = _directions(g, u)
-    sp = support_point(batch.offsets, batch.normals, batch.mu, dirs, centre_if_degenerate=True)
-    return sp.wrench.reshape(shape + (6,))
+    n, k = dirs.shape[:2]
+    frames = np.repeat(contact_frames(batch.offsets, batch.normals), k, axis=0)
+    _, grad = frame_support(frames, np.repeat(batch.mu, k), dirs.reshape(n * k, 6), centre=True)
+    return grad.reshape(shape + (6,))
