@@ -29,6 +29,7 @@ from .bracket import TOLERANCE, exact_bracket, supporting_facets
 from .errors import HullError, InvalidGraspError
 from .grasp import Grasp
 from .hull import quality_lower
+from .jsonable import jsonable
 from .subgradient import witness_threshold
 from .wrench import circle_wrenches, contact_frames, grasp_matrix, support_function
 
@@ -69,7 +70,7 @@ class Certificate:
     versions: dict = field(default_factory=dict)
 
     def to_json(self, indent: Optional[int] = 2) -> str:
-        return json.dumps(_jsonable(asdict(self)), indent=indent)
+        return json.dumps(jsonable(asdict(self)), indent=indent)
 
     @classmethod
     def from_json(cls, text: str) -> "Certificate":
@@ -90,20 +91,6 @@ class Certificate:
         data["quality_lower"] = {int(k): float(v) for k, v in data["quality_lower"].items()}
         data["error_bound"] = {int(k): float(v) for k, v in data["error_bound"].items()}
         return cls(**data)
-
-
-def _jsonable(value: Any) -> Any:
-    if isinstance(value, dict):
-        return {str(k): _jsonable(v) for k, v in value.items()}
-    if isinstance(value, (list, tuple)):
-        return [_jsonable(v) for v in value]
-    if isinstance(value, np.ndarray):
-        return _jsonable(value.tolist())
-    if isinstance(value, (np.floating, float)):
-        return float(value) if np.isfinite(value) else None
-    if isinstance(value, np.integer):
-        return int(value)
-    return value
 
 
 def _versions() -> dict:
@@ -296,7 +283,7 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
         lipschitz_constant=L, contact_radius=float(r),
         certified_radius=_radius(verdict, bracket.lower, bracket.upper, L),
         reason="; ".join(x for x in reasons if x), method=bracket.method,
-        evidence=_jsonable(evidence), grasp=g.to_dict(), versions=_versions())
+        evidence=jsonable(evidence), grasp=g.to_dict(), versions=_versions())
     checks = check_certificate(g, cert)
     if not all(checks.values()) and verdict != "undecided":
         failed = [name for name, ok in checks.items() if not ok]

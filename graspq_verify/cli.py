@@ -165,6 +165,21 @@ def _bench(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _report(args: argparse.Namespace) -> int:
+    from .report import build_report
+
+    result = build_report(args.profile, args.out, args.seed, fresh=args.fresh, progress=not args.no_progress)
+    out = args.out if args.out is not None else f"reports/{args.profile}"
+    claims = result["claims"]
+    for claim in claims:
+        print(f"{claim['claim']:<12} {'passed' if claim['passed'] else 'FAILED'}")
+    for row in result["comparisons"]:
+        print(f"{row['quantity']}: paper {row['paper']:g}, ours {row['ours']:.4g} — {row['verdict']}")
+    print(f"wrote {out}/index.html, {out}/report.md, {out}/data.json "
+          f"({result['environment']['wall_seconds']:.0f} s)")
+    return EXIT_OK if all(c["passed"] for c in claims) else EXIT_NOT_STABLE
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(prog="graspq-verify", description="Evaluate, bound and certify the classical L1 "
                                                         "(Ferrari-Canny) grasp quality Q (Pokorny & Kragic 2013).")
@@ -198,6 +213,18 @@ def build_parser() -> argparse.ArgumentParser:
     b.add_argument("--quick", action="store_true", help="small sizes (about a minute)")
     b.add_argument("--seed", type=int, default=0)
     b.set_defaults(run=_bench)
+    r = sub.add_parser("report", help="re-verify the paper: claims, figures and cross-checks as a document",
+                       description="Run the experiments of the paper on fresh grasps, check every claim (Lemmas "
+                                   "3.1-3.7, Theorems 3.3 and 3.6), redraw the figures and write index.html, "
+                                   "report.md and data.json. A stopped run resumes from its saved parts. Exit 0 when "
+                                   "every claim passes, 1 otherwise.")
+    r.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick",
+                   help="sizes: quick (about 2 minutes), full (the paper's 100 000 grasps; hours), tiny (seconds)")
+    r.add_argument("--out", default=None, help="output directory (default reports/<profile>)")
+    r.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
+    r.add_argument("--fresh", action="store_true", help="discard saved parts of an earlier run in --out")
+    r.add_argument("--no-progress", action="store_true", help="no progress bars")
+    r.set_defaults(run=_report)
     return parser
 
 

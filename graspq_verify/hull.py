@@ -164,8 +164,12 @@ def hull_quality(g: AnyGrasp, edges: int = 8, signed: bool = False, circumscribe
 
 
 def facet_margins(points: np.ndarray, signed: bool = False, workers: Optional[int] = None,
-                  progress: Optional[Callable[[int], Any]] = None) -> HullResult:
-    """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)`` (``hull_quality``'s core)."""
+                  progress: Optional[Callable[[int], Any]] = None, roundoff: bool = True) -> HullResult:
+    """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)`` (``hull_quality``'s core).
+
+    ``roundoff=False`` keeps Qhull's raw value where it lies within ``ROUNDOFF`` of zero (what an
+    implementation without that rule reports: a pinch's ``+-1e-16``); only the reports use it.
+    """
     diag = wrench_scaling(points)
     ranks = _affine_ranks(points * diag[:, None, :])
     scaled = np.any(diag != 1.0, axis=1)
@@ -184,7 +188,8 @@ def facet_margins(points: np.ndarray, signed: bool = False, workers: Optional[in
 
     out = thread_map(one, len(points), workers, progress)
     value = np.array([v for v, _ in out], dtype=float)
-    value[np.abs(value) <= ROUNDOFF * scale] = 0.0
+    if roundoff:
+        value[np.abs(value) <= ROUNDOFF * scale] = 0.0
     if not signed:
         value = np.maximum(value, 0.0)
     return HullResult(value, ranks, np.array([m for _, m in out], dtype=object))

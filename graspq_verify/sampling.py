@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 
 from .errors import InvalidGraspError
-from .grasp import GraspBatch
+from .grasp import Grasp, GraspBatch
 
 
 def unit_vectors(rng: np.random.Generator, shape: tuple) -> np.ndarray:
@@ -37,3 +37,21 @@ def sample_grasps(n: int, m: int = 3, r: float = 2.0, mu: float = 1.0, seed: int
     contacts = points_in_ball(rng, (int(n), int(m)), float(r))
     normals = unit_vectors(rng, (int(n), int(m)))
     return GraspBatch(contacts, normals, mu)
+
+
+def perturb(g: Grasp, step: float, rng: np.random.Generator) -> Grasp:
+    """A grasp near ``g``: contacts moved by ``step`` times a Gaussian, normals tilted likewise and renormalised."""
+    normals = g.normals + step * rng.standard_normal(g.normals.shape)
+    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
+    return Grasp(g.contacts + step * rng.standard_normal(g.contacts.shape), normals, g.mu, g.center_of_mass)
+
+
+def fig3_grasp(eps: float, theta: float, mu: float = 1.0) -> Grasp:
+    """The paper's Fig. 3: two fixed contacts on the unit sphere, a third near the north pole.
+
+    ``c_3(eps, theta) = (-sin eps cos theta, -sin eps sin theta, cos eps)``, normals ``n_j = -c_j``.
+    """
+    a, b = 2 * np.pi / 3 - 0.6, 4 * np.pi / 3 - 0.6
+    c = np.array([[0.0, -np.sin(a), np.cos(a)], [0.0, -np.sin(b), np.cos(b)],
+                  [-np.sin(eps) * np.cos(theta), -np.sin(eps) * np.sin(theta), np.cos(eps)]])
+    return Grasp(c, -c, mu)

@@ -15,6 +15,7 @@ from graspq_verify import (Grasp, GraspBatch, contact_radius, error_bound, grasp
                            reject_unstable, rotation_to_normal, sample_grasps, support_function, support_subgradient,
                            upper_bound)
 from graspq_verify.hull import polytope_wrenches
+from graspq_verify.sampling import fig3_grasp, perturb
 from graspq_verify.wrench import adjoint
 
 from .strategies import directions, grasps, inward_batch
@@ -181,14 +182,6 @@ def test_lemma_3_4_limits_at_the_south_pole_depend_on_the_direction(eps: float, 
     np.testing.assert_allclose(rotation_to_normal(np.array([0.0, 0.0, -1.0])), limit(np.pi / 2), atol=1e-15)
 
 
-def fig3_grasp(eps: float, theta: float, mu: float = 1.0) -> Grasp:
-    """The paper's Fig. 3: two fixed contacts on the unit sphere, a third near the north pole."""
-    a, b = 2 * np.pi / 3 - 0.6, 4 * np.pi / 3 - 0.6
-    c = np.array([[0.0, -np.sin(a), np.cos(a)], [0.0, -np.sin(b), np.cos(b)],
-                  [-np.sin(eps) * np.cos(theta), -np.sin(eps) * np.sin(theta), np.cos(eps)]])
-    return Grasp(c, -c, mu)
-
-
 def test_theorem_3_3_fig3_limits_of_q3_depend_on_the_approach_angle() -> None:
     """Fig. 3: ``lim_{eps -> 0} Q_3(g(eps, theta))`` exists for each ``theta`` but depends on it.
 
@@ -325,12 +318,6 @@ def test_lemma_3_1_exactly() -> None:
     assert checked_positive >= 3
 
 
-def _nearby(g: Grasp, step: float, rng: np.random.Generator) -> Grasp:
-    normals = g.normals + step * rng.standard_normal(g.normals.shape)
-    normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    return Grasp(g.contacts + step * rng.standard_normal(g.contacts.shape), normals, g.mu, g.center_of_mass)
-
-
 def test_theorem_3_6_lipschitz_bound() -> None:
     """``|q(g) - q(g')| <= L d(g, g')``, ``L = (1 + mu)(1 + r)``, on pairs of nearby grasps.
 
@@ -342,7 +329,7 @@ def test_theorem_3_6_lipschitz_bound() -> None:
     exact_pairs = bracket_pairs = 0
     for g in base:
         for step in (1e-3, 1e-2):
-            h = _nearby(g, step, rng)
+            h = perturb(g, step, rng)
             L = lipschitz_constant(max(contact_radius(g), contact_radius(h)), g.mu)
             d = grasp_distance(g, h)
             signs = [socp.force_closure_margin(x).extra["sign"] for x in (g, h)]

@@ -1,0 +1,199 @@
+"""The paper's figures redrawn from this run's measurements (PNG files beside the report).
+
+Each function draws one figure from the report data and returns its file name and caption.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import matplotlib
+
+matplotlib.use("Agg")
+import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
+import numpy as np  # noqa: E402
+
+from ..bounds import error_bound  # noqa: E402
+from ..cones import friction_edges  # noqa: E402
+from .claims import exact_arrays, naive_values  # noqa: E402
+from .compare import PAPER, speedups  # noqa: E402
+
+DPI = 110
+
+
+def _save(fig, out: Path, name: str) -> str:
+    fig.tight_layout()
+    fig.savefig(out / name, dpi=DPI)
+    plt.close(fig)
+    return name
+
+
+def fig1(data: dict, out: Path) -> tuple:
+    """Friction cone and its 3-, 8- and 20-edge approximations, mu = 1 (top) and 1/2 (bottom)."""
+    fig = plt.figure(figsize=(10, 5))
+    up = np.array([[[0.0, 0.0, 1.0]]])
+    for row, mu in enumerate((1.0, 0.5)):
+        for col, l in enumerate((None, 3, 8, 20)):
+            ax = fig.add_subplot(2, 4, 4 * row + col + 1, projection="3d")
+            edges = friction_edges(up, np.array([mu]), l or 200)[0, 0]
+            ring = np.vstack([edges, edges[:1]])
+            ax.plot(ring[:, 0], ring[:, 1], ring[:, 2], color="tab:blue")
+            if l is not None:
+                for e in edges:
+                    ax.plot([0, e[0]], [0, e[1]], [0, e[2]], color="tab:blue", lw=0.8)
+            else:
+                for e in edges[::25]:
+                    ax.plot([0, e[0]], [0, e[1]], [0, e[2]], color="tab:gray", lw=0.5)
+            ax.set_title(f"{'circle' if l is None else f'l = {l}'}, mu = {mu:g}", fontsize=9)
+            ax.set_xlim(-1, 1), ax.set_ylim(-1, 1), ax.set_zlim(0, 1)
+            ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
+    return _save(fig, out, "fig1.png"), "Fig. 1: the friction cone F(0, 0, 1) and its uniform l-edge approximations " \
+                                        "(edges from friction_edges)."
+
+
+def fig2a(data: dict, out: Path) -> tuple:
+    t = data["timing"]
+    edges = sorted(int(l) for l in t["per_edges"])
+    per = 1e4 / t["n"]
+    naive = [t["per_edges"][str(l)]["naive_s"] * per for l in edges]
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.semilogy(edges, naive, "o-", label="naive Q_l^- (Qhull, thread pool)")
+    ax.set_xlabel("edges l"), ax.set_ylabel("seconds per 10 000 grasps"), ax.legend(fontsize=8)
+    ax.set_title("Fig. 2(a): time of Q_l^-, mu = 1", fontsize=10)
+    return _save(fig, out, "fig2a.png"), f"Fig. 2(a): time of naive Q_l^- on {t['n']} grasps of D(2), scaled to 10 000."
+
+
+def fig2b(data: dict, out: Path) -> tuple:
+    ex = exact_arrays(data["exact"])
+    q = naive_values(data["timing"], len(ex["lower"]))
+    l = np.arange(3, 41)
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.semilogy(l, [error_bound(2.0, k, 1.0) for k in l], "-",
+                label="Err(2, l) bound (Lemma 3.2)")
+    edges = sorted(q)
+    worst = [float(np.max(ex["Q_upper"] - q[k])) for k in edges]
+    ax.semilogy(edges, np.maximum(worst, 1e-12), "s", label="worst observed Q - Q_l^- (certified Q)")
+    ax.axhline(PAPER["err_2_20"]["value"], color="gray", ls=":", lw=0.8)
+    ax.annotate("paper: Err(2, 20) = 0.037", (20, PAPER["err_2_20"]["value"]), fontsize=7,
+                xytext=(22, PAPER["err_2_20"]["value"] * 1.6))
+    ax.set_xlabel("edges l"), ax.set_ylabel("error"), ax.legend(fontsize=8)
+    ax.set_title("Fig. 2(b): error bound, mu = 1, r = 2", fontsize=10)
+    return _save(fig, out, "fig2b.png"), "Fig. 2(b): the bound Err(2, l) and the worst error measured on the exact subset."
+
+
+def fig3(data: dict, out: Path) -> tuple:
+    f = data["fig3"]
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    styles = {"-3pi/4": ("tab:red", "-"), "pi/2": ("black", "--"), "3pi/4": ("tab:blue", "-")}
+    for name, values in f["curves"].items():
+        color, ls = styles.get(name, ("gray", "-"))
+        ax.plot(f["eps"], values, ls, color=color, label=f"theta = {name}")
+    ax.plot([0], [f["at_pole"]], "ko", ms=4, label="eps = 0")
+    ax.set_xlabel("eps"), ax.set_ylabel("Q_3(g(eps, theta))"), ax.legend(fontsize=8)
+    ax.set_title("Fig. 3: discontinuity of Q_3 at the pole", fontsize=10)
+    return _save(fig, out, "fig3.png"), "Fig. 3: Q_3 of the paper's three-contact grasp as c_3 passes the north pole."
+
+
+def _errors(data: dict) -> dict:
+    """Errors of Q_l^- and Q^+ against the certified Q (converged brackets), with times per 10 000 grasps."""
+    ex = exact_arrays(data["exact"])
+    ok = ex["converged"]
+    q_true = np.maximum(0.5 * (ex["lower"] + ex["upper"]), 0.0)
+    q = naive_values(data["timing"], len(ok))
+    t = data["timing"]
+    lower = [(1e4 * t["per_edges"][str(l)]["naive_s"] / t["n"], q[l][ok] - q_true[ok]) for l in sorted(q)]
+    up = data["upper"]
+    k = up["n"]
+    upper = [(1e4 * r["seconds"] / k, np.maximum(np.asarray(r["q_upper"], float), 0)[ok[:k]] - q_true[:k][ok[:k]])
+             for m, r in sorted(up["per_restarts"].items(), key=lambda kv: int(kv[0]))]
+    return {"lower": lower, "upper": upper, "edges": sorted(q),
+            "restarts": sorted(int(m) for m in up["per_restarts"])}
+
+
+def fig5(data: dict, out: Path) -> tuple:
+    e = _errors(data)
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for key, color, label in (("lower", "tab:red", "Q_l^- - Q, l = {}".format(e["edges"])),
+                              ("upper", "tab:blue", "Q^+ - Q, M = {}".format(e["restarts"]))):
+        x = [s for s, _ in e[key]]
+        mean = [float(d.mean()) if d.size else np.nan for _, d in e[key]]
+        std = [float(d.std()) if d.size else np.nan for _, d in e[key]]
+        ax.errorbar(x, mean, yerr=std, fmt="o-", color=color, ms=3, capsize=2, label=label)
+    ax.axhline(0, color="gray", lw=0.6)
+    ax.set_xscale("log"), ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("mean error (± std)")
+    ax.legend(fontsize=6), ax.set_title("Fig. 5: mean errors against the certified Q", fontsize=10)
+    return _save(fig, out, "fig5.png"), "Fig. 5: mean and standard deviation of Q_l^- - Q and Q^+ - Q (Algorithm 2, " \
+                                        "N as in the profile) against time; Q is the certified bracket, not Q_40^-."
+
+
+def fig6(data: dict, out: Path) -> tuple:
+    e = _errors(data)
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.plot([s for s, _ in e["lower"]], [float(d.min()) if d.size else np.nan for _, d in e["lower"]], "o-",
+            color="tab:red", ms=3, label="min (Q_l^- - Q)")
+    ax.plot([s for s, _ in e["upper"]], [float(d.max()) if d.size else np.nan for _, d in e["upper"]], "o-",
+            color="tab:blue", ms=3, label="max (Q^+ - Q)")
+    ax.axhline(0, color="gray", lw=0.6)
+    ax.set_xscale("log"), ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("worst error")
+    ax.legend(fontsize=8), ax.set_title("Fig. 6: worst-case errors", fontsize=10)
+    return _save(fig, out, "fig6.png"), "Fig. 6: worst-case errors of Q_l^- and Q^+ against the certified Q."
+
+
+def fig7(data: dict, out: Path) -> tuple:
+    rej = data["rejection"]
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for method, color in (("paper", "tab:red"), ("minnorm", "tab:green")):
+        rows = rej["curves"][method]
+        ax.plot([r["seconds"] * 1e4 / rej["n"] for r in rows], [100 * r["rejected"] / rej["n"] for r in rows], "o-",
+                ms=3, color=color, label="Algorithm 1 (paper)" if method == "paper" else "min-norm point")
+    ax.axhline(100 * PAPER["rejected"]["value"], color="gray", ls=":", lw=0.8, label="paper: 97%")
+    if rej["n"]:
+        ax.axhline(100 * rej["strict"] / rej["n"], color="black", ls="--", lw=0.6, label="q < -1e-6 (SOCP)")
+    ax.set_xscale("log"), ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("% of U' rejected")
+    ax.legend(fontsize=7), ax.set_title("Fig. 7: rejection of U' against N", fontsize=10)
+    return _save(fig, out, "fig7.png"), f"Fig. 7: share of U' ({rej['n']} grasps with Q_20^- = 0) rejected for " \
+                                        "N = 50..1000, against time."
+
+
+def fig8(data: dict, out: Path) -> tuple:
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for key, color, mu in (("timing", "tab:red", 1.0), ("timing_low_mu", "tab:blue", 0.2)):
+        t = data[key]
+        edges = sorted(int(l) for l in t["per_edges"])
+        per = 1e4 / t["n"]
+        ax.semilogy(edges, [t["per_edges"][str(l)]["naive_s"] * per for l in edges], "x--", color=color,
+                    label=f"naive, mu = {mu:g}")
+        ax.semilogy(edges, [t["per_edges"][str(l)]["pipeline_s"] * per for l in edges], "o-", color=color,
+                    label=f"pipeline, mu = {mu:g}")
+    ax.set_xlabel("edges l"), ax.set_ylabel("seconds per 10 000 grasps"), ax.legend(fontsize=7)
+    ax.set_title("Fig. 8: pipeline vs naive Q_l^-", fontsize=10)
+    return _save(fig, out, "fig8.png"), "Fig. 8: time of the pipeline (rejection first) and of naive Q_l^-."
+
+
+def _speedup_figure(data: dict, out: Path, key: str, name: str, mu: float) -> tuple:
+    up = speedups(data[key])
+    edges = sorted(up)
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    ax.plot(edges, [up[l] for l in edges], "o-")
+    ax.set_xlabel("edges l"), ax.set_ylabel("naive / pipeline")
+    ax.set_title(f"{name}: speed-up, mu = {mu:g}", fontsize=10)
+    if mu < 1:
+        ax.set_yscale("log")
+    return _save(fig, out, f"{name.lower().replace('. ', '')}.png"), \
+        f"{name}: speed-up of the pipeline over naive Q_l^- on the same grasps, mu = {mu:g}."
+
+
+def fig9(data: dict, out: Path) -> tuple:
+    return _speedup_figure(data, out, "timing", "Fig. 9", 1.0)
+
+
+def fig10(data: dict, out: Path) -> tuple:
+    return _speedup_figure(data, out, "timing_low_mu", "Fig. 10", 0.2)
+
+
+FIGURES = (fig1, fig2a, fig2b, fig3, fig5, fig6, fig7, fig8, fig9, fig10)
+
+
+def draw_all(data: dict, out: Path) -> list:
+    """Every figure as ``(file name, caption)``."""
+    return [draw(data, out) for draw in FIGURES]
