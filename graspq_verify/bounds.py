@@ -6,6 +6,7 @@ from typing import Any
 
 import numpy as np
 
+from . import validate
 from .cones import check_edges
 from .errors import InvalidGraspError
 from .grasp import AnyGrasp, Grasp, as_batch
@@ -16,13 +17,15 @@ def error_bound(r: Any, edges: int, mu: Any) -> Any:
 
     ``Err(r, l) <= mu (1 + r) (1 - cos(pi / l))``; vectorised over ``r`` and ``mu``.
     """
-    edges = check_edges(edges)
-    return np.asarray(mu) * (1.0 + np.asarray(r)) * (1.0 - np.cos(np.pi / edges)) + 0.0
+    edges = check_edges(edges, most=None)
+    r, mu = validate.number("r", r, nonnegative=True), validate.number("mu", mu, positive=True)
+    return mu * (1.0 + r) * (1.0 - np.cos(np.pi / edges)) + 0.0
 
 
 def lipschitz_constant(r: Any, mu: Any) -> Any:
     """``L = (1 + mu)(1 + r)``: ``|q(g) - q(g')| <= L d(g, g')`` on grasps with ``||c_i - z|| <= r`` (Theorem 3.6)."""
-    return (1.0 + np.asarray(mu)) * (1.0 + np.asarray(r)) + 0.0
+    r, mu = validate.number("r", r, nonnegative=True), validate.number("mu", mu, positive=True)
+    return (1.0 + mu) * (1.0 + r) + 0.0
 
 
 def contact_radius(g: AnyGrasp) -> Any:

@@ -23,7 +23,7 @@ from typing import Optional
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from . import socp
+from . import socp, validate
 from .errors import HullError, InvalidGraspError
 from .hull import scaled_equations, wrench_scaling
 from .grasp import Grasp
@@ -260,6 +260,7 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not np.isfinite(tol) or tol <= 0:
         raise InvalidGraspError("tol", f"must be a positive number, got {tol!r}")
+    max_rounds = validate.integer("max_rounds", max_rounds)
     rejection = reject_unstable(g, max_iter=1000)
     if rejection.unstable[0]:
         return _negative_bracket(g, rejection.witness[0], tol)

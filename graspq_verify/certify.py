@@ -30,6 +30,7 @@ from .errors import HullError, InvalidGraspError
 from .grasp import Grasp
 from .hull import quality_lower
 from .jsonable import jsonable
+from . import validate
 from .subgradient import witness_threshold
 from .wrench import circle_wrenches, contact_frames, grasp_matrix, support_function
 
@@ -74,6 +75,8 @@ class Certificate:
 
     @classmethod
     def from_json(cls, text: str) -> "Certificate":
+        if not isinstance(text, (str, bytes, bytearray)):
+            raise InvalidGraspError("certificate", f"expected JSON text, got {type(text).__name__}")
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
@@ -87,10 +90,29 @@ class Certificate:
         data = {k: v for k, v in data.items() if k in names}
         missing_value = {"q_lower": -np.inf, "q_upper": np.inf, "Q_lower": 0.0, "Q_upper": np.inf}
         for key, default in missing_value.items():           # JSON has no infinity: None stands for it
-            data[key] = default if data[key] is None else float(data[key])
-        data["quality_lower"] = {int(k): float(v) for k, v in data["quality_lower"].items()}
-        data["error_bound"] = {int(k): float(v) for k, v in data["error_bound"].items()}
+            data[key] = default if data[key] is None else _json_number(key, data[key])
+        for key in ("lipschitz_constant", "contact_radius", "certified_radius"):
+            data[key] = _json_number(key, data[key])
+        data["tolerance"] = float(validate.number("tolerance", _json_number("tolerance", data["tolerance"]),
+                                                  positive=True))
+        for key in ("quality_lower", "error_bound"):
+            if not isinstance(data[key], dict) or not all(str(k).isdigit() for k in data[key]):
+                raise InvalidGraspError(key, "must map edge counts to numbers")
+            data[key] = {int(k): _json_number(key, v) for k, v in data[key].items()}
+        for key, kind in (("verdict", str), ("reason", str), ("method", str), ("evidence", dict), ("grasp", dict),
+                          ("versions", dict)):
+            if key in data and not isinstance(data[key], kind):
+                raise InvalidGraspError(key, f"must be a JSON {'string' if kind is str else 'object'}")
+        if data["verdict"] not in VERDICTS:
+            raise InvalidGraspError("verdict", f"must be one of {VERDICTS}, got {data['verdict']!r}")
         return cls(**data)
+
+
+def _json_number(field: str, value: Any) -> float:
+    """A number read from JSON (not a bool, a string or a list)."""
+    if isinstance(value, bool) or not isinstance(value, (int, float)):
+        raise InvalidGraspError(field, f"must be a number, got {value!r}")
+    return float(value)
 
 
 def _versions() -> dict:
@@ -209,6 +231,7 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict:
             and (cert.verdict == verdict_for(cert.q_lower, cert.q_upper, cert.tolerance)
                  or cert.verdict == "undecided")
             and cert.Q_lower == max(0.0, cert.q_lower) and cert.Q_upper == max(0.0, cert.q_upper))
+        checks["contact radius recomputed"] = bool(abs(cert.contact_radius - contact_radius(g)) <= CHECK_ATOL)
         L = float(lipschitz_constant(contact_radius(g), g.mu))
         checks["Lipschitz radius (Theorem 3.6)"] = bool(
             abs(cert.lipschitz_constant - L) <= CHECK_ATOL * L
@@ -233,7 +256,7 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict:
                 checks["lower bound: forces in the cones, q >= -|G F|"] = _check_lower_forces(g, cert)
         if cert.verdict == "stable":
             checks["force closure: internal forces inside the cones"] = _check_internal_forces(g, cert)
-    except (ValueError, TypeError, KeyError) as exc:
+    except (ValueError, TypeError, KeyError, AttributeError, OverflowError, IndexError) as exc:
         checks[f"evidence readable ({type(exc).__name__})"] = False
     return checks
 
@@ -270,6 +293,16 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
         else:
             verdict = "undecided"
             reasons.append(f"force-closure SOCP gave {margin.extra['sign']} ({margin.status})")
+    if g.m <= 2:
+        reasons.insert(0, f"{g.m} contact{'s' if g.m > 1 else ''}: no torque about "
+                          f"{'any axis through the contact' if g.m == 1 else 'the line through the contacts'} "
+                          "can be resisted, so S has no interior and Q = 0")
+    elif verdict == "unstable":
+        reasons.append("a direction u with h_S(u) < 0 separates the origin from S (Lemma 3.7), so Q = 0")
+    elif verdict == "marginal":
+        reasons.append(f"|q| <= {tol:g}: the origin lies on the boundary of S to within the tolerance, so Q = 0 "
+                       "to within it" + (" (two contacts pinch along their joining line)"
+                                         if bracket.method.startswith("pinch") else ""))
     if verdict == "undecided" and bracket.lower > tol:
         reasons.append(f"q > 0 is proven (q >= {bracket.lower:.9g}) but the bracket is wider than {tol:g}")
     elif verdict == "undecided" and bracket.upper < -tol:

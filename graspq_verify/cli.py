@@ -15,7 +15,7 @@ import numpy as np
 from . import __version__
 from .bounds import contact_radius, error_bound, lipschitz_constant
 from .certify import certify, check_certificate
-from .errors import InvalidGraspError
+from .errors import HullError, InvalidGraspError
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality
 
@@ -236,6 +236,12 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     except InvalidGraspError as exc:
         print(f"graspq-verify: invalid input: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except OSError as exc:                  # an output path that cannot be written
+        print(f"graspq-verify: invalid input: out: cannot write {exc.filename}: {exc.strerror}", file=sys.stderr)
+        return EXIT_BAD_INPUT
+    except HullError as exc:
+        print(f"graspq-verify: Qhull failed: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return EXIT_NOT_STABLE
 
 
 if __name__ == "__main__":  # pragma: no cover

@@ -7,8 +7,11 @@ Section III ("Continuity"): ``D_l(n) = R(n) D_l(e3)`` with ``R(n)`` the rotation
 
 from __future__ import annotations
 
+from typing import Optional
+
 import numpy as np
 
+from . import validate
 from .errors import InvalidGraspError
 
 
@@ -20,7 +23,7 @@ def rotation_to_normal(normals: np.ndarray) -> np.ndarray:
     as ``(1 - c) / (n_x^2 + n_y^2)``, which keeps full precision; at ``n = -e3`` exactly the
     paper's choice ``diag(1, -1, -1)`` is returned.
     """
-    n = np.asarray(normals, dtype=float)
+    n = validate.vectors("normals", normals, unit=True)
     x, y, c = n[..., 0], n[..., 1], n[..., 2]
     s2 = x * x + y * y
     pole = (c < 0) & (s2 == 0.0)
@@ -40,10 +43,19 @@ def edge_angles(edges: int) -> np.ndarray:
     return 2.0 * np.pi * np.arange(1, edges + 1) / edges
 
 
-def check_edges(edges: int) -> int:
-    """Validate the number of cone edges (``l >= 3``)."""
+#: Most edges per cone for Qhull: its time on ``m l`` points in 6-D grows like ``l^3`` (3 contacts:
+#: 0.5 s at l = 40, 5 s at l = 80 on this project's machine), so l = 256 is minutes per grasp.
+#: ``exact_bracket`` gives ``Q`` to 1e-6 in milliseconds instead.
+MAX_EDGES = 256
+
+
+def check_edges(edges: int, most: Optional[int] = MAX_EDGES) -> int:
+    """Validate the number of cone edges: an integer ``3 <= l <= most`` (no upper limit when ``most`` is None)."""
     if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)) or edges < 3:
         raise InvalidGraspError("edges", f"must be an integer >= 3, got {edges!r}")
+    if most is not None and edges > most:
+        raise InvalidGraspError("edges", f"must be at most {most} for Qhull (its time grows like l^3), got {edges}; "
+                                         "exact_bracket / certify give Q to 1e-6 instead")
     return int(edges)
 
 
@@ -56,7 +68,11 @@ def friction_edges(normals: np.ndarray, mu: np.ndarray, edges: int, circumscribe
     """
     edges = check_edges(edges)
     rot = rotation_to_normal(normals)                      # (n, m, 3, 3)
-    rho = np.asarray(mu, dtype=float)
+    if rot.ndim != 4:
+        raise InvalidGraspError("normals", f"must have shape (n, m, 3), got {np.shape(normals)}")
+    rho = validate.number("mu", mu, positive=True)
+    if rho.shape != rot.shape[:1]:
+        raise InvalidGraspError("mu", f"must have shape ({rot.shape[0]},), got {rho.shape}")
     if circumscribed:
         rho = rho / np.cos(np.pi / edges)
     phi = edge_angles(edges)

@@ -19,6 +19,8 @@ from .errors import InvalidGraspError
 
 #: Normals whose length is within this of 1 are normalised; others are rejected.
 UNIT_TOLERANCE = 1e-6
+#: Largest coordinate accepted: beyond it, products of squared lengths overflow double precision.
+MAX_COORDINATE = 1e100
 
 KEYS = ("contacts", "normals", "mu", "center_of_mass")
 
@@ -30,6 +32,8 @@ def _as_float_array(value: Any, field: str) -> np.ndarray:
         raise InvalidGraspError(field, f"not an array of numbers ({exc})") from None
     if not np.all(np.isfinite(arr)):
         raise InvalidGraspError(field, "contains NaN or infinity")
+    if arr.size and np.max(np.abs(arr)) > MAX_COORDINATE:
+        raise InvalidGraspError(field, f"has a coordinate beyond {MAX_COORDINATE:g} (overflows double precision)")
     return arr
 
 
@@ -44,6 +48,8 @@ def _unit_normals(normals: np.ndarray) -> np.ndarray:
 
 
 def _positive_mu(mu: Any, shape: tuple) -> np.ndarray:
+    if isinstance(mu, (bool, np.bool_)):
+        raise InvalidGraspError("mu", f"must be a number, got {mu!r}")
     arr = _as_float_array(mu, "mu")
     if arr.shape not in ((), shape):
         raise InvalidGraspError("mu", f"must be a number or have shape {shape}, got {arr.shape}")
@@ -55,6 +61,8 @@ def _positive_mu(mu: Any, shape: tuple) -> np.ndarray:
 def _read_mapping(source: Union[str, Path, dict]) -> dict:
     if isinstance(source, dict):
         data = source
+    elif not isinstance(source, (str, Path)):
+        raise InvalidGraspError("file", f"expected a path or a dict, got {type(source).__name__}")
     else:
         path = Path(source)
         try:

@@ -25,6 +25,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from .cones import check_edges, friction_edges
+from . import validate
 from .errors import HullError
 from .grasp import AnyGrasp, Grasp, as_batch
 from .wrench import wrenches
@@ -79,6 +80,16 @@ def wrench_scaling(points: np.ndarray) -> np.ndarray:
     diag = np.ones(np.shape(ratio) + (6,))
     diag[..., 3:] = 1.0 / ratio[..., None]
     return diag
+
+
+def roundoff_scale(points: np.ndarray, diag: Optional[np.ndarray] = None) -> np.ndarray:
+    """The largest norm of the wrench points as Qhull sees them (after ``wrench_scaling``), per grasp.
+
+    Facet distances within ``ROUNDOFF`` times this are round-off.  Measured before scaling, the
+    rule would erase real margins of grasps with contacts at ``1e12`` (torques of that size).
+    """
+    diag = wrench_scaling(points) if diag is None else diag
+    return np.linalg.norm(points * diag[..., None, :], axis=-1).max(axis=-1)
 
 
 def scaled_equations(equations: np.ndarray, diag: np.ndarray) -> tuple:
@@ -148,7 +159,8 @@ def thread_map(fn: Callable[[int], Any], n: int, workers: Optional[int] = None,
 
     ``progress``, if given, is called with 1 as each item finishes (e.g. ``tqdm.update``).
     """
-    workers = os.cpu_count() or 1 if workers is None else int(workers)
+    workers = validate.workers(workers)
+    workers = os.cpu_count() or 1 if workers is None else workers
     run = fn if progress is None else (lambda i: (fn(i), progress(1))[0])
     if workers <= 1 or n < 2:
         return [run(i) for i in range(n)]
@@ -173,7 +185,7 @@ def facet_margins(points: np.ndarray, signed: bool = False, workers: Optional[in
     diag = wrench_scaling(points)
     ranks = _affine_ranks(points * diag[:, None, :])
     scaled = np.any(diag != 1.0, axis=1)
-    scale = np.linalg.norm(points, axis=-1).max(axis=-1)
+    scale = roundoff_scale(points, diag)
     origin = np.zeros(6)
 
     def one(i: int) -> tuple:
@@ -205,7 +217,7 @@ def quality_lower(g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Op
     ``signed=True`` returns ``min_k lambda_k`` (negative when the origin is outside
     ``S_l^-``; not a bound on ``q`` then).  Batches are evaluated on a thread pool.
     """
-    return _scalar_or_array(g, hull_quality(g, edges, signed, False, workers).value)
+    return _scalar_or_array(g, hull_quality(g, edges, validate.flag("signed", signed), False, workers).value)
 
 
 def quality_outer(g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Optional[int] = None) -> Any:
@@ -214,5 +226,5 @@ def quality_outer(g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Op
     ``S(g) ⊆ S_l^+(g)``, so the inscribed radius can only grow; the signed value is ``>= q``
     (outside, every facet margin is at least ``-dist(0, S_l^+) >= -dist(0, S)``).
     """
-    return _scalar_or_array(g, hull_quality(g, edges, signed, True, workers).value)
+    return _scalar_or_array(g, hull_quality(g, edges, validate.flag("signed", signed), True, workers).value)
 

@@ -26,11 +26,11 @@ from typing import Optional
 import numpy as np
 
 from .bracket import exact_bracket
+from . import validate
 from .errors import InvalidGraspError
 from .grasp import AnyGrasp, as_batch
 from .cones import check_edges
-from .hull import facet_margins, polytope_wrenches
-from .hull import ROUNDOFF
+from .hull import ROUNDOFF, facet_margins, polytope_wrenches, roundoff_scale
 from .subgradient import pinch_support, reject_polytope, reject_unstable
 
 METHODS = ("pipeline", "naive")
@@ -66,6 +66,8 @@ def evaluate(g: AnyGrasp, edges: int = 8, method: str = "pipeline", certified: b
         raise InvalidGraspError("method", f"must be one of {METHODS}, got {method!r}")
     batch = as_batch(g)
     edges = check_edges(edges)
+    max_iter, workers = validate.integer("max_iter", max_iter), validate.workers(workers)
+    certified = validate.flag("certified", certified)
     n = len(batch)
     points = polytope_wrenches(batch, edges)           # one Qhull input for both methods
     values = np.zeros(n)
@@ -85,7 +87,7 @@ def evaluate(g: AnyGrasp, edges: int = 8, method: str = "pipeline", certified: b
         mark = time.perf_counter()
         if rest.size:
             pinch = pinch_support(batch.subset(rest))
-            scale = np.linalg.norm(points[rest], axis=-1).max(axis=-1)
+            scale = roundoff_scale(points[rest])
             flat = pinch.pinched & (pinch.h <= 0.1 * ROUNDOFF * scale)
             decided[rest[flat]] = "pinch"
             tick(int(flat.sum()))

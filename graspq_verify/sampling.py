@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from .errors import InvalidGraspError
+from . import validate
 from .grasp import Grasp, GraspBatch
 
 
@@ -27,15 +27,11 @@ def sample_grasps(n: int, m: int = 3, r: float = 2.0, mu: float = 1.0, seed: int
 
     The draw is determined by ``seed`` (numpy's ``default_rng``).
     """
-    if int(n) < 1:
-        raise InvalidGraspError("n", f"must be >= 1, got {n}")
-    if int(m) < 1:
-        raise InvalidGraspError("m", f"must be >= 1, got {m}")
-    if not r > 0:
-        raise InvalidGraspError("r", f"must be > 0, got {r}")
-    rng = np.random.default_rng(seed)
-    contacts = points_in_ball(rng, (int(n), int(m)), float(r))
-    normals = unit_vectors(rng, (int(n), int(m)))
+    n, m = validate.integer("n", n), validate.integer("m", m)
+    r = float(validate.number("r", r, positive=True))
+    rng = np.random.default_rng(validate.integer("seed", seed, least=0))
+    contacts = points_in_ball(rng, (n, m), r)
+    normals = unit_vectors(rng, (n, m))
     return GraspBatch(contacts, normals, mu)
 
 

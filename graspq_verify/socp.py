@@ -36,6 +36,7 @@ import numpy as np
 import scipy.sparse as sp
 
 from .cones import rotation_to_normal
+from . import validate
 from .errors import InvalidGraspError
 from .grasp import Grasp
 from . import wrench
@@ -94,10 +95,12 @@ def _check(g: Any, path: str) -> Grasp:
     return g
 
 
-def _vector(value: Any, field_name: str, size: int) -> np.ndarray:
-    arr = np.asarray(value, dtype=float)
-    if arr.shape != (size,) or not np.all(np.isfinite(arr)):
+def _vector(value: Any, field_name: str, size: int, nonzero: bool = False) -> np.ndarray:
+    arr = validate.number(field_name, value)
+    if arr.shape != (size,):
         raise InvalidGraspError(field_name, f"must be {size} finite numbers, got shape {arr.shape}")
+    if nonzero and not np.any(arr):
+        raise InvalidGraspError(field_name, "must be a non-zero direction")
     return arr
 
 
@@ -362,7 +365,7 @@ def contains_wrench(g: Grasp, w: Any, with_origin: bool = False, path: str = "fa
 def ray_length(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
     """``rho(u) = max {t : t u in conv({0} ∪ S)}``; for a unit ``u``, ``Q <= rho(u)``."""
     g = _check(g, path)
-    u = _vector(u, "u", 6)
+    u = _vector(u, "u", 6, nonzero=True)
     G = grasp_matrix(g)
     if path == "cvxpy":
         import cvxpy as cp
@@ -452,10 +455,12 @@ def force_closure_margin(g: Grasp, path: str = "fast") -> SocpResult:
 
 def circle_wrenches(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
     """``w_i(n_i + mu (cos a t1_i + sin a t2_i))``: points of ``S`` on the friction circles, ``(k, 6)``."""
-    contact = np.asarray(contact, dtype=int)
-    angle = np.asarray(angle, dtype=float)
-    if contact.shape != angle.shape or contact.ndim != 1 or np.any((contact < 0) | (contact >= g.m)):
-        raise InvalidGraspError("contact", f"contact indices must lie in [0, {g.m}) and match the angles")
+    idx, angle = validate.number("contact", contact), validate.number("angle", angle)
+    if idx.ndim != 1 or np.any(idx != np.round(idx)) or np.any((idx < 0) | (idx >= g.m)):
+        raise InvalidGraspError("contact", f"must be a list of contact indices in [0, {g.m})")
+    if angle.shape != idx.shape:
+        raise InvalidGraspError("angle", f"must be one angle per contact index, got shape {angle.shape}")
+    contact = idx.astype(int)
     return wrench.circle_wrenches(wrench.contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle)
 
 
@@ -473,13 +478,15 @@ def contains_ball(g: Grasp, r: float, points: Any, contact: Any = None, angle: A
     from scipy.spatial import ConvexHull, QhullError
 
     g = _check(g, path)
-    pts = np.asarray(points, dtype=float)
-    if pts.ndim != 2 or pts.shape[1] != 6 or pts.shape[0] < 7 or not np.all(np.isfinite(pts)):
+    pts = validate.number("points", points)
+    if pts.ndim != 2 or pts.shape[1] != 6 or pts.shape[0] < 7:
         raise InvalidGraspError("points", f"need at least 7 finite points of R^6, got shape {pts.shape}")
     members = np.zeros(len(pts), dtype=bool)
     statuses = []
     if contact is not None:
-        exact = circle_wrenches(g, np.asarray(contact), np.asarray(angle))
+        exact = circle_wrenches(g, contact, angle)
+        if exact.shape != pts.shape:
+            raise InvalidGraspError("contact", f"must label each of the {len(pts)} points, got {len(exact)}")
         members = np.linalg.norm(exact - pts, axis=1) <= 1e-12 * (1.0 + np.linalg.norm(pts, axis=1))
     for k in np.flatnonzero(~members):
         res = contains_wrench(g, pts[k], path=path)

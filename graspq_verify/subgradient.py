@@ -22,6 +22,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 import numpy as np
 
+from . import validate
 from .errors import InvalidGraspError
 from .grasp import AnyGrasp, as_batch
 from .bounds import contact_radius, lipschitz_constant
@@ -377,8 +378,7 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
     """
     if method not in METHODS:
         raise InvalidGraspError("method", f"must be one of {METHODS}, got {method!r}")
-    if isinstance(max_iter, bool) or int(max_iter) != max_iter or max_iter < 1:
-        raise InvalidGraspError("max_iter", f"must be a positive integer, got {max_iter!r}")
+    max_iter = validate.integer("max_iter", max_iter)
     batch = as_batch(g)
     n = len(batch)
     out = _Outcome(np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan))
@@ -409,9 +409,8 @@ def upper_bound(g: AnyGrasp, restarts: int = 5, iters: int = 1000, seed: int = 0
     and takes ``N = iters`` steps ``u <- (u - s / (4 sqrt(i) |s|)) / |.|``.  The restarts of
     all grasps run side by side.  ``Q^+ = max(0, q^+)``.
     """
-    for name, value in (("restarts", restarts), ("iters", iters)):
-        if isinstance(value, bool) or int(value) != value or value < 1:
-            raise InvalidGraspError(name, f"must be a positive integer, got {value!r}")
+    restarts, iters = validate.integer("restarts", restarts), validate.integer("iters", iters)
+    seed = validate.integer("seed", seed, least=0)
     batch = as_batch(g)
     n, restarts, iters = len(batch), int(restarts), int(iters)
     rng = np.random.default_rng(seed)
@@ -447,11 +446,12 @@ def reject_polytope(g: AnyGrasp, edges: int, max_iter: int = 400) -> RejectionRe
     iterate came within tolerance of the origin (``S_l^-`` then holds it, or nearly).
     """
     batch = as_batch(g)
+    max_iter = validate.integer("max_iter", max_iter)
     n = len(batch)
     out = _Outcome(np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan))
     vertices = wrenches(batch.offsets, friction_edges(batch.normals, batch.mu, edges)).reshape(n, -1, 6)
     threshold = witness_threshold(batch)
-    _minnorm_phase(_PolytopeWorking(vertices, threshold, np.arange(n)), int(max_iter), out)
+    _minnorm_phase(_PolytopeWorking(vertices, threshold, np.arange(n)), max_iter, out)
     q_upper = np.full(n, np.nan)
     rows = np.flatnonzero(out.unstable)
     if rows.size:                                   # re-check every witness on the vertices

@@ -16,6 +16,7 @@ from typing import Any
 
 import numpy as np
 
+from . import validate
 from .cones import rotation_to_normal
 from .errors import InvalidGraspError
 from .grasp import AnyGrasp, Grasp, as_batch
@@ -120,9 +121,7 @@ def circle_wrenches(frames: np.ndarray, mu: float, contact: np.ndarray, angle: n
 def _directions(g: AnyGrasp, u: Any) -> tuple:
     """Validate directions for a grasp or batch; return the batch, ``(n, k, 6)`` directions and the output shape."""
     batch = as_batch(g)
-    arr = np.asarray(u, dtype=float)
-    if not np.all(np.isfinite(arr)):
-        raise InvalidGraspError("u", "contains NaN or infinity")
+    arr = validate.number("u", u)
     if arr.shape[-1:] != (6,):
         raise InvalidGraspError("u", f"directions must have a last axis of length 6, got shape {arr.shape}")
     if isinstance(g, Grasp):

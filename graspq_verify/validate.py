@@ -1,0 +1,56 @@
+"""Argument checks shared by the public functions: each raises ``InvalidGraspError`` naming the field."""
+
+from __future__ import annotations
+
+from typing import Any, Optional
+
+import numpy as np
+
+from .errors import InvalidGraspError
+
+
+def integer(field: str, value: Any, least: int = 1) -> int:
+    """An integer ``>= least`` (bools, floats and strings are refused)."""
+    if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
+        raise InvalidGraspError(field, f"must be an integer >= {least}, got {value!r}")
+    return int(value)
+
+
+def workers(value: Any) -> Optional[int]:
+    """A thread count: None (one per core) or an integer >= 1."""
+    return None if value is None else integer("workers", value)
+
+
+def flag(field: str, value: Any) -> bool:
+    if not isinstance(value, (bool, np.bool_)):
+        raise InvalidGraspError(field, f"must be True or False, got {value!r}")
+    return bool(value)
+
+
+def number(field: str, value: Any, positive: bool = False, nonnegative: bool = False) -> np.ndarray:
+    """A finite number or array of numbers, optionally ``> 0`` or ``>= 0`` (bools are refused)."""
+    if isinstance(value, (bool, np.bool_)):
+        raise InvalidGraspError(field, f"must be a number, got {value!r}")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidGraspError(field, f"must be a number, got {value!r}") from None
+    if not np.all(np.isfinite(arr)):
+        raise InvalidGraspError(field, "contains NaN or infinity")
+    if positive and np.any(arr <= 0):
+        raise InvalidGraspError(field, f"must be > 0, got {value!r}")
+    if nonnegative and np.any(arr < 0):
+        raise InvalidGraspError(field, f"must be >= 0, got {value!r}")
+    return arr
+
+
+def vectors(field: str, value: Any, length: int = 3, unit: bool = False) -> np.ndarray:
+    """A finite array whose last axis has ``length`` entries; with ``unit``, of length 1 within 1e-6."""
+    arr = number(field, value)
+    if arr.ndim == 0 or arr.shape[-1] != length:
+        raise InvalidGraspError(field, f"must have a last axis of length {length}, got shape {arr.shape}")
+    if unit:
+        norms = np.linalg.norm(arr, axis=-1)
+        if np.any(np.abs(norms - 1.0) > 1e-6):
+            raise InvalidGraspError(field, "must be unit vectors (within 1e-06)")
+    return arr
