@@ -256,7 +256,7 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict:
                 checks["lower bound: forces in the cones, q >= -|G F|"] = _check_lower_forces(g, cert)
         if cert.verdict == "stable":
             checks["force closure: internal forces inside the cones"] = _check_internal_forces(g, cert)
-    except (ValueError, TypeError, KeyError, AttributeError, OverflowError, IndexError) as exc:
+    except (ValueError, TypeError, KeyError, AttributeError, OverflowError, IndexError, HullError) as exc:
         checks[f"evidence readable ({type(exc).__name__})"] = False
     return checks
 
@@ -308,7 +308,12 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
     elif verdict == "undecided" and bracket.upper < -tol:
         reasons.append(f"q < 0 is proven (q <= {bracket.upper:.9g}) but the bracket is wider than {tol:g}")
     # a witness (h_S(u) < 0) proves Q_l^- = 0 for every l: no Qhull call needed
-    values = {l: 0.0 if bracket.witness is not None else float(quality_lower(g, l)) for l in EDGES}
+    try:
+        values = {l: 0.0 if bracket.witness is not None else float(quality_lower(g, l)) for l in EDGES}
+    except HullError as exc:
+        values = {l: float("nan") for l in EDGES}
+        verdict = "undecided"
+        reasons.append(f"Qhull failed on Q_l^- ({str(exc).splitlines()[0][:120]})")
     cert = Certificate(
         verdict=verdict, q_lower=float(bracket.lower), q_upper=float(bracket.upper),
         Q_lower=max(0.0, float(bracket.lower)), Q_upper=max(0.0, float(bracket.upper)), tolerance=float(tol),

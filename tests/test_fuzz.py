@@ -1,6 +1,6 @@
 """Near-degenerate grasps: the methods never contradict each other beyond their proven bounds.
 
-Nearly tangent normals, collinear and coplanar contacts, friction from 1e-3 to 10 and up to 8
+Nearly tangent normals, collinear and coplanar contacts, friction from 1e-3 to 10 and up to 20
 contacts.  For each grasp: a rejection (witness ``h_S(u) < 0``) forces ``Q_l^- = 0`` and a
 force-closure sign that is not positive; ``Q_l^- > 1e-6`` forces a positive sign and no
 rejection; a certificate's verdict agrees with both and re-checks.
@@ -23,8 +23,8 @@ EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
 
 @st.composite
-def awkward_grasps(draw) -> Grasp:
-    m = draw(st.integers(2, 8))
+def awkward_grasps(draw, least: int = 2, most: int = 20) -> Grasp:
+    m = draw(st.integers(least, most))
     kind = draw(st.sampled_from(["tangent", "collinear", "coplanar", "random"]))
     mu = draw(st.sampled_from([1e-3, 0.05, 0.3, 1.0, 3.0, 10.0]))
     contacts = np.array([draw(points_in_ball(2.0)) for _ in range(m)])
@@ -56,8 +56,19 @@ def test_methods_agree_on_awkward_grasps(g: Grasp) -> None:
 
 
 @settings(max_examples=15)
-@given(awkward_grasps().filter(lambda g: g.m <= 4))
+@given(awkward_grasps(most=4))
 def test_certificates_on_awkward_grasps(g: Grasp) -> None:
+    _certificate_agrees(g)
+
+
+@settings(max_examples=4, deadline=None)
+@given(awkward_grasps(least=5, most=20))
+def test_certificates_with_many_contacts(g: Grasp) -> None:
+    """Up to 20 contacts: the certificate re-checks and agrees with Qhull and the rejection."""
+    _certificate_agrees(g)
+
+
+def _certificate_agrees(g: Grasp) -> None:
     cert = certify(g)
     assert verify_certificate(g, cert)
     q8 = quality_lower(g, 8)
