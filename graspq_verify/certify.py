@@ -18,6 +18,7 @@ from __future__ import annotations
 
 import json
 from dataclasses import asdict, dataclass, field
+from functools import lru_cache
 from importlib import metadata
 from typing import Any, Optional
 
@@ -115,14 +116,20 @@ def _json_number(field: str, value: Any) -> float:
     return float(value)
 
 
-def _versions() -> dict:
-    out = {}
+@lru_cache(maxsize=1)
+def _cached_versions() -> tuple:
+    """Package versions, read once per process (importlib.metadata takes ~25 ms per call)."""
+    out = []
     for name in ("graspq-verify", "numpy", "scipy", "clarabel", "cvxpy"):
         try:
-            out[name] = metadata.version(name)
+            out.append((name, metadata.version(name)))
         except metadata.PackageNotFoundError:
-            out[name] = "unknown"
-    return out
+            out.append((name, "unknown"))
+    return tuple(out)
+
+
+def _versions() -> dict:
+    return dict(_cached_versions())
 
 
 def verdict_for(q_lower: float, q_upper: float, tol: float) -> str:

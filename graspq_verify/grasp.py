@@ -119,8 +119,19 @@ class Grasp:
         return self.contacts - self.center_of_mass
 
     def as_batch(self) -> "GraspBatch":
-        """This grasp as a batch of one."""
-        return GraspBatch(self.contacts[None], self.normals[None], self.mu, self.center_of_mass)
+        """This grasp as a batch of one (its arrays are valid already: no second check)."""
+        return GraspBatch._trusted(self.contacts[None], self.normals[None], np.array([self.mu]),
+                                   self.center_of_mass[None])
+
+    @classmethod
+    def _trusted(cls, contacts: np.ndarray, normals: np.ndarray, mu: float, center_of_mass: np.ndarray) -> "Grasp":
+        """A grasp from arrays taken out of a validated grasp or batch (read-only views)."""
+        g = object.__new__(cls)
+        for name, value in (("contacts", contacts), ("normals", normals), ("center_of_mass", center_of_mass)):
+            value.setflags(write=False)
+            object.__setattr__(g, name, value)
+        object.__setattr__(g, "mu", float(mu))
+        return g
 
     def to_dict(self) -> dict:
         return {"contacts": self.contacts.tolist(), "normals": self.normals.tolist(),
@@ -186,7 +197,11 @@ class GraspBatch:
     def __getitem__(self, index: Any) -> Any:
         if isinstance(index, slice):
             return self.subset(index)
-        return Grasp(self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index])
+        if not isinstance(index, (int, np.integer)) or isinstance(index, bool):
+            raise InvalidGraspError("index", f"must be an integer or a slice, got {index!r}")
+        if not -len(self) <= index < len(self):
+            raise InvalidGraspError("index", f"{index} is out of range for a batch of {len(self)}")
+        return Grasp._trusted(self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index])
 
     def __iter__(self) -> Iterator[Grasp]:
         return (self[i] for i in range(len(self)))
@@ -202,8 +217,25 @@ class GraspBatch:
         return self.contacts - self.center_of_mass[:, None, :]
 
     def subset(self, index: Any) -> "GraspBatch":
-        """The grasps selected by a mask or an index array."""
-        return GraspBatch(self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index])
+        """The grasps selected by a mask, an index array or a slice (at least one)."""
+        try:
+            parts = [a[index] for a in (self.contacts, self.normals, self.mu, self.center_of_mass)]
+        except (IndexError, TypeError, ValueError) as exc:
+            raise InvalidGraspError("index", f"cannot select grasps with {index!r} ({exc})") from None
+        if parts[0].ndim != 3 or len(parts[0]) == 0:
+            raise InvalidGraspError("index", "must select at least one grasp (as a mask, index array or slice)")
+        return GraspBatch._trusted(*parts)
+
+    @classmethod
+    def _trusted(cls, contacts: np.ndarray, normals: np.ndarray, mu: np.ndarray,
+                 center_of_mass: np.ndarray) -> "GraspBatch":
+        """A batch from arrays taken out of validated grasps (no second check)."""
+        b = object.__new__(cls)
+        for name, value in (("contacts", contacts), ("normals", normals), ("mu", mu),
+                            ("center_of_mass", center_of_mass)):
+            value.setflags(write=False)
+            object.__setattr__(b, name, value)
+        return b
 
     @classmethod
     def from_grasps(cls, grasps: list) -> "GraspBatch":
