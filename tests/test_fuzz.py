@@ -97,3 +97,14 @@ def test_extreme_coordinate_scales(scale: float) -> None:
     h = Grasp(unstable.contacts * scale, unstable.normals, unstable.mu)
     assert reject_unstable(h).unstable[0] and quality_lower(h, 8) == 0.0
     assert certify(h).verdict == "unstable"
+
+
+def test_round_off_rule_keeps_real_margins_at_huge_reach() -> None:
+    """Contacts at 1e12..1e20: torques dwarf forces, the origin stays inside ``S_8^-`` and the margin is
+    limited by the forces, so ``Q_8^-`` settles to one positive value (the round-off rule, measured on
+    the scaled wrenches, must not erase it); ``certify`` never calls such a grasp unstable."""
+    g0 = Grasp.load(EXAMPLES / "three_finger_stable.json")
+    values = [quality_lower(Grasp(g0.contacts * s, g0.normals, g0.mu), 8) for s in (1e12, 1e15, 1e20)]
+    assert values[0] > 0.1 and max(values) - min(values) <= 1e-9
+    cert = certify(Grasp(g0.contacts * 1e12, g0.normals, g0.mu))
+    assert cert.verdict in ("stable", "undecided") and cert.q_lower > 0

@@ -23,7 +23,7 @@ from ..jsonable import jsonable
 from . import experiments as ex
 from .claims import all_claims, cross_check
 from .compare import PAPER, comparisons, rejection_breakdown, stable_breakdown, speedups
-from .figures import draw_all
+from .figures import draw_all, error_series
 from .profiles import PROFILES
 from .render import markdown, to_html
 from .store import Store
@@ -254,7 +254,15 @@ def figure_notes(result: dict) -> dict:
     limits = ", ".join(f"theta = {k}: {np.mean(v):.5f}" for k, v in f3["limits"].items())
     notes["fig3.png"] = ("Paper: the limit of Q_3 as eps -> 0 depends on theta. Ours: " + limits
                          + f"; at eps = 0: {f3['at_pole']:.5f}.")
-    notes["fig5.png"] = "Paper: Q_l^- and Q^+ converge quickly towards Q (reference Q_40^-; ours is the certified Q)."
+    series = error_series(data)
+    if series["lower"] and series["upper"] and series["lower"][-1][1].size and series["upper"][-1][1].size:
+        low, up = series["lower"][-1][1], series["upper"][-1][1]
+        l_max, m_max = series["edges"][-1], series["restarts"][-1]
+        notes["fig5.png"] = ("Paper: Q_l^- and Q^+ converge quickly towards Q (no values printed; its reference is "
+                             f"Q_40^-, ours the certified Q). Ours: mean Q_{l_max}^- - Q = {low.mean():.3g}, "
+                             f"mean Q^+ - Q = {up.mean():.3g} at M = {m_max}.")
+        notes["fig6.png"] = (f"Paper: worst-case errors shrink with l and M (no values printed). Ours: worst "
+                             f"Q_{l_max}^- - Q = {low.min():.3g}; worst Q^+ - Q = {up.max():.3g} at M = {m_max}.")
     rej = [r for q, r in comps.items() if q.startswith("U' rejected") or "vs naive Q_8 on U'" in q]
     notes["fig7.png"] = "; ".join(f"{r['quantity']}: paper {r['paper']:g}, ours {r['ours']:.3g} ({r['verdict']})"
                                   for r in rej) + "."

@@ -94,7 +94,7 @@ def fig3(data: dict, out: Path) -> tuple:
     return _save(fig, out, "fig3.png"), "Fig. 3: Q_3 of the paper's three-contact grasp as c_3 passes the north pole."
 
 
-def _errors(data: dict) -> dict:
+def error_series(data: dict) -> dict:
     """Errors of Q_l^- and Q^+ against the certified Q (converged brackets), with times per 10 000 grasps."""
     ex = exact_arrays(data["exact"])
     ok = ex["converged"]
@@ -111,7 +111,7 @@ def _errors(data: dict) -> dict:
 
 
 def fig5(data: dict, out: Path) -> tuple:
-    e = _errors(data)
+    e = error_series(data)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     for key, color, label in (("lower", "tab:red", "Q_l^- - Q, l = {}".format(e["edges"])),
                               ("upper", "tab:blue", "Q^+ - Q, M = {}".format(e["restarts"]))):
@@ -127,7 +127,7 @@ def fig5(data: dict, out: Path) -> tuple:
 
 
 def fig6(data: dict, out: Path) -> tuple:
-    e = _errors(data)
+    e = error_series(data)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     ax.plot([s for s, _ in e["lower"]], [float(d.min()) if d.size else np.nan for _, d in e["lower"]], "o-",
             color="tab:red", ms=3, label="min (Q_l^- - Q)")

@@ -32,6 +32,11 @@ class Profile:
     directions: int             # directions for Lemma 3.5
     chunk: int                  # grasps per saved chunk
 
+    def __post_init__(self) -> None:
+        # the exact layer reuses the timed naive values, Algorithm 2 and Q_40 the exact subset
+        if not self.upper <= self.exact <= self.timing <= min(self.survey, self.survey_low_mu):
+            raise ValueError(f"profile {self.name}: need upper <= exact <= timing <= survey sizes")
+
     def to_dict(self) -> dict:
         return asdict(self)
 
