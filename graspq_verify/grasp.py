@@ -16,11 +16,12 @@ from typing import Any, Iterator, Union
 import numpy as np
 
 from .errors import InvalidGraspError
+from .validate import MAX_MAGNITUDE
 
 #: Normals whose length is within this of 1 are normalised; others are rejected.
 UNIT_TOLERANCE = 1e-6
 #: Largest coordinate accepted: beyond it, products of squared lengths overflow double precision.
-MAX_COORDINATE = 1e100
+MAX_COORDINATE = MAX_MAGNITUDE
 
 KEYS = ("contacts", "normals", "mu", "center_of_mass")
 

@@ -27,8 +27,13 @@ def flag(field: str, value: Any) -> bool:
     return bool(value)
 
 
+#: Largest magnitude accepted anywhere: beyond it, products of squared lengths overflow double precision.
+MAX_MAGNITUDE = 1e100
+
+
 def number(field: str, value: Any, positive: bool = False, nonnegative: bool = False) -> np.ndarray:
-    """A finite number or array of numbers, optionally ``> 0`` or ``>= 0`` (bools are refused)."""
+    """A finite number or array of numbers up to ``MAX_MAGNITUDE``, optionally ``> 0`` or ``>= 0``
+    (bools are refused)."""
     if isinstance(value, (bool, np.bool_)):
         raise InvalidGraspError(field, f"must be a number, got {value!r}")
     try:
@@ -37,6 +42,8 @@ def number(field: str, value: Any, positive: bool = False, nonnegative: bool = F
         raise InvalidGraspError(field, f"must be a number, got {value!r}") from None
     if not np.all(np.isfinite(arr)):
         raise InvalidGraspError(field, "contains NaN or infinity")
+    if arr.size and np.max(np.abs(arr)) > MAX_MAGNITUDE:
+        raise InvalidGraspError(field, f"has a value beyond {MAX_MAGNITUDE:g} (overflows double precision)")
     if positive and np.any(arr <= 0):
         raise InvalidGraspError(field, f"must be > 0, got {value!r}")
     if nonnegative and np.any(arr < 0):

@@ -260,3 +260,22 @@ def test_cli_reports_qhull_failure_on_one_line(monkeypatch, capsys) -> None:
     assert err.startswith("graspq-verify: Qhull failed") and len(err.splitlines()) == 1
     assert main(["certify", str(EXAMPLES / "three_finger_stable.json")]) == 1
     assert "verdict: undecided" in capsys.readouterr().out
+
+
+@settings(max_examples=60)
+@given(st.lists(finite_or_not, min_size=6, max_size=6))
+def test_arbitrary_directions_fail_cleanly_or_agree(u) -> None:
+    """Any six floats as a direction: InvalidGraspError (NaN, infinity, beyond 1e100), or a finite
+    ``h_S(u)`` that is positively homogeneous (``h_S(u / 2) = h_S(u) / 2``) and, for moderate ``|u|``, equal to the SOCP's value."""
+    u = np.asarray(u)
+    try:
+        h = gv.support_function(G3, u)
+    except InvalidGraspError:
+        assert not np.all(np.isfinite(u)) or np.max(np.abs(u)) > 1e100
+        return
+    scale = float(np.linalg.norm(u))
+    assert np.isfinite(h)
+    assert abs(gv.support_function(G3, u / 2) - h / 2) <= 1e-12 * max(1.0, abs(h))
+    if 1e-6 <= scale <= 1e6:
+        exact = socp.support_function(G3, u)
+        assert not exact.optimal or abs(exact.value - h) <= 1e-7 * max(1.0, scale)

@@ -188,7 +188,8 @@ def document(result: dict) -> list:
                      "difference if both samples had the paper's rate); a closed form when it rounds to the printed "
                      "digits; speed-ups depend on the machine and are only compared."),
                ("table", ["quantity", "paper", "ours", "se", "n", "verdict", "where"], comps)]
-    blocks += stable_section(result["breakdown"], next(r for r in comps if r["quantity"].startswith("stable under Q_20^-, mu = 1")))
+    stable_row = next(r for r in comps if r["quantity"].startswith("stable under Q_20^-, mu = 1"))
+    blocks += stable_section(result["breakdown"], stable_row)
     blocks += rejection_section(result["rejection_breakdown"])
     blocks += [("h2", "Cross-check: Qhull, SOCP, subgradient and certified bracket"),
                ("p", "Each row compares two independent methods on the same grasps; a violation breaks an inequality "
@@ -274,7 +275,8 @@ def figure_notes(result: dict) -> dict:
     quoted = PAPER["pipeline_mu02_seconds"]["value"]
     notes["fig10.png"] = ("Paper: 15x (Q_3), 241x (Q_8), 600x (Q_20); pipeline "
                           + ", ".join(f"Q_{l} {s:g} s" for l, s in quoted.items()) + " per 10 000 grasps. Ours: "
-                          + ", ".join(f"l = {l}: {up02[l]:.0f}x, {1e4 * low['per_edges'][str(l)]['pipeline_s'] / low['n']:.3g} s"
+                          + ", ".join(f"l = {l}: {up02[l]:.0f}x, "
+                                      f"{1e4 * low['per_edges'][str(l)]['pipeline_s'] / low['n']:.3g} s"
                                       for l in sorted(up02) if l in quoted) + ".")
     notes["fig8.png"] = notes["fig10.png"]
     return notes

@@ -307,7 +307,8 @@ def lipschitz(store: Store, profile: Profile, seed: int, exact_data: dict) -> di
             lo, up = exact_data["lower"][k], exact_data["upper"][k]
             rows.append({"d": grasp_distance(g, h),
                          "L": lipschitz_constant(max(contact_radius(g), contact_radius(h)), g.mu),
-                         "gap": max(up - b.lower, b.upper - lo), "converged": bool(exact_data["converged"][k] and b.converged)})
+                         "gap": max(up - b.lower, b.upper - lo),
+                         "converged": bool(exact_data["converged"][k] and b.converged)})
         shift = rng.uniform(-3, 3, (len(batch), 3))
         moved = GraspBatch(batch.contacts + shift[:, None, :], batch.normals, batch.mu, batch.center_of_mass + shift)
         u = rng.standard_normal((len(batch), 6))
