@@ -109,3 +109,12 @@ def test_cli_report_and_bad_profile(tiny, capsys) -> None:
         main(["report", "--profile", "huge"])
     assert exit_.value.code == 2
     assert main(["report", "--profile", "tiny", "--out", str(out), "--seed", "-1", "--no-progress"]) == 2
+
+
+def test_both_friction_coefficients_see_the_same_grasps() -> None:
+    """As in the paper's Fig. 8: the mu = 0.2 survey reuses the contacts and normals of the mu = 1 one."""
+    from graspq_verify.report.experiments import survey_batch
+
+    a, b = survey_batch(PROFILES["tiny"], 0, 1.0), survey_batch(PROFILES["tiny"], 0, 0.2)
+    assert np.array_equal(a.contacts, b.contacts) and np.array_equal(a.normals, b.normals)
+    assert np.all(a.mu == 1.0) and np.all(b.mu == 0.2)

@@ -44,8 +44,8 @@ def _seconds(fn: Callable[[], object]) -> tuple:
 
 def survey_batch(profile: Profile, seed: int, mu: float) -> GraspBatch:
     """The survey's grasps: the same contacts and normals for every ``mu`` (as in the paper's Fig. 8)."""
-    n = profile.survey if mu == 1.0 else profile.survey_low_mu
-    return sample_grasps(max(n, profile.timing), mu=mu, seed=seed)
+    n = max(profile.survey, profile.survey_low_mu, profile.timing)    # one draw, whatever the mu
+    return sample_grasps(n, mu=mu, seed=seed)
 
 
 def survey(store: Store, profile: Profile, seed: int, mu: float, tick: Tick = None) -> dict:
