@@ -140,14 +140,15 @@ def reference(store: Store, profile: Profile, seed: int, rejected: np.ndarray) -
     is computed only where it can be positive.
     """
     index = np.flatnonzero(~np.asarray(rejected, dtype=bool))[:profile.reference]
+    if not index.size:
+        return {"values": [], "seconds": 0.0, "index": index, "edges": profile.reference_edges}
     batch = survey_batch(profile, seed, 1.0).subset(index)
 
     def chunk(a: int, b: int) -> dict:
         values, s = _seconds(lambda: quality_lower(batch.subset(np.arange(a, b)), profile.reference_edges))
         return {"values": values, "seconds": s}
 
-    out = store.chunks(f"reference-l{profile.reference_edges}", len(index), profile.chunk, chunk) if index.size else \
-        {"values": [], "seconds": 0.0}
+    out = store.chunks(f"reference-l{profile.reference_edges}", len(index), profile.chunk, chunk)
     out.update(index=index, edges=profile.reference_edges)
     return out
 

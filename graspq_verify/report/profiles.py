@@ -42,7 +42,7 @@ class Profile:
 
 
 PROFILES = {
-    "tiny": Profile("tiny", survey=120, survey_low_mu=600, timing=16, edges=(3, 4, 8), exact=16, upper=8,
+    "tiny": Profile("tiny", survey=120, survey_low_mu=600, timing=24, edges=(3, 4, 8), exact=24, upper=8,
                     restarts=(2, 5), iters=100, reference=2, reference_edges=12, rejection=80,
                     rejection_iters=(50, 100, 200), variants=40, pairs=4, directions=40, chunk=6),
     "quick": Profile("quick", survey=2000, survey_low_mu=50000, timing=200, edges=(3, 4, 5, 6, 8, 10, 12, 16, 20),
