@@ -34,7 +34,8 @@ from .wrench import wrenches
 #: largest count as zero.  A set that flat has an inscribed radius of at most its smallest
 #: singular value (``<= RANK_TOLERANCE * s_max``), so calling it ``Q = 0`` errs by no more.
 RANK_TOLERANCE = 1e-9
-#: Facet distances within this fraction of the largest wrench norm are Qhull round-off
+#: Facet distances within this fraction of the largest wrench norm (as Qhull sees it, after
+#: ``wrench_scaling``: ``roundoff_scale``) are Qhull round-off
 #: (a pinch with ``q = 0`` otherwise comes out as ``+-1e-16``) and are reported as 0.
 ROUNDOFF = 1e-12
 #: Option sets tried in turn; scipy's default for 6-D input is "Qx" (and "Qt" always).
