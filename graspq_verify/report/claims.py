@@ -43,7 +43,8 @@ def exact_arrays(exact: dict) -> dict:
             "sign": np.asarray(exact["sign"], dtype=object),
             "distance": np.array([np.nan if d is None else d for d in exact["distance"]], dtype=float),
             "minnorm": np.asarray(exact["rejected_minnorm"], dtype=bool),
-            "paper": np.asarray(exact["rejected_paper"], dtype=bool)}
+            "paper": np.asarray(exact["rejected_paper"], dtype=bool),
+            "outer8": np.asarray(exact["outer8"], dtype=float)}
 
 
 def naive_values(timing: dict, n: int) -> dict:
@@ -74,6 +75,8 @@ def lemma_3_1(data: dict) -> dict:
         check("Q_l^-(g) <= Q_kl^-(g) for nested edge sets (l divides kl): "
               + ", ".join(f"{a}|{b}" for a, b in nested),
               _min([(q[b] - q[a]).min() for a, b in nested]) if nested else float("nan"), n * len(nested), HULL_ATOL),
+        check("Q(g) <= Q_8^+(g) (Qhull on the circumscribed 8-edge cones): max(0, certified lower) <= Q_8^+",
+              _min(ex["outer8"] - ex["Q_lower"]), n, HULL_ATOL),
         check("Q(g) <= Q^+(g) (Algorithm 2, every M): max(0, certified lower bound on q) <= Q^+",
               _min([(p - ex["Q_lower"][:k]).min() for p in plus.values()]), k * len(plus), HULL_ATOL),
     ]
@@ -237,6 +240,8 @@ def cross_check(data: dict) -> list:
     worst = np.max([q[l] - ex["Q_upper"] for l in q], axis=0)
     row("certified bracket vs Qhull Q_l^- (every l)", everyone, worst <= HULL_ATOL, worst > HULL_ATOL,
         "Q_l^- <= Q (Lemma 3.1)")
+    row("certified bracket vs Qhull Q_8^+ (circumscribed cones)", everyone, ex["outer8"] >= ex["Q_lower"] - HULL_ATOL,
+        ex["outer8"] < ex["Q_lower"] - HULL_ATOL, "Q <= Q_l^+")
     upper = data["upper"]
     k = upper["n"]
     plus = np.min([np.maximum(np.asarray(r["q_upper"], float), 0) for r in upper["per_restarts"].values()], axis=0)

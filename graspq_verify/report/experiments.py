@@ -18,7 +18,7 @@ from ..bracket import exact_bracket
 from ..certify import certify, verify_certificate
 from ..cones import edge_angles, friction_edges, rotation_to_normal
 from ..grasp import GraspBatch
-from ..hull import facet_margins, polytope_wrenches, quality_lower
+from ..hull import facet_margins, polytope_wrenches, quality_lower, quality_outer
 from ..pipeline import DECIDED_BY, evaluate
 from ..sampling import fig3_grasp, perturb, points_in_ball, sample_grasps, unit_vectors
 from ..subgradient import reject_unstable, upper_bound
@@ -96,7 +96,8 @@ def timing(store: Store, profile: Profile, seed: int, mu: float, tick: Tick = No
 
 def exact(store: Store, profile: Profile, seed: int, tick: Tick = None) -> dict:
     """The exact layer on the first ``profile.exact`` survey grasps (mu = 1): certified brackets on ``q``,
-    SOCP force-closure margins and distances, both rejection methods, and the contact radii."""
+    SOCP force-closure margins and distances, both rejection methods, ``Q_8^+`` (circumscribed cones)
+    and the contact radii."""
     batch = survey_batch(profile, seed, 1.0).subset(np.arange(profile.exact))
 
     def chunk(a: int, b: int) -> dict:
@@ -113,6 +114,7 @@ def exact(store: Store, profile: Profile, seed: int, tick: Tick = None) -> dict:
                 tick(1)
         return {"lower": lower, "upper": upper, "converged": converged, "bracket_s": seconds,
                 "margin": margin, "sign": sign, "distance": distance, "radius": contact_radius(sub),
+                "outer8": quality_outer(sub, 8),
                 "rejected_minnorm": reject_unstable(sub).unstable,
                 "rejected_paper": reject_unstable(sub, 400, method="paper").unstable}
 
