@@ -217,9 +217,12 @@ def stable_section(breakdown: dict, row: dict) -> list:
         text += (f"Counting Qhull's round-off positives as stable would give {100 * with_raw:.2f}%, and counting every "
                  f"exact pinch (q = 0) as well {100 * with_all:.2f}%. ")
         best = min(breakdown["variants"], key=lambda v: v["z_vs_paper"])
+        near = [v["sampling"] for v in breakdown["variants"] if v["z_vs_paper"] <= 2.0]
         text += (f"Of the other readings of the sampling tried, the closest to the paper is \"{best['sampling']}\" "
                  f"({100 * best['fraction']:.2f}% ± {100 * best['se']:.2f}%, {best['z_vs_paper']:.1f} standard errors "
-                 "away). The claim is not reproduced as printed; the table shows what the difference is made of.")
+                 f"away); within 2 standard errors of it at {best['n']} grasps each: "
+                 + (", ".join(f'"{v}"' for v in near) if near else "none")
+                 + ". The claim is not reproduced as printed; the tables show what the difference is made of.")
     return [("h2", "What the mu = 1 stable fraction is made of"), ("p", text),
             ("table", ["part", "count", "n", "fraction", "se"], breakdown["rows"]),
             ("table", ["sampling", "stable", "n", "fraction", "se", "z_vs_paper"], breakdown["variants"])]

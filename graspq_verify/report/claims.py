@@ -15,7 +15,7 @@ from ..certify import HULL_ATOL
 
 def check(inequality: str, slack: float, n: int, tolerance: float = 0.0) -> dict:
     """One checked inequality: ``passed`` when its worst ``slack >= -tolerance`` (nan slack fails)."""
-    slack = float(slack)
+    slack = float(slack) + 0.0                       # no "-0" in the tables
     return {"inequality": inequality, "n": int(n), "worst_slack": slack, "tolerance": float(tolerance),
             "passed": bool(np.isfinite(slack) and slack >= -tolerance)}
 
