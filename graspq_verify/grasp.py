@@ -16,26 +16,12 @@ from typing import Any, Iterator, Union
 import numpy as np
 
 from .errors import InvalidGraspError
-from .validate import MAX_MAGNITUDE
+from .validate import number
 
 #: Normals whose length is within this of 1 are normalised; others are rejected.
 UNIT_TOLERANCE = 1e-6
-#: Largest coordinate accepted: beyond it, products of squared lengths overflow double precision.
-MAX_COORDINATE = MAX_MAGNITUDE
 
 KEYS = ("contacts", "normals", "mu", "center_of_mass")
-
-
-def _as_float_array(value: Any, field: str) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError) as exc:
-        raise InvalidGraspError(field, f"not an array of numbers ({exc})") from None
-    if not np.all(np.isfinite(arr)):
-        raise InvalidGraspError(field, "contains NaN or infinity")
-    if arr.size and np.max(np.abs(arr)) > MAX_COORDINATE:
-        raise InvalidGraspError(field, f"has a coordinate beyond {MAX_COORDINATE:g} (overflows double precision)")
-    return arr
 
 
 def _unit_normals(normals: np.ndarray) -> np.ndarray:
@@ -49,9 +35,7 @@ def _unit_normals(normals: np.ndarray) -> np.ndarray:
 
 
 def _positive_mu(mu: Any, shape: tuple) -> np.ndarray:
-    if isinstance(mu, (bool, np.bool_)):
-        raise InvalidGraspError("mu", f"must be a number, got {mu!r}")
-    arr = _as_float_array(mu, "mu")
+    arr = number("mu", mu)
     if arr.shape not in ((), shape):
         raise InvalidGraspError("mu", f"must be a number or have shape {shape}, got {arr.shape}")
     if np.any(arr <= 0):
@@ -92,13 +76,13 @@ class Grasp:
     center_of_mass: np.ndarray
 
     def __init__(self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)) -> None:
-        c = _as_float_array(contacts, "contacts")
+        c = number("contacts", contacts)
         if c.ndim != 2 or c.shape[1] != 3 or c.shape[0] < 1:
             raise InvalidGraspError("contacts", f"must have shape (m, 3) with m >= 1, got {c.shape}")
-        n = _as_float_array(normals, "normals")
+        n = number("normals", normals)
         if n.shape != c.shape:
             raise InvalidGraspError("normals", f"must have the shape of contacts {c.shape}, got {n.shape}")
-        z = _as_float_array(center_of_mass, "center_of_mass")
+        z = number("center_of_mass", center_of_mass)
         if z.shape != (3,):
             raise InvalidGraspError("center_of_mass", f"must have shape (3,), got {z.shape}")
         m = _positive_mu(mu, ())
@@ -170,16 +154,16 @@ class GraspBatch:
     center_of_mass: np.ndarray
 
     def __init__(self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)) -> None:
-        c = _as_float_array(contacts, "contacts")
+        c = number("contacts", contacts)
         if c.ndim != 3 or c.shape[2] != 3 or c.shape[1] < 1:
             raise InvalidGraspError("contacts", f"must have shape (n, m, 3) with m >= 1, got {c.shape}")
         if c.shape[0] < 1:
             raise InvalidGraspError("contacts", "the batch is empty")
         n_grasps = c.shape[0]
-        n = _as_float_array(normals, "normals")
+        n = number("normals", normals)
         if n.shape != c.shape:
             raise InvalidGraspError("normals", f"must have the shape of contacts {c.shape}, got {n.shape}")
-        z = _as_float_array(center_of_mass, "center_of_mass")
+        z = number("center_of_mass", center_of_mass)
         if z.shape == (3,):
             z = np.broadcast_to(z, (n_grasps, 3)).copy()
         if z.shape != (n_grasps, 3):
