@@ -64,8 +64,11 @@ def main() -> None:
         spans = [(a, min(a + args.chunk, args.n)) for a in range(0, args.n, args.chunk)]
         with ProcessPoolExecutor(max_workers=args.workers) as pool:
             futures = [pool.submit(soak_chunk, mu, args.n, args.seed, a, b) for a, b in spans]
-            for future in tqdm(futures, desc=f"mu = {mu}", unit="chunk"):
+            for done, future in enumerate(tqdm(futures, desc=f"mu = {mu}", unit="chunk"), start=1):
                 total.update(future.result())
+                if done % 10 == 0 and done < len(futures):      # running counts, in case the soak is stopped
+                    print(f"mu = {mu}: first {spans[done - 1][1]} grasps: "
+                          + ", ".join(f"{k} {v}" for k, v in sorted(total.items())), flush=True)
         seconds = time.perf_counter() - start
         print(f"mu = {mu}: {args.n} grasps in {seconds:.0f} s: "
               + ", ".join(f"{k} {v}" for k, v in sorted(total.items())), flush=True)
