@@ -258,8 +258,10 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
-    if isinstance(tol, bool) or not isinstance(tol, (int, float)) or not np.isfinite(tol) or tol <= 0:
-        raise InvalidGraspError("tol", f"must be a positive number, got {tol!r}")
+    tol_arr = validate.number("tol", tol, positive=True)
+    if tol_arr.ndim:
+        raise InvalidGraspError("tol", f"must be one number, got shape {tol_arr.shape}")
+    tol = float(tol_arr)
     max_rounds = validate.integer("max_rounds", max_rounds)
     rejection = reject_unstable(g, max_iter=1000)
     if rejection.unstable[0]:

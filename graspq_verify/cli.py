@@ -72,9 +72,7 @@ def _quality(args: argparse.Namespace) -> int:
 
 def _certify(args: argparse.Namespace) -> int:
     g = Grasp.load(args.file)
-    if not (args.tol > 0):
-        raise InvalidGraspError("tol", f"must be > 0, got {args.tol}")
-    cert = certify(g, tol=args.tol)
+    cert = certify(g, tol=args.tol)                  # the library checks tol (a positive finite number)
     checks = check_certificate(g, cert)
     if args.json:
         print(cert.to_json())
