@@ -27,11 +27,15 @@ from .errors import InvalidGraspError
 from .grasp import AnyGrasp, as_batch
 from .bounds import contact_radius, lipschitz_constant
 from .cones import friction_edges
+from .whitening import whiten
 from .wrench import contact_frames, frame_support, wrenches
 
 #: A witness must satisfy ``h_S(u) < -REJECT_MARGIN * |u| * (1 + mu)(1 + r)``: far above the
 #: round-off of the closed form (~1e-15 of that scale), far below any ``q`` of interest.
 REJECT_MARGIN = 1e-10
+#: The min-norm search stops, undecided, at a point ``x`` of ``S`` with ``|x|`` below this
+#: fraction of the scale ``(1 + mu)(1 + r)``: then ``q >= -|x|`` (near zero, or above it).
+INSIDE_TOL = 1e-9
 METHODS = ("paper", "minnorm")
 
 
@@ -90,15 +94,24 @@ class _Outcome:
 
 
 class _Working:
-    """The grasps still undecided: their indices, frames, friction and thresholds, compressed as they leave."""
+    """The grasps still undecided: their indices, frames, friction and thresholds, compressed as they leave.
 
-    def __init__(self, frames: np.ndarray, mu: np.ndarray, threshold: np.ndarray, idx: np.ndarray) -> None:
+    ``threshold``: a witness needs ``h < -threshold`` at a unit direction of these frames;
+    ``inside``: an iterate with ``|x|`` below it proves ``q >= -point_scale |x|`` (``point_scale``
+    maps lengths of these frames' points to lengths in ``S``; 1 unless whitened).
+    """
+
+    def __init__(self, frames: np.ndarray, mu: np.ndarray, threshold: np.ndarray, idx: np.ndarray,
+                 inside: np.ndarray = None, point_scale: np.ndarray = None) -> None:
         self.idx = idx
         self.frames, self.mu, self.threshold = frames[idx], mu[idx], threshold[idx]
+        self.inside = (INSIDE_TOL / REJECT_MARGIN * threshold if inside is None else inside)[idx]
+        self.point_scale = np.ones(idx.size) if point_scale is None else point_scale[idx]
 
     def keep(self, mask: np.ndarray) -> None:
         self.idx, self.frames = self.idx[mask], self.frames[mask]
         self.mu, self.threshold = self.mu[mask], self.threshold[mask]
+        self.inside, self.point_scale = self.inside[mask], self.point_scale[mask]
 
     def support(self, u: np.ndarray) -> tuple:
         """``h_S(u)`` and a support point of ``S(g)`` on a friction circle (Lemma 3.5)."""
@@ -114,9 +127,11 @@ class _PolytopeWorking(_Working):
 
     def __init__(self, vertices: np.ndarray, threshold: np.ndarray, idx: np.ndarray) -> None:
         self.idx, self.vertices, self.threshold = idx, vertices[idx], threshold[idx]
+        self.inside, self.point_scale = INSIDE_TOL / REJECT_MARGIN * self.threshold, np.ones(idx.size)
 
     def keep(self, mask: np.ndarray) -> None:
         self.idx, self.vertices, self.threshold = self.idx[mask], self.vertices[mask], self.threshold[mask]
+        self.inside, self.point_scale = self.inside[mask], self.point_scale[mask]
 
     def support(self, u: np.ndarray) -> tuple:
         values = np.einsum("nkj,nj->nk", self.vertices, u)
@@ -308,8 +323,7 @@ def _gilbert_phase(work: _Working, max_iter: int, out: _Outcome, x: np.ndarray) 
     return x
 
 
-def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: int = 20,
-                   inside_tol: float = 1e-9) -> None:
+def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: int = 20) -> None:
     """Min-norm point of ``S(g)``: Gilbert steps, then Wolfe's algorithm (GJK with the support
     point of Lemma 3.5 as its oracle) for the grasps still open; fills ``out`` in place.
 
@@ -318,7 +332,7 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
     (``h_S(u) < 0``: reject), adds the support point of ``u`` to the corral and runs the minor
     cycles.  At the min-norm point of a grasp with ``q = -|x*| < 0`` the witness test succeeds,
     so only grasps with ``q`` near or above zero exhaust the budget; one whose ``|x|`` drops
-    below ``inside_tol`` times its scale has ``q >= -|x|`` and leaves undetermined.
+    below ``work.inside`` has ``q >= -point_scale |x|`` and leaves undetermined.
     """
     if work.idx.size == 0 or max_iter <= 0:
         return
@@ -340,7 +354,7 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
             break
         x = np.matmul(weight[:, None, :], atoms)[:, 0]
         nx = _norms(x)
-        inside = nx <= inside_tol * work.threshold / REJECT_MARGIN
+        inside = nx <= work.inside
         u = -x / np.where(inside, 1.0, nx)[:, None]
         h, s = work.support(u)
         out.iterations[work.idx] += 1
@@ -348,7 +362,7 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
         if np.any(neg):
             out.unstable[work.idx[neg]] = True
             out.witness[work.idx[neg]] = u[neg]
-        out.q_lower[work.idx[inside]] = -nx[inside]
+        out.q_lower[work.idx[inside]] = -(work.point_scale * nx)[inside]
         keep = ~neg & ~inside
         if not np.all(keep):
             work.keep(keep)
@@ -373,8 +387,9 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
 
     ``method="paper"``: Algorithm 1 with ``N = max_iter``.  ``method="minnorm"`` (default):
     the min-norm point of ``S(g)`` by Gilbert's steps, then Wolfe's algorithm, within
-    ``max_iter`` evaluations of ``h_S`` per grasp.  A grasp with ``q >= 0`` (in particular one
-    with ``Q_l^- > 0``) is never rejected.
+    ``max_iter`` evaluations of ``h_S`` per grasp, in whitened direction coordinates
+    (``whitening.py``).  A grasp with ``q >= 0`` (in particular one with ``Q_l^- > 0``) is never
+    rejected.
     """
     if method not in METHODS:
         raise InvalidGraspError("method", f"must be one of {METHODS}, got {method!r}")
@@ -389,7 +404,16 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
     else:
         pinched = pinch_pairs(batch)                    # q >= 0 in closed form: nothing to search
         out.q_lower[pinched] = 0.0
-        _minnorm_phase(_Working(frames, batch.mu, threshold, np.flatnonzero(~pinched)), int(max_iter), out)
+        # the search runs on S' = B^T S (whitening.py): h_S'(u') = h_S(B u'); a unit u' with
+        # h_S' < -threshold |B|_F is a witness B u' for S with margin threshold |B u'|
+        white, w = whiten(frames, batch.offsets)
+        work = _Working(white, batch.mu, threshold * w.direction_scale, np.flatnonzero(~pinched),
+                        inside=INSIDE_TOL / REJECT_MARGIN * threshold / w.point_scale, point_scale=w.point_scale)
+        _minnorm_phase(work, int(max_iter), out)
+        rows = np.flatnonzero(out.unstable)
+        if rows.size:
+            u = w.directions(out.witness[rows], rows)
+            out.witness[rows] = u / _norms(u)[:, None]
     # Re-check every witness with the closed form, independently of how it was found.
     q_upper = np.full(n, np.nan)
     rows = np.flatnonzero(out.unstable)

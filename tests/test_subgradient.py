@@ -142,3 +142,23 @@ def test_spreading_pinch_is_found() -> None:
     assert not reject_unstable(g).unstable[0]
     far = Grasp([[1, 0, 0], [-1, 0, 0], [0, 0, 1]], [[0, 1, 0], [0, 1, 0], [0, 0, -1]], 0.3)
     assert not pinch_pairs(as_batch(far))[0]
+
+
+def test_minnorm_reaches_the_ceiling_on_strictly_unstable_grasps() -> None:
+    """Issue 3's coverage goal on 400 seeded grasps of D(2), mu = 1: of the grasps with ``q < -1e-6``
+    at least 99.5% are rejected.  Every grasp left unrejected has its ``q = -dist(0, S)`` computed
+    by the SOCP distance (an independent method); a miss is one with ``dist > 1e-6 + 1e-8``
+    (the solver's tolerance).  Rejected grasps all have a witness, so ``q <= q_upper < 0``."""
+    from graspq_verify import socp
+
+    batch = sample_grasps(400, seed=44)
+    result = reject_unstable(batch, max_iter=400)
+    assert np.all(result.q_upper[result.unstable] < 0)
+    misses = 0
+    for k in np.flatnonzero(~result.unstable):
+        res = socp.distance_to_wrench_set(batch[k])
+        assert res.optimal
+        misses += res.value > 1e-6 + 1e-8
+    strict_rejected = int(np.sum(result.q_upper[result.unstable] < -1e-6))
+    assert strict_rejected > 250
+    assert strict_rejected / (strict_rejected + misses) >= 0.995

@@ -1,0 +1,133 @@
+"""A change of direction coordinates that makes the min-norm search well conditioned.
+
+For any invertible ``B`` (6 x 6), the wrench set ``S' = B^T S`` has the support function
+
+    h_{S'}(u') = max_{x in S} <B^T x, u'> = h_S(B u'),
+
+so ``u'`` is a witness for ``S'`` (``h_{S'}(u') < 0``) exactly when ``u = B u'`` is one for ``S``
+(Lemma 3.7), and a point ``x'`` of ``S'`` is the point ``x = B^{-T} x'`` of ``S``.  The
+contact frames of ``S'`` are the frames of ``S`` times ``B`` (``Z_i B``).
+
+The choice here whitens the frames: with ``M = [Z_1; ...; Z_m]`` (``3m x 6``), ``(M B)^T (M B) = I``.
+Because each contact's frame ``(n_i, t1_i, t2_i)`` is orthonormal, ``M^T M`` has a closed form
+that depends on the contact offsets only: with ``p`` the contacts' centroid, ``r_i' = r_i - p``
+and ``J = sum_i |r_i'|^2 I - r_i' r_i'^T`` (their inertia about ``p``),
+
+    B^T = diag(I / sqrt(m), L^{-1}) [[I, 0], [-[p]x, I]],       J = L L^T (Cholesky).
+
+In these coordinates the disc centres' wrenches are balanced, and Gilbert's first direction
+``-mean_i c_i'`` is the least-squares direction whose contact velocities all point against the
+normals.  On the paper's U' this halves the min-norm steps (``benchmarks/rejection.py``).
+
+Nothing here is trusted: every witness found in whitened coordinates is mapped back and
+re-checked in the original ones.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+#: Relative ridge added to ``J`` before its Cholesky factor is taken (collinear contacts).
+RIDGE = 1e-9
+#: Whitening is skipped when the contacts' centroid is farther than this many times their
+#: spread from the centre of mass (torques about the centroid would cancel to round-off).
+FAR = 1e6
+
+
+@dataclass(frozen=True)
+class Whitening:
+    """``B`` per grasp ``(n, 6, 6)`` (``u = B u'``) and the Frobenius norms of ``B`` and ``B^{-T}``.
+
+    ``direction_scale = |B|_F >= |B u'|`` for unit ``u'``; ``point_scale = |B^{-T}|_F >= |x| / |x'|``.
+    """
+
+    B: np.ndarray
+    direction_scale: np.ndarray
+    point_scale: np.ndarray
+
+    def directions(self, u: np.ndarray, rows: np.ndarray) -> np.ndarray:
+        """Whitened directions ``u'`` ``(k, 6)`` of grasps ``rows`` as directions of ``S``: ``B u'``."""
+        return np.einsum("kij,kj->ki", self.B[rows], u)
+
+
+def _cross_times(p: np.ndarray, a: np.ndarray) -> np.ndarray:
+    """``[p]x A`` (each column of ``A`` crossed with ``p`` from the left) for ``p`` ``(n, 3)``, ``A`` ``(n, 3, k)``."""
+    out = np.empty_like(a)
+    out[:, 0] = p[:, 1, None] * a[:, 2] - p[:, 2, None] * a[:, 1]
+    out[:, 1] = p[:, 2, None] * a[:, 0] - p[:, 0, None] * a[:, 2]
+    out[:, 2] = p[:, 0, None] * a[:, 1] - p[:, 1, None] * a[:, 0]
+    return out
+
+
+def _cholesky3(a: np.ndarray) -> tuple:
+    """Lower Cholesky factor of symmetric ``(n, 3, 3)`` matrices in closed form, and where it exists."""
+    l11 = np.sqrt(np.maximum(a[:, 0, 0], 0.0))
+    ok = l11 > 0
+    s11 = np.where(ok, l11, 1.0)
+    l21, l31 = a[:, 1, 0] / s11, a[:, 2, 0] / s11
+    d22 = a[:, 1, 1] - l21 * l21
+    ok &= d22 > 0
+    l22 = np.sqrt(np.where(ok, d22, 1.0))
+    l32 = (a[:, 2, 1] - l31 * l21) / l22
+    d33 = a[:, 2, 2] - l31 * l31 - l32 * l32
+    ok &= d33 > 0
+    l33 = np.sqrt(np.where(ok, d33, 1.0))
+    L = np.zeros_like(a)
+    L[:, 0, 0], L[:, 1, 0], L[:, 1, 1] = s11, l21, l22
+    L[:, 2, 0], L[:, 2, 1], L[:, 2, 2] = l31, l32, l33
+    return L, ok
+
+
+def _lower_inverse3(L: np.ndarray) -> np.ndarray:
+    """Inverse of lower-triangular ``(n, 3, 3)`` matrices with a positive diagonal, in closed form."""
+    a, b, c = L[:, 0, 0], L[:, 1, 1], L[:, 2, 2]
+    d, e, f = L[:, 1, 0], L[:, 2, 0], L[:, 2, 1]
+    inv = np.zeros_like(L)
+    inv[:, 0, 0], inv[:, 1, 1], inv[:, 2, 2] = 1.0 / a, 1.0 / b, 1.0 / c
+    inv[:, 1, 0] = -d / (a * b)
+    inv[:, 2, 1] = -f / (b * c)
+    inv[:, 2, 0] = (d * f - b * e) / (a * b * c)
+    return inv
+
+
+def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple:
+    """Whitened contact frames ``Z_i B`` ``(n, m, 3, 6)`` and the ``Whitening`` that maps back.
+
+    The frames are multiplied by ``B`` (one batched 6 x 6 product).  A grasp keeps ``B = I``
+    when its contacts are too close to collinear for ``J`` to be factored (after the
+    ``RIDGE``), or when they sit so far from the centre of mass, relative to their spread
+    (``|p| > FAR * spread``), that the torques about ``p`` would lose their digits.
+    """
+    n, m = frames.shape[:2]
+    p = sum(offsets[:, i] for i in range(m)) / m                        # (n, 3): the centroid
+    rc = offsets - p[:, None, :]
+    x, y, z = rc[..., 0], rc[..., 1], rc[..., 2]
+    xx, yy, zz = np.sum(x * x, axis=1), np.sum(y * y, axis=1), np.sum(z * z, axis=1)
+    spread = xx + yy + zz
+    ridge = RIDGE * spread / 3.0
+    J = np.empty((n, 3, 3))                                             # sum |r'|^2 I - r' r'^T
+    J[:, 0, 0], J[:, 1, 1], J[:, 2, 2] = yy + zz + ridge, xx + zz + ridge, xx + yy + ridge
+    J[:, 0, 1] = J[:, 1, 0] = -np.sum(x * y, axis=1)
+    J[:, 0, 2] = J[:, 2, 0] = -np.sum(x * z, axis=1)
+    J[:, 1, 2] = J[:, 2, 1] = -np.sum(y * z, axis=1)
+    L, ok = _cholesky3(J)
+    Linv = _lower_inverse3(L)
+    ok &= (np.einsum("ni,ni->n", p, p) <= FAR ** 2 * spread) & np.all(np.isfinite(Linv.reshape(n, 9)), axis=1)
+    B = np.zeros((n, 6, 6))                                             # B = T^T D^T
+    LinvT = Linv.transpose(0, 2, 1)
+    B[:, :3, :3] = np.eye(3) / np.sqrt(m)
+    B[:, :3, 3:] = _cross_times(p, LinvT)
+    B[:, 3:, 3:] = LinvT
+    # Frobenius norms in closed form: |[p]x M|^2 = |p|^2 |M|^2 - |M^T p|^2, |[p]x|^2 = 2 |p|^2, and
+    # B^{-T} = T^{-1} D^{-1} = [[sqrt(m) I, 0], [sqrt(m) [p]x, L]]
+    pp = np.einsum("ni,ni->n", p, p)
+    lin2 = np.einsum("nij,nij->n", Linv, Linv)
+    lp = np.einsum("nij,nj->ni", Linv, p)
+    scale_u = np.sqrt(3.0 / m + pp * lin2 - np.einsum("ni,ni->n", lp, lp) + lin2)
+    scale_x = np.sqrt(3.0 * m + 2.0 * m * pp + np.einsum("nij,nij->n", L, L))
+    if not np.all(ok):
+        B[~ok], scale_u[~ok], scale_x[~ok] = np.eye(6), np.sqrt(6.0), np.sqrt(6.0)
+    white = np.matmul(frames.reshape(n, 3 * m, 6), B).reshape(frames.shape)
+    return white, Whitening(B, scale_u, scale_x)

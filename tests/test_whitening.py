@@ -1,0 +1,97 @@
+"""The whitened direction coordinates of the min-norm search (``whitening.py``)."""
+
+from __future__ import annotations
+
+import numpy as np
+from hypothesis import assume, given
+
+from graspq_verify import Grasp, GraspBatch, reject_unstable, sample_grasps
+from graspq_verify.whitening import whiten
+from graspq_verify.wrench import contact_frames, frame_support
+
+from .strategies import directions, grasps
+
+
+def _whitened(g) -> tuple:
+    batch = g.as_batch() if isinstance(g, Grasp) else g
+    frames = contact_frames(batch.offsets, batch.normals)
+    white, w = whiten(frames, batch.offsets)
+    return batch, frames, white, w
+
+
+@given(grasps(m=3), directions())
+def test_whitened_support_function_is_h_at_B_u(g: Grasp, u: np.ndarray) -> None:
+    """``h_{B^T S}(u') = h_S(B u')`` to round-off (``1e-12`` of the scale ``|B u'| (1 + mu)(1 + r)``),
+    and the whitened support point is ``B^T`` times the original one."""
+    batch, frames, white, w = _whitened(g)
+    h_white, s_white = frame_support(white, batch.mu, u[None])
+    bu = w.B[0] @ u
+    h, s = frame_support(frames, batch.mu, bu[None])
+    r = np.linalg.norm(g.offsets, axis=1).max()
+    scale = np.linalg.norm(bu) * (1 + g.mu) * (1 + r)
+    assert abs(h_white[0] - h[0]) <= 1e-12 * scale + 1e-15
+    np.testing.assert_allclose(s_white[0], w.B[0].T @ s[0], atol=1e-12 * (1 + np.abs(s[0]).max()) * np.abs(w.B[0]).max())
+
+
+@given(grasps(m=3))
+def test_whitened_frames_are_orthonormal(g: Grasp) -> None:
+    """``(M B)^T (M B) = I`` for the stacked frames ``M``, to ``1e-6``, on grasps whose contacts are
+    far from collinear (inertia ``J`` about their centroid with ``lambda_min >= 1e-3 trace``: the
+    ``1e-9`` ridge then moves the torque block by at most ``3.3e-7``)."""
+    rc = g.offsets - g.offsets.mean(axis=0)
+    J = np.sum(rc * rc) * np.eye(3) - rc.T @ rc
+    assume(np.linalg.eigvalsh(J)[0] >= 1e-3 * np.trace(J) and np.trace(J) > 0)
+    _, _, white, w = _whitened(g)
+    M = white[0].reshape(-1, 6)
+    np.testing.assert_allclose(M.T @ M, np.eye(6), atol=1e-6)
+
+
+def test_scales_are_the_frobenius_norms() -> None:
+    """``direction_scale = |B|_F`` and ``point_scale = |B^{-T}|_F`` (closed forms against numpy), to 1e-12."""
+    batch = sample_grasps(300, m=4, seed=21)
+    _, _, _, w = _whitened(batch)
+    np.testing.assert_allclose(w.direction_scale, np.linalg.norm(w.B, axis=(1, 2)), rtol=1e-12)
+    binv_t = np.linalg.inv(w.B).transpose(0, 2, 1)
+    np.testing.assert_allclose(w.point_scale, np.linalg.norm(binv_t, axis=(1, 2)), rtol=1e-12)
+
+
+def test_degenerate_grasps_keep_the_identity() -> None:
+    """Coincident contacts (``J = 0``) and contacts far from ``z`` beside their spread keep ``B = I``;
+    the rejection then behaves as without whitening and its witnesses still re-check."""
+    rng = np.random.default_rng(5)
+    normals = rng.standard_normal((3, 3, 3))
+    normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
+    same = np.zeros((3, 3))
+    far = np.array([[1e7, 0.0, 0.0], [1e7 + 1e-3, 0.0, 0.0], [1e7, 1e-3, 0.0]])
+    spread_out = np.array([[1.0, 0.0, 0.0], [0.0, 1.0, 0.0], [0.0, 0.0, 1.0]])
+    batch = GraspBatch(np.stack([same, far, spread_out]), normals, 0.5)
+    _, _, white, w = _whitened(batch)
+    assert np.array_equal(w.B[0], np.eye(6)) and np.array_equal(w.B[1], np.eye(6))
+    assert not np.array_equal(w.B[2], np.eye(6))
+    assert np.all(np.isfinite(white)) and np.all(np.isfinite(w.direction_scale)) and np.all(np.isfinite(w.point_scale))
+    result = reject_unstable(batch)
+    for k in np.flatnonzero(result.unstable):
+        assert np.linalg.norm(result.witness[k]) <= 1 + 1e-12
+        assert frame_support(contact_frames(batch.offsets[k:k + 1], batch.normals[k:k + 1]), batch.mu[k:k + 1],
+                             result.witness[k:k + 1])[0][0] < 0
+
+
+def test_whitening_shortens_the_search(monkeypatch) -> None:
+    """On 400 seeded grasps of D(2) (mu = 1), the whitened min-norm search rejects the same grasps as
+    the search in the original coordinates (``B = I``, patched in) and spends fewer evaluations of
+    ``h_S`` on them, on average."""
+    import graspq_verify.subgradient as subgradient
+    from graspq_verify.whitening import Whitening
+
+    batch = sample_grasps(400, seed=33)
+    whitened = reject_unstable(batch, max_iter=400)
+
+    def identity(frames, offsets):
+        n = len(frames)
+        return frames, Whitening(np.broadcast_to(np.eye(6), (n, 6, 6)), np.full(n, np.sqrt(6.0)), np.full(n, np.sqrt(6.0)))
+
+    monkeypatch.setattr(subgradient, "whiten", identity)
+    plain = reject_unstable(batch, max_iter=400)
+    assert np.array_equal(whitened.unstable, plain.unstable)
+    rows = whitened.unstable
+    assert whitened.iterations[rows].mean() < plain.iterations[rows].mean()
