@@ -36,6 +36,8 @@ TOLERANCE = 1e-6
 INITIAL_ANGLES = 4
 #: Cutting-plane rounds (Qhull builds) before the bracket gives up.
 MAX_ROUNDS = 60
+#: Evaluations of ``h_S`` for the first, short rejection attempt (Gilbert steps only).
+QUICK_REJECT = 20
 #: Facets near the nearest one that each round cuts (all of a symmetric family at once).
 FACETS_PER_ROUND = 1
 
@@ -198,16 +200,34 @@ class _InnerHull:
         return self.lam[order], self.normals[order]
 
 
-def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int) -> Bracket:
-    """Cutting planes on an inner polytope of circle points (``q`` near or above zero)."""
-    frames = contact_frames(g.offsets[None], g.normals[None])[0]          # (m, 3, 6)
+def _first_polytope(g: Grasp, frames: np.ndarray) -> tuple:
+    """The first inner polytope: ``INITIAL_ANGLES`` circle points per contact (or the Qhull error)."""
     contact, angle = _initial_angles(g.m, INITIAL_ANGLES)
+    try:
+        return contact, angle, _InnerHull(circle_wrenches(frames, g.mu, contact, angle)), None
+    except HullError as exc:
+        return contact, angle, None, exc
+
+
+def _circle_support(frames: np.ndarray, mu: float, normals: np.ndarray) -> tuple:
+    """``h_S`` at unit ``normals`` ``(k, 6)`` (Lemma 3.5 in the contact frames) and each contact's
+    support angle on its circle: ``(k,)`` and ``(k, m)``."""
+    y = np.einsum("mkj,fj->fmk", frames, normals)                      # (k, m, 3): <Z_ik, v_f>
+    h = np.max(y[..., 0] + mu * np.hypot(y[..., 1], y[..., 2]), axis=1)
+    return h, np.arctan2(y[..., 2], y[..., 1])
+
+
+def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int, frames: np.ndarray,
+                   first: tuple) -> Bracket:
+    """Cutting planes on an inner polytope of circle points (``q`` near or above zero).
+
+    ``first`` is ``_first_polytope``'s result; ``floor`` a lower bound on ``q`` known beforehand.
+    """
+    contact, angle, inner, error = first
     upper, direction = np.inf, None
     lower, rounds = floor, 0
-    try:
-        inner = _InnerHull(circle_wrenches(frames, g.mu, contact, angle))
-    except HullError as exc:
-        return Bracket(lower, upper, False, str(exc), "cutting-plane", None, contact, angle)
+    if inner is None:
+        return Bracket(lower, upper, False, str(error), "cutting-plane", None, contact, angle)
     if inner.flat:
         upper, direction = _flat_upper(g, inner.points)
         converged = upper - lower <= tol
@@ -216,7 +236,7 @@ def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int) -> Brack
     for rounds in range(1, max_rounds + 1):
         gap = upper - lower if np.isfinite(upper - lower) else np.inf
         radii, normals = inner.nearest_facets(min(0.5 * gap, 1.0), FACETS_PER_ROUND)
-        h = support_function(g, normals)                                # (k,): upper bounds on q
+        h, new_angle = _circle_support(frames, g.mu, normals)           # h: upper bounds on q
         best = int(np.argmin(h))
         if h[best] < upper:
             upper, direction = float(h[best]), normals[best]
@@ -224,17 +244,15 @@ def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int) -> Brack
         if upper - lower <= tol:
             return Bracket(lower, upper, True, "", "cutting-plane", direction, contact, angle, rounds=rounds)
         # each contact's support point in each facet's normal; only those beyond their facet cut it
-        y = np.einsum("mkj,fj->fmk", frames, normals)                   # (k, m, 3): <Z_ik, v_f>
-        new_angle = np.arctan2(y[..., 2], y[..., 1])                      # (k, m)
         new_contact = np.broadcast_to(np.arange(g.m), new_angle.shape)
         new = circle_wrenches(frames, g.mu, new_contact.ravel(), new_angle.ravel()).reshape(len(normals), g.m, 6)
         cuts = (np.einsum("fmj,fj->fm", new, normals) > radii[:, None] + 1e-12).ravel()
         new, new_contact, new_angle = new.reshape(-1, 6)[cuts], new_contact.ravel()[cuts], new_angle.ravel()[cuts]
-        _, first = np.unique(np.round(new, 12), axis=0, return_index=True)
-        fresh = np.zeros(len(new), dtype=bool)
-        fresh[first] = True
-        if len(new):
-            fresh &= np.min(np.linalg.norm(inner.points[:, None] - new[None], axis=2), axis=0) > 1e-12
+        # keep the points that are new: not within 1e-12 of a point already there or of an earlier new one
+        known = np.concatenate([inner.points, new])
+        dist = np.linalg.norm(known[None, :, :] - new[:, None, :], axis=2)   # (new, known)
+        dist[:, len(inner.points):][np.triu_indices(len(new))] = np.inf        # compare only with earlier ones
+        fresh = np.min(dist, axis=1) > 1e-12 if len(new) else np.zeros(0, dtype=bool)
         if not np.any(fresh):
             break
         try:
@@ -252,7 +270,10 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
     """``lower <= q <= upper`` with ``upper - lower <= tol`` unless ``converged`` is False (``reason``).
 
     A grasp that the min-norm rejection proves unstable is bracketed by the SOCP distance;
-    every other grasp by cutting planes.  While the inner polytope does not hold the origin,
+    every other grasp by cutting planes.  The order keeps both common cases cheap: a short
+    rejection (``QUICK_REJECT`` steps) first, then the first inner polytope, which for most
+    stable grasps already holds the origin (then no pinch test or longer search is needed).
+    While the inner polytope does not hold the origin,
     the min-norm method's point of ``S`` near the origin bounds ``q`` from below; in the end
     such a lower bound is taken from the SOCP distance's forces, which a check can re-verify.
     """
@@ -263,6 +284,15 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
         raise InvalidGraspError("tol", f"must be one number, got shape {tol_arr.shape}")
     tol = float(tol_arr)
     max_rounds = validate.integer("max_rounds", max_rounds)
+    # Most unstable grasps are rejected within a few Gilbert steps; a grasp that is not may be stable,
+    # and then the first inner polytope (P ⊂ S) usually holds the origin: q > 0, no pinch, no search.
+    rejection = reject_unstable(g, max_iter=QUICK_REJECT)
+    if rejection.unstable[0]:
+        return _negative_bracket(g, rejection.witness[0], tol)
+    frames = contact_frames(g.offsets[None], g.normals[None])[0]          # (m, 3, 6)
+    first = _first_polytope(g, frames)
+    if first[2] is not None and not first[2].flat and float(np.min(first[2].lam)) > 0:
+        return _cutting_plane(g, tol, -np.inf, max_rounds, frames, first)
     rejection = reject_unstable(g, max_iter=1000)
     if rejection.unstable[0]:
         return _negative_bracket(g, rejection.witness[0], tol)
@@ -276,7 +306,7 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
         return Bracket(lower, upper, converged, "" if converged else "pinch bracket wider than tol", "pinch",
                        direction=pinch.direction[0], forces=forces)
     floor = float(rejection.q_lower[0]) if np.isfinite(rejection.q_lower[0]) else -np.inf
-    result = _cutting_plane(g, tol, floor, max_rounds)
+    result = _cutting_plane(g, tol, floor, max_rounds, frames, first)
     if result.lower > 0:
         return result
     # The lower bound is not the inner polytope's: replace it by a re-checkable one.
