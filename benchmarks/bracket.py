@@ -2,8 +2,8 @@
 
     python benchmarks/bracket.py [--n 30] [--seed 0]
 
-On grasps of D(2) (mu = 1) with Q_8^- > 0 and on as many unstable ones, prints the mean and
-median time per grasp of ``exact_bracket`` and of one ``Q_40^-`` Qhull call, measured in the
+On grasps of D(2) (mu = 1) with Q_8^- > 0, on as many unstable ones and on ``3 n`` grasps as
+drawn (about 14% stable), prints the mean and median time per grasp of ``exact_bracket`` and of one ``Q_40^-`` Qhull call, measured in the
 same run, their ratio, how many brackets closed, and the widths reached.  The issue's goal is
 a bracket at 1/100 of the time of ``Q_40^-``.
 
@@ -32,7 +32,8 @@ def main() -> None:
     pool = sample_grasps(40 * args.n, seed=args.seed)
     q8 = quality_lower(pool, 8)
     groups = {"stable (Q_8^- > 0)": np.flatnonzero(q8 > 0)[: args.n],
-              "unstable (Q_8^- = 0)": np.flatnonzero(q8 == 0)[: args.n]}
+              "unstable (Q_8^- = 0)": np.flatnonzero(q8 == 0)[: args.n],
+              "as drawn from D(2)": np.arange(3 * args.n)}
     print(f"D(2), m = 3, mu = 1, seed {args.seed}; times per grasp, measured in this run")
     print(f"{'grasps':>22} {'n':>4} {'bracket ms':>11} {'median':>8} {'Q_40 ms':>9} {'ratio':>7} "
           f"{'closed':>7} {'max width':>10}")

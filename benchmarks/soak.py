@@ -6,7 +6,8 @@ For each friction coefficient, ``n`` grasps of D(2) are certified and the certif
 without a solver, in chunks spread over worker processes.  Counted: crashes (any exception),
 each verdict (``undecided`` among them), certificates that do not verify, and disagreements with
 the other methods beyond their proven bounds — a stable verdict with a rejection witness or a
-negative force-closure sign, an unstable verdict with ``Q_20^- > 0`` or a positive sign.  The
+negative force-closure sign, an unstable verdict with ``Q_20^- > 0`` or a positive sign.  Each
+undecided verdict is also counted under its reason (numbers replaced by ``#``).  The
 certificate's own ``Q_l^-`` values are the ones ``verify_certificate`` recomputes.  The goal is
 0 crashes and 0 disagreements.
 """
@@ -14,6 +15,7 @@ certificate's own ``Q_l^-`` values are the ones ``verify_certificate`` recompute
 from __future__ import annotations
 
 import argparse
+import re
 import time
 import traceback
 from collections import Counter
@@ -34,6 +36,8 @@ def soak_chunk(mu: float, n: int, seed: int, start: int, stop: int) -> Counter:
         try:
             cert = certify(g)
             counts[cert.verdict] += 1
+            if cert.verdict == "undecided":                  # why, with the numbers taken out
+                counts["undecided: " + re.sub(r"[-+]?\d[\d.]*(?:e[-+]?\d+)?", "#", cert.reason)[:100]] += 1
             if not verify_certificate(g, cert):
                 counts["does not verify"] += 1
             sign = socp.force_closure_margin(g).extra["sign"]

@@ -38,6 +38,12 @@ INITIAL_ANGLES = 4
 MAX_ROUNDS = 60
 #: Evaluations of ``h_S`` for the first, short rejection attempt (Gilbert steps only).
 QUICK_REJECT = 20
+#: Qhull option sets for the inner polytope, tried in turn: scipy's default (``Qx``), then
+#: ``C-0`` with and without exact pre-merges, ``Qs`` (search all points for the initial
+#: simplex) and ``Q14`` (merge the vertices of a duplicated ridge).  The last three finish
+#: the refined point sets on which the first two stop with ``QH6271`` ("wide merge" at a
+#: dupridge), about 1 grasp in 1000 at mu = 1.
+INNER_OPTIONS = (None, "Qx C-0", "C-0", "Qs", "Qx Q14")
 #: Facets near the nearest one that each round cuts (all of a symmetric family at once).
 FACETS_PER_ROUND = 1
 
@@ -139,15 +145,15 @@ def _initial_angles(m: int, k: int) -> tuple:
 def supporting_facets(points: np.ndarray) -> Optional[tuple]:
     """Facet distances ``lambda_k`` and unit normals of ``conv(points)``, checked to support it.
 
-    Only option sets that keep facets exact are used (Qhull's default, then ``C-0``): never the
-    wide merges of ``Q12`` or the joggle of ``QJ``.  Every facet is then checked to be a
+    Only option sets that keep facets exact are used (``INNER_OPTIONS``): never the wide merges
+    of ``Q12`` or the joggle of ``QJ``.  Every facet is then checked to be a
     supporting hyperplane: the largest ``<p_j, v_k> - lambda_k`` over all points and facets is
     subtracted from the distances, so that ``min_k lambda_k`` stays a lower bound of the
     inscribed radius.  Returns None for a flat point set; raises ``HullError`` if Qhull fails
     or a facet is off by more than ``1e-9`` of the points' scale.
     """
     diag = wrench_scaling(points)
-    for opts in (None, "Qx C-0"):
+    for opts in INNER_OPTIONS:
         try:
             eq = ConvexHull(points * diag, qhull_options=opts).equations
         except QhullError as exc:

@@ -100,3 +100,14 @@ def test_pinch_brackets(g) -> None:
         assert b.converged and -1e-12 <= b.lower <= b.upper <= 1e-6
         if sign == "positive":
             assert b.upper > 0
+
+
+def test_dupridge_point_sets_still_close() -> None:
+    """Two grasps of D(2) (mu = 1, seed 0, numbers 1718 and 1878 of 2000) whose refined inner
+    polytopes stop Qhull's default options with QH6271 (a wide merge at a duplicated ridge):
+    the fallback options finish them, the bracket closes to 1e-6 and its lower bound is
+    positive and below the upper one."""
+    batch = sample_grasps(2000, mu=1.0, seed=0)
+    for k in (1718, 1878):
+        b = exact_bracket(batch[k])
+        assert b.converged and 0 < b.lower <= b.upper <= b.lower + 1e-6
