@@ -20,6 +20,8 @@ round-off from ever rejecting a grasp with ``q = 0`` (a pinch).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Optional
+
 import numpy as np
 
 from . import validate
@@ -37,6 +39,11 @@ REJECT_MARGIN = 1e-10
 #: fraction of the scale ``(1 + mu)(1 + r)``: then ``q >= -|x|`` (near zero, or above it).
 INSIDE_TOL = 1e-9
 METHODS = ("paper", "minnorm")
+
+
+def _inside_radius(threshold: np.ndarray) -> np.ndarray:
+    """``INSIDE_TOL (1 + mu)(1 + r)`` from the witness threshold ``REJECT_MARGIN (1 + mu)(1 + r)``."""
+    return INSIDE_TOL / REJECT_MARGIN * threshold
 
 
 @dataclass(frozen=True)
@@ -102,10 +109,10 @@ class _Working:
     """
 
     def __init__(self, frames: np.ndarray, mu: np.ndarray, threshold: np.ndarray, idx: np.ndarray,
-                 inside: np.ndarray = None, point_scale: np.ndarray = None) -> None:
+                 inside: Optional[np.ndarray] = None, point_scale: Optional[np.ndarray] = None) -> None:
         self.idx = idx
         self.frames, self.mu, self.threshold = frames[idx], mu[idx], threshold[idx]
-        self.inside = (INSIDE_TOL / REJECT_MARGIN * threshold if inside is None else inside)[idx]
+        self.inside = (_inside_radius(threshold) if inside is None else inside)[idx]
         self.point_scale = np.ones(idx.size) if point_scale is None else point_scale[idx]
 
     def keep(self, mask: np.ndarray) -> None:
@@ -127,7 +134,7 @@ class _PolytopeWorking(_Working):
 
     def __init__(self, vertices: np.ndarray, threshold: np.ndarray, idx: np.ndarray) -> None:
         self.idx, self.vertices, self.threshold = idx, vertices[idx], threshold[idx]
-        self.inside, self.point_scale = INSIDE_TOL / REJECT_MARGIN * self.threshold, np.ones(idx.size)
+        self.inside, self.point_scale = _inside_radius(self.threshold), np.ones(idx.size)
 
     def keep(self, mask: np.ndarray) -> None:
         self.idx, self.vertices, self.threshold = self.idx[mask], self.vertices[mask], self.threshold[mask]
@@ -408,7 +415,7 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
         # h_S' < -threshold |B|_F is a witness B u' for S with margin threshold |B u'|
         white, w = whiten(frames, batch.offsets)
         work = _Working(white, batch.mu, threshold * w.direction_scale, np.flatnonzero(~pinched),
-                        inside=INSIDE_TOL / REJECT_MARGIN * threshold / w.point_scale, point_scale=w.point_scale)
+                        inside=_inside_radius(threshold) / w.point_scale, point_scale=w.point_scale)
         _minnorm_phase(work, int(max_iter), out)
         rows = np.flatnonzero(out.unstable)
         if rows.size:
