@@ -30,7 +30,8 @@ def lipschitz_constant(r: Any, mu: Any) -> Any:
 
 def contact_radius(g: AnyGrasp) -> Any:
     """``r = max_i ||c_i - z||``, the radius that Lemma 3.2 and Theorem 3.6 take (per grasp for a batch)."""
-    r = np.linalg.norm(as_batch(g).offsets, axis=-1).max(axis=-1)
+    offsets = as_batch(g).offsets
+    r = np.sqrt(np.einsum("nmi,nmi->nm", offsets, offsets).max(axis=-1))
     return float(r[0]) if isinstance(g, Grasp) else r
 
 

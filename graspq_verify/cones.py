@@ -23,7 +23,11 @@ def rotation_to_normal(normals: np.ndarray) -> np.ndarray:
     as ``(1 - c) / (n_x^2 + n_y^2)``, which keeps full precision; at ``n = -e3`` exactly the
     paper's choice ``diag(1, -1, -1)`` is returned.
     """
-    n = validate.vectors("normals", normals, unit=True)
+    return rotation_of_unit(validate.vectors("normals", normals, unit=True))
+
+
+def rotation_of_unit(n: np.ndarray) -> np.ndarray:
+    """``rotation_to_normal`` for normals already checked to be finite unit vectors (a grasp's)."""
     x, y, c = n[..., 0], n[..., 1], n[..., 2]
     s2 = x * x + y * y
     pole = (c < 0) & (s2 == 0.0)

@@ -17,7 +17,7 @@ from typing import Any
 import numpy as np
 
 from . import validate
-from .cones import rotation_to_normal
+from .cones import rotation_of_unit
 from .errors import InvalidGraspError
 from .grasp import AnyGrasp, Grasp, as_batch
 
@@ -68,9 +68,10 @@ def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
     With ``t1, t2 = R(n_i) e1, R(n_i) e2`` and ``y = Z_i u`` these give Lemma 3.5 as
     ``h_i(u) = y_0 + mu sqrt(y_1^2 + y_2^2)``, since ``<x, v_i> = <w_i(x), u>``: the three rows
     are the wrenches of ``n_i``, ``t1_i`` and ``t2_i``.  Precomputing them turns every
-    evaluation of ``h_S`` into one batched matrix-vector product.
+    evaluation of ``h_S`` into one batched matrix-vector product.  ``normals`` are a grasp's
+    (checked unit vectors when the ``Grasp`` or ``GraspBatch`` was made).
     """
-    rot = rotation_to_normal(normals)                                   # (n, m, 3, 3)
+    rot = rotation_of_unit(normals)              # (n, m, 3, 3); a grasp's normals are checked already
     frames = np.empty(normals.shape[:-1] + (3, 6))
     frames[..., 0, :3], frames[..., 1, :3], frames[..., 2, :3] = rot[..., :, 2], rot[..., :, 0], rot[..., :, 1]
     axes = frames[..., :3]
