@@ -36,6 +36,9 @@ TOLERANCE = 1e-6
 INITIAL_ANGLES = 4
 #: Cutting-plane rounds (Qhull builds) before the bracket gives up.
 MAX_ROUNDS = 60
+#: From this round on, a bracket stops early when the gap's rate over the last ``STALL_WINDOW``
+#: rounds cannot close it within ``max_rounds`` (``_stalled``).
+STALL_AFTER, STALL_WINDOW = 20, 10
 #: Evaluations of ``h_S`` for the first, short rejection attempt (Gilbert steps only).
 QUICK_REJECT = 20
 #: Qhull option sets for the inner polytope, tried in turn: scipy's default (``Qx``), then
@@ -223,6 +226,23 @@ def _circle_support(frames: np.ndarray, mu: float, normals: np.ndarray) -> tuple
     return h, np.arctan2(y[..., 2], y[..., 1])
 
 
+def _stalled(gaps: list, max_rounds: int, tol: float) -> str:
+    """Why further rounds are futile, or ``""``: from round ``STALL_AFTER`` on, the gap of the last
+    ``STALL_WINDOW`` rounds, extrapolated at its rate over the rounds left, stays above ``tol``.
+
+    Ordinary grasps close in about 10 rounds at about 4x per round and never stop here; a grasp
+    whose nearest facets come in symmetric families shrinks its gap by 2x in 10 rounds.
+    """
+    if len(gaps) < STALL_AFTER or not np.isfinite(gaps[-1 - STALL_WINDOW]):
+        return ""
+    rate = gaps[-1] / gaps[-1 - STALL_WINDOW]
+    projected = gaps[-1] * rate ** ((max_rounds - len(gaps)) / STALL_WINDOW) if rate < 1 else gaps[-1]
+    if projected <= tol:
+        return ""
+    return (f"the gap of {gaps[-1]:.3g} shrank only {1 / rate:.3g}x in the last {STALL_WINDOW} cutting-plane "
+            f"rounds: at that rate {max_rounds} rounds cannot close it to {tol:g}")
+
+
 def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int, frames: np.ndarray,
                    first: tuple) -> Bracket:
     """Cutting planes on an inner polytope of circle points (``q`` near or above zero).
@@ -239,6 +259,7 @@ def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int, frames: 
         converged = upper - lower <= tol
         return Bracket(lower, upper, converged, "" if converged else "flat wrench set", "flat", direction,
                        contact, angle)
+    gaps: list = []
     for rounds in range(1, max_rounds + 1):
         gap = upper - lower if np.isfinite(upper - lower) else np.inf
         radii, normals = inner.nearest_facets(min(0.5 * gap, 1.0), FACETS_PER_ROUND)
@@ -249,6 +270,10 @@ def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int, frames: 
         lower = max(lower, float(radii[0]))
         if upper - lower <= tol:
             return Bracket(lower, upper, True, "", "cutting-plane", direction, contact, angle, rounds=rounds)
+        gaps.append(upper - lower)
+        stalled = _stalled(gaps, max_rounds, tol)
+        if stalled:
+            return Bracket(lower, upper, False, stalled, "cutting-plane", direction, contact, angle, rounds=rounds)
         # each contact's support point in each facet's normal; only those beyond their facet cut it
         new_contact = np.broadcast_to(np.arange(g.m), new_angle.shape)
         new = circle_wrenches(frames, g.mu, new_contact.ravel(), new_angle.ravel()).reshape(len(normals), g.m, 6)

@@ -7,6 +7,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from typing import Optional, Sequence
 
@@ -230,10 +231,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
     try:
-        return args.run(args)
+        code = args.run(args)
+        sys.stdout.flush()                  # a closed pipe shows here, inside the handlers below
+        return code
     except InvalidGraspError as exc:
         print(f"graspq-verify: invalid input: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
+    except BrokenPipeError:                 # the reader stopped early (``| head``): nothing to report
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return EXIT_NOT_STABLE
     except OSError as exc:                  # an output path that cannot be written
         print(f"graspq-verify: invalid input: out: cannot write {exc.filename}: {exc.strerror}", file=sys.stderr)
         return EXIT_BAD_INPUT

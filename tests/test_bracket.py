@@ -111,3 +111,17 @@ def test_dupridge_point_sets_still_close() -> None:
     for k in (1718, 1878):
         b = exact_bracket(batch[k])
         assert b.converged and 0 < b.lower <= b.upper <= b.lower + 1e-6
+
+
+def test_a_stalled_bracket_stops_early_and_says_why() -> None:
+    """The exactly symmetric example closes its gap by only about 3x per 10 rounds: the bracket stops
+    at round 20 (``STALL_AFTER``), not 60, with the rate in its reason; its lower bound is still
+    positive and below the upper one (``q > 0`` is proven)."""
+    from pathlib import Path
+
+    from graspq_verify.bracket import STALL_AFTER
+
+    g = Grasp.load(Path(__file__).resolve().parents[1] / "examples" / "three_finger_symmetric.json")
+    b = exact_bracket(g)
+    assert not b.converged and b.rounds == STALL_AFTER and "shrank only" in b.reason
+    assert 0 < b.lower < b.upper

@@ -118,8 +118,8 @@ def test_theorem_3_6_forward_within_the_certified_radius(certified) -> None:
 
 def test_symmetric_grasp_is_undecided_with_the_reason() -> None:
     """An exactly symmetric grasp defeats the cutting planes (its nearest facets come in symmetric
-    families; 60 rounds leave a gap of about 1.6e-3): the bracket stays wide, so no verdict, but
-    ``q > 0`` is proven and the certificate verifies."""
+    families and the gap stalls): the bracket stays wide, so no verdict, but ``q > 0`` is proven
+    and the certificate verifies."""
     g = Grasp.load(EXAMPLES / "three_finger_symmetric.json")
     cert = certify(g)
     assert cert.verdict == "undecided" and "q > 0 is proven" in cert.reason

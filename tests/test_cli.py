@@ -51,3 +51,17 @@ def test_help_lists_the_commands(capsys) -> None:
         main(["--help"])
     assert info.value.code == 0
     assert "quality" in capsys.readouterr().out
+
+
+def test_a_closed_pipe_is_not_an_error() -> None:
+    """``graspq-verify certify FILE | head -1`` style: the reader closes stdout before the output is
+    flushed.  Nothing may reach stderr (no "invalid input", no traceback) and the exit code is 1."""
+    import subprocess
+    import sys
+
+    code = ("import sys; from graspq_verify.cli import main; "
+            f"sys.exit(main(['certify', {str(EXAMPLES / 'three_finger_stable.json')!r}]))")
+    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    proc.stdout.close()
+    err = proc.stderr.read()
+    assert proc.wait() == 1 and err == b""
