@@ -38,7 +38,7 @@ INITIAL_ANGLES = 4
 MAX_ROUNDS = 60
 #: From this round on, a bracket stops early when the gap's rate over the last ``STALL_WINDOW``
 #: rounds cannot close it within ``max_rounds`` (``_stalled``).
-STALL_AFTER, STALL_WINDOW = 20, 10
+STALL_AFTER, STALL_WINDOW, STALL_MARGIN = 20, 10, 100.0
 #: Evaluations of ``h_S`` for the first, short rejection attempt (Gilbert steps only).
 QUICK_REJECT = 20
 #: Qhull option sets for the inner polytope, tried in turn: scipy's default (``Qx``), then
@@ -228,16 +228,19 @@ def _circle_support(frames: np.ndarray, mu: float, normals: np.ndarray) -> tuple
 
 def _stalled(gaps: list, max_rounds: int, tol: float) -> str:
     """Why further rounds are futile, or ``""``: from round ``STALL_AFTER`` on, the gap of the last
-    ``STALL_WINDOW`` rounds, extrapolated at its rate over the rounds left, stays above ``tol``.
+    ``STALL_WINDOW`` rounds, extrapolated at its rate over the rounds left, stays above
+    ``STALL_MARGIN * tol``.
 
-    Ordinary grasps close in about 10 rounds at about 4x per round and never stop here; a grasp
-    whose nearest facets come in symmetric families shrinks its gap by 2x in 10 rounds.
+    Ordinary grasps close in about 10 rounds at about 4x per round and never stop here.  The
+    margin leaves room for a late speed-up: the stable example scaled by 1e6 shrinks its gap only
+    6.7x over rounds 13-23, then closes at round 34.  A grasp whose nearest facets come in
+    symmetric families shrinks its gap about 3x in 10 rounds and stops.
     """
     if len(gaps) < STALL_AFTER or not np.isfinite(gaps[-1 - STALL_WINDOW]):
         return ""
     rate = gaps[-1] / gaps[-1 - STALL_WINDOW]
     projected = gaps[-1] * rate ** ((max_rounds - len(gaps)) / STALL_WINDOW) if rate < 1 else gaps[-1]
-    if projected <= tol:
+    if projected <= STALL_MARGIN * tol:
         return ""
     return (f"the gap of {gaps[-1]:.3g} shrank only {1 / rate:.3g}x in the last {STALL_WINDOW} cutting-plane "
             f"rounds: at that rate {max_rounds} rounds cannot close it to {tol:g}")

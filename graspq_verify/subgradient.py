@@ -103,17 +103,31 @@ class _Outcome:
 class _Working:
     """The grasps still undecided: their indices, frames, friction and thresholds, compressed as they leave.
 
-    ``threshold``: a witness needs ``h < -threshold`` at a unit direction of these frames;
-    ``inside``: an iterate with ``|x|`` below it proves ``q >= -point_scale |x|`` (``point_scale``
-    maps lengths of these frames' points to lengths in ``S``; 1 unless whitened).
+    ``threshold``: a witness of ``S`` needs ``h_S(u) < -threshold |u|``.  With whitened frames
+    (``B`` given, for the whole batch: ``whitening.py``) a unit direction ``u'`` of these frames is
+    the direction ``B u'`` of ``S``, so the test is ``h < -threshold |B u'|``.  ``inside``: an
+    iterate with ``|x|`` below it proves ``q >= -point_scale |x|`` (``point_scale`` bounds the
+    stretch from these frames' points to points of ``S``; 1 unless whitened).
     """
 
     def __init__(self, frames: np.ndarray, mu: np.ndarray, threshold: np.ndarray, idx: np.ndarray,
-                 inside: Optional[np.ndarray] = None, point_scale: Optional[np.ndarray] = None) -> None:
-        self.idx = idx
+                 inside: Optional[np.ndarray] = None, point_scale: Optional[np.ndarray] = None,
+                 B: Optional[np.ndarray] = None) -> None:
+        self.idx, self.B = idx, B
         self.frames, self.mu, self.threshold = frames[idx], mu[idx], threshold[idx]
         self.inside = (_inside_radius(threshold) if inside is None else inside)[idx]
         self.point_scale = np.ones(idx.size) if point_scale is None else point_scale[idx]
+
+    def witnesses(self, h: np.ndarray, u: np.ndarray) -> np.ndarray:
+        """Which unit directions ``u`` (with ``h`` their support values here) are witnesses of ``S``."""
+        if self.B is None:
+            return h < -self.threshold
+        neg = h < 0
+        rows = np.flatnonzero(neg)
+        if rows.size:                            # |B u'| only where it can matter
+            bu = np.einsum("kij,kj->ki", self.B[self.idx[rows]], u[rows])
+            neg[rows] = h[rows] < -self.threshold[rows] * _norms(bu)
+        return neg
 
     def keep(self, mask: np.ndarray) -> None:
         self.idx, self.frames = self.idx[mask], self.frames[mask]
@@ -133,7 +147,7 @@ class _PolytopeWorking(_Working):
     """The same search on a polytope ``conv(vertices)`` (``S_l^-``): its support point is a vertex."""
 
     def __init__(self, vertices: np.ndarray, threshold: np.ndarray, idx: np.ndarray) -> None:
-        self.idx, self.vertices, self.threshold = idx, vertices[idx], threshold[idx]
+        self.idx, self.vertices, self.threshold, self.B = idx, vertices[idx], threshold[idx], None
         self.inside, self.point_scale = _inside_radius(self.threshold), np.ones(idx.size)
 
     def keep(self, mask: np.ndarray) -> None:
@@ -317,7 +331,7 @@ def _gilbert_phase(work: _Working, max_iter: int, out: _Outcome, x: np.ndarray) 
         u = -x / np.where(nx > 0, nx, 1.0)[:, None]
         h, s = work.support(u)
         out.iterations[work.idx] += 1
-        neg = (h < -work.threshold) & (nx > 0)
+        neg = work.witnesses(h, u) & (nx > 0)
         if np.any(neg):
             out.unstable[work.idx[neg]] = True
             out.witness[work.idx[neg]] = u[neg]
@@ -365,7 +379,7 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
         u = -x / np.where(inside, 1.0, nx)[:, None]
         h, s = work.support(u)
         out.iterations[work.idx] += 1
-        neg = (h < -work.threshold) & ~inside
+        neg = work.witnesses(h, u) & ~inside
         if np.any(neg):
             out.unstable[work.idx[neg]] = True
             out.witness[work.idx[neg]] = u[neg]
@@ -411,11 +425,11 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
     else:
         pinched = pinch_pairs(batch)                    # q >= 0 in closed form: nothing to search
         out.q_lower[pinched] = 0.0
-        # the search runs on S' = B^T S (whitening.py): h_S'(u') = h_S(B u'); a unit u' with
-        # h_S' < -threshold |B|_F is a witness B u' for S with margin threshold |B u'|
+        # the search runs on S' = B^T S (whitening.py): h_S'(u') = h_S(B u'), so a unit u' with
+        # h_S' < -threshold |B u'| gives the witness B u' / |B u'| of S
         white, w = whiten(frames, batch.offsets)
-        work = _Working(white, batch.mu, threshold * w.direction_scale, np.flatnonzero(~pinched),
-                        inside=_inside_radius(threshold) / w.point_scale, point_scale=w.point_scale)
+        work = _Working(white, batch.mu, threshold, np.flatnonzero(~pinched),
+                        inside=_inside_radius(threshold) / w.point_scale, point_scale=w.point_scale, B=w.B)
         _minnorm_phase(work, int(max_iter), out)
         rows = np.flatnonzero(out.unstable)
         if rows.size:

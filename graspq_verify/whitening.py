@@ -34,17 +34,20 @@ RIDGE = 1e-9
 #: Whitening is skipped when the contacts' centroid is farther than this many times their
 #: spread from the centre of mass (torques about the centroid would cancel to round-off).
 FAR = 1e6
+#: ... and when the contacts' RMS distance from their centroid leaves this range.  ``B`` then
+#: stretches some directions by more than 1e4, and the witnesses the whitened search prefers
+#: would have margins too small, in the original units, for the rejection's threshold
+#: (``REJECT_MARGIN (1 + mu)(1 + r)``); the original coordinates do better there.
+SPREAD_RANGE = (1e-4, 1e4)
 
 
 @dataclass(frozen=True)
 class Whitening:
-    """``B`` per grasp ``(n, 6, 6)`` (``u = B u'``) and the Frobenius norms of ``B`` and ``B^{-T}``.
-
-    ``direction_scale = |B|_F >= |B u'|`` for unit ``u'``; ``point_scale = |B^{-T}|_F >= |x| / |x'|``.
+    """``B`` per grasp ``(n, 6, 6)`` (``u = B u'``) and the Frobenius norm of ``B^{-T}``,
+    ``point_scale >= |x| / |x'|`` for a point ``x' = B^T x``.
     """
 
     B: np.ndarray
-    direction_scale: np.ndarray
     point_scale: np.ndarray
 
     def directions(self, u: np.ndarray, rows: np.ndarray) -> np.ndarray:
@@ -97,8 +100,9 @@ def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple:
 
     The frames are multiplied by ``B`` (one batched 6 x 6 product).  A grasp keeps ``B = I``
     when its contacts are too close to collinear for ``J`` to be factored (after the
-    ``RIDGE``), or when they sit so far from the centre of mass, relative to their spread
-    (``|p| > FAR * spread``), that the torques about ``p`` would lose their digits.
+    ``RIDGE``), when they sit so far from the centre of mass, relative to their spread
+    (``|p| > FAR * spread``), that the torques about ``p`` would lose their digits, or when
+    their spread is outside ``SPREAD_RANGE``.
     """
     n, m = frames.shape[:2]
     p = sum(offsets[:, i] for i in range(m)) / m                        # (n, 3): the centroid
@@ -113,21 +117,21 @@ def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple:
     J[:, 0, 2] = J[:, 2, 0] = -np.sum(x * z, axis=1)
     J[:, 1, 2] = J[:, 2, 1] = -np.sum(y * z, axis=1)
     L, ok = _cholesky3(J)
-    Linv = _lower_inverse3(L)
+    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):   # such rows keep B = I below
+        Linv = _lower_inverse3(L)
     ok &= (np.einsum("ni,ni->n", p, p) <= FAR ** 2 * spread) & np.all(np.isfinite(Linv.reshape(n, 9)), axis=1)
+    rms = np.sqrt(spread / m)
+    ok &= (rms >= SPREAD_RANGE[0]) & (rms <= SPREAD_RANGE[1])
     B = np.zeros((n, 6, 6))                                             # B = T^T D^T
     LinvT = Linv.transpose(0, 2, 1)
     B[:, :3, :3] = np.eye(3) / np.sqrt(m)
     B[:, :3, 3:] = _cross_times(p, LinvT)
     B[:, 3:, 3:] = LinvT
-    # Frobenius norms in closed form: |[p]x M|^2 = |p|^2 |M|^2 - |M^T p|^2, |[p]x|^2 = 2 |p|^2, and
-    # B^{-T} = T^{-1} D^{-1} = [[sqrt(m) I, 0], [sqrt(m) [p]x, L]]
-    pp = np.einsum("ni,ni->n", p, p)
-    lin2 = np.einsum("nij,nij->n", Linv, Linv)
-    lp = np.einsum("nij,nj->ni", Linv, p)
-    scale_u = np.sqrt(3.0 / m + pp * lin2 - np.einsum("ni,ni->n", lp, lp) + lin2)
-    scale_x = np.sqrt(3.0 * m + 2.0 * m * pp + np.einsum("nij,nij->n", L, L))
+    # |B^{-T}|_F in closed form: B^{-T} = T^{-1} D^{-1} = [[sqrt(m) I, 0], [sqrt(m) [p]x, L]], |[p]x|^2 = 2 |p|^2
+    with np.errstate(over="ignore", invalid="ignore"):
+        scale_x = np.sqrt(3.0 * m + 2.0 * m * np.einsum("ni,ni->n", p, p) + np.einsum("nij,nij->n", L, L))
+    ok &= np.isfinite(scale_x)
     if not np.all(ok):
-        B[~ok], scale_u[~ok], scale_x[~ok] = np.eye(6), np.sqrt(6.0), np.sqrt(6.0)
+        B[~ok], scale_x[~ok] = np.eye(6), np.sqrt(6.0)
     white = np.matmul(frames.reshape(n, 3 * m, 6), B).reshape(frames.shape)
-    return white, Whitening(B, scale_u, scale_x)
+    return white, Whitening(B, scale_x)

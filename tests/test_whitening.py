@@ -37,22 +37,49 @@ def test_whitened_support_function_is_h_at_B_u(g: Grasp, u: np.ndarray) -> None:
 def test_whitened_frames_are_orthonormal(g: Grasp) -> None:
     """``(M B)^T (M B) = I`` for the stacked frames ``M``, to ``1e-6``, on grasps whose contacts are
     far from collinear (inertia ``J`` about their centroid with ``lambda_min >= 1e-3 trace``: the
-    ``1e-9`` ridge then moves the torque block by at most ``3.3e-7``)."""
-    rc = g.offsets - g.offsets.mean(axis=0)
-    J = np.sum(rc * rc) * np.eye(3) - rc.T @ rc
+    ``1e-9`` ridge then moves the torque block by at most ``3.3e-7``) and that ``whiten`` does not
+    leave alone (spread within ``SPREAD_RANGE``, centroid within ``FAR`` spreads)."""
+    from graspq_verify.whitening import FAR, SPREAD_RANGE
+
+    p = g.offsets.mean(axis=0)
+    rc = g.offsets - p
+    spread = float(np.sum(rc * rc))
+    J = spread * np.eye(3) - rc.T @ rc
     assume(np.linalg.eigvalsh(J)[0] >= 1e-3 * np.trace(J) and np.trace(J) > 0)
+    assume(SPREAD_RANGE[0] <= np.sqrt(spread / g.m) <= SPREAD_RANGE[1] and p @ p <= FAR ** 2 * spread)
     _, _, white, w = _whitened(g)
     M = white[0].reshape(-1, 6)
     np.testing.assert_allclose(M.T @ M, np.eye(6), atol=1e-6)
 
 
-def test_scales_are_the_frobenius_norms() -> None:
-    """``direction_scale = |B|_F`` and ``point_scale = |B^{-T}|_F`` (closed forms against numpy), to 1e-12."""
+def test_point_scale_is_the_frobenius_norm_of_B_inverse_transpose() -> None:
+    """``point_scale = |B^{-T}|_F`` (the closed form against numpy's inverse), to 1e-12."""
     batch = sample_grasps(300, m=4, seed=21)
     _, _, _, w = _whitened(batch)
-    np.testing.assert_allclose(w.direction_scale, np.linalg.norm(w.B, axis=(1, 2)), rtol=1e-12)
     binv_t = np.linalg.inv(w.B).transpose(0, 2, 1)
     np.testing.assert_allclose(w.point_scale, np.linalg.norm(binv_t, axis=(1, 2)), rtol=1e-12)
+
+
+def test_rejection_does_not_depend_on_the_units() -> None:
+    """Scaling every contact and ``z`` by ``s`` scales the torques of ``S`` (``S_s = diag(I, s I) S``),
+    so a witness exists at every scale; the rejection's margin is in the original units.  Over
+    ``s = 1e-20 .. 1e20`` (whitened between 1e-4 and 1e4) the search rejects at least as many of
+    300 seeded grasps as the search in the original coordinates (``B = I`` patched in)."""
+    import graspq_verify.subgradient as subgradient
+    from graspq_verify.whitening import Whitening
+
+    base = sample_grasps(300, seed=5)
+    for s in (1e-20, 1e-6, 1e-3, 0.1, 10.0, 1e3, 1e6, 1e20):
+        batch = GraspBatch(base.contacts * s, base.normals, base.mu, base.center_of_mass * s)
+        whitened = reject_unstable(batch).unstable
+        real = subgradient.whiten
+        subgradient.whiten = lambda frames, offsets: (frames, Whitening(np.broadcast_to(np.eye(6), (len(frames), 6, 6)),
+                                                                        np.full(len(frames), np.sqrt(6.0))))
+        try:
+            plain = reject_unstable(batch).unstable
+        finally:
+            subgradient.whiten = real
+        assert whitened.sum() >= plain.sum() > 0
 
 
 def test_degenerate_grasps_keep_the_identity() -> None:
@@ -68,7 +95,7 @@ def test_degenerate_grasps_keep_the_identity() -> None:
     _, _, white, w = _whitened(batch)
     assert np.array_equal(w.B[0], np.eye(6)) and np.array_equal(w.B[1], np.eye(6))
     assert not np.array_equal(w.B[2], np.eye(6))
-    assert np.all(np.isfinite(white)) and np.all(np.isfinite(w.direction_scale)) and np.all(np.isfinite(w.point_scale))
+    assert np.all(np.isfinite(white)) and np.all(np.isfinite(w.point_scale))
     result = reject_unstable(batch)
     for k in np.flatnonzero(result.unstable):
         assert np.linalg.norm(result.witness[k]) <= 1 + 1e-12
@@ -88,7 +115,7 @@ def test_whitening_shortens_the_search(monkeypatch) -> None:
 
     def identity(frames, offsets):
         n = len(frames)
-        return frames, Whitening(np.broadcast_to(np.eye(6), (n, 6, 6)), np.full(n, np.sqrt(6.0)), np.full(n, np.sqrt(6.0)))
+        return frames, Whitening(np.broadcast_to(np.eye(6), (n, 6, 6)), np.full(n, np.sqrt(6.0)))
 
     monkeypatch.setattr(subgradient, "whiten", identity)
     plain = reject_unstable(batch, max_iter=400)
