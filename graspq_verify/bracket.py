@@ -43,10 +43,11 @@ STALL_AFTER, STALL_WINDOW, STALL_MARGIN = 20, 10, 100.0
 QUICK_REJECT = 20
 #: Qhull option sets for the inner polytope, tried in turn: scipy's default (``Qx``), then
 #: ``C-0`` with and without exact pre-merges, ``Qs`` (search all points for the initial
-#: simplex) and ``Q14`` (merge the vertices of a duplicated ridge).  The last three finish
-#: the refined point sets on which the first two stop with ``QH6271`` ("wide merge" at a
+#: simplex), ``Q14`` (merge the vertices of a duplicated ridge), ``Q9`` (process the furthest
+#: of the furthest points first) and a 1e-12 centrum pre-merge.  The later ones finish the
+#: refined point sets on which the first two stop with ``QH6271`` ("wide merge" at a
 #: dupridge), about 1 grasp in 1000 at mu = 1.
-INNER_OPTIONS = (None, "Qx C-0", "C-0", "Qs", "Qx Q14")
+INNER_OPTIONS = (None, "Qx C-0", "C-0", "Qs", "Qx Q14", "Q9", "Qx C-1e-12")
 #: Facets near the nearest one that each round cuts (all of a symmetric family at once).
 FACETS_PER_ROUND = 1
 

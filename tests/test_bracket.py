@@ -103,13 +103,13 @@ def test_pinch_brackets(g) -> None:
 
 
 def test_dupridge_point_sets_still_close() -> None:
-    """Two grasps of D(2) (mu = 1, seed 0, numbers 1718 and 1878 of 2000) whose refined inner
-    polytopes stop Qhull's default options with QH6271 (a wide merge at a duplicated ridge):
-    the fallback options finish them, the bracket closes to 1e-6 and its lower bound is
+    """Grasps of D(2), mu = 1, found by the soak, whose refined inner polytopes stop Qhull's
+    default options with QH6271 (a wide merge at a duplicated ridge): numbers 1718 and 1878 of
+    2000 with seed 0 (finished by ``C-0``, ``Qs`` or ``Q14``) and 3769 of 20 000 with seed 1 (only
+    by ``Q9`` or the 1e-12 pre-merge).  The bracket closes to 1e-6 and its lower bound is
     positive and below the upper one."""
-    batch = sample_grasps(2000, mu=1.0, seed=0)
-    for k in (1718, 1878):
-        b = exact_bracket(batch[k])
+    for n, seed, k in ((2000, 0, 1718), (2000, 0, 1878), (20000, 1, 3769)):
+        b = exact_bracket(sample_grasps(n, mu=1.0, seed=seed)[k])
         assert b.converged and 0 < b.lower <= b.upper <= b.lower + 1e-6
 
 
