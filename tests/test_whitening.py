@@ -60,7 +60,7 @@ def test_point_scale_is_the_frobenius_norm_of_B_inverse_transpose() -> None:
     np.testing.assert_allclose(w.point_scale, np.linalg.norm(binv_t, axis=(1, 2)), rtol=1e-12)
 
 
-def test_rejection_does_not_depend_on_the_units() -> None:
+def test_whitening_loses_no_rejection_at_any_scale() -> None:
     """Scaling every contact and ``z`` by ``s`` scales the torques of ``S`` (``S_s = diag(I, s I) S``),
     so a witness exists at every scale; the rejection's margin is in the original units.  Over
     ``s = 1e-20 .. 1e20`` (whitened between 1e-4 and 1e4) the search rejects at least as many of
