@@ -149,8 +149,8 @@ def _initial_angles(m: int, k: int) -> tuple:
 def supporting_facets(points: np.ndarray) -> Optional[tuple]:
     """Facet distances ``lambda_k`` and unit normals of ``conv(points)``, checked to support it.
 
-    Only option sets that keep facets exact are used (``INNER_OPTIONS``): never the wide merges
-    of ``Q12`` or the joggle of ``QJ``.  Every facet is then checked to be a
+    Only option sets that keep facets exact, or merge within 1e-12, are used (``INNER_OPTIONS``):
+    never the wide merges of ``Q12`` or the joggle of ``QJ``.  Every facet is then checked to be a
     supporting hyperplane: the largest ``<p_j, v_k> - lambda_k`` over all points and facets is
     subtracted from the distances, so that ``min_k lambda_k`` stays a lower bound of the
     inscribed radius.  Returns None for a flat point set; raises ``HullError`` if Qhull fails
