@@ -37,17 +37,17 @@ def main() -> None:
     print(f"D(2), m = 3, mu = 1, seed {args.seed}; times per grasp, measured in this run")
     print(f"{'grasps':>22} {'n':>4} {'bracket ms':>11} {'median':>8} {'Q_40 ms':>9} {'ratio':>7} "
           f"{'closed':>7} {'max width':>10}")
-    floors = []
     for name, idx in groups.items():
         grasps = [pool[int(i)] for i in idx]
-        times, widths, closed, finals = [], [], 0, []
+        times, widths, closed, finals, floors = [], [], 0, [], []
+        stable = name.startswith("stable")
         for g in grasps:
             start = time.perf_counter()
             b = exact_bracket(g, 1e-6)
             times.append(time.perf_counter() - start)
             widths.append(b.width)
             closed += b.converged
-            if b.lower > 0 and b.inner_angle is not None:
+            if stable and b.lower > 0 and b.inner_angle is not None:
                 frames = contact_frames(g.offsets[None], g.normals[None])[0]
                 finals.append(circle_wrenches(frames, g.mu, b.inner_contact, b.inner_angle))
         for points in finals:
@@ -60,7 +60,7 @@ def main() -> None:
         t40 = (time.perf_counter() - start) / max(1, len(grasps) // 3)
         print(f"{name:>22} {len(grasps):>4} {1e3 * np.mean(times):>11.2f} {1e3 * np.median(times):>8.2f} "
               f"{1e3 * t40:>9.1f} {t40 / np.mean(times):>7.1f} {closed:>7} {max(widths):>10.2e}")
-        if floors and name.startswith("stable"):
+        if floors:
             floor = np.mean([f[0] for f in floors])
             print(f"{'final hull alone':>22} {len(floors):>4} {1e3 * floor:>11.2f} {'':>8} {1e3 * t40:>9.1f} "
                   f"{t40 / floor:>7.1f}   (one Qhull build of the final inner polytope, "

@@ -28,7 +28,7 @@ from .errors import HullError, InvalidGraspError
 from .hull import scaled_equations, wrench_scaling
 from .grasp import Grasp
 from .subgradient import pinch_support, reject_unstable
-from .wrench import circle_wrenches, contact_frames, grasp_matrix, support_function
+from .wrench import circle_wrenches, contact_frames, frame_support, grasp_matrix, support_function
 
 #: Default width of the bracket.
 TOLERANCE = 1e-6
@@ -220,10 +220,11 @@ def _first_polytope(g: Grasp, frames: np.ndarray) -> tuple:
 
 
 def _circle_support(frames: np.ndarray, mu: float, normals: np.ndarray) -> tuple:
-    """``h_S`` at unit ``normals`` ``(k, 6)`` (Lemma 3.5 in the contact frames) and each contact's
-    support angle on its circle: ``(k,)`` and ``(k, m)``."""
+    """``h_S`` at unit ``normals`` ``(k, 6)`` (``frame_support``: Lemma 3.5 in the contact frames) and
+    each contact's support angle on its circle: ``(k,)`` and ``(k, m)``."""
+    k = len(normals)
+    h, _ = frame_support(np.broadcast_to(frames, (k,) + frames.shape), np.full(k, mu), normals)
     y = np.einsum("mkj,fj->fmk", frames, normals)                      # (k, m, 3): <Z_ik, v_f>
-    h = np.max(y[..., 0] + mu * np.hypot(y[..., 1], y[..., 2]), axis=1)
     return h, np.arctan2(y[..., 2], y[..., 1])
 
 

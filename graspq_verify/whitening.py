@@ -101,8 +101,8 @@ def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple:
     The frames are multiplied by ``B`` (one batched 6 x 6 product).  A grasp keeps ``B = I``
     when its contacts are too close to collinear for ``J`` to be factored (after the
     ``RIDGE``), when they sit so far from the centre of mass, relative to their spread
-    (``|p| > FAR * spread``), that the torques about ``p`` would lose their digits, or when
-    their spread is outside ``SPREAD_RANGE``.
+    (``|p|^2 > FAR^2 sum_i |r_i - p|^2``), that the torques about ``p`` would lose their digits,
+    or when their RMS spread is outside ``SPREAD_RANGE``.
     """
     n, m = frames.shape[:2]
     p = sum(offsets[:, i] for i in range(m)) / m                        # (n, 3): the centroid
@@ -119,7 +119,8 @@ def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple:
     L, ok = _cholesky3(J)
     with np.errstate(divide="ignore", over="ignore", invalid="ignore"):   # such rows keep B = I below
         Linv = _lower_inverse3(L)
-    ok &= (np.einsum("ni,ni->n", p, p) <= FAR ** 2 * spread) & np.all(np.isfinite(Linv.reshape(n, 9)), axis=1)
+    pp = np.einsum("ni,ni->n", p, p)
+    ok &= (pp <= FAR ** 2 * spread) & np.all(np.isfinite(Linv.reshape(n, 9)), axis=1)
     rms = np.sqrt(spread / m)
     ok &= (rms >= SPREAD_RANGE[0]) & (rms <= SPREAD_RANGE[1])
     B = np.zeros((n, 6, 6))                                             # B = T^T D^T
@@ -129,7 +130,7 @@ def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple:
     B[:, 3:, 3:] = LinvT
     # |B^{-T}|_F in closed form: B^{-T} = T^{-1} D^{-1} = [[sqrt(m) I, 0], [sqrt(m) [p]x, L]], |[p]x|^2 = 2 |p|^2
     with np.errstate(over="ignore", invalid="ignore"):
-        scale_x = np.sqrt(3.0 * m + 2.0 * m * np.einsum("ni,ni->n", p, p) + np.einsum("nij,nij->n", L, L))
+        scale_x = np.sqrt(3.0 * m + 2.0 * m * pp + np.einsum("nij,nij->n", L, L))
     ok &= np.isfinite(scale_x)
     if not np.all(ok):
         B[~ok], scale_x[~ok] = np.eye(6), np.sqrt(6.0)
