@@ -31,12 +31,16 @@ def main() -> None:
     args = parser.parse_args()
     pool = sample_grasps(40 * args.n, seed=args.seed)
     q8 = quality_lower(pool, 8)
-    groups = {"stable (Q_8^- > 0)": np.flatnonzero(q8 > 0)[: args.n],
-              "unstable (Q_8^- = 0)": np.flatnonzero(q8 == 0)[: args.n],
-              "as drawn from D(2)": np.arange(3 * args.n)}
+    groups = {
+        "stable (Q_8^- > 0)": np.flatnonzero(q8 > 0)[: args.n],
+        "unstable (Q_8^- = 0)": np.flatnonzero(q8 == 0)[: args.n],
+        "as drawn from D(2)": np.arange(3 * args.n),
+    }
     print(f"D(2), m = 3, mu = 1, seed {args.seed}; times per grasp, measured in this run")
-    print(f"{'grasps':>22} {'n':>4} {'bracket ms':>11} {'median':>8} {'Q_40 ms':>9} {'ratio':>7} "
-          f"{'closed':>7} {'max width':>10}")
+    print(
+        f"{'grasps':>22} {'n':>4} {'bracket ms':>11} {'median':>8} {'Q_40 ms':>9} {'ratio':>7} "
+        f"{'closed':>7} {'max width':>10}"
+    )
     for name, idx in groups.items():
         grasps = [pool[int(i)] for i in idx]
         times, widths, closed, finals, floors = [], [], 0, [], []
@@ -58,13 +62,17 @@ def main() -> None:
         for g in grasps[: max(1, len(grasps) // 3)]:
             quality_lower(g, 40)
         t40 = (time.perf_counter() - start) / max(1, len(grasps) // 3)
-        print(f"{name:>22} {len(grasps):>4} {1e3 * np.mean(times):>11.2f} {1e3 * np.median(times):>8.2f} "
-              f"{1e3 * t40:>9.1f} {t40 / np.mean(times):>7.1f} {closed:>7} {max(widths):>10.2e}")
+        print(
+            f"{name:>22} {len(grasps):>4} {1e3 * np.mean(times):>11.2f} {1e3 * np.median(times):>8.2f} "
+            f"{1e3 * t40:>9.1f} {t40 / np.mean(times):>7.1f} {closed:>7} {max(widths):>10.2e}"
+        )
         if floors:
             floor = np.mean([f[0] for f in floors])
-            print(f"{'final hull alone':>22} {len(floors):>4} {1e3 * floor:>11.2f} {'':>8} {1e3 * t40:>9.1f} "
-                  f"{t40 / floor:>7.1f}   (one Qhull build of the final inner polytope, "
-                  f"{np.mean([f[1] for f in floors]):.0f} points on average)")
+            print(
+                f"{'final hull alone':>22} {len(floors):>4} {1e3 * floor:>11.2f} {'':>8} {1e3 * t40:>9.1f} "
+                f"{t40 / floor:>7.1f}   (one Qhull build of the final inner polytope, "
+                f"{np.mean([f[1] for f in floors]):.0f} points on average)"
+            )
 
 
 if __name__ == "__main__":

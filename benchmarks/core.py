@@ -34,15 +34,21 @@ def main() -> None:
     p = float(np.mean(q > 0))
     se = np.sqrt(p * (1 - p) / len(q))
     print(f"D(2), m = 3, mu = {args.mu}, {args.n} grasps, seed {args.seed}")
-    print(f"  Q_20^- > 0     : {100 * p:.2f}% +- {100 * se:.2f}% (1 s.e.)   paper: 17.8% (mu = 1), 0.09% (mu = 0.2)")
+    print(
+        f"  Q_20^- > 0     : {100 * p:.2f}% +- {100 * se:.2f}% (1 s.e.)   paper: 17.8% (mu = 1), 0.09% (mu = 0.2)"
+    )
     print(f"  Q_20^- > 1e-9  : {100 * np.mean(q > 1e-9):.2f}%")
-    print(f"  wrench rank < 6: {100 * np.mean(result.rank < 6):.2f}%   Qhull retries: "
-          f"{int(np.sum([m not in ('qhull', 'flat') for m in result.method]))}")
+    print(
+        f"  wrench rank < 6: {100 * np.mean(result.rank < 6):.2f}%   Qhull retries: "
+        f"{int(np.sum([m not in ('qhull', 'flat') for m in result.method]))}"
+    )
     print(f"  Q_20^- on {args.n} grasps: {elapsed:.1f} s on {os.cpu_count()} threads")
 
     timed = batch.subset(np.arange(min(args.n_time, args.n)))
     print(f"\nQ_l^- time per grasp on {len(timed)} grasps (Fig. 2a); ratios to Q_3^- in this run")
-    print(f"{'l':>3} {'serial ms':>10} {'threads ms':>11} {'serial/Q_3':>11} {'thread speedup':>15}")
+    print(
+        f"{'l':>3} {'serial ms':>10} {'threads ms':>11} {'serial/Q_3':>11} {'thread speedup':>15}"
+    )
     base = None
     for l in range(3, 21):
         t0 = time.perf_counter()
@@ -52,7 +58,9 @@ def main() -> None:
         t2 = time.perf_counter()
         serial, threaded = (t1 - t0) / len(timed), (t2 - t1) / len(timed)
         base = base or serial
-        print(f"{l:>3} {1e3 * serial:>10.3f} {1e3 * threaded:>11.3f} {serial / base:>11.1f} {serial / threaded:>15.2f}")
+        print(
+            f"{l:>3} {1e3 * serial:>10.3f} {1e3 * threaded:>11.3f} {serial / base:>11.1f} {serial / threaded:>15.2f}"
+        )
 
 
 if __name__ == "__main__":

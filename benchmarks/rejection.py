@@ -65,26 +65,40 @@ def main() -> None:
     part = u_prime.subset(np.arange(min(2000, len(u_prime))))
     t_serial = best_time(lambda: quality_lower(part, 8, workers=1), 1)[0] * len(u_prime) / len(part)
     print(f"U': {len(u_prime)} grasps of D(2), m = 3, mu = 1 with Q_20^- = 0 (seed {args.seed})")
-    print(f"naive Q_8^- on U' (thread pool): {t_q8:.2f} s  ({1e3 * t_q8 / len(u_prime):.3f} ms per grasp); "
-          f"one thread: {t_serial:.2f} s (from {len(part)} grasps)")
-    print("paper (Fig. 7): 97% of U' rejected in 0.086 s per 10 000 grasps, ~140x faster than Q_8^-\n")
+    print(
+        f"naive Q_8^- on U' (thread pool): {t_q8:.2f} s  ({1e3 * t_q8 / len(u_prime):.3f} ms per grasp); "
+        f"one thread: {t_serial:.2f} s (from {len(part)} grasps)"
+    )
+    print(
+        "paper (Fig. 7): 97% of U' rejected in 0.086 s per 10 000 grasps, ~140x faster than Q_8^-\n"
+    )
 
     reference = reject_unstable(u_prime, max_iter=1000, method="minnorm")
     rejected = reference.unstable
     near_zero = ~rejected & np.isfinite(reference.q_lower)
     unknown = ~rejected & ~near_zero
-    print(f"U' by what is known of q (min-norm, N = 1000): rejected {100 * rejected.mean():.2f}%, "
-          f"certified q >= -1e-9 scale {100 * near_zero.mean():.2f}%, unknown {100 * unknown.mean():.2f}%")
-    print(f"coverage of q < -1e-6 is at least {100 * rejected.sum() / max(1, rejected.sum() + unknown.sum()):.3f}%\n")
+    print(
+        f"U' by what is known of q (min-norm, N = 1000): rejected {100 * rejected.mean():.2f}%, "
+        f"certified q >= -1e-9 scale {100 * near_zero.mean():.2f}%, unknown {100 * unknown.mean():.2f}%"
+    )
+    print(
+        f"coverage of q < -1e-6 is at least {100 * rejected.sum() / max(1, rejected.sum() + unknown.sum()):.3f}%\n"
+    )
 
-    print(f"{'method':>8} {'N':>5} {'rejected %':>11} {'time s':>9} {'x Q_8':>8} {'x Q_8 1 thread':>15} "
-          f"{'mean iter':>10}")
+    print(
+        f"{'method':>8} {'N':>5} {'rejected %':>11} {'time s':>9} {'x Q_8':>8} {'x Q_8 1 thread':>15} "
+        f"{'mean iter':>10}"
+    )
     best = {}
     for method in ("paper", "minnorm"):
         for budget in args.budgets:
-            t, result = best_time(lambda: reject_unstable(u_prime, max_iter=budget, method=method), args.repeats)
-            print(f"{method:>8} {budget:>5} {100 * result.unstable.mean():>11.2f} {t:>9.4f} {t_q8 / t:>8.0f} "
-                  f"{t_serial / t:>15.0f} {result.iterations.mean():>10.1f}")
+            t, result = best_time(
+                lambda: reject_unstable(u_prime, max_iter=budget, method=method), args.repeats
+            )
+            print(
+                f"{method:>8} {budget:>5} {100 * result.unstable.mean():>11.2f} {t:>9.4f} {t_q8 / t:>8.0f} "
+                f"{t_serial / t:>15.0f} {result.iterations.mean():>10.1f}"
+            )
             if method == "minnorm" and result.unstable.sum() == rejected.sum():
                 best[budget] = t
 
@@ -94,9 +108,11 @@ def main() -> None:
     if best:
         budget = min(best, key=best.get)
         coverage = rejected.sum() / max(1, rejected.sum() + unknown.sum())
-        print(f"\ngoal: min-norm at N = {budget} rejects {100 * coverage:.3f}% of q < -1e-6 (>= 99.5%), "
-              f"{t_serial / best[budget]:.0f}x naive Q_8^- on one core (>= 300x), "
-              f"{t_q8 / best[budget]:.0f}x the two-thread pool")
+        print(
+            f"\ngoal: min-norm at N = {budget} rejects {100 * coverage:.3f}% of q < -1e-6 (>= 99.5%), "
+            f"{t_serial / best[budget]:.0f}x naive Q_8^- on one core (>= 300x), "
+            f"{t_q8 / best[budget]:.0f}x the two-thread pool"
+        )
 
 
 if __name__ == "__main__":

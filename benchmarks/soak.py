@@ -36,8 +36,10 @@ def soak_chunk(mu: float, n: int, seed: int, start: int, stop: int) -> Counter:
         try:
             cert = certify(g)
             counts[cert.verdict] += 1
-            if cert.verdict == "undecided":                  # why, with the numbers taken out
-                counts["undecided: " + re.sub(r"[-+]?\d[\d.]*(?:e[-+]?\d+)?", "#", cert.reason)[:100]] += 1
+            if cert.verdict == "undecided":  # why, with the numbers taken out
+                counts[
+                    "undecided: " + re.sub(r"[-+]?\d[\d.]*(?:e[-+]?\d+)?", "#", cert.reason)[:100]
+                ] += 1
             if not verify_certificate(g, cert):
                 counts["does not verify"] += 1
             sign = socp.force_closure_margin(g).extra["sign"]
@@ -46,9 +48,11 @@ def soak_chunk(mu: float, n: int, seed: int, start: int, stop: int) -> Counter:
                 counts["disagreement"] += 1
             if cert.verdict == "unstable" and (q20 > 0 or sign == "positive"):
                 counts["disagreement"] += 1
-            if q20 > cert.Q_upper + 1e-9 or (rejected[k] and cert.verdict in ("stable", "marginal")):
+            if q20 > cert.Q_upper + 1e-9 or (
+                rejected[k] and cert.verdict in ("stable", "marginal")
+            ):
                 counts["disagreement"] += 1
-        except Exception:                                   # the soak counts, never stops
+        except Exception:  # the soak counts, never stops
             counts["crash"] += 1
             traceback.print_exc()
     return counts
@@ -70,12 +74,20 @@ def main() -> None:
             futures = [pool.submit(soak_chunk, mu, args.n, args.seed, a, b) for a, b in spans]
             for done, future in enumerate(tqdm(futures, desc=f"mu = {mu}", unit="chunk"), start=1):
                 total.update(future.result())
-                if done % 10 == 0 and done < len(futures):      # running counts, in case the soak is stopped
-                    print(f"mu = {mu}: first {spans[done - 1][1]} grasps: "
-                          + ", ".join(f"{k} {v}" for k, v in sorted(total.items())), flush=True)
+                if done % 10 == 0 and done < len(
+                    futures
+                ):  # running counts, in case the soak is stopped
+                    print(
+                        f"mu = {mu}: first {spans[done - 1][1]} grasps: "
+                        + ", ".join(f"{k} {v}" for k, v in sorted(total.items())),
+                        flush=True,
+                    )
         seconds = time.perf_counter() - start
-        print(f"mu = {mu}: {args.n} grasps in {seconds:.0f} s: "
-              + ", ".join(f"{k} {v}" for k, v in sorted(total.items())), flush=True)
+        print(
+            f"mu = {mu}: {args.n} grasps in {seconds:.0f} s: "
+            + ", ".join(f"{k} {v}" for k, v in sorted(total.items())),
+            flush=True,
+        )
 
 
 if __name__ == "__main__":

@@ -33,7 +33,9 @@ def main() -> None:
     }
     ref_n = max(1, args.n // 4)
     print(f"{args.n} grasps of D(2), m = {args.m}; cvxpy timed on the first {ref_n}")
-    print(f"{'program':>24} {'fast ms':>9} {'cvxpy ms':>9} {'ratio':>7} {'max |diff|':>11} {'not solved':>11}")
+    print(
+        f"{'program':>24} {'fast ms':>9} {'cvxpy ms':>9} {'ratio':>7} {'max |diff|':>11} {'not solved':>11}"
+    )
     for name, run in programs.items():
         run(grasps[0], "fast")
         start = time.perf_counter()
@@ -44,8 +46,10 @@ def main() -> None:
         t_ref = (time.perf_counter() - start) / ref_n
         diffs = [abs(a.value - b.value) for a, b in zip(fast, ref) if a.optimal and b.optimal]
         failed = sum(not r.optimal for r in fast)
-        print(f"{name:>24} {1e3 * t_fast:>9.3f} {1e3 * t_ref:>9.2f} {t_ref / t_fast:>7.0f} "
-              f"{max(diffs):>11.2e} {failed:>11d}")
+        print(
+            f"{name:>24} {1e3 * t_fast:>9.3f} {1e3 * t_ref:>9.2f} {t_ref / t_fast:>7.0f} "
+            f"{max(diffs):>11.2e} {failed:>11d}"
+        )
 
 
 if __name__ == "__main__":

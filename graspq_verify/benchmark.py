@@ -19,8 +19,12 @@ from .sampling import sample_grasps
 from .subgradient import upper_bound
 
 
-def pipeline_table(n: int = 2000, mus: Iterable[float] = (1.0, 0.2), edges: Iterable[int] = range(3, 21),
-                   seed: int = 0) -> list:
+def pipeline_table(
+    n: int = 2000,
+    mus: Iterable[float] = (1.0, 0.2),
+    edges: Iterable[int] = range(3, 21),
+    seed: int = 0,
+) -> list:
     """Pipeline against naive ``Q_l^-`` (same thread pool, same grasps of D(2)) per ``mu`` and ``l``."""
     rows = []
     for mu in mus:
@@ -28,15 +32,27 @@ def pipeline_table(n: int = 2000, mus: Iterable[float] = (1.0, 0.2), edges: Iter
         for l in edges:
             naive = evaluate(batch, l, method="naive")
             fast = evaluate(batch, l)
-            rows.append({"mu": mu, "edges": l, "naive_s": naive.timings["total"], "pipeline_s": fast.timings["total"],
-                         "speedup": naive.timings["total"] / fast.timings["total"],
-                         "equal": bool(np.array_equal(naive.values, fast.values)),
-                         "stable_pct": 100.0 * float(np.mean(naive.values > 0)), **fast.counts})
+            rows.append(
+                {
+                    "mu": mu,
+                    "edges": l,
+                    "naive_s": naive.timings["total"],
+                    "pipeline_s": fast.timings["total"],
+                    "speedup": naive.timings["total"] / fast.timings["total"],
+                    "equal": bool(np.array_equal(naive.values, fast.values)),
+                    "stable_pct": 100.0 * float(np.mean(naive.values > 0)),
+                    **fast.counts,
+                }
+            )
     return rows
 
 
-def error_table(n: int = 200, seed: int = 0, edges: Iterable[int] = range(3, 21),
-                restarts: Iterable[int] = (5, 10, 20)) -> dict:
+def error_table(
+    n: int = 200,
+    seed: int = 0,
+    edges: Iterable[int] = range(3, 21),
+    restarts: Iterable[int] = (5, 10, 20),
+) -> dict:
     """Errors of ``Q_l^-`` and ``Q^+`` (Algorithm 2, ``N = 1000``) against the certified ``Q`` (Figs. 5-6).
 
     Grasps whose bracket did not close are left out (and counted).
@@ -50,18 +66,41 @@ def error_table(n: int = 200, seed: int = 0, edges: Iterable[int] = range(3, 21)
     for l in edges:
         start = time.perf_counter()
         d = quality_lower(sub, l) - q
-        lower_rows.append({"edges": l, "mean": float(d.mean()), "std": float(d.std()), "worst": float(d.min()),
-                           "seconds": time.perf_counter() - start})
+        lower_rows.append(
+            {
+                "edges": l,
+                "mean": float(d.mean()),
+                "std": float(d.std()),
+                "worst": float(d.min()),
+                "seconds": time.perf_counter() - start,
+            }
+        )
     for m in restarts:
         start = time.perf_counter()
         d = upper_bound(sub, restarts=m, iters=1000, seed=seed).Q_upper - q
-        upper_rows.append({"restarts": m, "mean": float(d.mean()), "std": float(d.std()), "worst": float(d.max()),
-                           "seconds": time.perf_counter() - start})
-    return {"grasps": int(ok.sum()), "not_closed": int((~ok).sum()), "lower": lower_rows, "upper": upper_rows}
+        upper_rows.append(
+            {
+                "restarts": m,
+                "mean": float(d.mean()),
+                "std": float(d.std()),
+                "worst": float(d.max()),
+                "seconds": time.perf_counter() - start,
+            }
+        )
+    return {
+        "grasps": int(ok.sum()),
+        "not_closed": int((~ok).sum()),
+        "lower": lower_rows,
+        "upper": upper_rows,
+    }
 
 
-def scaling_table(sizes: Iterable[int] = (1000, 10000), contacts: Iterable[int] = (3, 4, 6, 8), edges: int = 8,
-                  seed: int = 0) -> list:
+def scaling_table(
+    sizes: Iterable[int] = (1000, 10000),
+    contacts: Iterable[int] = (3, 4, 6, 8),
+    edges: int = 8,
+    seed: int = 0,
+) -> list:
     """Pipeline time and peak traced memory against the batch size (m = 3) and the number of contacts."""
     rows = []
     cases = [(size, 3) for size in sizes] + [(min(sizes), m) for m in contacts if m != 3]
@@ -73,13 +112,22 @@ def scaling_table(sizes: Iterable[int] = (1000, 10000), contacts: Iterable[int] 
         seconds = time.perf_counter() - start
         _, peak = tracemalloc.get_traced_memory()
         tracemalloc.stop()
-        rows.append({"grasps": size, "contacts": m, "seconds": seconds, "us_per_grasp": 1e6 * seconds / size,
-                     "peak_MB": peak / 2 ** 20, **result.counts})
+        rows.append(
+            {
+                "grasps": size,
+                "contacts": m,
+                "seconds": seconds,
+                "us_per_grasp": 1e6 * seconds / size,
+                "peak_MB": peak / 2**20,
+                **result.counts,
+            }
+        )
     return rows
 
 
 def format_rows(rows: list, columns: list) -> str:
     """A plain text table of ``rows`` (dicts) in the given columns."""
+
     def cell(value) -> str:
         if isinstance(value, float):
             return f"{value:.4g}"

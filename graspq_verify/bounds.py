@@ -42,7 +42,11 @@ def grasp_distance(g: AnyGrasp, g2: AnyGrasp) -> Any:
     """
     a, b = as_batch(g), as_batch(g2)
     if a.contacts.shape != b.contacts.shape:
-        raise InvalidGraspError("contacts", f"grasps of shapes {a.contacts.shape} and {b.contacts.shape} cannot be compared")
-    d = (np.linalg.norm(a.offsets - b.offsets, axis=-1).sum(axis=-1)
-         + np.linalg.norm(a.normals - b.normals, axis=-1).sum(axis=-1))
+        raise InvalidGraspError(
+            "contacts",
+            f"grasps of shapes {a.contacts.shape} and {b.contacts.shape} cannot be compared",
+        )
+    d = np.linalg.norm(a.offsets - b.offsets, axis=-1).sum(axis=-1) + np.linalg.norm(
+        a.normals - b.normals, axis=-1
+    ).sum(axis=-1)
     return float(d[0]) if isinstance(g, Grasp) and isinstance(g2, Grasp) else d

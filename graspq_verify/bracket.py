@@ -111,8 +111,16 @@ def _negative_bracket(g: Grasp, witness: np.ndarray, tol: float) -> Bracket:
     res = socp.distance_to_wrench_set(g)
     h_witness = support_function(g, _unit(witness))
     if not res.optimal:
-        return Bracket(-np.inf, h_witness, False, f"distance SOCP ended {res.status}", "socp-distance",
-                       direction=_unit(witness), witness=witness, solver_status=res.attempts)
+        return Bracket(
+            -np.inf,
+            h_witness,
+            False,
+            f"distance SOCP ended {res.status}",
+            "socp-distance",
+            direction=_unit(witness),
+            witness=witness,
+            solver_status=res.attempts,
+        )
     forces = into_cones(g, res.forces)
     lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
     direction, upper = _unit(witness), h_witness
@@ -122,8 +130,17 @@ def _negative_bracket(g: Grasp, witness: np.ndarray, tol: float) -> Bracket:
             direction, upper = res.dual, h_dual
     converged = upper - lower <= tol
     reason = "" if converged else f"distance bracket {upper - lower:.3g} wider than {tol:g}"
-    return Bracket(lower, upper, converged, reason, "socp-distance", direction=direction, forces=forces,
-                   witness=witness, solver_status=res.attempts)
+    return Bracket(
+        lower,
+        upper,
+        converged,
+        reason,
+        "socp-distance",
+        direction=direction,
+        forces=forces,
+        witness=witness,
+        solver_status=res.attempts,
+    )
 
 
 def _flat_upper(g: Grasp, points: np.ndarray) -> tuple:
@@ -167,7 +184,9 @@ def supporting_facets(points: np.ndarray) -> Optional[tuple]:
         normals, lam = scaled_equations(eq, diag)
         slack = float(np.max(points @ normals.T - lam))
         if slack > 1e-9 * (1.0 + float(np.max(np.linalg.norm(points, axis=1)))):
-            raise HullError(f"a Qhull facet misses a point by {slack:.3g}: the hull is not reliable")
+            raise HullError(
+                f"a Qhull facet misses a point by {slack:.3g}: the hull is not reliable"
+            )
         return lam - max(slack, 0.0), normals
     raise HullError("Qhull failed on the inner polytope under every exact option set")
 
@@ -224,7 +243,7 @@ def _circle_support(frames: np.ndarray, mu: float, normals: np.ndarray) -> tuple
     each contact's support angle on its circle: ``(k,)`` and ``(k, m)``."""
     k = len(normals)
     h, _ = frame_support(np.broadcast_to(frames, (k,) + frames.shape), np.full(k, mu), normals)
-    y = np.einsum("mkj,fj->fmk", frames, normals)                      # (k, m, 3): <Z_ik, v_f>
+    y = np.einsum("mkj,fj->fmk", frames, normals)  # (k, m, 3): <Z_ik, v_f>
     return h, np.arctan2(y[..., 2], y[..., 1])
 
 
@@ -241,15 +260,20 @@ def _stalled(gaps: list, max_rounds: int, tol: float) -> str:
     if len(gaps) < STALL_AFTER or not np.isfinite(gaps[-1 - STALL_WINDOW]):
         return ""
     rate = gaps[-1] / gaps[-1 - STALL_WINDOW]
-    projected = gaps[-1] * rate ** ((max_rounds - len(gaps)) / STALL_WINDOW) if rate < 1 else gaps[-1]
+    projected = (
+        gaps[-1] * rate ** ((max_rounds - len(gaps)) / STALL_WINDOW) if rate < 1 else gaps[-1]
+    )
     if projected <= STALL_MARGIN * tol:
         return ""
-    return (f"the gap of {gaps[-1]:.3g} shrank only {1 / rate:.3g}x in the last {STALL_WINDOW} cutting-plane "
-            f"rounds: at that rate {max_rounds} rounds cannot close it to {tol:g}")
+    return (
+        f"the gap of {gaps[-1]:.3g} shrank only {1 / rate:.3g}x in the last {STALL_WINDOW} cutting-plane "
+        f"rounds: at that rate {max_rounds} rounds cannot close it to {tol:g}"
+    )
 
 
-def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int, frames: np.ndarray,
-                   first: tuple) -> Bracket:
+def _cutting_plane(
+    g: Grasp, tol: float, floor: float, max_rounds: int, frames: np.ndarray, first: tuple
+) -> Bracket:
     """Cutting planes on an inner polytope of circle points (``q`` near or above zero).
 
     ``first`` is ``_first_polytope``'s result; ``floor`` a lower bound on ``q`` known beforehand.
@@ -262,32 +286,60 @@ def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int, frames: 
     if inner.flat:
         upper, direction = _flat_upper(g, inner.points)
         converged = upper - lower <= tol
-        return Bracket(lower, upper, converged, "" if converged else "flat wrench set", "flat", direction,
-                       contact, angle)
+        return Bracket(
+            lower,
+            upper,
+            converged,
+            "" if converged else "flat wrench set",
+            "flat",
+            direction,
+            contact,
+            angle,
+        )
     gaps: list = []
     for rounds in range(1, max_rounds + 1):
         gap = upper - lower if np.isfinite(upper - lower) else np.inf
         radii, normals = inner.nearest_facets(min(0.5 * gap, 1.0), FACETS_PER_ROUND)
-        h, new_angle = _circle_support(frames, g.mu, normals)           # h: upper bounds on q
+        h, new_angle = _circle_support(frames, g.mu, normals)  # h: upper bounds on q
         best = int(np.argmin(h))
         if h[best] < upper:
             upper, direction = float(h[best]), normals[best]
         lower = max(lower, float(radii[0]))
         if upper - lower <= tol:
-            return Bracket(lower, upper, True, "", "cutting-plane", direction, contact, angle, rounds=rounds)
+            return Bracket(
+                lower, upper, True, "", "cutting-plane", direction, contact, angle, rounds=rounds
+            )
         gaps.append(upper - lower)
         stalled = _stalled(gaps, max_rounds, tol)
         if stalled:
-            return Bracket(lower, upper, False, stalled, "cutting-plane", direction, contact, angle, rounds=rounds)
+            return Bracket(
+                lower,
+                upper,
+                False,
+                stalled,
+                "cutting-plane",
+                direction,
+                contact,
+                angle,
+                rounds=rounds,
+            )
         # each contact's support point in each facet's normal; only those beyond their facet cut it
         new_contact = np.broadcast_to(np.arange(g.m), new_angle.shape)
-        new = circle_wrenches(frames, g.mu, new_contact.ravel(), new_angle.ravel()).reshape(len(normals), g.m, 6)
+        new = circle_wrenches(frames, g.mu, new_contact.ravel(), new_angle.ravel()).reshape(
+            len(normals), g.m, 6
+        )
         cuts = (np.einsum("fmj,fj->fm", new, normals) > radii[:, None] + 1e-12).ravel()
-        new, new_contact, new_angle = new.reshape(-1, 6)[cuts], new_contact.ravel()[cuts], new_angle.ravel()[cuts]
+        new, new_contact, new_angle = (
+            new.reshape(-1, 6)[cuts],
+            new_contact.ravel()[cuts],
+            new_angle.ravel()[cuts],
+        )
         # keep the points that are new: not within 1e-12 of a point already there or of an earlier new one
         known = np.concatenate([inner.points, new])
-        dist = np.linalg.norm(known[None, :, :] - new[:, None, :], axis=2)   # (new, known)
-        dist[:, len(inner.points):][np.triu_indices(len(new))] = np.inf        # compare only with earlier ones
+        dist = np.linalg.norm(known[None, :, :] - new[:, None, :], axis=2)  # (new, known)
+        dist[:, len(inner.points) :][np.triu_indices(len(new))] = (
+            np.inf
+        )  # compare only with earlier ones
         fresh = np.min(dist, axis=1) > 1e-12 if len(new) else np.zeros(0, dtype=bool)
         if not np.any(fresh):
             break
@@ -295,11 +347,30 @@ def _cutting_plane(g: Grasp, tol: float, floor: float, max_rounds: int, frames: 
             inner.add(new[fresh])
         except HullError as exc:
             # the evidence stays the last polytope whose facets were checked: it gave ``lower``
-            return Bracket(lower, upper, False, str(exc), "cutting-plane", direction, contact, angle, rounds=rounds)
+            return Bracket(
+                lower,
+                upper,
+                False,
+                str(exc),
+                "cutting-plane",
+                direction,
+                contact,
+                angle,
+                rounds=rounds,
+            )
         contact = np.concatenate([contact, new_contact[fresh]])
         angle = np.concatenate([angle, new_angle[fresh]])
-    return Bracket(lower, upper, False, f"{rounds} cutting-plane rounds left a gap of {upper - lower:.3g}",
-                   "cutting-plane", direction, contact, angle, rounds=rounds)
+    return Bracket(
+        lower,
+        upper,
+        False,
+        f"{rounds} cutting-plane rounds left a gap of {upper - lower:.3g}",
+        "cutting-plane",
+        direction,
+        contact,
+        angle,
+        rounds=rounds,
+    )
 
 
 def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS) -> Bracket:
@@ -325,7 +396,7 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
     rejection = reject_unstable(g, max_iter=QUICK_REJECT)
     if rejection.unstable[0]:
         return _negative_bracket(g, rejection.witness[0], tol)
-    frames = contact_frames(g.offsets[None], g.normals[None])[0]          # (m, 3, 6)
+    frames = contact_frames(g.offsets[None], g.normals[None])[0]  # (m, 3, 6)
     first = _first_polytope(g, frames)
     if first[2] is not None and not first[2].flat and float(np.min(first[2].lam)) > 0:
         return _cutting_plane(g, tol, -np.inf, max_rounds, frames, first)
@@ -339,8 +410,15 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
         lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
         upper = float(support_function(g, pinch.direction[0]))
         converged = upper - lower <= tol
-        return Bracket(lower, upper, converged, "" if converged else "pinch bracket wider than tol", "pinch",
-                       direction=pinch.direction[0], forces=forces)
+        return Bracket(
+            lower,
+            upper,
+            converged,
+            "" if converged else "pinch bracket wider than tol",
+            "pinch",
+            direction=pinch.direction[0],
+            forces=forces,
+        )
     floor = float(rejection.q_lower[0]) if np.isfinite(rejection.q_lower[0]) else -np.inf
     result = _cutting_plane(g, tol, floor, max_rounds, frames, first)
     if result.lower > 0:
@@ -348,13 +426,36 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
     # The lower bound is not the inner polytope's: replace it by a re-checkable one.
     res = socp.distance_to_wrench_set(g)
     if not res.optimal:
-        return Bracket(-np.inf, result.upper, False, f"distance SOCP ended {res.status}", result.method,
-                       result.direction, result.inner_contact, result.inner_angle, rounds=result.rounds,
-                       solver_status=res.attempts)
+        return Bracket(
+            -np.inf,
+            result.upper,
+            False,
+            f"distance SOCP ended {res.status}",
+            result.method,
+            result.direction,
+            result.inner_contact,
+            result.inner_angle,
+            rounds=result.rounds,
+            solver_status=res.attempts,
+        )
     forces = into_cones(g, res.forces)
     lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
     converged = result.upper - lower <= tol
-    reason = "" if converged else (result.reason or f"bracket {result.upper - lower:.3g} wider than {tol:g}")
-    return Bracket(lower, result.upper, converged, reason, result.method + "+socp-distance", result.direction,
-                   result.inner_contact, result.inner_angle, forces, rounds=result.rounds,
-                   solver_status=res.attempts)
+    reason = (
+        ""
+        if converged
+        else (result.reason or f"bracket {result.upper - lower:.3g} wider than {tol:g}")
+    )
+    return Bracket(
+        lower,
+        result.upper,
+        converged,
+        reason,
+        result.method + "+socp-distance",
+        result.direction,
+        result.inner_contact,
+        result.inner_angle,
+        forces,
+        rounds=result.rounds,
+        solver_status=res.attempts,
+    )

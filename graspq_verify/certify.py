@@ -90,22 +90,35 @@ class Certificate:
             raise InvalidGraspError("certificate", f"missing keys: {', '.join(sorted(missing))}")
         data = {k: v for k, v in data.items() if k in names}
         missing_value = {"q_lower": -np.inf, "q_upper": np.inf, "Q_lower": 0.0, "Q_upper": np.inf}
-        for key, default in missing_value.items():           # JSON has no infinity: None stands for it
+        for key, default in missing_value.items():  # JSON has no infinity: None stands for it
             data[key] = default if data[key] is None else _json_number(key, data[key])
         for key in ("lipschitz_constant", "contact_radius", "certified_radius"):
             data[key] = _json_number(key, data[key])
-        data["tolerance"] = float(validate.number("tolerance", _json_number("tolerance", data["tolerance"]),
-                                                  positive=True))
+        data["tolerance"] = float(
+            validate.number(
+                "tolerance", _json_number("tolerance", data["tolerance"]), positive=True
+            )
+        )
         for key in ("quality_lower", "error_bound"):
             if not isinstance(data[key], dict) or not all(str(k).isdigit() for k in data[key]):
                 raise InvalidGraspError(key, "must map edge counts to numbers")
             data[key] = {int(k): _json_number(key, v) for k, v in data[key].items()}
-        for key, kind in (("verdict", str), ("reason", str), ("method", str), ("evidence", dict), ("grasp", dict),
-                          ("versions", dict)):
+        for key, kind in (
+            ("verdict", str),
+            ("reason", str),
+            ("method", str),
+            ("evidence", dict),
+            ("grasp", dict),
+            ("versions", dict),
+        ):
             if key in data and not isinstance(data[key], kind):
-                raise InvalidGraspError(key, f"must be a JSON {'string' if kind is str else 'object'}")
+                raise InvalidGraspError(
+                    key, f"must be a JSON {'string' if kind is str else 'object'}"
+                )
         if data["verdict"] not in VERDICTS:
-            raise InvalidGraspError("verdict", f"must be one of {VERDICTS}, got {data['verdict']!r}")
+            raise InvalidGraspError(
+                "verdict", f"must be one of {VERDICTS}, got {data['verdict']!r}"
+            )
         return cls(**data)
 
 
@@ -153,6 +166,7 @@ def _radius(verdict: str, q_lower: float, q_upper: float, L: float) -> float:
 
 # --- the checks (no solver: closed forms and Qhull only) ----------------------------------------
 
+
 def _array(value: Any, shape: tuple) -> Optional[np.ndarray]:
     if value is None:
         return None
@@ -181,7 +195,9 @@ def _check_inner_points(g: Grasp, cert: Certificate) -> bool:
     angle = _array(cert.evidence.get("inner_angle", []), contact.shape)
     if contact.ndim != 1 or contact.size < 7 or np.any((contact < 0) | (contact >= g.m)):
         return False
-    points = circle_wrenches(contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle)
+    points = circle_wrenches(
+        contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle
+    )
     try:
         facets = supporting_facets(points)
     except HullError:
@@ -196,7 +212,9 @@ def _check_lower_forces(g: Grasp, cert: Certificate) -> bool:
     fn = np.sum(F * g.normals, axis=1)
     ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
     in_cones = np.all(ft <= g.mu * fn + CHECK_ATOL) and abs(np.sum(fn) - 1.0) <= CHECK_ATOL
-    return bool(in_cones and -np.linalg.norm(grasp_matrix(g) @ F.ravel()) >= cert.q_lower - CHECK_ATOL)
+    return bool(
+        in_cones and -np.linalg.norm(grasp_matrix(g) @ F.ravel()) >= cert.q_lower - CHECK_ATOL
+    )
 
 
 def _check_internal_forces(g: Grasp, cert: Certificate) -> bool:
@@ -214,7 +232,7 @@ def _check_internal_forces(g: Grasp, cert: Certificate) -> bool:
         return False
     fn = np.sum(F * g.normals, axis=1)
     ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
-    margin = (g.mu * fn - ft) / np.sqrt(1.0 + g.mu ** 2)                  # distance to the cone's boundary
+    margin = (g.mu * fn - ft) / np.sqrt(1.0 + g.mu**2)  # distance to the cone's boundary
     return bool(np.min(margin) > np.linalg.norm(G @ F.ravel()) / sigma[5])
 
 
@@ -224,10 +242,13 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict:
     try:
         stored = Grasp.from_dict(cert.grasp)
         # normals are normalised again on loading, which may move them by an ulp
-        checks["same grasp"] = bool(stored.m == g.m and np.array_equal(stored.contacts, g.contacts)
-                                    and np.allclose(stored.normals, g.normals, rtol=0.0, atol=1e-14)
-                                    and stored.mu == g.mu
-                                    and np.array_equal(stored.center_of_mass, g.center_of_mass))
+        checks["same grasp"] = bool(
+            stored.m == g.m
+            and np.array_equal(stored.contacts, g.contacts)
+            and np.allclose(stored.normals, g.normals, rtol=0.0, atol=1e-14)
+            and stored.mu == g.mu
+            and np.array_equal(stored.center_of_mass, g.center_of_mass)
+        )
     except (InvalidGraspError, TypeError, KeyError):
         checks["same grasp"] = False
     if not checks["same grasp"]:
@@ -235,35 +256,63 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict:
     try:
         checks["verdict follows from the bracket"] = (
             cert.verdict in VERDICTS
-            and (cert.verdict == verdict_for(cert.q_lower, cert.q_upper, cert.tolerance)
-                 or cert.verdict == "undecided")
-            and cert.Q_lower == max(0.0, cert.q_lower) and cert.Q_upper == max(0.0, cert.q_upper))
-        checks["contact radius recomputed"] = bool(abs(cert.contact_radius - contact_radius(g)) <= CHECK_ATOL)
+            and (
+                cert.verdict == verdict_for(cert.q_lower, cert.q_upper, cert.tolerance)
+                or cert.verdict == "undecided"
+            )
+            and cert.Q_lower == max(0.0, cert.q_lower)
+            and cert.Q_upper == max(0.0, cert.q_upper)
+        )
+        checks["contact radius recomputed"] = bool(
+            abs(cert.contact_radius - contact_radius(g)) <= CHECK_ATOL
+        )
         L = float(lipschitz_constant(contact_radius(g), g.mu))
         checks["Lipschitz radius (Theorem 3.6)"] = bool(
             abs(cert.lipschitz_constant - L) <= CHECK_ATOL * L
-            and abs(cert.certified_radius - _radius(cert.verdict, cert.q_lower, cert.q_upper, L)) <= CHECK_ATOL)
+            and abs(cert.certified_radius - _radius(cert.verdict, cert.q_lower, cert.q_upper, L))
+            <= CHECK_ATOL
+        )
         if cert.evidence.get("witness") is not None and _check_witness(g, cert):
-            values = [0.0] * len(EDGES)           # q < 0: the origin is outside S ⊇ S_l^-, Q_l^- = 0
+            values = [0.0] * len(EDGES)  # q < 0: the origin is outside S ⊇ S_l^-, Q_l^- = 0
         else:
             values = [quality_lower(g, l) for l in EDGES]
         checks["Q_l^- and Err(r, l) recomputed"] = bool(
             set(cert.quality_lower) == set(EDGES)
-            and all(abs(cert.quality_lower[l] - float(v)) <= HULL_ATOL for l, v in zip(EDGES, values))
-            and all(abs(cert.error_bound[l] - float(error_bound(contact_radius(g), l, g.mu))) <= CHECK_ATOL
-                    for l in EDGES))
+            and all(
+                abs(cert.quality_lower[l] - float(v)) <= HULL_ATOL for l, v in zip(EDGES, values)
+            )
+            and all(
+                abs(cert.error_bound[l] - float(error_bound(contact_radius(g), l, g.mu)))
+                <= CHECK_ATOL
+                for l in EDGES
+            )
+        )
         if cert.verdict != "undecided" or np.isfinite(cert.q_upper):
             checks["upper bound: h_S(direction) <= q_upper"] = _check_upper(g, cert)
         if cert.verdict == "unstable":
             checks["witness: h_S(u) < 0 (Lemma 3.7)"] = _check_witness(g, cert)
         if cert.verdict != "undecided" or np.isfinite(cert.q_lower):
             if cert.q_lower > 0:
-                checks["lower bound: circle points hold B(0, q_lower)"] = _check_inner_points(g, cert)
+                checks["lower bound: circle points hold B(0, q_lower)"] = _check_inner_points(
+                    g, cert
+                )
             else:
-                checks["lower bound: forces in the cones, q >= -|G F|"] = _check_lower_forces(g, cert)
+                checks["lower bound: forces in the cones, q >= -|G F|"] = _check_lower_forces(
+                    g, cert
+                )
         if cert.verdict == "stable":
-            checks["force closure: internal forces inside the cones"] = _check_internal_forces(g, cert)
-    except (ValueError, TypeError, KeyError, AttributeError, OverflowError, IndexError, HullError) as exc:
+            checks["force closure: internal forces inside the cones"] = _check_internal_forces(
+                g, cert
+            )
+    except (
+        ValueError,
+        TypeError,
+        KeyError,
+        AttributeError,
+        OverflowError,
+        IndexError,
+        HullError,
+    ) as exc:
         checks[f"evidence readable ({type(exc).__name__})"] = False
     return checks
 
@@ -277,6 +326,7 @@ def verify_certificate(g: Grasp, cert: Certificate) -> bool:
 
 # --- issuing ---------------------------------------------------------------------------------
 
+
 def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
     """Bracket ``q`` to ``tol``, gather the evidence, re-check it, and issue a verdict (see module doc)."""
     if not isinstance(g, Grasp):
@@ -285,7 +335,8 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
     r = contact_radius(g)
     L = float(lipschitz_constant(r, g.mu))
     evidence: dict = {
-        "upper_direction": bracket.direction, "witness": bracket.witness,
+        "upper_direction": bracket.direction,
+        "witness": bracket.witness,
         "inner_contact": bracket.inner_contact if bracket.lower > 0 else None,
         "inner_angle": bracket.inner_angle if bracket.lower > 0 else None,
         "lower_forces": bracket.forces if bracket.lower <= 0 else None,
@@ -301,37 +352,66 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
             verdict = "undecided"
             reasons.append(f"force-closure SOCP gave {margin.extra['sign']} ({margin.status})")
     if g.m <= 2:
-        reasons.insert(0, f"{g.m} contact{'s' if g.m > 1 else ''}: no torque about "
-                          f"{'any axis through the contact' if g.m == 1 else 'the line through the contacts'} "
-                          "can be resisted, so S has no interior and Q = 0")
+        reasons.insert(
+            0,
+            f"{g.m} contact{'s' if g.m > 1 else ''}: no torque about "
+            f"{'any axis through the contact' if g.m == 1 else 'the line through the contacts'} "
+            "can be resisted, so S has no interior and Q = 0",
+        )
     elif verdict == "unstable":
-        reasons.append("a direction u with h_S(u) < 0 separates the origin from S (Lemma 3.7), so Q = 0")
+        reasons.append(
+            "a direction u with h_S(u) < 0 separates the origin from S (Lemma 3.7), so Q = 0"
+        )
     elif verdict == "marginal":
-        reasons.append(f"|q| <= {tol:g}: the origin lies on the boundary of S to within the tolerance, so Q = 0 "
-                       "to within it" + (" (two contacts pinch along their joining line)"
-                                         if bracket.method.startswith("pinch") else ""))
+        reasons.append(
+            f"|q| <= {tol:g}: the origin lies on the boundary of S to within the tolerance, so Q = 0 "
+            "to within it"
+            + (
+                " (two contacts pinch along their joining line)"
+                if bracket.method.startswith("pinch")
+                else ""
+            )
+        )
     if verdict == "undecided" and bracket.lower > tol:
-        reasons.append(f"q > 0 is proven (q >= {bracket.lower:.9g}) but the bracket is wider than {tol:g}")
+        reasons.append(
+            f"q > 0 is proven (q >= {bracket.lower:.9g}) but the bracket is wider than {tol:g}"
+        )
     elif verdict == "undecided" and bracket.upper < -tol:
-        reasons.append(f"q < 0 is proven (q <= {bracket.upper:.9g}) but the bracket is wider than {tol:g}")
+        reasons.append(
+            f"q < 0 is proven (q <= {bracket.upper:.9g}) but the bracket is wider than {tol:g}"
+        )
     # a witness (h_S(u) < 0) proves Q_l^- = 0 for every l: no Qhull call needed
     try:
-        values = {l: 0.0 if bracket.witness is not None else float(quality_lower(g, l)) for l in EDGES}
+        values = {
+            l: 0.0 if bracket.witness is not None else float(quality_lower(g, l)) for l in EDGES
+        }
     except HullError as exc:
         values = {l: float("nan") for l in EDGES}
         verdict = "undecided"
         reasons.append(f"Qhull failed on Q_l^- ({str(exc).splitlines()[0][:120]})")
     cert = Certificate(
-        verdict=verdict, q_lower=float(bracket.lower), q_upper=float(bracket.upper),
-        Q_lower=max(0.0, float(bracket.lower)), Q_upper=max(0.0, float(bracket.upper)), tolerance=float(tol),
-        quality_lower=values, error_bound={l: float(error_bound(r, l, g.mu)) for l in EDGES},
-        lipschitz_constant=L, contact_radius=float(r),
+        verdict=verdict,
+        q_lower=float(bracket.lower),
+        q_upper=float(bracket.upper),
+        Q_lower=max(0.0, float(bracket.lower)),
+        Q_upper=max(0.0, float(bracket.upper)),
+        tolerance=float(tol),
+        quality_lower=values,
+        error_bound={l: float(error_bound(r, l, g.mu)) for l in EDGES},
+        lipschitz_constant=L,
+        contact_radius=float(r),
         certified_radius=_radius(verdict, bracket.lower, bracket.upper, L),
-        reason="; ".join(x for x in reasons if x), method=bracket.method,
-        evidence=jsonable(evidence), grasp=g.to_dict(), versions=_versions())
+        reason="; ".join(x for x in reasons if x),
+        method=bracket.method,
+        evidence=jsonable(evidence),
+        grasp=g.to_dict(),
+        versions=_versions(),
+    )
     checks = check_certificate(g, cert)
     if not all(checks.values()) and verdict != "undecided":
         failed = [name for name, ok in checks.items() if not ok]
         cert.verdict, cert.certified_radius = "undecided", 0.0
-        cert.reason = "; ".join(x for x in [cert.reason, "evidence did not re-check: " + ", ".join(failed)] if x)
+        cert.reason = "; ".join(
+            x for x in [cert.reason, "evidence did not re-check: " + ", ".join(failed)] if x
+        )
     return cert

@@ -40,7 +40,9 @@ def _load_batch(args: argparse.Namespace) -> GraspBatch:
 
 def _batch_options(parser: argparse.ArgumentParser, file_help: str) -> None:
     parser.add_argument("file", help=file_help)
-    parser.add_argument("--edges", type=int, default=8, help="edges per friction cone, l >= 3 (default 8)")
+    parser.add_argument(
+        "--edges", type=int, default=8, help="edges per friction cone, l >= 3 (default 8)"
+    )
     parser.add_argument("--mu", type=float, default=None, help="override the friction coefficient")
 
 
@@ -49,22 +51,37 @@ def _quality(args: argparse.Namespace) -> int:
     lower = hull_quality(batch, args.edges)
     outer = hull_quality(batch, args.edges, circumscribed=True)
     r = contact_radius(batch)
-    rows = [{
-        "Q_lower": float(lower.value[i]), "Q_outer": float(outer.value[i]),
-        "error_bound": float(error_bound(r[i], args.edges, batch.mu[i])),
-        "lipschitz_constant": float(lipschitz_constant(r[i], batch.mu[i])),
-        "radius": float(r[i]), "mu": float(batch.mu[i]), "edges": args.edges,
-        "wrench_rank": int(lower.rank[i]), "method": str(lower.method[i]),
-    } for i in range(len(batch))]
+    rows = [
+        {
+            "Q_lower": float(lower.value[i]),
+            "Q_outer": float(outer.value[i]),
+            "error_bound": float(error_bound(r[i], args.edges, batch.mu[i])),
+            "lipschitz_constant": float(lipschitz_constant(r[i], batch.mu[i])),
+            "radius": float(r[i]),
+            "mu": float(batch.mu[i]),
+            "edges": args.edges,
+            "wrench_rank": int(lower.rank[i]),
+            "method": str(lower.method[i]),
+        }
+        for i in range(len(batch))
+    ]
     if args.json:
         print(json.dumps(rows[0] if len(rows) == 1 else rows, indent=2))
         return EXIT_OK
     for i, row in enumerate(rows):
         prefix = f"grasp {i}: " if len(rows) > 1 else ""
-        note = "" if row["wrench_rank"] == 6 else f" (wrench set of affine rank {row['wrench_rank']} < 6: no interior)"
+        note = (
+            ""
+            if row["wrench_rank"] == 6
+            else f" (wrench set of affine rank {row['wrench_rank']} < 6: no interior)"
+        )
         print(f"{prefix}Q_{args.edges}^- = {row['Q_lower']:.9g}{note}")
-        print(f"{prefix}Q_{args.edges}^+ = {row['Q_outer']:.9g}  (circumscribed cones, an upper bound on Q)")
-        print(f"{prefix}Err(r={row['radius']:.4g}, l={args.edges}) = {row['error_bound']:.6g}  (Lemma 3.2)")
+        print(
+            f"{prefix}Q_{args.edges}^+ = {row['Q_outer']:.9g}  (circumscribed cones, an upper bound on Q)"
+        )
+        print(
+            f"{prefix}Err(r={row['radius']:.4g}, l={args.edges}) = {row['error_bound']:.6g}  (Lemma 3.2)"
+        )
         print(f"{prefix}Lipschitz constant L = {row['lipschitz_constant']:.6g}  (Theorem 3.6)")
     if len(rows) > 1:
         print(f"{int(np.sum(lower.value > 0))} of {len(rows)} grasps have Q_{args.edges}^- > 0")
@@ -73,21 +90,30 @@ def _quality(args: argparse.Namespace) -> int:
 
 def _certify(args: argparse.Namespace) -> int:
     g = Grasp.load(args.file)
-    cert = certify(g, tol=args.tol)                  # the library checks tol (a positive finite number)
+    cert = certify(g, tol=args.tol)  # the library checks tol (a positive finite number)
     checks = check_certificate(g, cert)
     if args.json:
         print(cert.to_json())
     else:
         print(f"verdict: {cert.verdict}" + (f"  ({cert.reason})" if cert.reason else ""))
-        print(f"q in [{cert.q_lower:.9g}, {cert.q_upper:.9g}]  (width {cert.q_upper - cert.q_lower:.2g}, "
-              f"tolerance {cert.tolerance:g}; method {cert.method})")
+        print(
+            f"q in [{cert.q_lower:.9g}, {cert.q_upper:.9g}]  (width {cert.q_upper - cert.q_lower:.2g}, "
+            f"tolerance {cert.tolerance:g}; method {cert.method})"
+        )
         print(f"Q in [{cert.Q_lower:.9g}, {cert.Q_upper:.9g}]")
         if cert.certified_radius > 0:
             kind = "force closure" if cert.verdict == "stable" else "q < 0"
-            print(f"certified radius {cert.certified_radius:.6g}: every grasp g' with d(g, g') < it keeps {kind} "
-                  f"(Theorem 3.6, L = {cert.lipschitz_constant:.6g})")
-        print("classical: " + ", ".join(f"Q_{l}^- = {v:.6g} (Err {cert.error_bound[l]:.3g})"
-                                       for l, v in cert.quality_lower.items()))
+            print(
+                f"certified radius {cert.certified_radius:.6g}: every grasp g' with d(g, g') < it keeps {kind} "
+                f"(Theorem 3.6, L = {cert.lipschitz_constant:.6g})"
+            )
+        print(
+            "classical: "
+            + ", ".join(
+                f"Q_{l}^- = {v:.6g} (Err {cert.error_bound[l]:.3g})"
+                for l, v in cert.quality_lower.items()
+            )
+        )
         print(f"checks without a solver: {sum(checks.values())}/{len(checks)} passed")
         for name, ok in checks.items():
             print(f"  [{'ok' if ok else 'FAILED'}] {name}")
@@ -104,9 +130,16 @@ def _evaluate(args: argparse.Namespace) -> int:
     if len(batch) >= 2000 or args.certified:
         from tqdm import tqdm
 
-        bar = tqdm(total=len(batch) * (2 if args.certified else 1), unit="grasp", desc="evaluate",
-                   file=sys.stderr, leave=False)
-    result = evaluate(batch, args.edges, certified=args.certified, progress=None if bar is None else bar.update)
+        bar = tqdm(
+            total=len(batch) * (2 if args.certified else 1),
+            unit="grasp",
+            desc="evaluate",
+            file=sys.stderr,
+            leave=False,
+        )
+    result = evaluate(
+        batch, args.edges, certified=args.certified, progress=None if bar is None else bar.update
+    )
     if bar is not None:
         bar.close()
     columns = {"Q_lower": result.values, "decided_by": result.decided_by.astype(str)}
@@ -120,10 +153,20 @@ def _evaluate(args: argparse.Namespace) -> int:
             with open(args.out, "w") as fh:
                 fh.write(",".join(names) + "\n")
                 for k in range(len(batch)):
-                    fh.write(",".join(repr(float(columns[c][k])) if c != "decided_by" else columns[c][k]
-                                      for c in names) + "\n")
-    summary = {"grasps": len(batch), "edges": args.edges, "stable": int(np.sum(result.values > 0)),
-               "decided_by": result.counts, "seconds": {k: round(v, 4) for k, v in result.timings.items()}}
+                    fh.write(
+                        ",".join(
+                            repr(float(columns[c][k])) if c != "decided_by" else columns[c][k]
+                            for c in names
+                        )
+                        + "\n"
+                    )
+    summary = {
+        "grasps": len(batch),
+        "edges": args.edges,
+        "stable": int(np.sum(result.values > 0)),
+        "decided_by": result.counts,
+        "seconds": {k: round(v, 4) for k, v in result.timings.items()},
+    }
     if args.certified:
         summary["brackets_closed"] = int(np.sum(result.converged))
     if args.json:
@@ -146,82 +189,147 @@ def _bench(args: argparse.Namespace) -> int:
     edges = (3, 8, 20) if args.quick else (3, 4, 5, 6, 8, 10, 12, 16, 20)
     print(f"(a) pipeline vs naive Q_l^- on {n} grasps of D(2), same thread pool (Figs. 8-10)")
     rows = benchmark.pipeline_table(n=n, edges=edges, seed=args.seed)
-    print(benchmark.format_rows(rows, ["mu", "edges", "naive_s", "pipeline_s", "speedup", "equal", "stable_pct",
-                                       "witness", "pinch", "polytope", "qhull"]))
-    errors = benchmark.error_table(n=60 if args.quick else 400, seed=args.seed,
-                                   edges=(3, 8, 20) if args.quick else range(3, 21),
-                                   restarts=(5,) if args.quick else (5, 10, 20))
-    print(f"\n(b) errors against the certified Q on {errors['grasps']} grasps "
-          f"({errors['not_closed']} brackets not closed, left out) (Figs. 5-6)")
+    print(
+        benchmark.format_rows(
+            rows,
+            [
+                "mu",
+                "edges",
+                "naive_s",
+                "pipeline_s",
+                "speedup",
+                "equal",
+                "stable_pct",
+                "witness",
+                "pinch",
+                "polytope",
+                "qhull",
+            ],
+        )
+    )
+    errors = benchmark.error_table(
+        n=60 if args.quick else 400,
+        seed=args.seed,
+        edges=(3, 8, 20) if args.quick else range(3, 21),
+        restarts=(5,) if args.quick else (5, 10, 20),
+    )
+    print(
+        f"\n(b) errors against the certified Q on {errors['grasps']} grasps "
+        f"({errors['not_closed']} brackets not closed, left out) (Figs. 5-6)"
+    )
     print(benchmark.format_rows(errors["lower"], ["edges", "mean", "std", "worst", "seconds"]))
     print(benchmark.format_rows(errors["upper"], ["restarts", "mean", "std", "worst", "seconds"]))
     sizes = (1000, 4000) if args.quick else (1000, 10000, 100000)
     print("\n(c) growth with the batch size and the number of contacts (pipeline, l = 8)")
-    print(benchmark.format_rows(benchmark.scaling_table(sizes=sizes, contacts=(3, 5) if args.quick else (3, 4, 6, 8),
-                                                        seed=args.seed),
-                                ["grasps", "contacts", "seconds", "us_per_grasp", "peak_MB", "witness", "pinch", "polytope",
-                                 "qhull"]))
+    print(
+        benchmark.format_rows(
+            benchmark.scaling_table(
+                sizes=sizes, contacts=(3, 5) if args.quick else (3, 4, 6, 8), seed=args.seed
+            ),
+            [
+                "grasps",
+                "contacts",
+                "seconds",
+                "us_per_grasp",
+                "peak_MB",
+                "witness",
+                "pinch",
+                "polytope",
+                "qhull",
+            ],
+        )
+    )
     return EXIT_OK
 
 
 def _report(args: argparse.Namespace) -> int:
     from .report import build_report
 
-    result = build_report(args.profile, args.out, args.seed, fresh=args.fresh, progress=not args.no_progress)
+    result = build_report(
+        args.profile, args.out, args.seed, fresh=args.fresh, progress=not args.no_progress
+    )
     out = args.out if args.out is not None else f"reports/{args.profile}"
     claims = result["claims"]
     for claim in claims:
         print(f"{claim['claim']:<12} {'passed' if claim['passed'] else 'FAILED'}")
     for row in result["comparisons"]:
-        print(f"{row['quantity']}: paper {row['paper']:g}, ours {row['ours']:.4g} — {row['verdict']}")
-    print(f"wrote {out}/index.html, {out}/report.md, {out}/data.json "
-          f"({result['environment']['wall_seconds']:.0f} s)")
+        print(
+            f"{row['quantity']}: paper {row['paper']:g}, ours {row['ours']:.4g} — {row['verdict']}"
+        )
+    print(
+        f"wrote {out}/index.html, {out}/report.md, {out}/data.json "
+        f"({result['environment']['wall_seconds']:.0f} s)"
+    )
     return EXIT_OK if all(c["passed"] for c in claims) else EXIT_NOT_STABLE
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="graspq-verify", description="Evaluate, bound and certify the classical L1 "
-                                                        "(Ferrari-Canny) grasp quality Q (Pokorny & Kragic 2013).")
+    parser = _Parser(
+        prog="graspq-verify",
+        description="Evaluate, bound and certify the classical L1 "
+        "(Ferrari-Canny) grasp quality Q (Pokorny & Kragic 2013).",
+    )
     parser.add_argument("--version", action="version", version=f"graspq-verify {__version__}")
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    q = sub.add_parser("quality", help="classical Q_l^- (and the outer Q_l^+) of a grasp file",
-                       description="Q_l^- by Qhull on the l-edge cones, Q_l^+ on the circumscribed cones, "
-                                   "Err(r, l) and the Lipschitz constant, for a grasp (.json) or batch (.json/.npz).")
+    q = sub.add_parser(
+        "quality",
+        help="classical Q_l^- (and the outer Q_l^+) of a grasp file",
+        description="Q_l^- by Qhull on the l-edge cones, Q_l^+ on the circumscribed cones, "
+        "Err(r, l) and the Lipschitz constant, for a grasp (.json) or batch (.json/.npz).",
+    )
     _batch_options(q, "grasp JSON or batch NPZ with keys contacts, normals, mu, center_of_mass")
     q.add_argument("--json", action="store_true", help="machine-readable output")
     q.set_defaults(run=_quality)
-    c = sub.add_parser("certify", help="certify one grasp: verdict, q bracket, certified radius, evidence",
-                       description="Bracket the signed quality q to --tol, gather evidence that re-checks without a "
-                                   "solver, and print the verdict. Exit 0 stable, 1 not stable or undecided, "
-                                   "2 bad input.")
+    c = sub.add_parser(
+        "certify",
+        help="certify one grasp: verdict, q bracket, certified radius, evidence",
+        description="Bracket the signed quality q to --tol, gather evidence that re-checks without a "
+        "solver, and print the verdict. Exit 0 stable, 1 not stable or undecided, "
+        "2 bad input.",
+    )
     c.add_argument("file", help="grasp JSON with keys contacts, normals, mu, center_of_mass")
     c.add_argument("--tol", type=float, default=1e-6, help="width of the q bracket (default 1e-6)")
     c.add_argument("--json", action="store_true", help="print the certificate as JSON")
     c.set_defaults(run=_certify)
-    e = sub.add_parser("evaluate", help="Q_l^- of a batch, rejecting provably zero grasps first",
-                       description="The pipeline: witnesses on the circular cones, separation of the edge polytope, "
-                                   "Qhull on the rest; values equal the naive Q_l^-.")
+    e = sub.add_parser(
+        "evaluate",
+        help="Q_l^- of a batch, rejecting provably zero grasps first",
+        description="The pipeline: witnesses on the circular cones, separation of the edge polytope, "
+        "Qhull on the rest; values equal the naive Q_l^-.",
+    )
     _batch_options(e, "batch .npz or .json with keys contacts, normals, mu, center_of_mass")
     e.add_argument("--certified", action="store_true", help="also bracket q for every grasp (slow)")
     e.add_argument("--out", default=None, help="write per-grasp results to .npz or .csv")
     e.add_argument("--json", action="store_true", help="machine-readable summary")
     e.set_defaults(run=_evaluate)
-    b = sub.add_parser("bench", help="run the benchmark suite and print its tables",
-                       description="Pipeline vs naive Q_l^- (Figs. 8-10), errors against the certified Q (Figs. 5-6), "
-                                   "growth with size; every ratio measured in this run.")
+    b = sub.add_parser(
+        "bench",
+        help="run the benchmark suite and print its tables",
+        description="Pipeline vs naive Q_l^- (Figs. 8-10), errors against the certified Q (Figs. 5-6), "
+        "growth with size; every ratio measured in this run.",
+    )
     b.add_argument("--quick", action="store_true", help="small sizes (about a minute)")
     b.add_argument("--seed", type=int, default=0)
     b.set_defaults(run=_bench)
-    r = sub.add_parser("report", help="re-verify the paper: claims, figures and cross-checks as a document",
-                       description="Run the experiments of the paper on fresh grasps, check every claim (Lemmas "
-                                   "3.1-3.7, Theorems 3.3 and 3.6), redraw the figures and write index.html, "
-                                   "report.md and data.json. A stopped run resumes from its saved parts. Exit 0 when "
-                                   "every claim passes, 1 otherwise.")
-    r.add_argument("--profile", choices=("tiny", "quick", "full"), default="quick",
-                   help="sizes: quick (about 2 minutes), full (the paper's 100 000 grasps; hours), tiny (seconds)")
+    r = sub.add_parser(
+        "report",
+        help="re-verify the paper: claims, figures and cross-checks as a document",
+        description="Run the experiments of the paper on fresh grasps, check every claim (Lemmas "
+        "3.1-3.7, Theorems 3.3 and 3.6), redraw the figures and write index.html, "
+        "report.md and data.json. A stopped run resumes from its saved parts. Exit 0 when "
+        "every claim passes, 1 otherwise.",
+    )
+    r.add_argument(
+        "--profile",
+        choices=("tiny", "quick", "full"),
+        default="quick",
+        help="sizes: quick (about 2 minutes), full (the paper's 100 000 grasps; hours), tiny (seconds)",
+    )
     r.add_argument("--out", default=None, help="output directory (default reports/<profile>)")
     r.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
-    r.add_argument("--fresh", action="store_true", help="discard saved parts of an earlier run in --out")
+    r.add_argument(
+        "--fresh", action="store_true", help="discard saved parts of an earlier run in --out"
+    )
     r.add_argument("--no-progress", action="store_true", help="no progress bars")
     r.set_defaults(run=_report)
     return parser
@@ -232,16 +340,19 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args = parser.parse_args(argv)
     try:
         code = args.run(args)
-        sys.stdout.flush()                  # a closed pipe shows here, inside the handlers below
+        sys.stdout.flush()  # a closed pipe shows here, inside the handlers below
         return code
     except InvalidGraspError as exc:
         print(f"graspq-verify: invalid input: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
-    except BrokenPipeError:                 # the reader stopped early (``| head``): nothing to report
+    except BrokenPipeError:  # the reader stopped early (``| head``): nothing to report
         os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
         return EXIT_NOT_STABLE
-    except OSError as exc:                  # an output path that cannot be written
-        print(f"graspq-verify: invalid input: out: cannot write {exc.filename}: {exc.strerror}", file=sys.stderr)
+    except OSError as exc:  # an output path that cannot be written
+        print(
+            f"graspq-verify: invalid input: out: cannot write {exc.filename}: {exc.strerror}",
+            file=sys.stderr,
+        )
         return EXIT_BAD_INPUT
     except HullError as exc:
         print(f"graspq-verify: Qhull failed: {str(exc).splitlines()[0]}", file=sys.stderr)

@@ -58,12 +58,17 @@ def check_edges(edges: int, most: Optional[int] = MAX_EDGES) -> int:
     if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)) or edges < 3:
         raise InvalidGraspError("edges", f"must be an integer >= 3, got {edges!r}")
     if most is not None and edges > most:
-        raise InvalidGraspError("edges", f"must be at most {most} for Qhull (its time grows like l^3), got {edges}; "
-                                         "exact_bracket / certify give Q to 1e-6 instead")
+        raise InvalidGraspError(
+            "edges",
+            f"must be at most {most} for Qhull (its time grows like l^3), got {edges}; "
+            "exact_bracket / certify give Q to 1e-6 instead",
+        )
     return int(edges)
 
 
-def friction_edges(normals: np.ndarray, mu: np.ndarray, edges: int, circumscribed: bool = False) -> np.ndarray:
+def friction_edges(
+    normals: np.ndarray, mu: np.ndarray, edges: int, circumscribed: bool = False
+) -> np.ndarray:
     """Edges ``f_ij = R(n_i)(rho cos(2 pi j / l), rho sin(2 pi j / l), 1)`` of the l-gon discs.
 
     ``normals`` has shape ``(n, m, 3)`` and ``mu`` shape ``(n,)``; the result has shape
@@ -71,7 +76,7 @@ def friction_edges(normals: np.ndarray, mu: np.ndarray, edges: int, circumscribe
     ``C(n)``; ``circumscribed=True`` uses ``rho = mu / cos(pi / l)``, a polygon containing ``D(n)``.
     """
     edges = check_edges(edges)
-    rot = rotation_to_normal(normals)                      # (n, m, 3, 3)
+    rot = rotation_to_normal(normals)  # (n, m, 3, 3)
     if rot.ndim != 4:
         raise InvalidGraspError("normals", f"must have shape (n, m, 3), got {np.shape(normals)}")
     rho = validate.number("mu", mu, positive=True)
@@ -80,6 +85,6 @@ def friction_edges(normals: np.ndarray, mu: np.ndarray, edges: int, circumscribe
     if circumscribed:
         rho = rho / np.cos(np.pi / edges)
     phi = edge_angles(edges)
-    t1, t2, nz = rot[..., :, 0], rot[..., :, 1], rot[..., :, 2]   # columns: R e1, R e2, R e3 = n
-    radial = (np.cos(phi)[:, None] * t1[..., None, :] + np.sin(phi)[:, None] * t2[..., None, :])
+    t1, t2, nz = rot[..., :, 0], rot[..., :, 1], rot[..., :, 2]  # columns: R e1, R e2, R e3 = n
+    radial = np.cos(phi)[:, None] * t1[..., None, :] + np.sin(phi)[:, None] * t2[..., None, :]
     return nz[..., None, :] + rho[:, None, None, None] * radial

@@ -30,7 +30,8 @@ def _unit_normals(normals: np.ndarray) -> np.ndarray:
     if np.any(bad):
         worst = float(norms[bad].flat[0])
         raise InvalidGraspError(
-            "normals", f"must be unit vectors (within {UNIT_TOLERANCE:g}); found length {worst:.6g}")
+            "normals", f"must be unit vectors (within {UNIT_TOLERANCE:g}); found length {worst:.6g}"
+        )
     return normals / norms[..., None]
 
 
@@ -57,9 +58,13 @@ def _read_mapping(source: Union[str, Path, dict]) -> dict:
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
-            raise InvalidGraspError("file", f"{path} is not valid JSON ({exc.msg}, line {exc.lineno})") from None
+            raise InvalidGraspError(
+                "file", f"{path} is not valid JSON ({exc.msg}, line {exc.lineno})"
+            ) from None
     if not isinstance(data, dict):
-        raise InvalidGraspError("file", "the JSON document must be an object with keys " + ", ".join(KEYS))
+        raise InvalidGraspError(
+            "file", "the JSON document must be an object with keys " + ", ".join(KEYS)
+        )
     for key in ("contacts", "normals", "mu"):
         if key not in data:
             raise InvalidGraspError(key, "missing key")
@@ -75,13 +80,19 @@ class Grasp:
     mu: float
     center_of_mass: np.ndarray
 
-    def __init__(self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)) -> None:
+    def __init__(
+        self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)
+    ) -> None:
         c = number("contacts", contacts)
         if c.ndim != 2 or c.shape[1] != 3 or c.shape[0] < 1:
-            raise InvalidGraspError("contacts", f"must have shape (m, 3) with m >= 1, got {c.shape}")
+            raise InvalidGraspError(
+                "contacts", f"must have shape (m, 3) with m >= 1, got {c.shape}"
+            )
         n = number("normals", normals)
         if n.shape != c.shape:
-            raise InvalidGraspError("normals", f"must have the shape of contacts {c.shape}, got {n.shape}")
+            raise InvalidGraspError(
+                "normals", f"must have the shape of contacts {c.shape}, got {n.shape}"
+            )
         z = number("center_of_mass", center_of_mass)
         if z.shape != (3,):
             raise InvalidGraspError("center_of_mass", f"must have shape (3,), got {z.shape}")
@@ -105,27 +116,43 @@ class Grasp:
 
     def as_batch(self) -> "GraspBatch":
         """This grasp as a batch of one (its arrays are valid already: no second check)."""
-        return GraspBatch._trusted(self.contacts[None], self.normals[None], np.array([self.mu]),
-                                   self.center_of_mass[None])
+        return GraspBatch._trusted(
+            self.contacts[None], self.normals[None], np.array([self.mu]), self.center_of_mass[None]
+        )
 
     @classmethod
-    def _trusted(cls, contacts: np.ndarray, normals: np.ndarray, mu: float, center_of_mass: np.ndarray) -> "Grasp":
+    def _trusted(
+        cls, contacts: np.ndarray, normals: np.ndarray, mu: float, center_of_mass: np.ndarray
+    ) -> "Grasp":
         """A grasp from arrays taken out of a validated grasp or batch (read-only views)."""
         g = object.__new__(cls)
-        for name, value in (("contacts", contacts), ("normals", normals), ("center_of_mass", center_of_mass)):
+        for name, value in (
+            ("contacts", contacts),
+            ("normals", normals),
+            ("center_of_mass", center_of_mass),
+        ):
             value.setflags(write=False)
             object.__setattr__(g, name, value)
         object.__setattr__(g, "mu", float(mu))
         return g
 
     def to_dict(self) -> dict:
-        return {"contacts": self.contacts.tolist(), "normals": self.normals.tolist(),
-                "mu": self.mu, "center_of_mass": self.center_of_mass.tolist()}
+        return {
+            "contacts": self.contacts.tolist(),
+            "normals": self.normals.tolist(),
+            "mu": self.mu,
+            "center_of_mass": self.center_of_mass.tolist(),
+        }
 
     @classmethod
     def from_dict(cls, data: dict) -> "Grasp":
         data = _read_mapping(data)
-        return cls(data["contacts"], data["normals"], data["mu"], data.get("center_of_mass", (0.0, 0.0, 0.0)))
+        return cls(
+            data["contacts"],
+            data["normals"],
+            data["mu"],
+            data.get("center_of_mass", (0.0, 0.0, 0.0)),
+        )
 
     def to_json(self) -> str:
         return json.dumps(self.to_dict())
@@ -153,21 +180,29 @@ class GraspBatch:
     mu: np.ndarray
     center_of_mass: np.ndarray
 
-    def __init__(self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)) -> None:
+    def __init__(
+        self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)
+    ) -> None:
         c = number("contacts", contacts)
         if c.ndim != 3 or c.shape[2] != 3 or c.shape[1] < 1:
-            raise InvalidGraspError("contacts", f"must have shape (n, m, 3) with m >= 1, got {c.shape}")
+            raise InvalidGraspError(
+                "contacts", f"must have shape (n, m, 3) with m >= 1, got {c.shape}"
+            )
         if c.shape[0] < 1:
             raise InvalidGraspError("contacts", "the batch is empty")
         n_grasps = c.shape[0]
         n = number("normals", normals)
         if n.shape != c.shape:
-            raise InvalidGraspError("normals", f"must have the shape of contacts {c.shape}, got {n.shape}")
+            raise InvalidGraspError(
+                "normals", f"must have the shape of contacts {c.shape}, got {n.shape}"
+            )
         z = number("center_of_mass", center_of_mass)
         if z.shape == (3,):
             z = np.broadcast_to(z, (n_grasps, 3)).copy()
         if z.shape != (n_grasps, 3):
-            raise InvalidGraspError("center_of_mass", f"must have shape (3,) or ({n_grasps}, 3), got {z.shape}")
+            raise InvalidGraspError(
+                "center_of_mass", f"must have shape (3,) or ({n_grasps}, 3), got {z.shape}"
+            )
         m = _positive_mu(mu, (n_grasps,))
         object.__setattr__(self, "contacts", c)
         object.__setattr__(self, "normals", _unit_normals(n))
@@ -186,7 +221,9 @@ class GraspBatch:
             raise InvalidGraspError("index", f"must be an integer or a slice, got {index!r}")
         if not -len(self) <= index < len(self):
             raise InvalidGraspError("index", f"{index} is out of range for a batch of {len(self)}")
-        return Grasp._trusted(self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index])
+        return Grasp._trusted(
+            self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index]
+        )
 
     def __iter__(self) -> Iterator[Grasp]:
         return (self[i] for i in range(len(self)))
@@ -206,18 +243,27 @@ class GraspBatch:
         try:
             parts = [a[index] for a in (self.contacts, self.normals, self.mu, self.center_of_mass)]
         except (IndexError, TypeError, ValueError) as exc:
-            raise InvalidGraspError("index", f"cannot select grasps with {index!r} ({exc})") from None
+            raise InvalidGraspError(
+                "index", f"cannot select grasps with {index!r} ({exc})"
+            ) from None
         if parts[0].ndim != 3 or len(parts[0]) == 0:
-            raise InvalidGraspError("index", "must select at least one grasp (as a mask, index array or slice)")
+            raise InvalidGraspError(
+                "index", "must select at least one grasp (as a mask, index array or slice)"
+            )
         return GraspBatch._trusted(*parts)
 
     @classmethod
-    def _trusted(cls, contacts: np.ndarray, normals: np.ndarray, mu: np.ndarray,
-                 center_of_mass: np.ndarray) -> "GraspBatch":
+    def _trusted(
+        cls, contacts: np.ndarray, normals: np.ndarray, mu: np.ndarray, center_of_mass: np.ndarray
+    ) -> "GraspBatch":
         """A batch from arrays taken out of validated grasps (no second check)."""
         b = object.__new__(cls)
-        for name, value in (("contacts", contacts), ("normals", normals), ("mu", mu),
-                            ("center_of_mass", center_of_mass)):
+        for name, value in (
+            ("contacts", contacts),
+            ("normals", normals),
+            ("mu", mu),
+            ("center_of_mass", center_of_mass),
+        ):
             value.setflags(write=False)
             object.__setattr__(b, name, value)
         return b
@@ -227,25 +273,45 @@ class GraspBatch:
         if not grasps:
             raise InvalidGraspError("contacts", "the batch is empty")
         if len({g.m for g in grasps}) != 1:
-            raise InvalidGraspError("contacts", "every grasp of a batch needs the same number of contacts")
-        return cls(np.stack([g.contacts for g in grasps]), np.stack([g.normals for g in grasps]),
-                   np.array([g.mu for g in grasps]), np.stack([g.center_of_mass for g in grasps]))
+            raise InvalidGraspError(
+                "contacts", "every grasp of a batch needs the same number of contacts"
+            )
+        return cls(
+            np.stack([g.contacts for g in grasps]),
+            np.stack([g.normals for g in grasps]),
+            np.array([g.mu for g in grasps]),
+            np.stack([g.center_of_mass for g in grasps]),
+        )
 
     def to_dict(self) -> dict:
-        return {"contacts": self.contacts.tolist(), "normals": self.normals.tolist(),
-                "mu": self.mu.tolist(), "center_of_mass": self.center_of_mass.tolist()}
+        return {
+            "contacts": self.contacts.tolist(),
+            "normals": self.normals.tolist(),
+            "mu": self.mu.tolist(),
+            "center_of_mass": self.center_of_mass.tolist(),
+        }
 
     @classmethod
     def from_dict(cls, data: dict) -> "GraspBatch":
         data = _read_mapping(data)
-        return cls(data["contacts"], data["normals"], data["mu"], data.get("center_of_mass", (0.0, 0.0, 0.0)))
+        return cls(
+            data["contacts"],
+            data["normals"],
+            data["mu"],
+            data.get("center_of_mass", (0.0, 0.0, 0.0)),
+        )
 
     def save(self, path: Union[str, Path]) -> None:
         """Write the batch as ``.npz`` (by extension) or JSON."""
         path = Path(path)
         if path.suffix == ".npz":
-            np.savez(path, contacts=self.contacts, normals=self.normals, mu=self.mu,
-                     center_of_mass=self.center_of_mass)
+            np.savez(
+                path,
+                contacts=self.contacts,
+                normals=self.normals,
+                mu=self.mu,
+                center_of_mass=self.center_of_mass,
+            )
         else:
             path.write_text(json.dumps(self.to_dict()) + "\n")
 

@@ -59,7 +59,7 @@ class HullResult:
 def polytope_wrenches(g: AnyGrasp, edges: int, circumscribed: bool = False) -> np.ndarray:
     """The vertices ``w_i(f_ij)`` of ``S_l^-`` (or of the outer ``S_l^+``): shape ``(n, m * l, 6)``."""
     batch = as_batch(g)
-    f = friction_edges(batch.normals, batch.mu, edges, circumscribed)   # (n, m, l, 3)
+    f = friction_edges(batch.normals, batch.mu, edges, circumscribed)  # (n, m, l, 3)
     w = wrenches(batch.offsets, f)
     return w.reshape(len(batch), -1, 6)
 
@@ -100,7 +100,9 @@ def scaled_equations(equations: np.ndarray, diag: np.ndarray) -> tuple:
     return normals / length[:, None], -equations[:, -1] / length
 
 
-def _min_facet_distance(points: np.ndarray, origin: np.ndarray, diag: Optional[np.ndarray] = None) -> tuple:
+def _min_facet_distance(
+    points: np.ndarray, origin: np.ndarray, diag: Optional[np.ndarray] = None
+) -> tuple:
     """``min_k lambda_k`` of ``conv(points)`` seen from ``origin``, retrying Qhull options.
 
     ``diag`` (6-D wrench points only) runs Qhull on ``points * diag`` (``wrench_scaling``).
@@ -112,7 +114,7 @@ def _min_facet_distance(points: np.ndarray, origin: np.ndarray, diag: Optional[n
             hull = ConvexHull(points if diag is None else points * diag, qhull_options=opts)
         except QhullError as exc:
             message = str(exc)
-            if "QH6154" in message:            # initial simplex is flat
+            if "QH6154" in message:  # initial simplex is flat
                 return None, "flat"
             errors.append(f"{opts or 'default'}: {message.splitlines()[0] if message else 'error'}")
             continue
@@ -144,7 +146,7 @@ def _flat_signed_distance(points: np.ndarray, rank: int) -> float:
         inner = float(min(origin[0] - local[:, 0].min(), local[:, 0].max() - origin[0]))
     else:
         inner, method = _min_facet_distance(local, origin)
-        if inner is None:                      # flatter than our rank estimate: one dimension less
+        if inner is None:  # flatter than our rank estimate: one dimension less
             return _flat_signed_distance(points, rank - 1)
     return min(inner, -off_plane)
 
@@ -154,8 +156,12 @@ def _affine_ranks(points: np.ndarray) -> np.ndarray:
     return np.sum(sv > RANK_TOLERANCE * sv[:, :1], axis=1)
 
 
-def thread_map(fn: Callable[[int], Any], n: int, workers: Optional[int] = None,
-               progress: Optional[Callable[[int], Any]] = None) -> list:
+def thread_map(
+    fn: Callable[[int], Any],
+    n: int,
+    workers: Optional[int] = None,
+    progress: Optional[Callable[[int], Any]] = None,
+) -> list:
     """``[fn(i) for i in range(n)]`` on a thread pool (Qhull releases the GIL).
 
     ``progress``, if given, is called with 1 as each item finishes (e.g. ``tqdm.update``).
@@ -169,15 +175,26 @@ def thread_map(fn: Callable[[int], Any], n: int, workers: Optional[int] = None,
         return list(pool.map(run, range(n)))
 
 
-def hull_quality(g: AnyGrasp, edges: int = 8, signed: bool = False, circumscribed: bool = False,
-                 workers: Optional[int] = None, progress: Optional[Callable[[int], Any]] = None) -> HullResult:
+def hull_quality(
+    g: AnyGrasp,
+    edges: int = 8,
+    signed: bool = False,
+    circumscribed: bool = False,
+    workers: Optional[int] = None,
+    progress: Optional[Callable[[int], Any]] = None,
+) -> HullResult:
     """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, with rank and method."""
     edges = check_edges(edges)
     return facet_margins(polytope_wrenches(g, edges, circumscribed), signed, workers, progress)
 
 
-def facet_margins(points: np.ndarray, signed: bool = False, workers: Optional[int] = None,
-                  progress: Optional[Callable[[int], Any]] = None, roundoff: bool = True) -> HullResult:
+def facet_margins(
+    points: np.ndarray,
+    signed: bool = False,
+    workers: Optional[int] = None,
+    progress: Optional[Callable[[int], Any]] = None,
+    roundoff: bool = True,
+) -> HullResult:
     """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)`` (``hull_quality``'s core).
 
     ``roundoff=False`` keeps Qhull's raw value where it lies within ``ROUNDOFF`` of zero (what an
@@ -212,20 +229,27 @@ def _scalar_or_array(g: AnyGrasp, values: np.ndarray) -> Any:
     return float(values[0]) if isinstance(g, Grasp) else values
 
 
-def quality_lower(g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Optional[int] = None) -> Any:
+def quality_lower(
+    g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Optional[int] = None
+) -> Any:
     """``Q_l^-(g) = max(0, min_k lambda_k)`` over the inscribed l-edge cones (Section II, Eq. 3).
 
     ``signed=True`` returns ``min_k lambda_k`` (negative when the origin is outside
     ``S_l^-``; not a bound on ``q`` then).  Batches are evaluated on a thread pool.
     """
-    return _scalar_or_array(g, hull_quality(g, edges, validate.flag("signed", signed), False, workers).value)
+    return _scalar_or_array(
+        g, hull_quality(g, edges, validate.flag("signed", signed), False, workers).value
+    )
 
 
-def quality_outer(g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Optional[int] = None) -> Any:
+def quality_outer(
+    g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Optional[int] = None
+) -> Any:
     """``Q_l^+ >= Q`` from the circumscribed cones (``mu / cos(pi / l)``), by the same Qhull code.
 
     ``S(g) ⊆ S_l^+(g)``, so the inscribed radius can only grow; the signed value is ``>= q``
     (outside, every facet margin is at least ``-dist(0, S_l^+) >= -dist(0, S)``).
     """
-    return _scalar_or_array(g, hull_quality(g, edges, validate.flag("signed", signed), True, workers).value)
-
+    return _scalar_or_array(
+        g, hull_quality(g, edges, validate.flag("signed", signed), True, workers).value
+    )

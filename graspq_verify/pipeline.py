@@ -53,8 +53,15 @@ class Evaluation:
     counts: dict = field(default_factory=dict)
 
 
-def evaluate(g: AnyGrasp, edges: int = 8, method: str = "pipeline", certified: bool = False,
-             max_iter: int = 400, workers: Optional[int] = None, progress=None) -> Evaluation:
+def evaluate(
+    g: AnyGrasp,
+    edges: int = 8,
+    method: str = "pipeline",
+    certified: bool = False,
+    max_iter: int = 400,
+    workers: Optional[int] = None,
+    progress=None,
+) -> Evaluation:
     """``Q_l^-`` for every grasp of a batch, equal to the naive value; see the module doc.
 
     ``method="naive"`` runs Qhull on every grasp (the baseline).  ``certified=True`` adds the
@@ -69,7 +76,7 @@ def evaluate(g: AnyGrasp, edges: int = 8, method: str = "pipeline", certified: b
     max_iter, workers = validate.integer("max_iter", max_iter), validate.workers(workers)
     certified = validate.flag("certified", certified)
     n = len(batch)
-    points = polytope_wrenches(batch, edges)           # one Qhull input for both methods
+    points = polytope_wrenches(batch, edges)  # one Qhull input for both methods
     values = np.zeros(n)
     decided = np.full(n, "qhull", dtype=object)
     timings: dict = {}

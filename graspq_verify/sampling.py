@@ -39,7 +39,9 @@ def perturb(g: Grasp, step: float, rng: np.random.Generator) -> Grasp:
     """A grasp near ``g``: contacts moved by ``step`` times a Gaussian, normals tilted likewise and renormalised."""
     normals = g.normals + step * rng.standard_normal(g.normals.shape)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    return Grasp(g.contacts + step * rng.standard_normal(g.contacts.shape), normals, g.mu, g.center_of_mass)
+    return Grasp(
+        g.contacts + step * rng.standard_normal(g.contacts.shape), normals, g.mu, g.center_of_mass
+    )
 
 
 def fig3_grasp(eps: float, theta: float, mu: float = 1.0) -> Grasp:
@@ -48,6 +50,11 @@ def fig3_grasp(eps: float, theta: float, mu: float = 1.0) -> Grasp:
     ``c_3(eps, theta) = (-sin eps cos theta, -sin eps sin theta, cos eps)``, normals ``n_j = -c_j``.
     """
     a, b = 2 * np.pi / 3 - 0.6, 4 * np.pi / 3 - 0.6
-    c = np.array([[0.0, -np.sin(a), np.cos(a)], [0.0, -np.sin(b), np.cos(b)],
-                  [-np.sin(eps) * np.cos(theta), -np.sin(eps) * np.sin(theta), np.cos(eps)]])
+    c = np.array(
+        [
+            [0.0, -np.sin(a), np.cos(a)],
+            [0.0, -np.sin(b), np.cos(b)],
+            [-np.sin(eps) * np.cos(theta), -np.sin(eps) * np.sin(theta), np.cos(eps)],
+        ]
+    )
     return Grasp(c, -c, mu)

@@ -42,9 +42,19 @@ from .grasp import Grasp
 from . import wrench
 from .wrench import grasp_matrix
 
-__all__ = ["SocpResult", "support_function", "contains_wrench", "ray_length", "force_closure_margin",
-           "distance_to_wrench_set", "contains_ball", "circle_wrenches", "grasp_matrix_rank", "grasp_matrix",
-           "reset_solvers"]
+__all__ = [
+    "SocpResult",
+    "support_function",
+    "contains_wrench",
+    "ray_length",
+    "force_closure_margin",
+    "distance_to_wrench_set",
+    "contains_ball",
+    "circle_wrenches",
+    "grasp_matrix_rank",
+    "grasp_matrix",
+    "reset_solvers",
+]
 
 #: Clarabel tolerances: gaps and feasibility to 1e-9, ten times tighter than Clarabel's
 #: default, so that distances and margins are accurate well below the 1e-6 of a certificate.
@@ -89,7 +99,9 @@ class SocpResult:
 
 def _check(g: Any, path: str) -> Grasp:
     if not isinstance(g, Grasp):
-        raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__} (loop over a batch)")
+        raise InvalidGraspError(
+            "grasp", f"expected a Grasp, got {type(g).__name__} (loop over a batch)"
+        )
     if path not in PATHS:
         raise InvalidGraspError("path", f"must be one of {PATHS}, got {path!r}")
     return g
@@ -105,6 +117,7 @@ def _vector(value: Any, field_name: str, size: int, nonzero: bool = False) -> np
 
 
 # --- conic data shared by the fast path ------------------------------------------------------
+
 
 @lru_cache(maxsize=64)
 def _zero_matrix(n: int) -> sp.csc_matrix:
@@ -131,15 +144,20 @@ class _Conic:
         self.rows.append(np.atleast_2d(a))
         self.rhs.append(np.atleast_1d(b))
         size = self.rows[-1].shape[0]
-        self.cones.append({"zero": clarabel.ZeroConeT, "nonneg": clarabel.NonnegativeConeT,
-                           "soc": clarabel.SecondOrderConeT}[kind](size))
+        self.cones.append(
+            {
+                "zero": clarabel.ZeroConeT,
+                "nonneg": clarabel.NonnegativeConeT,
+                "soc": clarabel.SecondOrderConeT,
+            }[kind](size)
+        )
 
     def friction_cones(self, slack: Optional[int] = None) -> None:
         """``(mu <F_i, n_i> - s, <F_i, t1_i>, <F_i, t2_i>) in SOC(3)`` for every contact."""
         import clarabel
 
         g, m = self.g, self.m
-        rot = rotation_to_normal(g.normals)                       # columns t1, t2, n
+        rot = rotation_to_normal(g.normals)  # columns t1, t2, n
         block = np.zeros((m, 3, m, 3))
         idx = np.arange(m)
         block[idx, 0, idx] = -g.mu * g.normals
@@ -178,12 +196,20 @@ class _Conic:
             if k == 0 and key is not None:
                 solution = _persistent_solve(key, P, q, dense, b, self.cones)
             else:
-                solution = clarabel.DefaultSolver(P, q, _csc(dense), b, self.cones, _settings(options)).solve()
+                solution = clarabel.DefaultSolver(
+                    P, q, _csc(dense), b, self.cones, _settings(options)
+                ).solve()
             status = str(solution.status).split(".")[-1]
             attempts.append(status)
             if status in ("Solved", "PrimalInfeasible"):
                 break
-        return status, status == "Solved", np.asarray(solution.x), np.asarray(solution.z), tuple(attempts)
+        return (
+            status,
+            status == "Solved",
+            np.asarray(solution.x),
+            np.asarray(solution.z),
+            tuple(attempts),
+        )
 
 
 def _settings(options: dict, persistent: bool = False):
@@ -193,7 +219,7 @@ def _settings(options: dict, persistent: bool = False):
     settings.verbose = False
     for name, value in options.items():
         setattr(settings, name, value)
-    if persistent:                      # data updates need the problem kept exactly as given
+    if persistent:  # data updates need the problem kept exactly as given
         settings.presolve_enable = False
         settings.input_sparse_dropzeros = False
     return settings
@@ -212,8 +238,10 @@ def _csc(dense: np.ndarray, structural: bool = False) -> sp.csc_matrix:
     """
     if structural:
         rows, cols = dense.shape
-        return sp.csc_matrix((dense.T.ravel(), np.tile(np.arange(rows), cols), np.arange(0, rows * cols + 1, rows)),
-                             shape=dense.shape)
+        return sp.csc_matrix(
+            (dense.T.ravel(), np.tile(np.arange(rows), cols), np.arange(0, rows * cols + 1, rows)),
+            shape=dense.shape,
+        )
     cols, rows = np.nonzero(dense.T)
     indptr = np.zeros(dense.shape[1] + 1, dtype=np.int64)
     np.cumsum(np.bincount(cols, minlength=dense.shape[1]), out=indptr[1:])
@@ -234,8 +262,9 @@ def _persistent_solve(key: tuple, P, q: np.ndarray, dense: np.ndarray, b: np.nda
         cache = _LOCAL.solvers = {}
     solver = cache.get(key)
     if solver is None:
-        solver = cache[key] = clarabel.DefaultSolver(P, q, _csc(dense, structural=True), b, cones,
-                                                     _settings(SETTINGS, persistent=True))
+        solver = cache[key] = clarabel.DefaultSolver(
+            P, q, _csc(dense, structural=True), b, cones, _settings(SETTINGS, persistent=True)
+        )
     else:
         solver.update(q=q, A=dense.T.ravel().copy(), b=b)
     return solver.solve()
@@ -269,6 +298,7 @@ def _forces(x: np.ndarray, m: int) -> np.ndarray:
 
 # --- the programs ------------------------------------------------------------------------------
 
+
 def support_function(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
     """``h_S(u) = max <u, G F>`` over ``F in prod K_i``, ``sum <F_i, n_i> = 1`` (cross-checks Lemma 3.5).
 
@@ -285,15 +315,29 @@ def support_function(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
         problem = cp.Problem(cp.Maximize((G.T @ u) @ cp.vec(F, order="C")), cons)
         status, ok = _cvxpy_solve(problem)
         dual = None if not ok else np.atleast_1d(cons[-1].dual_value).astype(float)
-        return SocpResult(float(problem.value) if ok else None, status, ok,
-                          np.asarray(F.value) if ok else None, dual, path, attempts=(status,))
+        return SocpResult(
+            float(problem.value) if ok else None,
+            status,
+            ok,
+            np.asarray(F.value) if ok else None,
+            dual,
+            path,
+            attempts=(status,),
+        )
     conic = _Conic(g, extra=0)
     conic.add("zero", conic.normal_sum(), 1.0)
     conic.friction_cones()
     status, ok, x, z, attempts = conic.solve(-(G.T @ u), key=("support", g.m))
     F = _forces(x, g.m)
-    return SocpResult(float(u @ (G @ F.ravel())) if ok else None, status, ok, F if ok else None,
-                      z[:1] if ok else None, path, attempts=attempts)
+    return SocpResult(
+        float(u @ (G @ F.ravel())) if ok else None,
+        status,
+        ok,
+        F if ok else None,
+        z[:1] if ok else None,
+        path,
+        attempts=attempts,
+    )
 
 
 def _distance(g: Grasp, w: np.ndarray, with_origin: bool, path: str) -> SocpResult:
@@ -358,8 +402,16 @@ def contains_wrench(g: Grasp, w: Any, with_origin: bool = False, path: str = "fa
     g = _check(g, path)
     res = _distance(g, _vector(w, "w", 6), with_origin, path)
     contained = None if not res.optimal else bool(res.value <= MEMBERSHIP_TOL)
-    return SocpResult(res.value, res.status, res.optimal, res.forces, res.dual, path,
-                      {**res.extra, "contained": contained}, res.attempts)
+    return SocpResult(
+        res.value,
+        res.status,
+        res.optimal,
+        res.forces,
+        res.dual,
+        path,
+        {**res.extra, "contained": contained},
+        res.attempts,
+    )
 
 
 def ray_length(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
@@ -371,12 +423,21 @@ def ray_length(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
         import cvxpy as cp
 
         F, t = cp.Variable((g.m, 3)), cp.Variable()
-        cons = _cvxpy_cones(g, F) + [G @ cp.vec(F, order="C") == t * u,
-                                     sum(F[i] @ g.normals[i] for i in range(g.m)) <= 1]
+        cons = _cvxpy_cones(g, F) + [
+            G @ cp.vec(F, order="C") == t * u,
+            sum(F[i] @ g.normals[i] for i in range(g.m)) <= 1,
+        ]
         problem = cp.Problem(cp.Maximize(t), cons)
         status, ok = _cvxpy_solve(problem)
-        return SocpResult(float(t.value) if ok else None, status, ok, np.asarray(F.value) if ok else None,
-                          None, path, attempts=(status,))
+        return SocpResult(
+            float(t.value) if ok else None,
+            status,
+            ok,
+            np.asarray(F.value) if ok else None,
+            None,
+            path,
+            attempts=(status,),
+        )
     conic = _Conic(g, extra=1)
     k = 3 * g.m
     a = np.zeros((6, conic.n_var))
@@ -388,8 +449,15 @@ def ray_length(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
     q = np.zeros(conic.n_var)
     q[k] = -1.0
     status, ok, x, _, attempts = conic.solve(q, key=("ray", g.m))
-    return SocpResult(float(x[k]) if ok else None, status, ok, _forces(x, g.m) if ok else None, None, path,
-                      attempts=attempts)
+    return SocpResult(
+        float(x[k]) if ok else None,
+        status,
+        ok,
+        _forces(x, g.m) if ok else None,
+        None,
+        path,
+        attempts=attempts,
+    )
 
 
 def grasp_matrix_rank(g: Grasp) -> int:
@@ -420,8 +488,10 @@ def force_closure_margin(g: Grasp, path: str = "fast") -> SocpResult:
         import cvxpy as cp
 
         F, s = cp.Variable((g.m, 3)), cp.Variable()
-        cons = _cvxpy_cones(g, F, slack=s) + [G @ cp.vec(F, order="C") == 0,
-                                              sum(F[i] @ g.normals[i] for i in range(g.m)) == 1]
+        cons = _cvxpy_cones(g, F, slack=s) + [
+            G @ cp.vec(F, order="C") == 0,
+            sum(F[i] @ g.normals[i] for i in range(g.m)) == 1,
+        ]
         problem = cp.Problem(cp.Maximize(s), cons)
         status, ok = _cvxpy_solve(problem)
         infeasible = problem.status == cp.INFEASIBLE
@@ -459,13 +529,18 @@ def circle_wrenches(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndar
     if idx.ndim != 1 or np.any(idx != np.round(idx)) or np.any((idx < 0) | (idx >= g.m)):
         raise InvalidGraspError("contact", f"must be a list of contact indices in [0, {g.m})")
     if angle.shape != idx.shape:
-        raise InvalidGraspError("angle", f"must be one angle per contact index, got shape {angle.shape}")
+        raise InvalidGraspError(
+            "angle", f"must be one angle per contact index, got shape {angle.shape}"
+        )
     contact = idx.astype(int)
-    return wrench.circle_wrenches(wrench.contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle)
+    return wrench.circle_wrenches(
+        wrench.contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle
+    )
 
 
-def contains_ball(g: Grasp, r: float, points: Any, contact: Any = None, angle: Any = None,
-                  path: str = "fast") -> SocpResult:
+def contains_ball(
+    g: Grasp, r: float, points: Any, contact: Any = None, angle: Any = None, path: str = "fast"
+) -> SocpResult:
     """Certified ``B(0, r) ⊆ conv(points) ⊆ S``, hence ``Q >= r``.
 
     Each point is first shown to lie in ``S``: in closed form when it is given as a friction
@@ -480,26 +555,47 @@ def contains_ball(g: Grasp, r: float, points: Any, contact: Any = None, angle: A
     g = _check(g, path)
     pts = validate.number("points", points)
     if pts.ndim != 2 or pts.shape[1] != 6 or pts.shape[0] < 7:
-        raise InvalidGraspError("points", f"need at least 7 finite points of R^6, got shape {pts.shape}")
+        raise InvalidGraspError(
+            "points", f"need at least 7 finite points of R^6, got shape {pts.shape}"
+        )
     members = np.zeros(len(pts), dtype=bool)
     statuses = []
     if contact is not None:
         exact = circle_wrenches(g, contact, angle)
         if exact.shape != pts.shape:
-            raise InvalidGraspError("contact", f"must label each of the {len(pts)} points, got {len(exact)}")
+            raise InvalidGraspError(
+                "contact", f"must label each of the {len(pts)} points, got {len(exact)}"
+            )
         members = np.linalg.norm(exact - pts, axis=1) <= 1e-12 * (1.0 + np.linalg.norm(pts, axis=1))
     for k in np.flatnonzero(~members):
         res = contains_wrench(g, pts[k], path=path)
         statuses.append(res.status)
         if res.extra["contained"] is None:
-            return SocpResult(None, res.status, False, None, None, path, {"contained": None, "members": members})
+            return SocpResult(
+                None, res.status, False, None, None, path, {"contained": None, "members": members}
+            )
         members[k] = res.extra["contained"]
     try:
         hull = ConvexHull(pts)
     except QhullError as exc:
         first = str(exc).splitlines()[0] if str(exc) else "Qhull error"
-        return SocpResult(None, f"qhull: {first}", False, None, None, path, {"contained": None, "members": members})
+        return SocpResult(
+            None,
+            f"qhull: {first}",
+            False,
+            None,
+            None,
+            path,
+            {"contained": None, "members": members},
+        )
     radius = float(np.min(-hull.equations[:, -1]))
     contained = bool(np.all(members) and radius >= r)
-    return SocpResult(radius, "Solved" if not statuses else statuses[-1], True, None, None, path,
-                      {"contained": contained, "members": members})
+    return SocpResult(
+        radius,
+        "Solved" if not statuses else statuses[-1],
+        True,
+        None,
+        None,
+        path,
+        {"contained": contained, "members": members},
+    )

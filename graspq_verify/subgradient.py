@@ -110,9 +110,16 @@ class _Working:
     stretch from these frames' points to points of ``S``; 1 unless whitened).
     """
 
-    def __init__(self, frames: np.ndarray, mu: np.ndarray, threshold: np.ndarray, idx: np.ndarray,
-                 inside: Optional[np.ndarray] = None, point_scale: Optional[np.ndarray] = None,
-                 B: Optional[np.ndarray] = None) -> None:
+    def __init__(
+        self,
+        frames: np.ndarray,
+        mu: np.ndarray,
+        threshold: np.ndarray,
+        idx: np.ndarray,
+        inside: Optional[np.ndarray] = None,
+        point_scale: Optional[np.ndarray] = None,
+        B: Optional[np.ndarray] = None,
+    ) -> None:
         self.idx, self.B = idx, B
         self.frames, self.mu, self.threshold = frames[idx], mu[idx], threshold[idx]
         self.inside = (_inside_radius(threshold) if inside is None else inside)[idx]
@@ -124,7 +131,7 @@ class _Working:
             return h < -self.threshold
         neg = h < 0
         rows = np.flatnonzero(neg)
-        if rows.size:                            # |B u'| only where it can matter
+        if rows.size:  # |B u'| only where it can matter
             bu = np.einsum("kij,kj->ki", self.B[self.idx[rows]], u[rows])
             neg[rows] = h[rows] < -self.threshold[rows] * _norms(bu)
         return neg
@@ -151,7 +158,11 @@ class _PolytopeWorking(_Working):
         self.inside, self.point_scale = _inside_radius(self.threshold), np.ones(idx.size)
 
     def keep(self, mask: np.ndarray) -> None:
-        self.idx, self.vertices, self.threshold = self.idx[mask], self.vertices[mask], self.threshold[mask]
+        self.idx, self.vertices, self.threshold = (
+            self.idx[mask],
+            self.vertices[mask],
+            self.threshold[mask],
+        )
         self.inside, self.point_scale = self.inside[mask], self.point_scale[mask]
 
     def support(self, u: np.ndarray) -> tuple:
@@ -194,12 +205,12 @@ def _spd_solve(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     a, b = a.copy(), b.copy()
     k = a.shape[1]
     for j in range(k - 1):
-        f = a[:, j + 1:, j] / a[:, j, j][:, None]
-        a[:, j + 1:, j + 1:] -= f[:, :, None] * a[:, None, j, j + 1:]
-        b[:, j + 1:] -= f * b[:, j, None]
+        f = a[:, j + 1 :, j] / a[:, j, j][:, None]
+        a[:, j + 1 :, j + 1 :] -= f[:, :, None] * a[:, None, j, j + 1 :]
+        b[:, j + 1 :] -= f * b[:, j, None]
     x = np.empty_like(b)
     for j in range(k - 1, -1, -1):
-        x[:, j] = (b[:, j] - np.einsum("nk,nk->n", a[:, j, j + 1:], x[:, j + 1:])) / a[:, j, j]
+        x[:, j] = (b[:, j] - np.einsum("nk,nk->n", a[:, j, j + 1 :], x[:, j + 1 :])) / a[:, j, j]
     return x
 
 
@@ -212,7 +223,9 @@ def _affine_minimiser(gram: np.ndarray, corral: np.ndarray) -> np.ndarray:
     the weights tend to the combination that reaches it.
     """
     n, k = corral.shape
-    used = int(np.max(k - np.argmax(corral[:, ::-1], axis=1)))   # slots beyond the last corral atom are idle
+    used = int(
+        np.max(k - np.argmax(corral[:, ::-1], axis=1))
+    )  # slots beyond the last corral atom are idle
     c, g = corral[:, :used], gram[:, :used, :used]
     both = c[:, :, None] & c[:, None, :]
     ridge = 1e-13 * np.maximum(np.einsum("nkk->n", g), 1e-300)
@@ -288,7 +301,7 @@ def pinch_support(batch, directions: bool = True) -> Pinch:
     direction = np.full((size, 6), np.nan)
     forces = np.full((size, batch.m, 3), np.nan)
     best = np.full(size, np.inf)
-    cos_cone = 1.0 / np.sqrt(1.0 + batch.mu ** 2)
+    cos_cone = 1.0 / np.sqrt(1.0 + batch.mu**2)
     frames = contact_frames(batch.offsets, batch.normals) if directions else None
     for i in range(batch.m):
         for j in range(i + 1, batch.m):
@@ -296,18 +309,22 @@ def pinch_support(batch, directions: bool = True) -> Pinch:
             length = np.sqrt(np.einsum("ij,ij->i", d, d))
             d = d / np.where(length > 0, length, 1.0)[:, None]
             along_i, along_j = np.einsum("ij,ij->i", d, n[:, i]), np.einsum("ij,ij->i", d, n[:, j])
-            squeeze = (along_i >= cos_cone + 1e-12) & (-along_j >= cos_cone + 1e-12)   # f = +d at c_i
-            spread = (-along_i >= cos_cone + 1e-12) & (along_j >= cos_cone + 1e-12)    # f = -d at c_i
+            squeeze = (along_i >= cos_cone + 1e-12) & (
+                -along_j >= cos_cone + 1e-12
+            )  # f = +d at c_i
+            spread = (-along_i >= cos_cone + 1e-12) & (along_j >= cos_cone + 1e-12)  # f = -d at c_i
             here = (squeeze | spread) & (length > 0)
             found |= here
             if not directions or not np.any(here):
                 continue
             u = np.concatenate([np.cross(r[:, i], d), d], axis=1)
             u /= _norms(u)[:, None]
-            push = np.where(squeeze, 1.0, -1.0)[:, None] * d            # the force at c_i
+            push = np.where(squeeze, 1.0, -1.0)[:, None] * d  # the force at c_i
             pair = np.zeros((size, batch.m, 3))
             pair[:, i], pair[:, j] = push, -push
-            pair /= (np.einsum("ij,ij->i", push, n[:, i]) - np.einsum("ij,ij->i", push, n[:, j]))[:, None, None]
+            pair /= (np.einsum("ij,ij->i", push, n[:, i]) - np.einsum("ij,ij->i", push, n[:, j]))[
+                :, None, None
+            ]
             for sign in (1.0, -1.0):
                 h, _ = frame_support(frames, batch.mu, sign * u, centre=False)
                 better = here & (h < best)
@@ -363,7 +380,7 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
     max_iter -= first
     if work.idx.size == 0 or max_iter <= 0:
         return
-    n, k = work.idx.size, 8                                # a corral in R^6 has at most 7 atoms
+    n, k = work.idx.size, 8  # a corral in R^6 has at most 7 atoms
     atoms = np.zeros((n, k, 6))
     atoms[:, 0] = x
     corral = np.zeros((n, k), dtype=bool)
@@ -387,12 +404,20 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
         keep = ~neg & ~inside
         if not np.all(keep):
             work.keep(keep)
-            atoms, corral, weight, gram, s = atoms[keep], corral[keep], weight[keep], gram[keep], s[keep]
+            atoms, corral, weight, gram, s = (
+                atoms[keep],
+                corral[keep],
+                weight[keep],
+                gram[keep],
+                s[keep],
+            )
             if work.idx.size == 0:
                 break
         rows = np.arange(work.idx.size)
-        full = np.all(corral, axis=1)              # only after round-off; then drop the lightest atom
-        slot = np.where(full, np.argmin(np.where(corral, weight, np.inf), axis=1), np.argmax(~corral, axis=1))
+        full = np.all(corral, axis=1)  # only after round-off; then drop the lightest atom
+        slot = np.where(
+            full, np.argmin(np.where(corral, weight, np.inf), axis=1), np.argmax(~corral, axis=1)
+        )
         atoms[rows, slot] = s
         weight[rows, slot] = 0.0
         weight /= np.sum(weight, axis=1, keepdims=True)
@@ -417,19 +442,28 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
     max_iter = validate.integer("max_iter", max_iter)
     batch = as_batch(g)
     n = len(batch)
-    out = _Outcome(np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan))
+    out = _Outcome(
+        np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan)
+    )
     frames = contact_frames(batch.offsets, batch.normals)
     threshold = witness_threshold(batch)
     if method == "paper":
         _paper_phase(_Working(frames, batch.mu, threshold, np.arange(n)), int(max_iter), out)
     else:
-        pinched = pinch_pairs(batch)                    # q >= 0 in closed form: nothing to search
+        pinched = pinch_pairs(batch)  # q >= 0 in closed form: nothing to search
         out.q_lower[pinched] = 0.0
         # the search runs on S' = B^T S (whitening.py): h_S'(u') = h_S(B u'), so a unit u' with
         # h_S' < -threshold |B u'| gives the witness B u' / |B u'| of S
         white, w = whiten(frames, batch.offsets)
-        work = _Working(white, batch.mu, threshold, np.flatnonzero(~pinched),
-                        inside=_inside_radius(threshold) / w.point_scale, point_scale=w.point_scale, B=w.B)
+        work = _Working(
+            white,
+            batch.mu,
+            threshold,
+            np.flatnonzero(~pinched),
+            inside=_inside_radius(threshold) / w.point_scale,
+            point_scale=w.point_scale,
+            B=w.B,
+        )
         _minnorm_phase(work, int(max_iter), out)
         rows = np.flatnonzero(out.unstable)
         if rows.size:
@@ -447,7 +481,9 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
     return RejectionResult(out.unstable, out.witness, q_upper, out.q_lower, out.iterations, method)
 
 
-def upper_bound(g: AnyGrasp, restarts: int = 5, iters: int = 1000, seed: int = 0) -> UpperBoundResult:
+def upper_bound(
+    g: AnyGrasp, restarts: int = 5, iters: int = 1000, seed: int = 0
+) -> UpperBoundResult:
     """Algorithm 2: ``q^+ = min h_S(u)`` over ``M = restarts`` subgradient runs on ``S^5`` (``q^+ >= q``).
 
     Each run starts at a uniform random ``u`` on ``S^5`` (``numpy.random.default_rng(seed)``)
@@ -493,16 +529,22 @@ def reject_polytope(g: AnyGrasp, edges: int, max_iter: int = 400) -> RejectionRe
     batch = as_batch(g)
     max_iter = validate.integer("max_iter", max_iter)
     n = len(batch)
-    out = _Outcome(np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan))
-    vertices = wrenches(batch.offsets, friction_edges(batch.normals, batch.mu, edges)).reshape(n, -1, 6)
+    out = _Outcome(
+        np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan)
+    )
+    vertices = wrenches(batch.offsets, friction_edges(batch.normals, batch.mu, edges)).reshape(
+        n, -1, 6
+    )
     threshold = witness_threshold(batch)
     _minnorm_phase(_PolytopeWorking(vertices, threshold, np.arange(n)), max_iter, out)
     q_upper = np.full(n, np.nan)
     rows = np.flatnonzero(out.unstable)
-    if rows.size:                                   # re-check every witness on the vertices
+    if rows.size:  # re-check every witness on the vertices
         u = out.witness[rows]
         h = np.max(np.einsum("nkj,nj->nk", vertices[rows], u), axis=1)
         ok = h < -threshold[rows] * _norms(u)
         out.unstable[rows[~ok]] = False
         q_upper[rows[ok]] = h[ok] / _norms(u[ok])
-    return RejectionResult(out.unstable, out.witness, q_upper, out.q_lower, out.iterations, "polytope")
+    return RejectionResult(
+        out.unstable, out.witness, q_upper, out.q_lower, out.iterations, "polytope"
+    )

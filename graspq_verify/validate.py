@@ -43,7 +43,9 @@ def number(field: str, value: Any, positive: bool = False, nonnegative: bool = F
     if not np.all(np.isfinite(arr)):
         raise InvalidGraspError(field, "contains NaN or infinity")
     if arr.size and np.max(np.abs(arr)) > MAX_MAGNITUDE:
-        raise InvalidGraspError(field, f"has a value beyond {MAX_MAGNITUDE:g} (overflows double precision)")
+        raise InvalidGraspError(
+            field, f"has a value beyond {MAX_MAGNITUDE:g} (overflows double precision)"
+        )
     if positive and np.any(arr <= 0):
         raise InvalidGraspError(field, f"must be > 0, got {value!r}")
     if nonnegative and np.any(arr < 0):
@@ -55,7 +57,9 @@ def vectors(field: str, value: Any, length: int = 3, unit: bool = False) -> np.n
     """A finite array whose last axis has ``length`` entries; with ``unit``, of length 1 within 1e-6."""
     arr = number(field, value)
     if arr.ndim == 0 or arr.shape[-1] != length:
-        raise InvalidGraspError(field, f"must have a last axis of length {length}, got shape {arr.shape}")
+        raise InvalidGraspError(
+            field, f"must have a last axis of length {length}, got shape {arr.shape}"
+        )
     if unit:
         norms = np.linalg.norm(arr, axis=-1)
         if np.any(np.abs(norms - 1.0) > 1e-6):

@@ -105,25 +105,27 @@ def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple:
     or when their RMS spread is outside ``SPREAD_RANGE``.
     """
     n, m = frames.shape[:2]
-    p = sum(offsets[:, i] for i in range(m)) / m                        # (n, 3): the centroid
+    p = sum(offsets[:, i] for i in range(m)) / m  # (n, 3): the centroid
     rc = offsets - p[:, None, :]
     x, y, z = rc[..., 0], rc[..., 1], rc[..., 2]
     xx, yy, zz = np.sum(x * x, axis=1), np.sum(y * y, axis=1), np.sum(z * z, axis=1)
     spread = xx + yy + zz
     ridge = RIDGE * spread / 3.0
-    J = np.empty((n, 3, 3))                                             # sum |r'|^2 I - r' r'^T
+    J = np.empty((n, 3, 3))  # sum |r'|^2 I - r' r'^T
     J[:, 0, 0], J[:, 1, 1], J[:, 2, 2] = yy + zz + ridge, xx + zz + ridge, xx + yy + ridge
     J[:, 0, 1] = J[:, 1, 0] = -np.sum(x * y, axis=1)
     J[:, 0, 2] = J[:, 2, 0] = -np.sum(x * z, axis=1)
     J[:, 1, 2] = J[:, 2, 1] = -np.sum(y * z, axis=1)
     L, ok = _cholesky3(J)
-    with np.errstate(divide="ignore", over="ignore", invalid="ignore"):   # such rows keep B = I below
+    with np.errstate(
+        divide="ignore", over="ignore", invalid="ignore"
+    ):  # such rows keep B = I below
         Linv = _lower_inverse3(L)
     pp = np.einsum("ni,ni->n", p, p)
-    ok &= (pp <= FAR ** 2 * spread) & np.all(np.isfinite(Linv.reshape(n, 9)), axis=1)
+    ok &= (pp <= FAR**2 * spread) & np.all(np.isfinite(Linv.reshape(n, 9)), axis=1)
     rms = np.sqrt(spread / m)
     ok &= (rms >= SPREAD_RANGE[0]) & (rms <= SPREAD_RANGE[1])
-    B = np.zeros((n, 6, 6))                                             # B = T^T D^T
+    B = np.zeros((n, 6, 6))  # B = T^T D^T
     LinvT = Linv.transpose(0, 2, 1)
     B[:, :3, :3] = np.eye(3) / np.sqrt(m)
     B[:, :3, 3:] = _cross_times(p, LinvT)

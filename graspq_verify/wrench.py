@@ -34,8 +34,8 @@ def grasp_matrix_of(offsets: np.ndarray) -> np.ndarray:
     m = r.shape[-2]
     G = np.zeros(r.shape[:-2] + (6, m, 3))
     eye = np.arange(3)
-    G[..., eye, :, eye] = 1.0                              # force rows: F_i itself
-    G[..., 3, :, 1], G[..., 3, :, 2] = -r[..., 2], r[..., 1]   # torque rows: [r_i]_x F_i
+    G[..., eye, :, eye] = 1.0  # force rows: F_i itself
+    G[..., 3, :, 1], G[..., 3, :, 2] = -r[..., 2], r[..., 1]  # torque rows: [r_i]_x F_i
     G[..., 4, :, 0], G[..., 4, :, 2] = r[..., 2], -r[..., 0]
     G[..., 5, :, 0], G[..., 5, :, 1] = -r[..., 1], r[..., 0]
     return G.reshape(r.shape[:-2] + (6, 3 * m))
@@ -54,7 +54,9 @@ def adjoint(offsets: np.ndarray, u: np.ndarray) -> np.ndarray:
     return a + np.cross(b, offsets[:, None, :, :])
 
 
-def contact_support(offsets: np.ndarray, normals: np.ndarray, mu: np.ndarray, u: np.ndarray) -> np.ndarray:
+def contact_support(
+    offsets: np.ndarray, normals: np.ndarray, mu: np.ndarray, u: np.ndarray
+) -> np.ndarray:
     """``h_i(u) = <n_i, v_i> + mu ||n_i x v_i||`` for every contact (Lemma 3.5): ``(n, k, m)``."""
     v = adjoint(offsets, u)
     vn = np.einsum("nkmi,nmi->nkm", v, normals)
@@ -71,9 +73,13 @@ def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
     evaluation of ``h_S`` into one batched matrix-vector product.  ``normals`` are a grasp's
     (checked unit vectors when the ``Grasp`` or ``GraspBatch`` was made).
     """
-    rot = rotation_of_unit(normals)              # (n, m, 3, 3); a grasp's normals are checked already
+    rot = rotation_of_unit(normals)  # (n, m, 3, 3); a grasp's normals are checked already
     frames = np.empty(normals.shape[:-1] + (3, 6))
-    frames[..., 0, :3], frames[..., 1, :3], frames[..., 2, :3] = rot[..., :, 2], rot[..., :, 0], rot[..., :, 1]
+    frames[..., 0, :3], frames[..., 1, :3], frames[..., 2, :3] = (
+        rot[..., :, 2],
+        rot[..., :, 0],
+        rot[..., :, 1],
+    )
     axes = frames[..., :3]
     r = offsets[..., None, :]
     frames[..., 3] = r[..., 1] * axes[..., 2] - r[..., 2] * axes[..., 1]
@@ -93,7 +99,7 @@ def frame_support(frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: boo
     paper's choice), else the circle point ``n + mu t1``.  The frame is orthonormal, so the
     point lies on the circle to round-off even when ``v`` is nearly parallel to ``n``.
     """
-    y = np.einsum("nmkj,nj->nmk", frames, u)                           # (k, m, 3)
+    y = np.einsum("nmkj,nj->nmk", frames, u)  # (k, m, 3)
     tangential = np.sqrt(y[..., 1] * y[..., 1] + y[..., 2] * y[..., 2])
     per_contact = y[..., 0] + mu[:, None] * tangential
     best = np.argmax(per_contact, axis=1)
@@ -101,7 +107,7 @@ def frame_support(frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: boo
     h = per_contact[rows, best]
     t, yb = tangential[rows, best], y[rows, best]
     smooth = t > 1e-13 * (np.abs(yb[:, 0]) + t + 1e-300)
-    coef = np.empty_like(yb)                       # the force n + mu t in the frame (n, t1, t2)
+    coef = np.empty_like(yb)  # the force n + mu t in the frame (n, t1, t2)
     coef[:, 0] = 1.0
     safe_mu = mu / np.where(smooth, t, 1.0)
     coef[:, 1] = np.where(smooth, safe_mu * yb[:, 1], 0.0 if centre else mu)
@@ -110,7 +116,9 @@ def frame_support(frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: boo
     return h, grad
 
 
-def circle_wrenches(frames: np.ndarray, mu: float, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
+def circle_wrenches(
+    frames: np.ndarray, mu: float, contact: np.ndarray, angle: np.ndarray
+) -> np.ndarray:
     """Wrenches ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` of friction-circle points: ``Z_i0 + mu (cos a Z_i1 + sin a Z_i2)``.
 
     ``frames`` are one grasp's ``contact_frames`` ``(m, 3, 6)``; ``contact`` and ``angle`` ``(k,)``.
@@ -124,14 +132,20 @@ def _directions(g: AnyGrasp, u: Any) -> tuple:
     batch = as_batch(g)
     arr = validate.number("u", u)
     if arr.shape[-1:] != (6,):
-        raise InvalidGraspError("u", f"directions must have a last axis of length 6, got shape {arr.shape}")
+        raise InvalidGraspError(
+            "u", f"directions must have a last axis of length 6, got shape {arr.shape}"
+        )
     if isinstance(g, Grasp):
         if arr.ndim > 2:
-            raise InvalidGraspError("u", f"must have shape (6,) or (k, 6) for one grasp, got {arr.shape}")
+            raise InvalidGraspError(
+                "u", f"must have shape (6,) or (k, 6) for one grasp, got {arr.shape}"
+            )
         return batch, arr.reshape(1, -1, 6), arr.shape[:-1]
     n = len(batch)
     if arr.ndim not in (2, 3) or arr.shape[0] != n:
-        raise InvalidGraspError("u", f"must have shape ({n}, 6) or ({n}, k, 6) for a batch of {n}, got {arr.shape}")
+        raise InvalidGraspError(
+            "u", f"must have shape ({n}, 6) or ({n}, k, 6) for a batch of {n}, got {arr.shape}"
+        )
     return batch, arr.reshape(n, -1, 6), arr.shape[:-1]
 
 

@@ -43,7 +43,9 @@ def grasps(draw, m: int = 3, r: float = 2.0, mu=st.floats(0.1, 2.0, allow_nan=Fa
     return Grasp(contacts + z, normals, mu_value, z)
 
 
-def inward_batch(n: int, m: int = 3, mu: float = 0.5, noise: float = 0.4, seed: int = 0) -> GraspBatch:
+def inward_batch(
+    n: int, m: int = 3, mu: float = 0.5, noise: float = 0.4, seed: int = 0
+) -> GraspBatch:
     """Seeded grasps that are often force-closure: contacts at radius in ``[0.5, 2]``, normals
     pointing roughly at the centre (``-c/|c|`` plus Gaussian noise of scale ``noise``), ``z = 0``.
 

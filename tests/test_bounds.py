@@ -16,8 +16,10 @@ def test_error_bound_formula_and_the_papers_figure() -> None:
     assert error_bound(2.0, 20, 1.0) == pytest.approx(3 * (1 - np.cos(np.pi / 20)))
     assert round(error_bound(2.0, 20, 1.0), 3) == 0.037
     assert round(error_bound(2.0, 40, 1.0), 4) == 0.0092
-    np.testing.assert_allclose(error_bound(np.array([1.0, 2.0]), 8, 0.5),
-                               0.5 * np.array([2.0, 3.0]) * (1 - np.cos(np.pi / 8)))
+    np.testing.assert_allclose(
+        error_bound(np.array([1.0, 2.0]), 8, 0.5),
+        0.5 * np.array([2.0, 3.0]) * (1 - np.cos(np.pi / 8)),
+    )
 
 
 def test_lipschitz_constant() -> None:

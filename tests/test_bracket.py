@@ -6,8 +6,17 @@ import numpy as np
 import pytest
 from hypothesis import given, settings
 
-from graspq_verify import (Grasp, GraspBatch, InvalidGraspError, exact_bracket, quality_lower, sample_grasps, socp,
-                           support_function, upper_bound)
+from graspq_verify import (
+    Grasp,
+    GraspBatch,
+    InvalidGraspError,
+    exact_bracket,
+    quality_lower,
+    sample_grasps,
+    socp,
+    support_function,
+    upper_bound,
+)
 from graspq_verify.bracket import into_cones
 
 from .strategies import inward_batch, pinch_grasps
@@ -17,13 +26,17 @@ HULL_ATOL = 1e-9
 
 @pytest.fixture(scope="module")
 def bracketed() -> tuple:
-    batch = GraspBatch.from_grasps(list(sample_grasps(16, seed=60)) + list(inward_batch(14, mu=0.8, noise=0.2, seed=61)))
+    batch = GraspBatch.from_grasps(
+        list(sample_grasps(16, seed=60)) + list(inward_batch(14, mu=0.8, noise=0.2, seed=61))
+    )
     return batch, [exact_bracket(g) for g in batch]
 
 
 def test_brackets_close_to_the_tolerance(bracketed) -> None:
     batch, brackets = bracketed
-    assert all(b.converged and b.width <= 1e-6 for b in brackets), [b.reason for b in brackets if not b.converged]
+    assert all(b.converged and b.width <= 1e-6 for b in brackets), [
+        b.reason for b in brackets if not b.converged
+    ]
     assert sum(b.lower > 0 for b in brackets) >= 5 and sum(b.upper < 0 for b in brackets) >= 5
 
 
@@ -58,7 +71,9 @@ def test_bracket_evidence(bracketed) -> None:
             F = b.forces
             fn = np.sum(F * g.normals, axis=1)
             assert np.all(np.linalg.norm(F - fn[:, None] * g.normals, axis=1) <= g.mu * fn + 1e-12)
-            assert -np.linalg.norm(socp.grasp_matrix(g) @ F.ravel()) == pytest.approx(b.lower, abs=1e-15)
+            assert -np.linalg.norm(socp.grasp_matrix(g) @ F.ravel()) == pytest.approx(
+                b.lower, abs=1e-15
+            )
         else:
             assert b.inner_contact.shape == b.inner_angle.shape and b.inner_contact.size >= 7
 
@@ -72,7 +87,7 @@ def test_marginal_and_flat_grasps() -> None:
 def test_into_cones_moves_forces_inside() -> None:
     g = sample_grasps(1, seed=3)[0]
     F = np.random.default_rng(0).standard_normal((3, 3))
-    F[:, :] += 2 * g.normals                                   # a positive normal part
+    F[:, :] += 2 * g.normals  # a positive normal part
     G = into_cones(g, F)
     fn = np.sum(G * g.normals, axis=1)
     assert np.all(np.linalg.norm(G - fn[:, None] * g.normals, axis=1) <= g.mu * fn + 1e-15)

@@ -8,8 +8,16 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspq_verify import (Certificate, Grasp, InvalidGraspError, certify, check_certificate, grasp_distance,
-                           socp, verify_certificate)
+from graspq_verify import (
+    Certificate,
+    Grasp,
+    InvalidGraspError,
+    certify,
+    check_certificate,
+    grasp_distance,
+    socp,
+    verify_certificate,
+)
 from graspq_verify.cli import main
 
 from .fakes import failing_solver
@@ -26,8 +34,15 @@ def certified() -> dict:
     return out
 
 
-@pytest.mark.parametrize("name, verdict", [("three_finger_stable", "stable"), ("unstable_top", "unstable"),
-                                           ("pinch_marginal", "marginal"), ("fig3_sphere", "stable")])
+@pytest.mark.parametrize(
+    "name, verdict",
+    [
+        ("three_finger_stable", "stable"),
+        ("unstable_top", "unstable"),
+        ("pinch_marginal", "marginal"),
+        ("fig3_sphere", "stable"),
+    ],
+)
 def test_example_verdicts_and_checks(certified, name: str, verdict: str) -> None:
     g, cert = certified[name]
     assert cert.verdict == verdict, cert.reason
@@ -36,7 +51,9 @@ def test_example_verdicts_and_checks(certified, name: str, verdict: str) -> None
     assert cert.q_upper - cert.q_lower <= cert.tolerance
     assert cert.Q_lower == max(0.0, cert.q_lower)
     if verdict == "stable":
-        assert cert.q_lower > cert.tolerance and cert.certified_radius == pytest.approx(cert.q_lower / cert.lipschitz_constant)
+        assert cert.q_lower > cert.tolerance and cert.certified_radius == pytest.approx(
+            cert.q_lower / cert.lipschitz_constant
+        )
         assert cert.quality_lower[20] <= cert.Q_upper + 1e-9
     if verdict == "unstable":
         assert cert.q_upper < 0 and all(v == 0 for v in cert.quality_lower.values())
@@ -45,7 +62,11 @@ def test_example_verdicts_and_checks(certified, name: str, verdict: str) -> None
 def test_json_round_trip(certified) -> None:
     for g, cert in certified.values():
         back = Certificate.from_json(cert.to_json())
-        assert back.verdict == cert.verdict and back.q_lower == cert.q_lower and back.q_upper == cert.q_upper
+        assert (
+            back.verdict == cert.verdict
+            and back.q_lower == cert.q_lower
+            and back.q_upper == cert.q_upper
+        )
         assert verify_certificate(g, back)
     with pytest.raises(InvalidGraspError, match="^certificate"):
         Certificate.from_json("{}")
@@ -58,13 +79,22 @@ def _tampered(cert: Certificate, change) -> Certificate:
 
 
 TAMPERING = {
-    "raise the lower bound": lambda d: d.update(q_lower=d["q_lower"] + 0.01, Q_lower=d["Q_lower"] + 0.01),
-    "lower the upper bound": lambda d: d.update(q_upper=d["q_upper"] - 0.01, Q_upper=max(0.0, d["q_upper"] - 0.01)),
+    "raise the lower bound": lambda d: d.update(
+        q_lower=d["q_lower"] + 0.01, Q_lower=d["Q_lower"] + 0.01
+    ),
+    "lower the upper bound": lambda d: d.update(
+        q_upper=d["q_upper"] - 0.01, Q_upper=max(0.0, d["q_upper"] - 0.01)
+    ),
     "inflate the radius": lambda d: d.update(certified_radius=2 * d["certified_radius"] + 0.01),
-    "edit a classical value": lambda d: d["quality_lower"].update({"8": d["quality_lower"]["8"] + 0.01}),
-    "flip the verdict": lambda d: d.update(verdict="stable" if d["verdict"] != "stable" else "unstable"),
-    "turn the upper direction": lambda d: d["evidence"].update(upper_direction=list(-np.array(
-        d["evidence"]["upper_direction"]))),
+    "edit a classical value": lambda d: d["quality_lower"].update(
+        {"8": d["quality_lower"]["8"] + 0.01}
+    ),
+    "flip the verdict": lambda d: d.update(
+        verdict="stable" if d["verdict"] != "stable" else "unstable"
+    ),
+    "turn the upper direction": lambda d: d["evidence"].update(
+        upper_direction=list(-np.array(d["evidence"]["upper_direction"]))
+    ),
 }
 
 
@@ -77,12 +107,19 @@ def test_tampered_certificates_fail(certified, name: str, how: str) -> None:
 
 def test_tampered_evidence_fails(certified) -> None:
     g, cert = certified["three_finger_stable"]
-    moved = _tampered(cert, lambda d: d["evidence"].update(inner_angle=[a + 0.3 for a in d["evidence"]["inner_angle"]]))
+    moved = _tampered(
+        cert,
+        lambda d: d["evidence"].update(inner_angle=[a + 0.3 for a in d["evidence"]["inner_angle"]]),
+    )
     assert not verify_certificate(g, moved)
-    pushed = _tampered(cert, lambda d: d["evidence"].update(internal_forces=[[0.0, 0.0, 1.0]] * g.m))
-    assert not verify_certificate(g, pushed)                  # not balanced: |G F| is not small
+    pushed = _tampered(
+        cert, lambda d: d["evidence"].update(internal_forces=[[0.0, 0.0, 1.0]] * g.m)
+    )
+    assert not verify_certificate(g, pushed)  # not balanced: |G F| is not small
     g_u, cert_u = certified["unstable_top"]
-    flipped = _tampered(cert_u, lambda d: d["evidence"].update(witness=list(-np.array(d["evidence"]["witness"]))))
+    flipped = _tampered(
+        cert_u, lambda d: d["evidence"].update(witness=list(-np.array(d["evidence"]["witness"])))
+    )
     assert not verify_certificate(g_u, flipped)
 
 
@@ -106,7 +143,9 @@ def test_theorem_3_6_forward_within_the_certified_radius(certified) -> None:
         dc, dn = rng.standard_normal(g.contacts.shape), rng.standard_normal(g.normals.shape)
         for scale in np.geomspace(1.0, 1e-6, 60):
             contacts = g.contacts + scale * dc
-            contacts *= np.minimum(1.0, r / np.linalg.norm(contacts, axis=1))[:, None]   # stay in B(r)
+            contacts *= np.minimum(1.0, r / np.linalg.norm(contacts, axis=1))[
+                :, None
+            ]  # stay in B(r)
             normals = g.normals + scale * dn
             normals /= np.linalg.norm(normals, axis=1, keepdims=True)
             near = Grasp(contacts, normals, g.mu)
@@ -126,7 +165,9 @@ def test_symmetric_grasp_is_undecided_with_the_reason() -> None:
     assert cert.q_lower > 0 and verify_certificate(g, cert)
 
 
-@pytest.mark.parametrize("name, code", [("three_finger_stable", 0), ("unstable_top", 1), ("pinch_marginal", 1)])
+@pytest.mark.parametrize(
+    "name, code", [("three_finger_stable", 0), ("unstable_top", 1), ("pinch_marginal", 1)]
+)
 def test_cli_certify_exit_codes(name: str, code: int, capsys) -> None:
     assert main(["certify", str(EXAMPLES / f"{name}.json")]) == code
     assert "verdict:" in capsys.readouterr().out
@@ -153,8 +194,10 @@ def test_certify_rejects_bad_arguments() -> None:
 def test_renormalised_normals_still_match() -> None:
     """Found by fuzzing: loading a grasp normalises its normals again, which can move them by an ulp
     (these normals do move); the certificate must still be recognised as the grasp's."""
-    normals = [[0.4626269395113354, -0.28473245577728235, 0.8395854592984643],
-               [-0.755398783778719, -0.3784502745415972, 0.5349280953221863]]
+    normals = [
+        [0.4626269395113354, -0.28473245577728235, 0.8395854592984643],
+        [-0.755398783778719, -0.3784502745415972, 0.5349280953221863],
+    ]
     g = Grasp([[1.0, 0.0, 0.0], [-1.0, 0.5, 0.0]], normals, 0.5)
     assert not np.array_equal(Grasp.from_dict(g.to_dict()).normals, g.normals)
     cert = certify(g)

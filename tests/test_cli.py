@@ -32,8 +32,15 @@ def test_quality_human_output_and_batches(tmp_path, capsys) -> None:
     assert "of 4 grasps have Q_8^- > 0" in capsys.readouterr().out
 
 
-@pytest.mark.parametrize("args", [["quality", "missing.json"], ["quality", "EXAMPLE", "--edges", "2"],
-                                  ["quality", "EXAMPLE", "--mu", "-1"], ["nonsense"]])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["quality", "missing.json"],
+        ["quality", "EXAMPLE", "--edges", "2"],
+        ["quality", "EXAMPLE", "--mu", "-1"],
+        ["nonsense"],
+    ],
+)
 def test_bad_input_exits_2_with_one_line(args, capsys) -> None:
     args = [str(EXAMPLES / "three_finger_stable.json") if a == "EXAMPLE" else a for a in args]
     code = None
@@ -59,9 +66,13 @@ def test_a_closed_pipe_is_not_an_error() -> None:
     import subprocess
     import sys
 
-    code = ("import sys; from graspq_verify.cli import main; "
-            f"sys.exit(main(['certify', {str(EXAMPLES / 'three_finger_stable.json')!r}]))")
-    proc = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    code = (
+        "import sys; from graspq_verify.cli import main; "
+        f"sys.exit(main(['certify', {str(EXAMPLES / 'three_finger_stable.json')!r}]))"
+    )
+    proc = subprocess.Popen(
+        [sys.executable, "-c", code], stdout=subprocess.PIPE, stderr=subprocess.PIPE
+    )
     proc.stdout.close()
     err = proc.stderr.read()
     assert proc.wait() == 1 and err == b""

@@ -28,7 +28,9 @@ def test_rotation_equals_the_matrix_exponential(n: np.ndarray) -> None:
 
 def test_rotation_at_the_poles() -> None:
     np.testing.assert_array_equal(rotation_to_normal(np.array([0.0, 0.0, 1.0])), np.eye(3))
-    np.testing.assert_array_equal(rotation_to_normal(np.array([0.0, 0.0, -1.0])), np.diag([1.0, -1.0, -1.0]))
+    np.testing.assert_array_equal(
+        rotation_to_normal(np.array([0.0, 0.0, -1.0])), np.diag([1.0, -1.0, -1.0])
+    )
 
 
 @given(unit_vectors())
@@ -48,9 +50,12 @@ def test_standard_disc_matches_the_paper() -> None:
     """For ``n = e3``: ``f_j = (mu cos(2 pi j / l), mu sin(2 pi j / l), 1)``, ``j = 1..l``."""
     l, mu = 5, 0.5
     j = np.arange(1, l + 1)
-    expected = np.stack([mu * np.cos(2 * np.pi * j / l), mu * np.sin(2 * np.pi * j / l), np.ones(l)], axis=1)
-    np.testing.assert_allclose(friction_edges(np.array([[[0.0, 0.0, 1.0]]]), np.array([mu]), l)[0, 0], expected,
-                               atol=1e-15)
+    expected = np.stack(
+        [mu * np.cos(2 * np.pi * j / l), mu * np.sin(2 * np.pi * j / l), np.ones(l)], axis=1
+    )
+    np.testing.assert_allclose(
+        friction_edges(np.array([[[0.0, 0.0, 1.0]]]), np.array([mu]), l)[0, 0], expected, atol=1e-15
+    )
 
 
 @pytest.mark.parametrize("edges", [2, 0, -3, 2.5, True])

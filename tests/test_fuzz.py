@@ -34,7 +34,7 @@ def awkward_grasps(draw, least: int = 2, most: int = 20) -> Grasp:
     elif kind == "coplanar":
         contacts[:, 2] = 0.0
     normals = np.array([draw(unit_vectors()) for _ in range(m)])
-    if kind == "tangent":                       # normals nearly tangent to the sphere through the contact
+    if kind == "tangent":  # normals nearly tangent to the sphere through the contact
         radial = contacts / np.maximum(np.linalg.norm(contacts, axis=1, keepdims=True), 1e-9)
         normals = normals - np.sum(normals * radial, axis=1, keepdims=True) * radial + 1e-4 * radial
         bad = np.linalg.norm(normals, axis=1) < 1e-6
@@ -104,7 +104,9 @@ def test_round_off_rule_keeps_real_margins_at_huge_reach() -> None:
     limited by the forces, so ``Q_8^-`` settles to one positive value (the round-off rule, measured on
     the scaled wrenches, must not erase it); ``certify`` never calls such a grasp unstable."""
     g0 = Grasp.load(EXAMPLES / "three_finger_stable.json")
-    values = [quality_lower(Grasp(g0.contacts * s, g0.normals, g0.mu), 8) for s in (1e12, 1e15, 1e20)]
+    values = [
+        quality_lower(Grasp(g0.contacts * s, g0.normals, g0.mu), 8) for s in (1e12, 1e15, 1e20)
+    ]
     assert values[0] > 0.1 and max(values) - min(values) <= 1e-9
     cert = certify(Grasp(g0.contacts * 1e12, g0.normals, g0.mu))
     assert cert.verdict in ("stable", "undecided") and cert.q_lower > 0

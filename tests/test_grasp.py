@@ -18,20 +18,23 @@ def test_normals_within_tolerance_are_normalised() -> None:
     np.testing.assert_allclose(np.linalg.norm(g.normals, axis=1), 1.0, atol=1e-15)
 
 
-@pytest.mark.parametrize("kwargs, field", [
-    (dict(contacts=C, normals=np.array(N) * 1.001, mu=0.5), "normals"),
-    (dict(contacts=C, normals=[[0, 0, 0]] * 3, mu=0.5), "normals"),
-    (dict(contacts=C, normals=N, mu=0.0), "mu"),
-    (dict(contacts=C, normals=N, mu=-1.0), "mu"),
-    (dict(contacts=C, normals=N, mu=float("nan")), "mu"),
-    (dict(contacts=[[np.nan, 0, 0]] + C[1:], normals=N, mu=0.5), "contacts"),
-    (dict(contacts=C, normals=[[np.inf, 0, 0]] + N[1:], mu=0.5), "normals"),
-    (dict(contacts=C, normals=N[:2], mu=0.5), "normals"),
-    (dict(contacts=[[1.0, 2.0]], normals=[[1.0, 0.0]], mu=0.5), "contacts"),
-    (dict(contacts=np.zeros((0, 3)), normals=np.zeros((0, 3)), mu=0.5), "contacts"),
-    (dict(contacts=C, normals=N, mu=0.5, center_of_mass=[0, 0]), "center_of_mass"),
-    (dict(contacts=C, normals=N, mu="abc"), "mu"),
-])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(contacts=C, normals=np.array(N) * 1.001, mu=0.5), "normals"),
+        (dict(contacts=C, normals=[[0, 0, 0]] * 3, mu=0.5), "normals"),
+        (dict(contacts=C, normals=N, mu=0.0), "mu"),
+        (dict(contacts=C, normals=N, mu=-1.0), "mu"),
+        (dict(contacts=C, normals=N, mu=float("nan")), "mu"),
+        (dict(contacts=[[np.nan, 0, 0]] + C[1:], normals=N, mu=0.5), "contacts"),
+        (dict(contacts=C, normals=[[np.inf, 0, 0]] + N[1:], mu=0.5), "normals"),
+        (dict(contacts=C, normals=N[:2], mu=0.5), "normals"),
+        (dict(contacts=[[1.0, 2.0]], normals=[[1.0, 0.0]], mu=0.5), "contacts"),
+        (dict(contacts=np.zeros((0, 3)), normals=np.zeros((0, 3)), mu=0.5), "contacts"),
+        (dict(contacts=C, normals=N, mu=0.5, center_of_mass=[0, 0]), "center_of_mass"),
+        (dict(contacts=C, normals=N, mu="abc"), "mu"),
+    ],
+)
 def test_bad_input_names_the_field(kwargs: dict, field: str) -> None:
     with pytest.raises(InvalidGraspError) as info:
         Grasp(**kwargs)

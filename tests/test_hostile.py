@@ -29,57 +29,93 @@ ONE = ([[0.0, 0.0, 0.0]], [[0.0, 0.0, 1.0]])
 
 HOSTILE = [
     # (call, field the error must name)
-    (lambda: gv.quality_lower(G3, 2), "edges"), (lambda: gv.quality_lower(G3, 2.5), "edges"),
-    (lambda: gv.quality_lower(G3, NAN), "edges"), (lambda: gv.quality_lower(G3, "8"), "edges"),
-    (lambda: gv.quality_lower(G3, True), "edges"), (lambda: gv.quality_lower(G3, 10 ** 6), "edges"),
+    (lambda: gv.quality_lower(G3, 2), "edges"),
+    (lambda: gv.quality_lower(G3, 2.5), "edges"),
+    (lambda: gv.quality_lower(G3, NAN), "edges"),
+    (lambda: gv.quality_lower(G3, "8"), "edges"),
+    (lambda: gv.quality_lower(G3, True), "edges"),
+    (lambda: gv.quality_lower(G3, 10**6), "edges"),
     (lambda: gv.quality_lower(G3, 8, signed="yes"), "signed"),
     (lambda: gv.quality_lower(BATCH, 8, workers=0), "workers"),
     (lambda: gv.quality_lower(BATCH, 8, workers=NAN), "workers"),
-    (lambda: gv.quality_lower(None), "grasp"), (lambda: gv.quality_lower(np.zeros((3, 3))), "grasp"),
+    (lambda: gv.quality_lower(None), "grasp"),
+    (lambda: gv.quality_lower(np.zeros((3, 3))), "grasp"),
     (lambda: gv.quality_outer(G3, 0), "edges"),
-    (lambda: gv.reject_unstable(BATCH, 0), "max_iter"), (lambda: gv.reject_unstable(BATCH, NAN), "max_iter"),
+    (lambda: gv.reject_unstable(BATCH, 0), "max_iter"),
+    (lambda: gv.reject_unstable(BATCH, NAN), "max_iter"),
     (lambda: gv.reject_unstable(BATCH, method="fast"), "method"),
-    (lambda: gv.upper_bound(BATCH, 0), "restarts"), (lambda: gv.upper_bound(BATCH, 5, NAN), "iters"),
-    (lambda: gv.upper_bound(BATCH, seed=-1), "seed"), (lambda: gv.upper_bound(BATCH, seed="a"), "seed"),
-    (lambda: gv.support_function(G3, [NAN] * 6), "u"), (lambda: gv.support_function(G3, [1.0] * 5), "u"),
-    (lambda: gv.support_function(G3, "abc"), "u"), (lambda: gv.support_subgradient(G3, [INF] * 6), "u"),
-    (lambda: gv.error_bound(NAN, 8, 1.0), "r"), (lambda: gv.error_bound(2.0, 8, -1.0), "mu"),
-    (lambda: gv.error_bound(-1.0, 8, 1.0), "r"), (lambda: gv.error_bound("a", 8, 1.0), "r"),
-    (lambda: gv.lipschitz_constant(2.0, 0.0), "mu"), (lambda: gv.lipschitz_constant(INF, 1.0), "r"),
+    (lambda: gv.upper_bound(BATCH, 0), "restarts"),
+    (lambda: gv.upper_bound(BATCH, 5, NAN), "iters"),
+    (lambda: gv.upper_bound(BATCH, seed=-1), "seed"),
+    (lambda: gv.upper_bound(BATCH, seed="a"), "seed"),
+    (lambda: gv.support_function(G3, [NAN] * 6), "u"),
+    (lambda: gv.support_function(G3, [1.0] * 5), "u"),
+    (lambda: gv.support_function(G3, "abc"), "u"),
+    (lambda: gv.support_subgradient(G3, [INF] * 6), "u"),
+    (lambda: gv.error_bound(NAN, 8, 1.0), "r"),
+    (lambda: gv.error_bound(2.0, 8, -1.0), "mu"),
+    (lambda: gv.error_bound(-1.0, 8, 1.0), "r"),
+    (lambda: gv.error_bound("a", 8, 1.0), "r"),
+    (lambda: gv.lipschitz_constant(2.0, 0.0), "mu"),
+    (lambda: gv.lipschitz_constant(INF, 1.0), "r"),
     (lambda: gv.grasp_distance(G3, Grasp(*ONE, 1.0)), "contacts"),
-    (lambda: gv.exact_bracket(G3, 0.0), "tol"), (lambda: gv.exact_bracket(G3, NAN), "tol"),
-    (lambda: gv.exact_bracket(G3, max_rounds=0), "max_rounds"), (lambda: gv.exact_bracket(BATCH), "grasp"),
-    (lambda: gv.certify(G3, -1.0), "tol"), (lambda: gv.certify(G3, INF), "tol"), (lambda: gv.certify(BATCH), "grasp"),
-    (lambda: socp.force_closure_margin(BATCH), "grasp"), (lambda: socp.ray_length(G3, [0.0] * 6), "u"),
-    (lambda: socp.contains_wrench(G3, [NAN] * 6), "w"), (lambda: socp.support_function(G3, [1.0] * 6, path="x"), "path"),
+    (lambda: gv.exact_bracket(G3, 0.0), "tol"),
+    (lambda: gv.exact_bracket(G3, NAN), "tol"),
+    (lambda: gv.exact_bracket(G3, max_rounds=0), "max_rounds"),
+    (lambda: gv.exact_bracket(BATCH), "grasp"),
+    (lambda: gv.certify(G3, -1.0), "tol"),
+    (lambda: gv.certify(G3, INF), "tol"),
+    (lambda: gv.certify(BATCH), "grasp"),
+    (lambda: socp.force_closure_margin(BATCH), "grasp"),
+    (lambda: socp.ray_length(G3, [0.0] * 6), "u"),
+    (lambda: socp.contains_wrench(G3, [NAN] * 6), "w"),
+    (lambda: socp.support_function(G3, [1.0] * 6, path="x"), "path"),
     (lambda: socp.contains_ball(G3, 0.1, [[NAN] * 6] * 7), "points"),
-    (lambda: socp.contains_ball(G3, 0.1, np.ones((7, 6)), contact=[9] * 7, angle=[0.0] * 7), "contact"),
+    (
+        lambda: socp.contains_ball(G3, 0.1, np.ones((7, 6)), contact=[9] * 7, angle=[0.0] * 7),
+        "contact",
+    ),
     (lambda: socp.circle_wrenches(G3, [0, 1], [0.0]), "angle"),
-    (lambda: evaluate(BATCH, 2), "edges"), (lambda: evaluate(BATCH, method="x"), "method"),
-    (lambda: evaluate(BATCH, workers=0), "workers"), (lambda: evaluate(BATCH, max_iter=0), "max_iter"),
+    (lambda: evaluate(BATCH, 2), "edges"),
+    (lambda: evaluate(BATCH, method="x"), "method"),
+    (lambda: evaluate(BATCH, workers=0), "workers"),
+    (lambda: evaluate(BATCH, max_iter=0), "max_iter"),
     (lambda: gv.friction_edges(np.zeros((1, 1, 3)), np.array([1.0]), 8), "normals"),
     (lambda: gv.friction_edges(np.array([[[0, 0, 1.0]]]), np.array([NAN]), 8), "mu"),
     (lambda: gv.rotation_to_normal(np.array([0.0, 0.0, 0.0])), "normals"),
     (lambda: gv.rotation_to_normal(np.array([1.0, 2.0])), "normals"),
-    (lambda: gv.sample_grasps(0), "n"), (lambda: gv.sample_grasps(NAN), "n"), (lambda: gv.sample_grasps(5, 0), "m"),
-    (lambda: gv.sample_grasps(5, 3, NAN), "r"), (lambda: gv.sample_grasps(5, mu=0.0), "mu"),
+    (lambda: gv.sample_grasps(0), "n"),
+    (lambda: gv.sample_grasps(NAN), "n"),
+    (lambda: gv.sample_grasps(5, 0), "m"),
+    (lambda: gv.sample_grasps(5, 3, NAN), "r"),
+    (lambda: gv.sample_grasps(5, mu=0.0), "mu"),
     (lambda: gv.sample_grasps(5, seed=-1), "seed"),
-    (lambda: Grasp(*ONE, 1.0, [NAN, 0, 0]), "center_of_mass"), (lambda: Grasp(*ONE, [1.0, 2.0]), "mu"),
+    (lambda: Grasp(*ONE, 1.0, [NAN, 0, 0]), "center_of_mass"),
+    (lambda: Grasp(*ONE, [1.0, 2.0]), "mu"),
     (lambda: Grasp(np.zeros((0, 3)), np.zeros((0, 3)), 1.0), "contacts"),
-    (lambda: Grasp([[0, 0, 0]], [[0, 0, 0]], 1.0), "normals"), (lambda: Grasp([[0, 0, 0]], [[0, 0, 2]], 1.0), "normals"),
-    (lambda: Grasp(*ONE, 0.0), "mu"), (lambda: Grasp(*ONE, NAN), "mu"), (lambda: Grasp(*ONE, True), "mu"),
-    (lambda: Grasp([[1e101, 0, 0]], ONE[1], 1.0), "contacts"), (lambda: Grasp(*ONE, 1.0, [0, 0]), "center_of_mass"),
+    (lambda: Grasp([[0, 0, 0]], [[0, 0, 0]], 1.0), "normals"),
+    (lambda: Grasp([[0, 0, 0]], [[0, 0, 2]], 1.0), "normals"),
+    (lambda: Grasp(*ONE, 0.0), "mu"),
+    (lambda: Grasp(*ONE, NAN), "mu"),
+    (lambda: Grasp(*ONE, True), "mu"),
+    (lambda: Grasp([[1e101, 0, 0]], ONE[1], 1.0), "contacts"),
+    (lambda: Grasp(*ONE, 1.0, [0, 0]), "center_of_mass"),
     (lambda: GraspBatch(np.zeros((0, 3, 3)), np.zeros((0, 3, 3)), 1.0), "contacts"),
     (lambda: GraspBatch(np.zeros((2, 3, 3)), np.zeros((2, 3, 3)), [1.0, 2.0, 3.0]), "mu"),
     (lambda: GraspBatch(np.zeros((2, 3, 3)), np.zeros((2, 3, 3)), 1.0), "normals"),
     (lambda: Grasp.from_dict({"contacts": [[0, 0, 0]], "normals": [[0, 0, 1]]}), "mu"),
-    (lambda: Grasp.from_dict([]), "file"), (lambda: Grasp.from_dict(None), "file"),
-    (lambda: Certificate.from_json(None), "certificate"), (lambda: Certificate.from_json("{"), "certificate"),
-    (lambda: Certificate.from_json("[]"), "certificate"), (lambda: Certificate.from_json("{}"), "certificate"),
+    (lambda: Grasp.from_dict([]), "file"),
+    (lambda: Grasp.from_dict(None), "file"),
+    (lambda: Certificate.from_json(None), "certificate"),
+    (lambda: Certificate.from_json("{"), "certificate"),
+    (lambda: Certificate.from_json("[]"), "certificate"),
+    (lambda: Certificate.from_json("{}"), "certificate"),
 ]
 
 
-@pytest.mark.parametrize("call, field", HOSTILE, ids=[f"{i}-{f}" for i, (_, f) in enumerate(HOSTILE)])
+@pytest.mark.parametrize(
+    "call, field", HOSTILE, ids=[f"{i}-{f}" for i, (_, f) in enumerate(HOSTILE)]
+)
 def test_hostile_arguments_raise_invalid_grasp_error_naming_the_field(call, field) -> None:
     with pytest.raises(InvalidGraspError) as err:
         call()
@@ -87,9 +123,11 @@ def test_hostile_arguments_raise_invalid_grasp_error_naming_the_field(call, fiel
 
 
 def test_one_and_two_contacts_answer_zero_with_the_reason() -> None:
-    for g in (Grasp([[0, 0, 1.0]], [[0, 0, -1.0]], 1.0),
-              Grasp([[0, 0, 1.0], [0, 0, -1.0]], [[0, 0, -1.0], [0, 0, 1.0]], 1.0),
-              Grasp([[0, 0, 1.0], [0.3, 0, 0]], [[0, 0, -1.0], [0, 1.0, 0]], 0.5)):
+    for g in (
+        Grasp([[0, 0, 1.0]], [[0, 0, -1.0]], 1.0),
+        Grasp([[0, 0, 1.0], [0, 0, -1.0]], [[0, 0, -1.0], [0, 0, 1.0]], 1.0),
+        Grasp([[0, 0, 1.0], [0.3, 0, 0]], [[0, 0, -1.0], [0, 1.0, 0]], 0.5),
+    ):
         cert = gv.certify(g)
         assert cert.Q_lower == 0.0 and cert.Q_upper <= cert.tolerance
         assert cert.verdict in ("unstable", "marginal") and "no interior and Q = 0" in cert.reason
@@ -100,12 +138,17 @@ def test_one_and_two_contacts_answer_zero_with_the_reason() -> None:
 def test_duplicate_contacts_change_nothing() -> None:
     """Listing a contact twice leaves S (and so q, Q_l^- and the verdict) unchanged."""
     for base in (G3, Grasp.load(EXAMPLES / "unstable_top.json")):
-        twice = Grasp(np.vstack([base.contacts, base.contacts[:1]]), np.vstack([base.normals, base.normals[:1]]),
-                      base.mu)
+        twice = Grasp(
+            np.vstack([base.contacts, base.contacts[:1]]),
+            np.vstack([base.normals, base.normals[:1]]),
+            base.mu,
+        )
         assert gv.quality_lower(twice, 8) == pytest.approx(gv.quality_lower(base, 8), abs=1e-12)
         a, b = gv.certify(base), gv.certify(twice)
         assert a.verdict == b.verdict and gv.verify_certificate(twice, b)
-        assert b.q_lower <= a.q_upper + 1e-12 and a.q_lower <= b.q_upper + 1e-12   # the brackets overlap
+        assert (
+            b.q_lower <= a.q_upper + 1e-12 and a.q_lower <= b.q_upper + 1e-12
+        )  # the brackets overlap
 
 
 def test_coincident_contacts_with_different_normals_are_valid() -> None:
@@ -122,11 +165,24 @@ def test_coincident_contacts_with_different_normals_are_valid() -> None:
 
 
 GARBAGE = [None, "x", [], {}, [1, 2], -1, 0, 1e308, True, [[None] * 6]]
-CORE = ("verdict", "q_lower", "q_upper", "Q_upper", "certified_radius", "lipschitz_constant", "contact_radius",
-        "quality_lower", "error_bound", "grasp", "evidence")
+CORE = (
+    "verdict",
+    "q_lower",
+    "q_upper",
+    "Q_upper",
+    "certified_radius",
+    "lipschitz_constant",
+    "contact_radius",
+    "quality_lower",
+    "error_bound",
+    "grasp",
+    "evidence",
+)
 
 
-@pytest.mark.parametrize("example", ["three_finger_stable.json", "unstable_top.json", "pinch_marginal.json"])
+@pytest.mark.parametrize(
+    "example", ["three_finger_stable.json", "unstable_top.json", "pinch_marginal.json"]
+)
 def test_tampered_certificates_never_raise_anything_else_and_never_verify(example: str) -> None:
     """Every field of a real certificate replaced by garbage: ``from_json`` raises InvalidGraspError or
     ``verify_certificate`` answers; where a field that carries the verdict changed, the answer is False."""
@@ -137,7 +193,7 @@ def test_tampered_certificates_never_raise_anything_else_and_never_verify(exampl
         for value in GARBAGE:
             data = copy.deepcopy(base)
             if key.startswith("evidence."):
-                data["evidence"][key[len("evidence."):]] = value
+                data["evidence"][key[len("evidence.") :]] = value
             else:
                 data[key] = value
             try:
@@ -157,32 +213,50 @@ def _write(path: Path, data) -> str:
 
 GOOD = {"contacts": [[0, 0, 1.0], [0, 1.0, 0]], "normals": [[0, 0, -1.0], [0, -1.0, 0]], "mu": 1.0}
 BAD_FILES = {
-    "malformed": "{contacts: ", "not-object": "[1, 2]", "missing-mu": {k: v for k, v in GOOD.items() if k != "mu"},
+    "malformed": "{contacts: ",
+    "not-object": "[1, 2]",
+    "missing-mu": {k: v for k, v in GOOD.items() if k != "mu"},
     "nan": '{"contacts": [[NaN, 0, 1]], "normals": [[0, 0, -1]], "mu": 1}',
-    "zero-normal": {**GOOD, "normals": [[0, 0, 0], [0, -1, 0]]}, "mu-zero": {**GOOD, "mu": 0},
+    "zero-normal": {**GOOD, "normals": [[0, 0, 0], [0, -1, 0]]},
+    "mu-zero": {**GOOD, "mu": 0},
     "mu-nan": '{"contacts": [[0, 0, 1]], "normals": [[0, 0, -1]], "mu": NaN}',
-    "shapes": {**GOOD, "normals": [[0, 0, -1.0]]}, "no-contacts": {"contacts": [], "normals": [], "mu": 1.0},
+    "shapes": {**GOOD, "normals": [[0, 0, -1.0]]},
+    "no-contacts": {"contacts": [], "normals": [], "mu": 1.0},
     "huge": {**GOOD, "contacts": [[0, 0, 1e200], [0, 1, 0]]},
 }
 
 
 @pytest.mark.parametrize("command", ["quality", "certify", "evaluate"])
 @pytest.mark.parametrize("case", sorted(BAD_FILES))
-def test_cli_bad_files_exit_2_with_one_line_naming_the_field(tmp_path, capsys, command: str, case: str) -> None:
+def test_cli_bad_files_exit_2_with_one_line_naming_the_field(
+    tmp_path, capsys, command: str, case: str
+) -> None:
     path = _write(tmp_path / "g.json", BAD_FILES[case])
     assert main([command, path]) == 2
     captured = capsys.readouterr()
     err = captured.err.strip()
-    assert len(err.splitlines()) == 1 and "Traceback" not in err and err.startswith("graspq-verify: invalid input: ")
-    assert captured.out == ""                                   # no certificate, no number
+    assert (
+        len(err.splitlines()) == 1
+        and "Traceback" not in err
+        and err.startswith("graspq-verify: invalid input: ")
+    )
+    assert captured.out == ""  # no certificate, no number
 
 
-@pytest.mark.parametrize("args", [
-    ["certify", "EX", "--tol", "0"], ["certify", "EX", "--tol", "nan"], ["quality", "EX", "--edges", "300"],
-    ["evaluate", "EX", "--mu", "nan"], ["evaluate", "EX", "--out", "r.txt"],
-    ["evaluate", "EX", "--out", "/nonexistent-dir/r.npz"], ["bench", "--seed", "-1", "--quick"],
-    ["report", "--profile", "tiny", "--seed", "-2"], ["report", "--profile", "tiny", "--out", "EX"],
-])
+@pytest.mark.parametrize(
+    "args",
+    [
+        ["certify", "EX", "--tol", "0"],
+        ["certify", "EX", "--tol", "nan"],
+        ["quality", "EX", "--edges", "300"],
+        ["evaluate", "EX", "--mu", "nan"],
+        ["evaluate", "EX", "--out", "r.txt"],
+        ["evaluate", "EX", "--out", "/nonexistent-dir/r.npz"],
+        ["bench", "--seed", "-1", "--quick"],
+        ["report", "--profile", "tiny", "--seed", "-2"],
+        ["report", "--profile", "tiny", "--out", "EX"],
+    ],
+)
 def test_cli_bad_options_exit_2(capsys, args) -> None:
     args = [str(EXAMPLES / "three_finger_stable.json") if a == "EX" else a for a in args]
     try:
@@ -196,8 +270,13 @@ def test_cli_bad_options_exit_2(capsys, args) -> None:
 
 def test_cli_empty_batch_file(tmp_path, capsys) -> None:
     path = tmp_path / "empty.npz"
-    np.savez(path, contacts=np.zeros((0, 3, 3)), normals=np.zeros((0, 3, 3)), mu=1.0,
-             center_of_mass=np.zeros(3))
+    np.savez(
+        path,
+        contacts=np.zeros((0, 3, 3)),
+        normals=np.zeros((0, 3, 3)),
+        mu=1.0,
+        center_of_mass=np.zeros(3),
+    )
     assert main(["evaluate", str(path)]) == 2
     assert "contacts: the batch is empty" in capsys.readouterr().err
 
@@ -206,10 +285,15 @@ finite_or_not = st.floats(allow_nan=True, allow_infinity=True, width=64)
 
 
 @settings(max_examples=60)
-@given(st.integers(1, 5).flatmap(lambda m: st.tuples(
-    st.lists(st.lists(finite_or_not, min_size=3, max_size=3), min_size=m, max_size=m),
-    st.lists(st.lists(finite_or_not, min_size=3, max_size=3), min_size=m, max_size=m),
-    finite_or_not)))
+@given(
+    st.integers(1, 5).flatmap(
+        lambda m: st.tuples(
+            st.lists(st.lists(finite_or_not, min_size=3, max_size=3), min_size=m, max_size=m),
+            st.lists(st.lists(finite_or_not, min_size=3, max_size=3), min_size=m, max_size=m),
+            finite_or_not,
+        )
+    )
+)
 def test_arbitrary_floats_either_fail_cleanly_or_give_consistent_answers(data) -> None:
     """Any floats at all: construction fails with InvalidGraspError, or (after normalising the normals)
     the classical value, the rejection and the certificate agree and the certificate re-checks."""

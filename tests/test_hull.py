@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 import scipy.spatial
 
-from graspq_verify import Grasp, HullError, hull_quality, quality_lower, quality_outer, sample_grasps
+from graspq_verify import (
+    Grasp,
+    HullError,
+    hull_quality,
+    quality_lower,
+    quality_outer,
+    sample_grasps,
+)
 from graspq_verify import hull as hull_module
 
 from . import reference
@@ -17,7 +24,9 @@ def test_values_equal_an_independent_implementation(edges: int, n: int) -> None:
     """Same definitions, written independently (tests/reference.py): equal to 1e-7 on random grasps."""
     batch = sample_grasps(n, seed=21, mu=1.0)
     ours = quality_lower(batch, edges)
-    theirs = np.array([reference.q_lower(batch.contacts[i], batch.normals[i], 1.0, edges) for i in range(n)])
+    theirs = np.array(
+        [reference.q_lower(batch.contacts[i], batch.normals[i], 1.0, edges) for i in range(n)]
+    )
     np.testing.assert_allclose(ours, theirs, atol=1e-7, rtol=0)
     assert np.sum(ours > 0) >= 3
 
@@ -52,11 +61,14 @@ def _refuse_calls(*args, **kwargs):
     raise AssertionError("Qhull must not be called on flat input")
 
 
-@pytest.mark.parametrize("contacts, normals", [
-    ([[0, 0, 1]], [[0, 0, -1]]),                                        # one contact
-    ([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]]),                 # antipodal pinch
-    ([[1, 0, 0], [0, 1, 0]], [[-1, 0, 0], [0, -1, 0]]),                 # two contacts, any
-])
+@pytest.mark.parametrize(
+    "contacts, normals",
+    [
+        ([[0, 0, 1]], [[0, 0, -1]]),  # one contact
+        ([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]]),  # antipodal pinch
+        ([[1, 0, 0], [0, 1, 0]], [[-1, 0, 0], [0, -1, 0]]),  # two contacts, any
+    ],
+)
 def test_low_rank_wrench_sets_give_zero_without_qhull(monkeypatch, contacts, normals) -> None:
     """One or two contacts span at most 5 dimensions of wrench space: no interior, ``Q_l^- = 0``."""
     g = Grasp(contacts, normals, 0.8)

@@ -10,10 +10,23 @@ import pytest
 from hypothesis import assume, given
 from hypothesis import strategies as st
 
-from graspq_verify import (Grasp, GraspBatch, contact_radius, error_bound, grasp_distance, lipschitz_constant,
-                           quality_lower, quality_outer, socp,
-                           reject_unstable, rotation_to_normal, sample_grasps, support_function, support_subgradient,
-                           upper_bound)
+from graspq_verify import (
+    Grasp,
+    GraspBatch,
+    contact_radius,
+    error_bound,
+    grasp_distance,
+    lipschitz_constant,
+    quality_lower,
+    quality_outer,
+    socp,
+    reject_unstable,
+    rotation_to_normal,
+    sample_grasps,
+    support_function,
+    support_subgradient,
+    upper_bound,
+)
 from graspq_verify.hull import polytope_wrenches
 from graspq_verify.sampling import fig3_grasp, perturb
 from graspq_verify.wrench import adjoint
@@ -26,6 +39,7 @@ HULL_ATOL = 1e-9
 
 
 # --- Lemma 3.5: sup_{x in C(n)} <x, w> = <n, w> + mu ||n x w||, hence h_S in closed form --------
+
 
 def _circle_points(normal: np.ndarray, mu: float, k: int) -> np.ndarray:
     """``k`` equally spaced points of the friction circle C(n), from an arbitrary tangent basis."""
@@ -51,7 +65,7 @@ def test_lemma_3_5_closed_form_is_the_maximum_over_the_circles(g: Grasp, u: np.n
         w = np.concatenate([x, np.cross(c, x)], axis=1)
         sampled = max(sampled, float(np.max(w @ u)))
     h = support_function(g, u)
-    v = adjoint(g.offsets[None], u[None, None])[0, 0]                     # (m, 3)
+    v = adjoint(g.offsets[None], u[None, None])[0, 0]  # (m, 3)
     vt = v - np.sum(v * g.normals, axis=1, keepdims=True) * g.normals
     sag = g.mu * np.linalg.norm(vt, axis=1).max() * (1.0 - np.cos(np.pi / k))
     assert h >= sampled - 1e-12
@@ -59,7 +73,9 @@ def test_lemma_3_5_closed_form_is_the_maximum_over_the_circles(g: Grasp, u: np.n
 
 
 @given(grasps(m=3), directions())
-def test_lemma_3_5_gradient_matches_finite_differences_where_smooth(g: Grasp, u: np.ndarray) -> None:
+def test_lemma_3_5_gradient_matches_finite_differences_where_smooth(
+    g: Grasp, u: np.ndarray
+) -> None:
     """Where one contact attains ``h_S`` with a gap and ``n_i x v_i != 0``, ``grad h_S`` equals central differences.
 
     Central differences with step ``s`` err by ``O(s^2 |h'''|)``; with ``||n_i x v_i|| >= 0.05``
@@ -67,7 +83,9 @@ def test_lemma_3_5_gradient_matches_finite_differences_where_smooth(g: Grasp, u:
     """
     from graspq_verify.wrench import contact_support
 
-    per_contact = contact_support(g.offsets[None], g.normals[None], np.array([g.mu]), u[None, None])[0, 0]
+    per_contact = contact_support(
+        g.offsets[None], g.normals[None], np.array([g.mu]), u[None, None]
+    )[0, 0]
     top = np.sort(per_contact)
     i = int(np.argmax(per_contact))
     v = adjoint(g.offsets[None], u[None, None])[0, 0, i]
@@ -75,8 +93,12 @@ def test_lemma_3_5_gradient_matches_finite_differences_where_smooth(g: Grasp, u:
     # only smooth points of h_S: there Lemma 3.5's gradient formula applies
     assume(top[-1] - top[-2] >= 0.05 and tangential >= 0.05)
     step = 1e-6
-    fd = np.array([(support_function(g, u + step * e) - support_function(g, u - step * e)) / (2 * step)
-                   for e in np.eye(6)])
+    fd = np.array(
+        [
+            (support_function(g, u + step * e) - support_function(g, u - step * e)) / (2 * step)
+            for e in np.eye(6)
+        ]
+    )
     np.testing.assert_allclose(support_subgradient(g, u), fd, atol=1e-6)
 
 
@@ -116,6 +138,7 @@ def test_lemma_3_1_inscribed_below_circumscribed(l: int, mu: float) -> None:
 
 # --- Lemma 3.2: |Q_l^- - Q| <= Err(r, l) = mu (1 + r)(1 - cos(pi / l)) ---------------------------
 
+
 @pytest.mark.parametrize("mu", [0.5, 1.0])
 def test_lemma_3_2_error_bound(mu: float) -> None:
     """``0 <= Q_L^- - Q_l^- <= Err(r, l)`` for ``L = 24`` and every ``l | L``, on random grasps.
@@ -135,8 +158,11 @@ def test_lemma_3_2_error_bound(mu: float) -> None:
 
 # --- Lemma 3.4 / Theorem 3.3: the edge assignment is continuous except at -e3 -------------------
 
+
 @given(st.floats(-0.9, 1.0), st.floats(0.0, 2 * np.pi), st.floats(0.0, 2 * np.pi))
-def test_lemma_3_4_assignment_is_continuous_away_from_the_south_pole(z: float, phi: float, psi: float) -> None:
+def test_lemma_3_4_assignment_is_continuous_away_from_the_south_pole(
+    z: float, phi: float, psi: float
+) -> None:
     """``||R(n + s d) - R(n)|| / s`` converges as ``s -> 0`` (R is differentiable, hence continuous).
 
     For ``n_z >= -0.9`` the difference quotients at ``s = 1e-5`` and ``s = 1e-7`` agree to
@@ -147,7 +173,7 @@ def test_lemma_3_4_assignment_is_continuous_away_from_the_south_pole(z: float, p
     tangent /= np.linalg.norm(tangent)
 
     def quotient(s: float) -> float:
-        moved = np.cos(s) * n + np.sin(s) * tangent                 # a geodesic step of length s
+        moved = np.cos(s) * n + np.sin(s) * tangent  # a geodesic step of length s
         return np.linalg.norm(rotation_to_normal(moved) - rotation_to_normal(n)) / s
 
     q1, q2 = quotient(1e-5), quotient(1e-7)
@@ -161,13 +187,16 @@ def _rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
 
 
 @given(st.floats(1e-6, 1e-2), st.floats(0.0, 2 * np.pi), st.floats(0.0, 2 * np.pi))
-def test_lemma_3_4_limits_at_the_south_pole_depend_on_the_direction(eps: float, t1: float, t2: float) -> None:
+def test_lemma_3_4_limits_at_the_south_pole_depend_on_the_direction(
+    eps: float, t1: float, t2: float
+) -> None:
     """Near ``-e3``, ``R(n(eps, theta)) = exp((pi - eps) xi_(-sin theta, cos theta, 0))`` (the paper's formula).
 
     Its limit ``2 v v^T - I`` depends on ``theta``: two approach directions give limits at
     Frobenius distance ``2 sqrt(2) |sin(theta_1 - theta_2)|`` — no continuous extension exists
     (Theorem 3.3) — and ``R(-e3)`` is the ``theta = pi/2`` limit ``diag(1, -1, -1)``.
     """
+
     def limit(t: float) -> np.ndarray:
         v = np.array([-np.sin(t), np.cos(t), 0.0])
         return 2 * np.outer(v, v) - np.eye(3)
@@ -179,7 +208,9 @@ def test_lemma_3_4_limits_at_the_south_pole_depend_on_the_direction(eps: float, 
         assert np.linalg.norm(rotation_to_normal(n) - limit(t)) <= 2 * eps + 1e-9
     gap = np.linalg.norm(limit(t1) - limit(t2))
     assert gap == pytest.approx(2 * np.sqrt(2) * abs(np.sin(t1 - t2)), abs=1e-12)
-    np.testing.assert_allclose(rotation_to_normal(np.array([0.0, 0.0, -1.0])), limit(np.pi / 2), atol=1e-15)
+    np.testing.assert_allclose(
+        rotation_to_normal(np.array([0.0, 0.0, -1.0])), limit(np.pi / 2), atol=1e-15
+    )
 
 
 def test_theorem_3_3_fig3_limits_of_q3_depend_on_the_approach_angle() -> None:
@@ -205,6 +236,7 @@ def test_theorem_3_3_fig3_limits_of_q3_depend_on_the_approach_angle() -> None:
 
 # --- Theorem 3.6 (first part): q is invariant under a common translation ------------------------
 
+
 @given(grasps(m=3, mu=st.just(1.0)), st.lists(st.floats(-3, 3), min_size=3, max_size=3))
 def test_theorem_3_6_translation_invariance(g: Grasp, shift: list) -> None:
     """``Q_l^-(g + t) = Q_l^-(g)`` and ``h_S`` unchanged when contacts and centre move together."""
@@ -217,10 +249,13 @@ def test_theorem_3_6_translation_invariance(g: Grasp, shift: list) -> None:
 
 # --- Lemma 3.7: q >= 0 iff min_{|u| <= 1} h_S(u) = 0; Algorithm 1 rejects only with a witness --
 
+
 @pytest.mark.parametrize("method", ["paper", "minnorm"])
 def test_lemma_3_7_stable_grasps_are_never_rejected(method: str) -> None:
     """``Q_l^- > 0  =>  q > 0  =>  h_S(u) >= 0`` on the unit ball: no grasp with ``Q_8^- > 0`` is rejected."""
-    batch = GraspBatch.from_grasps(list(sample_grasps(300, seed=31)) + list(inward_batch(300, mu=0.5, seed=2)))
+    batch = GraspBatch.from_grasps(
+        list(sample_grasps(300, seed=31)) + list(inward_batch(300, mu=0.5, seed=2))
+    )
     stable = quality_lower(batch, 8) > 0
     assert stable.sum() >= 40
     result = reject_unstable(batch, method=method)
@@ -242,15 +277,20 @@ def test_lemma_3_7_rejected_grasps_have_negative_q(method: str) -> None:
     assert np.all(np.linalg.norm(u, axis=1) <= 1 + 1e-12)
     h = support_function(batch.subset(rows), u)
     assert np.all(h < 0)
-    np.testing.assert_allclose(result.q_upper[rows], h / np.linalg.norm(u, axis=1), rtol=1e-12, atol=1e-14)
+    np.testing.assert_allclose(
+        result.q_upper[rows], h / np.linalg.norm(u, axis=1), rtol=1e-12, atol=1e-14
+    )
     assert np.all(quality_lower(batch.subset(rows), 8) == 0.0)
 
 
 # --- Lemma 3.1 (upper half): Q_l^- <= Q <= Q^+ with Q^+ from Algorithm 2 ------------------------
 
+
 def test_lemma_3_1_q_l_below_algorithm_2() -> None:
     """``Q_l^- <= Q <= Q^+ = max(0, q^+)`` for every ``l``; ``q^+ = h_S(u)`` at a unit ``u`` is ``>= q``."""
-    batch = GraspBatch.from_grasps(list(sample_grasps(60, seed=33)) + list(inward_batch(60, mu=0.5, seed=3)))
+    batch = GraspBatch.from_grasps(
+        list(sample_grasps(60, seed=33)) + list(inward_batch(60, mu=0.5, seed=3))
+    )
     plus = upper_bound(batch, restarts=3, iters=300, seed=0)
     assert np.all(np.abs(np.linalg.norm(plus.witness, axis=1) - 1) < 1e-12)
     np.testing.assert_allclose(support_function(batch, plus.witness), plus.q_upper, atol=1e-12)
@@ -263,6 +303,7 @@ def test_lemma_3_1_q_l_below_algorithm_2() -> None:
 
 
 # --- The exact layer (SOCP over the circular cones) ---------------------------------------------
+
 
 def test_lemma_3_5_closed_form_equals_the_socp() -> None:
     """``|h_S^closed(u) - h_S^SOCP(u)| <= 1e-7`` (Clarabel's gap tolerance is 1e-9 relative)."""
@@ -300,7 +341,9 @@ def test_lemma_3_1_exactly() -> None:
     """Every vertex of ``S_l^-`` lies in ``S`` (SOCP membership), and ``Q_l^- <= Q <= Q_l^+`` with
     ``Q`` from the exact layer: ``Q = 0`` where the force-closure sign is negative, else
     ``lower <= Q <= upper`` certified as in ``_exact_bracket_positive``."""
-    batch = GraspBatch.from_grasps(list(sample_grasps(10, seed=51)) + list(inward_batch(12, mu=0.8, noise=0.2, seed=52)))
+    batch = GraspBatch.from_grasps(
+        list(sample_grasps(10, seed=51)) + list(inward_batch(12, mu=0.8, noise=0.2, seed=52))
+    )
     checked_positive = 0
     for g in batch:
         for w in polytope_wrenches(g, 5)[0]:
@@ -347,7 +390,9 @@ def test_theorem_3_6_lipschitz_bound() -> None:
 
 def test_force_closure_sign_agrees_with_qhull_and_algorithm_1() -> None:
     """``Q_l^- > 1e-6  =>  sign = positive``; rejected by Algorithm 1 (``h_S(u) < 0``)  =>  ``sign = negative``."""
-    batch = GraspBatch.from_grasps(list(sample_grasps(40, seed=55)) + list(inward_batch(20, mu=0.8, noise=0.2, seed=56)))
+    batch = GraspBatch.from_grasps(
+        list(sample_grasps(40, seed=55)) + list(inward_batch(20, mu=0.8, noise=0.2, seed=56))
+    )
     q8 = quality_lower(batch, 8)
     rejected = reject_unstable(batch, method="paper").unstable
     assert q8.max() > 1e-6 and rejected.any()

@@ -100,8 +100,8 @@ def test_benchmark_tables_on_tiny_sizes() -> None:
     assert rows[0]["equal"] and rows[0]["speedup"] > 0
     errors = benchmark.error_table(n=8, edges=(4,), restarts=(2,))
     assert errors["grasps"] + errors["not_closed"] == 8
-    assert all(r["worst"] <= 1e-9 for r in errors["lower"])        # Q_l^- <= Q (Lemma 3.1)
-    assert all(r["worst"] >= -1e-12 for r in errors["upper"])      # Q^+ >= Q
+    assert all(r["worst"] <= 1e-9 for r in errors["lower"])  # Q_l^- <= Q (Lemma 3.1)
+    assert all(r["worst"] >= -1e-12 for r in errors["upper"])  # Q^+ >= Q
     table = benchmark.scaling_table(sizes=(50,), contacts=(3, 4))
     assert [r["contacts"] for r in table] == [3, 4] and all(r["peak_MB"] > 0 for r in table)
     assert "speedup" in benchmark.format_rows(rows, ["speedup"])

@@ -16,9 +16,27 @@ from graspq_verify.report.build import document
 from graspq_verify.report.claims import all_claims
 from graspq_verify.report.render import markdown
 
-CLAIMS = ["Lemma 3.1", "Lemma 3.2", "Theorem 3.3", "Lemma 3.4", "Lemma 3.5", "Theorem 3.6", "Lemma 3.7"]
-FIGURES = ["fig1.png", "fig2a.png", "fig2b.png", "fig3.png", "fig5.png", "fig6.png", "fig7.png", "fig8.png",
-           "fig9.png", "fig10.png"]
+CLAIMS = [
+    "Lemma 3.1",
+    "Lemma 3.2",
+    "Theorem 3.3",
+    "Lemma 3.4",
+    "Lemma 3.5",
+    "Theorem 3.6",
+    "Lemma 3.7",
+]
+FIGURES = [
+    "fig1.png",
+    "fig2a.png",
+    "fig2b.png",
+    "fig3.png",
+    "fig5.png",
+    "fig6.png",
+    "fig7.png",
+    "fig8.png",
+    "fig9.png",
+    "fig10.png",
+]
 
 
 @pytest.fixture(scope="module")
@@ -38,7 +56,11 @@ def test_tiny_report_writes_every_document_and_figure(tiny) -> None:
     md = (out / "report.md").read_text()
     for claim in CLAIMS:
         assert f"### {claim} — " in md
-    assert "## Environment" in md and "## Cross-check" in md and "## What the mu = 1 stable fraction" in md
+    assert (
+        "## Environment" in md
+        and "## Cross-check" in md
+        and "## What the mu = 1 stable fraction" in md
+    )
 
 
 def test_every_claim_passes_on_the_tiny_profile_with_checked_slack(tiny) -> None:
@@ -61,8 +83,12 @@ def test_report_numbers_are_the_measurements(tiny) -> None:
     survey = data["survey"]["1"]
     assert row["ours"] == survey["stable"] / survey["n"] and row["n"] == PROFILES["tiny"].survey
     assert f"{100 * row['ours']:.2f}%" in (out / "report.md").read_text()
-    rej = next(r for r in result["comparisons"] if r["quantity"].startswith("U' rejected by Algorithm 1"))
-    n400 = next(r for r in data["rejection"]["curves"]["paper"] if f"N = {r['N']})" in rej["quantity"])
+    rej = next(
+        r for r in result["comparisons"] if r["quantity"].startswith("U' rejected by Algorithm 1")
+    )
+    n400 = next(
+        r for r in data["rejection"]["curves"]["paper"] if f"N = {r['N']})" in rej["quantity"]
+    )
     assert rej["ours"] == n400["rejected"] / data["rejection"]["n"]
 
 
@@ -108,7 +134,10 @@ def test_cli_report_and_bad_profile(tiny, capsys) -> None:
     with pytest.raises(SystemExit) as exit_:
         main(["report", "--profile", "huge"])
     assert exit_.value.code == 2
-    assert main(["report", "--profile", "tiny", "--out", str(out), "--seed", "-1", "--no-progress"]) == 2
+    assert (
+        main(["report", "--profile", "tiny", "--out", str(out), "--seed", "-1", "--no-progress"])
+        == 2
+    )
 
 
 def test_both_friction_coefficients_see_the_same_grasps() -> None:

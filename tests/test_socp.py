@@ -5,8 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from graspq_verify import (Grasp, InvalidGraspError, hull_quality, quality_lower, reject_unstable, sample_grasps,
-                           socp, support_function)
+from graspq_verify import (
+    Grasp,
+    InvalidGraspError,
+    hull_quality,
+    quality_lower,
+    reject_unstable,
+    sample_grasps,
+    socp,
+    support_function,
+)
 from graspq_verify.hull import polytope_wrenches
 
 from .fakes import FakeSolution, failing_solver
@@ -26,12 +34,19 @@ def test_paths_agree(grasps) -> None:
     for g in grasps:
         u = rng.standard_normal(6)
         u /= np.linalg.norm(u)
-        for fn, args in ((socp.support_function, (u,)), (socp.ray_length, (u,)),
-                         (socp.distance_to_wrench_set, ()), (socp.force_closure_margin, ())):
+        for fn, args in (
+            (socp.support_function, (u,)),
+            (socp.ray_length, (u,)),
+            (socp.distance_to_wrench_set, ()),
+            (socp.force_closure_margin, ()),
+        ):
             fast, ref = fn(g, *args, path="fast"), fn(g, *args, path="cvxpy")
             assert fast.optimal and ref.optimal, (fn.__name__, fast.status, ref.status)
             assert fast.value == pytest.approx(ref.value, abs=PATH_ATOL), fn.__name__
-        assert socp.force_closure_margin(g).extra["sign"] == socp.force_closure_margin(g, path="cvxpy").extra["sign"]
+        assert (
+            socp.force_closure_margin(g).extra["sign"]
+            == socp.force_closure_margin(g, path="cvxpy").extra["sign"]
+        )
 
 
 def test_distance_certificates(grasps) -> None:
@@ -40,12 +55,14 @@ def test_distance_certificates(grasps) -> None:
         res = socp.distance_to_wrench_set(g)
         assert res.optimal
         if res.value > 1e-6:
-            h = support_function(g, res.dual)                       # an upper bound on q = -dist
+            h = support_function(g, res.dual)  # an upper bound on q = -dist
             assert abs(h + res.value) <= 1e-8
             # the forces satisfy the constraints of S
             n_part = np.sum(res.forces * g.normals, axis=1)
             tangential = np.linalg.norm(res.forces - n_part[:, None] * g.normals, axis=1)
-            assert np.all(tangential <= g.mu * n_part + 1e-8) and np.sum(n_part) == pytest.approx(1, abs=1e-8)
+            assert np.all(tangential <= g.mu * n_part + 1e-8) and np.sum(n_part) == pytest.approx(
+                1, abs=1e-8
+            )
 
 
 def test_membership() -> None:
@@ -56,7 +73,9 @@ def test_membership() -> None:
     far = 10 * vertices[0]
     res = socp.contains_wrench(g, far)
     assert res.extra["contained"] is False and res.value > 1.0
-    assert support_function(g, res.dual) == pytest.approx(far @ res.dual - res.value, abs=1e-7)  # it separates
+    assert support_function(g, res.dual) == pytest.approx(
+        far @ res.dual - res.value, abs=1e-7
+    )  # it separates
     assert socp.contains_wrench(g, np.zeros(6), with_origin=True).extra["contained"] is True
 
 
@@ -84,7 +103,7 @@ def test_force_closure_sign_on_special_grasps() -> None:
     res = socp.force_closure_margin(stable)
     assert res.extra["sign"] == "positive"
     G = socp.grasp_matrix(stable)
-    np.testing.assert_allclose(G @ res.forces.ravel(), 0, atol=1e-8)   # internal forces
+    np.testing.assert_allclose(G @ res.forces.ravel(), 0, atol=1e-8)  # internal forces
 
 
 def test_contains_ball_certifies_the_inner_polytope() -> None:
@@ -97,7 +116,7 @@ def test_contains_ball_certifies_the_inner_polytope() -> None:
     assert yes.extra["contained"] is True and yes.value == pytest.approx(q16, abs=1e-9)
     assert socp.contains_ball(g, 1.01 * q16, points, contact, angle).extra["contained"] is False
     tampered = points.copy()
-    tampered[0] *= 1.5                                              # no longer a point of S
+    tampered[0] *= 1.5  # no longer a point of S
     res = socp.contains_ball(g, 0.5 * q16, tampered, contact, angle)
     assert res.extra["contained"] is False and not res.extra["members"][0]
 
@@ -110,17 +129,25 @@ def fresh_solvers():
     socp.reset_solvers()
 
 
-@pytest.mark.parametrize("status", ["InsufficientProgress", "NumericalError", "MaxIterations", "AlmostSolved"])
-def test_solver_failures_are_reported_not_turned_into_numbers(monkeypatch, fresh_solvers, status: str) -> None:
+@pytest.mark.parametrize(
+    "status", ["InsufficientProgress", "NumericalError", "MaxIterations", "AlmostSolved"]
+)
+def test_solver_failures_are_reported_not_turned_into_numbers(
+    monkeypatch, fresh_solvers, status: str
+) -> None:
     import clarabel
 
     monkeypatch.setattr(clarabel, "DefaultSolver", failing_solver(status))
     g = sample_grasps(1, seed=1)[0]
-    for res in (socp.distance_to_wrench_set(g), socp.support_function(g, np.eye(6)[0]),
-                socp.ray_length(g, np.eye(6)[0]), socp.force_closure_margin(g),
-                socp.contains_wrench(g, np.zeros(6))):
+    for res in (
+        socp.distance_to_wrench_set(g),
+        socp.support_function(g, np.eye(6)[0]),
+        socp.ray_length(g, np.eye(6)[0]),
+        socp.force_closure_margin(g),
+        socp.contains_wrench(g, np.zeros(6)),
+    ):
         assert res.status == status and not res.optimal and res.value is None
-        assert res.attempts == (status,) * 3          # the first try and both retries
+        assert res.attempts == (status,) * 3  # the first try and both retries
     assert socp.force_closure_margin(g).extra["sign"] == "undecided"
     assert socp.contains_wrench(g, np.zeros(6)).extra["contained"] is None
 
@@ -134,12 +161,14 @@ def test_a_failed_first_attempt_is_retried_and_recorded(monkeypatch, fresh_solve
     def flaky(P, q, A, b, cones, settings):
         calls.append(settings.tol_gap_abs)
         if len(calls) == 1:
+
             class Once:
                 def update(self, **data) -> None:
                     pass
 
                 def solve(self):
                     return FakeSolution("InsufficientProgress", A.shape[1], A.shape[0])
+
             return Once()
         return real(P, q, A, b, cones, settings)
 

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from hypothesis import given
 
-from graspq_verify import InvalidGraspError, reject_unstable, sample_grasps, support_function, support_subgradient, upper_bound
+from graspq_verify import (
+    InvalidGraspError,
+    reject_unstable,
+    sample_grasps,
+    support_function,
+    support_subgradient,
+    upper_bound,
+)
 from graspq_verify.subgradient import REJECT_MARGIN
 
 from .strategies import pinch_grasps
@@ -107,8 +114,14 @@ def test_result_fields() -> None:
     assert reject_unstable(batch[0]).unstable.shape == (1,)
 
 
-@pytest.mark.parametrize("kwargs, field", [(dict(method="fast"), "method"), (dict(max_iter=0), "max_iter"),
-                                           (dict(max_iter=2.5), "max_iter")])
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(method="fast"), "method"),
+        (dict(max_iter=0), "max_iter"),
+        (dict(max_iter=2.5), "max_iter"),
+    ],
+)
 def test_bad_arguments(kwargs, field) -> None:
     with pytest.raises(InvalidGraspError, match=f"^{field}"):
         reject_unstable(sample_grasps(2), **kwargs)
@@ -126,7 +139,7 @@ def test_pinch_pairs_are_found_and_hold_the_origin(g) -> None:
     assert pinch_pairs(as_batch(g))[0]
     d = g.contacts[1] - g.contacts[0]
     F = np.zeros((g.m, 3))
-    F[0], F[1] = d, -d                                  # squeezing: contact 0 pushes towards contact 1
+    F[0], F[1] = d, -d  # squeezing: contact 0 pushes towards contact 1
     np.testing.assert_allclose(grasp_matrix(g) @ F.ravel(), 0.0, atol=1e-12)
     assert reject_unstable(g).q_lower[0] == 0.0
 

@@ -30,7 +30,9 @@ def test_whitened_support_function_is_h_at_B_u(g: Grasp, u: np.ndarray) -> None:
     r = np.linalg.norm(g.offsets, axis=1).max()
     scale = np.linalg.norm(bu) * (1 + g.mu) * (1 + r)
     assert abs(h_white[0] - h[0]) <= 1e-12 * scale + 1e-15
-    np.testing.assert_allclose(s_white[0], w.B[0].T @ s[0], atol=1e-12 * (1 + np.abs(s[0]).max()) * np.abs(w.B[0]).max())
+    np.testing.assert_allclose(
+        s_white[0], w.B[0].T @ s[0], atol=1e-12 * (1 + np.abs(s[0]).max()) * np.abs(w.B[0]).max()
+    )
 
 
 @given(grasps(m=3))
@@ -46,7 +48,7 @@ def test_whitened_frames_are_orthonormal(g: Grasp) -> None:
     spread = float(np.sum(rc * rc))
     J = spread * np.eye(3) - rc.T @ rc
     assume(np.linalg.eigvalsh(J)[0] >= 1e-3 * np.trace(J) and np.trace(J) > 0)
-    assume(SPREAD_RANGE[0] <= np.sqrt(spread / g.m) <= SPREAD_RANGE[1] and p @ p <= FAR ** 2 * spread)
+    assume(SPREAD_RANGE[0] <= np.sqrt(spread / g.m) <= SPREAD_RANGE[1] and p @ p <= FAR**2 * spread)
     _, _, white, w = _whitened(g)
     M = white[0].reshape(-1, 6)
     np.testing.assert_allclose(M.T @ M, np.eye(6), atol=1e-6)
@@ -73,8 +75,12 @@ def test_whitening_loses_no_rejection_at_any_scale() -> None:
         batch = GraspBatch(base.contacts * s, base.normals, base.mu, base.center_of_mass * s)
         whitened = reject_unstable(batch).unstable
         real = subgradient.whiten
-        subgradient.whiten = lambda frames, offsets: (frames, Whitening(np.broadcast_to(np.eye(6), (len(frames), 6, 6)),
-                                                                        np.full(len(frames), np.sqrt(6.0))))
+        subgradient.whiten = lambda frames, offsets: (
+            frames,
+            Whitening(
+                np.broadcast_to(np.eye(6), (len(frames), 6, 6)), np.full(len(frames), np.sqrt(6.0))
+            ),
+        )
         try:
             plain = reject_unstable(batch).unstable
         finally:
@@ -99,8 +105,14 @@ def test_degenerate_grasps_keep_the_identity() -> None:
     result = reject_unstable(batch)
     for k in np.flatnonzero(result.unstable):
         assert np.linalg.norm(result.witness[k]) <= 1 + 1e-12
-        assert frame_support(contact_frames(batch.offsets[k:k + 1], batch.normals[k:k + 1]), batch.mu[k:k + 1],
-                             result.witness[k:k + 1])[0][0] < 0
+        assert (
+            frame_support(
+                contact_frames(batch.offsets[k : k + 1], batch.normals[k : k + 1]),
+                batch.mu[k : k + 1],
+                result.witness[k : k + 1],
+            )[0][0]
+            < 0
+        )
 
 
 def test_whitening_shortens_the_search(monkeypatch) -> None:

@@ -6,7 +6,14 @@ import numpy as np
 import pytest
 from hypothesis import given
 
-from graspq_verify import Grasp, InvalidGraspError, grasp_matrix, sample_grasps, support_function, support_subgradient
+from graspq_verify import (
+    Grasp,
+    InvalidGraspError,
+    grasp_matrix,
+    sample_grasps,
+    support_function,
+    support_subgradient,
+)
 from graspq_verify.hull import polytope_wrenches
 
 from .strategies import directions, grasps
@@ -55,7 +62,9 @@ def test_batch_shapes() -> None:
 def test_support_function_is_positively_homogeneous() -> None:
     g = sample_grasps(1, seed=4)[0]
     u = np.random.default_rng(3).standard_normal((10, 6))
-    np.testing.assert_allclose(support_function(g, 3.5 * u), 3.5 * support_function(g, u), rtol=1e-12)
+    np.testing.assert_allclose(
+        support_function(g, 3.5 * u), 3.5 * support_function(g, u), rtol=1e-12
+    )
 
 
 def test_support_point_when_v_is_nearly_parallel_to_n() -> None:

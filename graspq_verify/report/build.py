@@ -42,7 +42,10 @@ class _Bars:
         if not self.enabled or total <= 0:
             return _Quiet()
         from tqdm import tqdm
-        return tqdm(total=total, desc=desc, unit="grasp", leave=False, dynamic_ncols=True, disable=None)
+
+        return tqdm(
+            total=total, desc=desc, unit="grasp", leave=False, dynamic_ncols=True, disable=None
+        )
 
 
 class _Quiet:
@@ -68,30 +71,56 @@ def environment(seed: int, profile: str, seconds: float, reused: int) -> dict:
                 break
     except OSError:
         pass
-    return {"profile": profile, "seed": seed, "wall_seconds": seconds, "reused_pieces": reused,
-            "finished": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"), "python": platform.python_version(),
-            "platform": platform.platform(), "cpu": cpu, "cores": os.cpu_count(), **versions}
+    return {
+        "profile": profile,
+        "seed": seed,
+        "wall_seconds": seconds,
+        "reused_pieces": reused,
+        "finished": datetime.now(timezone.utc).strftime("%Y-%m-%d %H:%M UTC"),
+        "python": platform.python_version(),
+        "platform": platform.platform(),
+        "cpu": cpu,
+        "cores": os.cpu_count(),
+        **versions,
+    }
 
 
 def _survey_summary(s: dict) -> dict:
     values = np.asarray(s["values"], dtype=float)
     decided = np.asarray(s["decided"], dtype=object)
-    return {"mu": s["mu"], "n": s["n"], "edges": s["edges"], "seconds": s["seconds"],
-            "stable": int(np.sum(values > 0)), "raw_positive": int(np.sum(s["raw_positive"])),
-            "pinch": int(np.sum(decided == "pinch")),
-            "raw_positive_or_pinch": int(np.sum(np.asarray(s["raw_positive"], dtype=bool) | (decided == "pinch"))),
-            "decided": {name: int(np.sum(decided == name)) for name in ex.DECIDED_BY}}
+    return {
+        "mu": s["mu"],
+        "n": s["n"],
+        "edges": s["edges"],
+        "seconds": s["seconds"],
+        "stable": int(np.sum(values > 0)),
+        "raw_positive": int(np.sum(s["raw_positive"])),
+        "pinch": int(np.sum(decided == "pinch")),
+        "raw_positive_or_pinch": int(
+            np.sum(np.asarray(s["raw_positive"], dtype=bool) | (decided == "pinch"))
+        ),
+        "decided": {name: int(np.sum(decided == name)) for name in ex.DECIDED_BY},
+    }
 
 
-def measure(profile: str = "quick", seed: int = 0, out: Optional[Path] = None, fresh: bool = False,
-            progress: bool = True) -> dict:
+def measure(
+    profile: str = "quick",
+    seed: int = 0,
+    out: Optional[Path] = None,
+    fresh: bool = False,
+    progress: bool = True,
+) -> dict:
     """Every measurement of the report (``experiments``), with resumable pieces under ``out/parts``."""
     if profile not in PROFILES:
         raise InvalidGraspError("profile", f"must be one of {sorted(PROFILES)}, got {profile!r}")
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
         raise InvalidGraspError("seed", f"must be a non-negative integer, got {seed!r}")
     p = PROFILES[profile]
-    store = Store(out, {"profile": p.to_dict(), "seed": int(seed), "version": metadata.version("graspq-verify")}, fresh)
+    store = Store(
+        out,
+        {"profile": p.to_dict(), "seed": int(seed), "version": metadata.version("graspq-verify")},
+        fresh,
+    )
     bars = _Bars(progress)
     data: dict = {}
 
@@ -105,26 +134,44 @@ def measure(profile: str = "quick", seed: int = 0, out: Optional[Path] = None, f
     surveys = {}
     for mu in (1.0, 0.2):
         n = p.survey if mu == 1.0 else p.survey_low_mu
-        surveys[mu] = stage(f"survey mu={mu:g}", n, lambda tick, mu=mu: ex.survey(store, p, seed, mu, tick))
+        surveys[mu] = stage(
+            f"survey mu={mu:g}", n, lambda tick, mu=mu: ex.survey(store, p, seed, mu, tick)
+        )
     data["survey"] = {f"{mu:g}": _survey_summary(s) for mu, s in surveys.items()}
-    data["timing"] = stage("timing mu=1", p.timing * len(p.edges), lambda t: ex.timing(store, p, seed, 1.0, t))
-    data["timing_low_mu"] = stage("timing mu=0.2", p.timing * len(p.edges), lambda t: ex.timing(store, p, seed, 0.2, t))
+    data["timing"] = stage(
+        "timing mu=1", p.timing * len(p.edges), lambda t: ex.timing(store, p, seed, 1.0, t)
+    )
+    data["timing_low_mu"] = stage(
+        "timing mu=0.2", p.timing * len(p.edges), lambda t: ex.timing(store, p, seed, 0.2, t)
+    )
     data["exact"] = stage("exact layer", p.exact, lambda t: ex.exact(store, p, seed, t))
     data["upper"] = stage("Algorithm 2", 0, lambda t: ex.upper_bounds(store, p, seed))
-    data["reference"] = stage(f"Q_{p.reference_edges}", 0,
-                              lambda t: ex.reference(store, p, seed, data["exact"]["rejected_minnorm"]))
-    data["rejection"] = stage("Fig. 7 on U'", 0, lambda t: ex.rejection(store, p, seed, surveys[1.0]))
+    data["reference"] = stage(
+        f"Q_{p.reference_edges}",
+        0,
+        lambda t: ex.reference(store, p, seed, data["exact"]["rejected_minnorm"]),
+    )
+    data["rejection"] = stage(
+        "Fig. 7 on U'", 0, lambda t: ex.rejection(store, p, seed, surveys[1.0])
+    )
     data["variants"] = stage("sampling variants", 0, lambda t: ex.variants(store, p, seed))
     data["fig3"] = ex.fig3(store)
     data["lemma35"] = ex.lemma35(store, p, seed)
     data["continuity"] = ex.continuity(store, p, seed)
-    data["lipschitz"] = stage("Theorem 3.6", 0, lambda t: ex.lipschitz(store, p, seed, data["exact"]))
+    data["lipschitz"] = stage(
+        "Theorem 3.6", 0, lambda t: ex.lipschitz(store, p, seed, data["exact"])
+    )
     data["reused_pieces"] = store.reused
     return data
 
 
-def build_report(profile: str = "quick", out: Union[str, Path, None] = None, seed: int = 0, fresh: bool = False,
-                 progress: bool = True) -> dict:
+def build_report(
+    profile: str = "quick",
+    out: Union[str, Path, None] = None,
+    seed: int = 0,
+    fresh: bool = False,
+    progress: bool = True,
+) -> dict:
     """Measure, check and write the report; returns what ``data.json`` holds.
 
     ``out`` defaults to ``reports/<profile>``.  The claims, comparisons and cross-checks are in
@@ -137,10 +184,17 @@ def build_report(profile: str = "quick", out: Union[str, Path, None] = None, see
     except OSError as exc:
         raise InvalidGraspError("out", f"cannot create {out}: {exc.strerror}") from None
     data = measure(profile, seed, out, fresh, progress)
-    result = {"claims": all_claims(data), "cross_check": cross_check(data), "comparisons": comparisons(data),
-              "breakdown": stable_breakdown(data), "rejection_breakdown": rejection_breakdown(data)}
+    result = {
+        "claims": all_claims(data),
+        "cross_check": cross_check(data),
+        "comparisons": comparisons(data),
+        "breakdown": stable_breakdown(data),
+        "rejection_breakdown": rejection_breakdown(data),
+    }
     result["figures"] = [{"file": f, "caption": c} for f, c in draw_all(data, out)]
-    result["environment"] = environment(int(seed), profile, time.perf_counter() - start, data["reused_pieces"])
+    result["environment"] = environment(
+        int(seed), profile, time.perf_counter() - start, data["reused_pieces"]
+    )
     result["data"] = _slim(data)
     blocks = document(result)
     (out / "report.md").write_text(markdown(blocks))
@@ -153,10 +207,20 @@ def _slim(data: dict) -> dict:
     """The data for ``data.json``: per-grasp arrays beyond the exact subset are left in ``parts/``."""
     slim = dict(data)
     n = len(data["exact"]["lower"])
-    slim["timing"] = {**data["timing"], "per_edges": {
-        l: {**r, "naive_values": r["naive_values"][:n]} for l, r in data["timing"]["per_edges"].items()}}
-    slim["timing_low_mu"] = {**data["timing_low_mu"], "per_edges": {
-        l: {k: v for k, v in r.items() if k != "naive_values"} for l, r in data["timing_low_mu"]["per_edges"].items()}}
+    slim["timing"] = {
+        **data["timing"],
+        "per_edges": {
+            l: {**r, "naive_values": r["naive_values"][:n]}
+            for l, r in data["timing"]["per_edges"].items()
+        },
+    }
+    slim["timing_low_mu"] = {
+        **data["timing_low_mu"],
+        "per_edges": {
+            l: {k: v for k, v in r.items() if k != "naive_values"}
+            for l, r in data["timing_low_mu"]["per_edges"].items()
+        },
+    }
     return slim
 
 
@@ -168,41 +232,73 @@ def document(result: dict) -> list:
     """The report's blocks (see ``render``), from the checked results only."""
     env, claims, comps = result["environment"], result["claims"], result["comparisons"]
     passed = sum(c["passed"] for c in claims)
-    fractions = [r for r in comps if r["kind"] in ("fraction", "value") and not r["verdict"].startswith("(")]
+    fractions = [
+        r for r in comps if r["kind"] in ("fraction", "value") and not r["verdict"].startswith("(")
+    ]
     agree = sum(r["verdict"] == "agrees" for r in fractions)
-    blocks: list = [("h1", TITLE),
-                    ("p", f"Profile {env['profile']}, seed {env['seed']}, finished {env['finished']} in "
-                          f"{env['wall_seconds']:.0f} s on {env['cores']} cores ({env['cpu']}). "
-                          f"{passed} of {len(claims)} claims pass; {agree} of {len(fractions)} published figures "
-                          "agree with ours within their sampling error."),
-                    ("h2", "Claims"),
-                    ("table", ["claim", "grasps", "worst slack", "passed"],
-                     [{"claim": c["claim"], "grasps": c["grasps"], "worst slack": _worst(c), "passed": c["passed"]}
-                      for c in claims])]
+    blocks: list = [
+        ("h1", TITLE),
+        (
+            "p",
+            f"Profile {env['profile']}, seed {env['seed']}, finished {env['finished']} in "
+            f"{env['wall_seconds']:.0f} s on {env['cores']} cores ({env['cpu']}). "
+            f"{passed} of {len(claims)} claims pass; {agree} of {len(fractions)} published figures "
+            "agree with ours within their sampling error.",
+        ),
+        ("h2", "Claims"),
+        (
+            "table",
+            ["claim", "grasps", "worst slack", "passed"],
+            [
+                {
+                    "claim": c["claim"],
+                    "grasps": c["grasps"],
+                    "worst slack": _worst(c),
+                    "passed": c["passed"],
+                }
+                for c in claims
+            ],
+        ),
+    ]
     for c in claims:
-        blocks += [("h3", f"{c['claim']} — {'passed' if c['passed'] else 'FAILED'}"),
-                   ("p", "Statement: " + c["statement"]), ("p", "How it was tested: " + c["method"]),
-                   ("table", ["inequality", "n", "worst_slack", "tolerance", "passed"], c["checks"])]
-    blocks += [("h2", "Published figures beside ours"),
-               ("p", "A fraction agrees when it is within 3 standard errors of the paper's (the spread of the "
-                     "difference if both samples had the paper's rate); a closed form when it rounds to the printed "
-                     "digits; speed-ups depend on the machine and are only compared."),
-               ("table", ["quantity", "paper", "ours", "se", "n", "verdict", "where"], comps)]
+        blocks += [
+            ("h3", f"{c['claim']} — {'passed' if c['passed'] else 'FAILED'}"),
+            ("p", "Statement: " + c["statement"]),
+            ("p", "How it was tested: " + c["method"]),
+            ("table", ["inequality", "n", "worst_slack", "tolerance", "passed"], c["checks"]),
+        ]
+    blocks += [
+        ("h2", "Published figures beside ours"),
+        (
+            "p",
+            "A fraction agrees when it is within 3 standard errors of the paper's (the spread of the "
+            "difference if both samples had the paper's rate); a closed form when it rounds to the printed "
+            "digits; speed-ups depend on the machine and are only compared.",
+        ),
+        ("table", ["quantity", "paper", "ours", "se", "n", "verdict", "where"], comps),
+    ]
     stable_row = next(r for r in comps if r["quantity"].startswith("stable under Q_20^-, mu = 1"))
     blocks += stable_section(result["breakdown"], stable_row)
     blocks += rejection_section(result["rejection_breakdown"])
-    blocks += [("h2", "Cross-check: Qhull, SOCP, subgradient and certified bracket"),
-               ("p", "Each row compares two independent methods on the same grasps; a violation breaks an inequality "
-                     "the paper proves, an allowed disagreement does not."),
-               ("table", ["comparison", "grasps", "agree", "violations", "note"], result["cross_check"])]
+    blocks += [
+        ("h2", "Cross-check: Qhull, SOCP, subgradient and certified bracket"),
+        (
+            "p",
+            "Each row compares two independent methods on the same grasps; a violation breaks an inequality "
+            "the paper proves, an allowed disagreement does not.",
+        ),
+        ("table", ["comparison", "grasps", "agree", "violations", "note"], result["cross_check"]),
+    ]
     blocks += [("h2", "Figures")]
     notes = figure_notes(result)
     for fig in result["figures"]:
         blocks.append(("img", fig["file"], fig["caption"]))
         if fig["file"] in notes:
             blocks.append(("p", notes[fig["file"]]))
-    blocks += [("h2", "Environment"),
-               ("table", ["item", "value"], [{"item": k, "value": v} for k, v in env.items()])]
+    blocks += [
+        ("h2", "Environment"),
+        ("table", ["item", "value"], [{"item": k, "value": v} for k, v in env.items()]),
+    ]
     return blocks
 
 
@@ -211,35 +307,56 @@ def stable_section(breakdown: dict, row: dict) -> list:
     ours, raw = breakdown["rows"][0], breakdown["rows"][1]
     with_raw = (ours["count"] + raw["count"]) / ours["n"]
     with_all = (ours["count"] + breakdown["raw_positive_or_pinch"]) / ours["n"]
-    text = (f"Ours: {100 * row['ours']:.2f}% ± {100 * row['se']:.2f}% of {row['n']} grasps have Q_20^- > 0 at mu = 1; "
-            f"the paper: {100 * row['paper']:.1f}% — {row['verdict']}. ")
+    text = (
+        f"Ours: {100 * row['ours']:.2f}% ± {100 * row['se']:.2f}% of {row['n']} grasps have Q_20^- > 0 at mu = 1; "
+        f"the paper: {100 * row['paper']:.1f}% — {row['verdict']}. "
+    )
     if row["verdict"] != "agrees":
-        text += (f"Counting Qhull's round-off positives as stable would give {100 * with_raw:.2f}%, and counting every "
-                 f"exact pinch (q = 0) as well {100 * with_all:.2f}%. ")
+        text += (
+            f"Counting Qhull's round-off positives as stable would give {100 * with_raw:.2f}%, and counting every "
+            f"exact pinch (q = 0) as well {100 * with_all:.2f}%. "
+        )
         best = min(breakdown["variants"], key=lambda v: v["z_vs_paper"])
         near = [v["sampling"] for v in breakdown["variants"] if v["z_vs_paper"] <= 2.0]
-        text += (f"Of the other readings of the sampling tried, the closest to the paper is \"{best['sampling']}\" "
-                 f"({100 * best['fraction']:.2f}% ± {100 * best['se']:.2f}%, {best['z_vs_paper']:.1f} standard errors "
-                 f"away); within 2 standard errors of it at {best['n']} grasps each: "
-                 + (", ".join(f'"{v}"' for v in near) if near else "none")
-                 + ". The claim is not reproduced as printed; the tables show what the difference is made of.")
-    return [("h2", "What the mu = 1 stable fraction is made of"), ("p", text),
-            ("table", ["part", "count", "n", "fraction", "se"], breakdown["rows"]),
-            ("table", ["sampling", "stable", "n", "fraction", "se", "z_vs_paper"], breakdown["variants"])]
+        text += (
+            f'Of the other readings of the sampling tried, the closest to the paper is "{best["sampling"]}" '
+            f"({100 * best['fraction']:.2f}% ± {100 * best['se']:.2f}%, {best['z_vs_paper']:.1f} standard errors "
+            f"away); within 2 standard errors of it at {best['n']} grasps each: "
+            + (", ".join(f'"{v}"' for v in near) if near else "none")
+            + ". The claim is not reproduced as printed; the tables show what the difference is made of."
+        )
+    return [
+        ("h2", "What the mu = 1 stable fraction is made of"),
+        ("p", text),
+        ("table", ["part", "count", "n", "fraction", "se"], breakdown["rows"]),
+        (
+            "table",
+            ["sampling", "stable", "n", "fraction", "se", "z_vs_paper"],
+            breakdown["variants"],
+        ),
+    ]
 
 
 def rejection_section(breakdown: dict) -> list:
     """What U' is made of, and how much of it any sound method may reject."""
     rows = breakdown["rows"]
     strict = rows[0]
-    text = (f"U' ({strict['n']} grasps with Q_20^- = 0) holds {100 * strict['fraction']:.2f}% grasps with q < -1e-6 "
-            "(SOCP distance). The rest have q >= -1e-6: pinches (q = 0), q > 0 with Q_20^- = 0, or q barely below "
-            "zero; those with q >= 0 may never be rejected, so a sound method rejects little more than the strict "
-            "share. The paper's 97% is "
-            + ("within that share." if breakdown["paper"] <= strict["fraction"] + 3 * strict["se"] else
-               "above that share on our sample."))
-    return [("h2", "What U' is made of (Fig. 7)"), ("p", text),
-            ("table", ["part", "count", "n", "fraction", "se"], rows)]
+    text = (
+        f"U' ({strict['n']} grasps with Q_20^- = 0) holds {100 * strict['fraction']:.2f}% grasps with q < -1e-6 "
+        "(SOCP distance). The rest have q >= -1e-6: pinches (q = 0), q > 0 with Q_20^- = 0, or q barely below "
+        "zero; those with q >= 0 may never be rejected, so a sound method rejects little more than the strict "
+        "share. The paper's 97% is "
+        + (
+            "within that share."
+            if breakdown["paper"] <= strict["fraction"] + 3 * strict["se"]
+            else "above that share on our sample."
+        )
+    )
+    return [
+        ("h2", "What U' is made of (Fig. 7)"),
+        ("p", text),
+        ("table", ["part", "count", "n", "fraction", "se"], rows),
+    ]
 
 
 def figure_notes(result: dict) -> dict:
@@ -250,36 +367,67 @@ def figure_notes(result: dict) -> dict:
     t = data["timing"]
     if "8" in t["per_edges"]:
         ours = 1e4 * t["per_edges"]["8"]["naive_s"] / t["n"]
-        notes["fig2a.png"] = (f"Paper: naive Q_8 takes about {PAPER['q8_seconds_uprime']['value']:g} s per 10 000 "
-                              f"grasps ({PAPER['q8_seconds_uprime']['where']}). Ours: {ours:.3g} s (thread pool).")
+        notes["fig2a.png"] = (
+            f"Paper: naive Q_8 takes about {PAPER['q8_seconds_uprime']['value']:g} s per 10 000 "
+            f"grasps ({PAPER['q8_seconds_uprime']['where']}). Ours: {ours:.3g} s (thread pool)."
+        )
     err = next(r for q, r in comps.items() if q.startswith("Err(2, 20)"))
-    notes["fig2b.png"] = f"Paper: Err(2, 20) = {err['paper']}. Ours: {err['ours']:.4f} ({err['verdict']})."
+    notes["fig2b.png"] = (
+        f"Paper: Err(2, 20) = {err['paper']}. Ours: {err['ours']:.4f} ({err['verdict']})."
+    )
     f3 = data["fig3"]
     limits = ", ".join(f"theta = {k}: {np.mean(v):.5f}" for k, v in f3["limits"].items())
-    notes["fig3.png"] = ("Paper: the limit of Q_3 as eps -> 0 depends on theta. Ours: " + limits
-                         + f"; at eps = 0: {f3['at_pole']:.5f}.")
+    notes["fig3.png"] = (
+        "Paper: the limit of Q_3 as eps -> 0 depends on theta. Ours: "
+        + limits
+        + f"; at eps = 0: {f3['at_pole']:.5f}."
+    )
     series = error_series(data)
-    if series["lower"] and series["upper"] and series["lower"][-1][1].size and series["upper"][-1][1].size:
+    if (
+        series["lower"]
+        and series["upper"]
+        and series["lower"][-1][1].size
+        and series["upper"][-1][1].size
+    ):
         low, up = series["lower"][-1][1], series["upper"][-1][1]
         l_max, m_max = series["edges"][-1], series["restarts"][-1]
-        notes["fig5.png"] = ("Paper: Q_l^- and Q^+ converge quickly towards Q (no values printed; its reference is "
-                             f"Q_40^-, ours the certified Q). Ours: mean Q_{l_max}^- - Q = {low.mean():.3g}, "
-                             f"mean Q^+ - Q = {up.mean():.3g} at M = {m_max}.")
-        notes["fig6.png"] = (f"Paper: worst-case errors shrink with l and M (no values printed). Ours: worst "
-                             f"Q_{l_max}^- - Q = {low.min():.3g}; worst Q^+ - Q = {up.max():.3g} at M = {m_max}.")
+        notes["fig5.png"] = (
+            "Paper: Q_l^- and Q^+ converge quickly towards Q (no values printed; its reference is "
+            f"Q_40^-, ours the certified Q). Ours: mean Q_{l_max}^- - Q = {low.mean():.3g}, "
+            f"mean Q^+ - Q = {up.mean():.3g} at M = {m_max}."
+        )
+        notes["fig6.png"] = (
+            f"Paper: worst-case errors shrink with l and M (no values printed). Ours: worst "
+            f"Q_{l_max}^- - Q = {low.min():.3g}; worst Q^+ - Q = {up.max():.3g} at M = {m_max}."
+        )
     rej = [r for q, r in comps.items() if q.startswith("U' rejected") or "vs naive Q_8 on U'" in q]
-    notes["fig7.png"] = "; ".join(f"{r['quantity']}: paper {r['paper']:g}, ours {r['ours']:.3g} ({r['verdict']})"
-                                  for r in rej) + "."
+    notes["fig7.png"] = (
+        "; ".join(
+            f"{r['quantity']}: paper {r['paper']:g}, ours {r['ours']:.3g} ({r['verdict']})"
+            for r in rej
+        )
+        + "."
+    )
     up1 = speedups(data["timing"])
-    notes["fig9.png"] = (f"Paper: about {PAPER['speedup_mu1']['value']:g}x for l >= 8. Ours: "
-                         + ", ".join(f"l = {l}: {v:.1f}x" for l, v in sorted(up1.items())) + ".")
+    notes["fig9.png"] = (
+        f"Paper: about {PAPER['speedup_mu1']['value']:g}x for l >= 8. Ours: "
+        + ", ".join(f"l = {l}: {v:.1f}x" for l, v in sorted(up1.items()))
+        + "."
+    )
     low = data["timing_low_mu"]
     up02 = speedups(low)
     quoted = PAPER["pipeline_mu02_seconds"]["value"]
-    notes["fig10.png"] = ("Paper: 15x (Q_3), 241x (Q_8), 600x (Q_20); pipeline "
-                          + ", ".join(f"Q_{l} {s:g} s" for l, s in quoted.items()) + " per 10 000 grasps. Ours: "
-                          + ", ".join(f"l = {l}: {up02[l]:.0f}x, "
-                                      f"{1e4 * low['per_edges'][str(l)]['pipeline_s'] / low['n']:.3g} s"
-                                      for l in sorted(up02) if l in quoted) + ".")
+    notes["fig10.png"] = (
+        "Paper: 15x (Q_3), 241x (Q_8), 600x (Q_20); pipeline "
+        + ", ".join(f"Q_{l} {s:g} s" for l, s in quoted.items())
+        + " per 10 000 grasps. Ours: "
+        + ", ".join(
+            f"l = {l}: {up02[l]:.0f}x, "
+            f"{1e4 * low['per_edges'][str(l)]['pipeline_s'] / low['n']:.3g} s"
+            for l in sorted(up02)
+            if l in quoted
+        )
+        + "."
+    )
     notes["fig8.png"] = notes["fig10.png"]
     return notes

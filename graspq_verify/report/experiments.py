@@ -44,7 +44,7 @@ def _seconds(fn: Callable[[], object]) -> tuple:
 
 def survey_batch(profile: Profile, seed: int, mu: float) -> GraspBatch:
     """The survey's grasps: the same contacts and normals for every ``mu`` (as in the paper's Fig. 8)."""
-    n = max(profile.survey, profile.survey_low_mu, profile.timing)    # one draw, whatever the mu
+    n = max(profile.survey, profile.survey_low_mu, profile.timing)  # one draw, whatever the mu
     return sample_grasps(n, mu=mu, seed=seed)
 
 
@@ -61,13 +61,20 @@ def survey(store: Store, profile: Profile, seed: int, mu: float, tick: Tick = No
         sub = batch.subset(np.arange(a, b))
         result, seconds = _seconds(lambda: evaluate(sub, SURVEY_EDGES, progress=tick))
         raw_positive = np.zeros(len(sub), dtype=bool)
-        candidates = np.flatnonzero((result.values == 0) & np.isin(result.decided_by, ("pinch", "qhull")))
+        candidates = np.flatnonzero(
+            (result.values == 0) & np.isin(result.decided_by, ("pinch", "qhull"))
+        )
         if candidates.size:
-            raw = facet_margins(polytope_wrenches(sub.subset(candidates), SURVEY_EDGES), signed=True,
-                                roundoff=False).value
+            raw = facet_margins(
+                polytope_wrenches(sub.subset(candidates), SURVEY_EDGES), signed=True, roundoff=False
+            ).value
             raw_positive[candidates] = raw > 0
-        return {"values": result.values, "decided": result.decided_by.astype(str), "raw_positive": raw_positive,
-                "seconds": seconds}
+        return {
+            "values": result.values,
+            "decided": result.decided_by.astype(str),
+            "raw_positive": raw_positive,
+            "seconds": seconds,
+        }
 
     out = store.chunks(f"survey-mu{mu:g}", n, profile.chunk, chunk)
     out.update(mu=mu, n=n, edges=SURVEY_EDGES)
@@ -84,10 +91,13 @@ def timing(store: Store, profile: Profile, seed: int, mu: float, tick: Tick = No
         for l in profile.edges:
             naive = evaluate(sub, l, method="naive", progress=tick)
             fast = evaluate(sub, l)
-            rows[str(l)] = {"naive_values": naive.values, "naive_s": naive.timings["total"],
-                            "pipeline_s": fast.timings["total"],
-                            "unequal": int(np.sum(naive.values != fast.values)),
-                            **{name: fast.counts.get(name, 0) for name in DECIDED_BY}}
+            rows[str(l)] = {
+                "naive_values": naive.values,
+                "naive_s": naive.timings["total"],
+                "pipeline_s": fast.timings["total"],
+                "unequal": int(np.sum(naive.values != fast.values)),
+                **{name: fast.counts.get(name, 0) for name in DECIDED_BY},
+            }
         return rows
 
     out = store.chunks(f"timing-mu{mu:g}", profile.timing, profile.chunk, chunk)
@@ -106,17 +116,30 @@ def exact(store: Store, profile: Profile, seed: int, tick: Tick = None) -> dict:
         margin, sign, distance = [], [], []
         for g in sub:
             br, s = _seconds(lambda: exact_bracket(g))
-            lower.append(br.lower), upper.append(br.upper), converged.append(br.converged), seconds.append(s)
+            (
+                lower.append(br.lower),
+                upper.append(br.upper),
+                converged.append(br.converged),
+                seconds.append(s),
+            )
             fc = socp.force_closure_margin(g)
             margin.append(fc.value), sign.append(fc.extra.get("sign", "undecided"))
             distance.append(socp.distance_to_wrench_set(g).value)
             if tick is not None:
                 tick(1)
-        return {"lower": lower, "upper": upper, "converged": converged, "bracket_s": seconds,
-                "margin": margin, "sign": sign, "distance": distance, "radius": contact_radius(sub),
-                "outer8": quality_outer(sub, 8),
-                "rejected_minnorm": reject_unstable(sub).unstable,
-                "rejected_paper": reject_unstable(sub, 400, method="paper").unstable}
+        return {
+            "lower": lower,
+            "upper": upper,
+            "converged": converged,
+            "bracket_s": seconds,
+            "margin": margin,
+            "sign": sign,
+            "distance": distance,
+            "radius": contact_radius(sub),
+            "outer8": quality_outer(sub, 8),
+            "rejected_minnorm": reject_unstable(sub).unstable,
+            "rejected_paper": reject_unstable(sub, 400, method="paper").unstable,
+        }
 
     out = store.chunks("exact", profile.exact, profile.chunk, chunk)
     out["n"] = profile.exact
@@ -128,9 +151,13 @@ def upper_bounds(store: Store, profile: Profile, seed: int) -> dict:
     batch = survey_batch(profile, seed, 1.0).subset(np.arange(profile.upper))
     rows = {}
     for m in profile.restarts:
+
         def chunk(a: int, b: int, m: int = m) -> dict:
-            result, s = _seconds(lambda: upper_bound(batch.subset(np.arange(a, b)), m, profile.iters, seed))
+            result, s = _seconds(
+                lambda: upper_bound(batch.subset(np.arange(a, b)), m, profile.iters, seed)
+            )
             return {"q_upper": result.q_upper, "seconds": s}
+
         rows[str(m)] = store.chunks(f"upper-M{m}", profile.upper, min(profile.chunk, 1000), chunk)
     return {"n": profile.upper, "iters": profile.iters, "per_restarts": rows}
 
@@ -141,13 +168,15 @@ def reference(store: Store, profile: Profile, seed: int, rejected: np.ndarray) -
     Grasps with a witness have ``Q_l^- = 0`` for every ``l`` (Lemma 3.7), so the reference
     is computed only where it can be positive.
     """
-    index = np.flatnonzero(~np.asarray(rejected, dtype=bool))[:profile.reference]
+    index = np.flatnonzero(~np.asarray(rejected, dtype=bool))[: profile.reference]
     if not index.size:
         return {"values": [], "seconds": 0.0, "index": index, "edges": profile.reference_edges}
     batch = survey_batch(profile, seed, 1.0).subset(index)
 
     def chunk(a: int, b: int) -> dict:
-        values, s = _seconds(lambda: quality_lower(batch.subset(np.arange(a, b)), profile.reference_edges))
+        values, s = _seconds(
+            lambda: quality_lower(batch.subset(np.arange(a, b)), profile.reference_edges)
+        )
         return {"values": values, "seconds": s}
 
     out = store.chunks(f"reference-l{profile.reference_edges}", len(index), profile.chunk, chunk)
@@ -159,24 +188,39 @@ def rejection(store: Store, profile: Profile, seed: int, survey1: dict) -> dict:
     """Fig. 7 on U' (survey grasps with ``Q_20^- = 0``): fraction rejected and seconds per ``N`` and method,
     the exact distance of each grasp (to count the strictly unstable ones), and naive ``Q_8^-`` on U'."""
     values = np.asarray(survey1["values"], dtype=float)
-    index = np.flatnonzero(values == 0)[:profile.rejection]
+    index = np.flatnonzero(values == 0)[: profile.rejection]
     batch = survey_batch(profile, seed, 1.0).subset(index)
 
     def distances(a: int, b: int) -> dict:
-        return {"distance": [socp.distance_to_wrench_set(g).value for g in batch.subset(np.arange(a, b))]}
+        return {
+            "distance": [
+                socp.distance_to_wrench_set(g).value for g in batch.subset(np.arange(a, b))
+            ]
+        }
 
-    dist = np.array(store.chunks("uprime-distance", len(index), profile.chunk, distances)["distance"], dtype=float)
+    dist = np.array(
+        store.chunks("uprime-distance", len(index), profile.chunk, distances)["distance"],
+        dtype=float,
+    )
     strict = dist > STRICT
     curves = {}
     for method in ("paper", "minnorm"):
+
         def run(method: str = method) -> dict:
             rows = []
             for n_iter in profile.rejection_iters:
                 res, s = _seconds(lambda: reject_unstable(batch, n_iter, method=method))
-                rows.append({"N": n_iter, "seconds": s, "rejected": int(res.unstable.sum()),
-                             "rejected_strict": int(np.sum(res.unstable & strict)),
-                             "rejected_not_separated": int(np.sum(res.unstable & ~(dist > 0)))})
+                rows.append(
+                    {
+                        "N": n_iter,
+                        "seconds": s,
+                        "rejected": int(res.unstable.sum()),
+                        "rejected_strict": int(np.sum(res.unstable & strict)),
+                        "rejected_not_separated": int(np.sum(res.unstable & ~(dist > 0))),
+                    }
+                )
             return {"rows": rows}
+
         curves[method] = store.piece(f"rejection-{method}", run)["rows"]
     sample = batch.subset(np.arange(min(len(index), profile.timing)))
 
@@ -184,8 +228,13 @@ def rejection(store: Store, profile: Profile, seed: int, survey1: dict) -> dict:
         _, s = _seconds(lambda: quality_lower(sample, 8))
         return {"grasps": len(sample), "seconds": s}
 
-    return {"n": int(len(index)), "strict": int(strict.sum()), "unsolved": int(np.isnan(dist).sum()),
-            "curves": curves, "naive_q8": store.piece("uprime-naive-q8", naive)}
+    return {
+        "n": int(len(index)),
+        "strict": int(strict.sum()),
+        "unsolved": int(np.isnan(dist).sum()),
+        "curves": curves,
+        "naive_q8": store.piece("uprime-naive-q8", naive),
+    }
 
 
 def _inward(rng: np.random.Generator, n: int) -> GraspBatch:
@@ -197,13 +246,18 @@ def _inward(rng: np.random.Generator, n: int) -> GraspBatch:
 
 #: Other readings of "uniform grasps with ||c_i|| <= 2" that an implementation might have used.
 VARIANTS = {
-    "D(2) as specified (contacts uniform in the ball)": lambda rng, n: sample_grasps(n, seed=int(rng.integers(2**31))),
+    "D(2) as specified (contacts uniform in the ball)": lambda rng, n: sample_grasps(
+        n, seed=int(rng.integers(2**31))
+    ),
     "radius uniform in [0, 2] (not volume-uniform)": lambda rng, n: GraspBatch(
-        unit_vectors(rng, (n, 3)) * 2.0 * rng.random((n, 3, 1)), unit_vectors(rng, (n, 3)), 1.0),
+        unit_vectors(rng, (n, 3)) * 2.0 * rng.random((n, 3, 1)), unit_vectors(rng, (n, 3)), 1.0
+    ),
     "contacts on the sphere of radius 2": lambda rng, n: GraspBatch(
-        2.0 * unit_vectors(rng, (n, 3)), unit_vectors(rng, (n, 3)), 1.0),
+        2.0 * unit_vectors(rng, (n, 3)), unit_vectors(rng, (n, 3)), 1.0
+    ),
     "contacts uniform in the cube [-2, 2]^3": lambda rng, n: GraspBatch(
-        rng.uniform(-2, 2, (n, 3, 3)), unit_vectors(rng, (n, 3)), 1.0),
+        rng.uniform(-2, 2, (n, 3, 3)), unit_vectors(rng, (n, 3)), 1.0
+    ),
     "normals flipped to point towards the centre": _inward,
 }
 
@@ -212,28 +266,45 @@ def variants(store: Store, profile: Profile, seed: int) -> dict:
     """Fraction with ``Q_20^- > 0`` (mu = 1) under each sampling variant, ``profile.variants`` grasps each."""
     out = {}
     for k, (name, draw) in enumerate(VARIANTS.items()):
+
         def run(k: int = k, draw=draw) -> dict:
             batch = draw(np.random.default_rng([seed, 7, k]), profile.variants)
-            return {"stable": int(np.sum(evaluate(batch, SURVEY_EDGES).values > 0)), "n": profile.variants}
+            return {
+                "stable": int(np.sum(evaluate(batch, SURVEY_EDGES).values > 0)),
+                "n": profile.variants,
+            }
+
         out[name] = store.piece(f"variant-{k}", run)
     return out
 
 
 def fig3(store: Store) -> dict:
     """Fig. 3: ``Q_3(g(eps, theta))`` for ``eps`` in [-0.01, 0.01] and three approach angles, and at ``eps = 0``."""
+
     def run() -> dict:
         eps = np.linspace(-0.01, 0.01, 201)
         thetas = {"-3pi/4": -3 * np.pi / 4, "pi/2": np.pi / 2, "3pi/4": 3 * np.pi / 4}
-        curves = {name: [quality_lower(fig3_grasp(e, t), 3) for e in eps] for name, t in thetas.items()}
+        curves = {
+            name: [quality_lower(fig3_grasp(e, t), 3) for e in eps] for name, t in thetas.items()
+        }
         close = (1e-6, 1e-7, 1e-8, -1e-8, -1e-7, -1e-6)
-        limits = {name: [quality_lower(fig3_grasp(e, t), 3) for e in close] for name, t in thetas.items()}
-        return {"eps": eps, "curves": curves, "near_zero": list(close), "limits": limits,
-                "at_pole": quality_lower(fig3_grasp(0.0, 0.0), 3)}
+        limits = {
+            name: [quality_lower(fig3_grasp(e, t), 3) for e in close] for name, t in thetas.items()
+        }
+        return {
+            "eps": eps,
+            "curves": curves,
+            "near_zero": list(close),
+            "limits": limits,
+            "at_pole": quality_lower(fig3_grasp(0.0, 0.0), 3),
+        }
+
     return store.piece("fig3", run)
 
 
 def lemma35(store: Store, profile: Profile, seed: int) -> dict:
     """Lemma 3.5: the closed form against the maximum over sampled circle points and against the SOCP."""
+
     def run() -> dict:
         rng = np.random.default_rng([seed, 35])
         batch = sample_grasps(profile.directions, mu=1.0, seed=seed + 35)
@@ -242,33 +313,46 @@ def lemma35(store: Store, profile: Profile, seed: int) -> dict:
         h = support_function(batch, u)
         angles = 2 * np.pi * np.arange(CIRCLE_SAMPLES) / CIRCLE_SAMPLES
         ring = np.stack([np.cos(angles), np.sin(angles), np.ones_like(angles)], axis=-1)
-        ring[:, :2] *= batch.mu[0]                                     # the survey draws share mu = 1
-        forces = np.einsum("nmij,kj->nmki", rotation_to_normal(batch.normals), ring)   # points of C(n_i)
-        v = adjoint(batch.offsets, u[:, None, :])[:, 0]                    # (n, m, 3): v_i = a + b x (c_i - z)
+        ring[:, :2] *= batch.mu[0]  # the survey draws share mu = 1
+        forces = np.einsum(
+            "nmij,kj->nmki", rotation_to_normal(batch.normals), ring
+        )  # points of C(n_i)
+        v = adjoint(batch.offsets, u[:, None, :])[:, 0]  # (n, m, 3): v_i = a + b x (c_i - z)
         sampled = np.einsum("nmki,nmi->nmk", forces, v).max(axis=(1, 2))
         tangential = np.linalg.norm(np.cross(batch.normals, v), axis=-1)
         sag = (batch.mu[:, None] * tangential * (1 - np.cos(np.pi / CIRCLE_SAMPLES))).max(axis=1)
         k = min(profile.directions, 200)
         exact_values = [socp.support_function(batch[i], u[i]).value for i in range(k)]
-        return {"n": profile.directions, "closed_minus_sampled": h - sampled, "sag": sag,
-                "socp_n": k, "socp_diff": np.abs(np.array(exact_values, dtype=float) - h[:k])}
+        return {
+            "n": profile.directions,
+            "closed_minus_sampled": h - sampled,
+            "sag": sag,
+            "socp_n": k,
+            "socp_diff": np.abs(np.array(exact_values, dtype=float) - h[:k]),
+        }
+
     return store.piece("lemma35", run)
 
 
 def continuity(store: Store, profile: Profile, seed: int) -> dict:
     """Lemma 3.4 and Theorem 3.3: the edge assignment ``R(n)`` away from and at the south pole ``-e3``."""
+
     def run() -> dict:
         rng = np.random.default_rng([seed, 34])
         k = profile.directions
         z = rng.uniform(-0.9, 1.0, k)
         phi = rng.uniform(0, 2 * np.pi, k)
-        n = np.stack([np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], axis=-1)
+        n = np.stack(
+            [np.sqrt(1 - z * z) * np.cos(phi), np.sqrt(1 - z * z) * np.sin(phi), z], axis=-1
+        )
         tangent = np.cross(n, unit_vectors(rng, (k,)))
         tangent /= np.linalg.norm(tangent, axis=1, keepdims=True)
 
         def quotient(s: float) -> np.ndarray:
             moved = np.cos(s) * n + np.sin(s) * tangent
-            return np.linalg.norm(rotation_to_normal(moved) - rotation_to_normal(n), axis=(1, 2)) / s
+            return (
+                np.linalg.norm(rotation_to_normal(moved) - rotation_to_normal(n), axis=(1, 2)) / s
+            )
 
         q1, q2 = quotient(1e-5), quotient(1e-7)
         # Approaching -e3 along two directions theta: the first edge of the cone (mu = 1) jumps.
@@ -283,8 +367,16 @@ def continuity(store: Store, profile: Profile, seed: int) -> dict:
         moves = [float(np.linalg.norm(edge(e, t1) - edge(e / 10, t1))) for e in eps]
         first = np.array([np.cos(edge_angles(3)[0]), np.sin(edge_angles(3)[0]), 1.0])
         predicted = float(np.linalg.norm((_pole_limit(t1) - _pole_limit(t2)) @ first))
-        return {"n": k, "quotient_rel_diff": np.abs(q1 - q2) / np.maximum(q1, 1e-3), "eps": eps, "theta": [t1, t2],
-                "edge_jump": jumps, "edge_move": moves, "predicted_jump": predicted}
+        return {
+            "n": k,
+            "quotient_rel_diff": np.abs(q1 - q2) / np.maximum(q1, 1e-3),
+            "eps": eps,
+            "theta": [t1, t2],
+            "edge_jump": jumps,
+            "edge_move": moves,
+            "predicted_jump": predicted,
+        }
+
     return store.piece("continuity", run)
 
 
@@ -308,17 +400,30 @@ def lipschitz(store: Store, profile: Profile, seed: int, exact_data: dict) -> di
             h = perturb(g, steps[k % len(steps)], rng)
             b = exact_bracket(h)
             lo, up = exact_data["lower"][k], exact_data["upper"][k]
-            rows.append({"d": grasp_distance(g, h),
-                         "L": lipschitz_constant(max(contact_radius(g), contact_radius(h)), g.mu),
-                         "gap": max(up - b.lower, b.upper - lo),
-                         "converged": bool(exact_data["converged"][k] and b.converged)})
+            rows.append(
+                {
+                    "d": grasp_distance(g, h),
+                    "L": lipschitz_constant(max(contact_radius(g), contact_radius(h)), g.mu),
+                    "gap": max(up - b.lower, b.upper - lo),
+                    "converged": bool(exact_data["converged"][k] and b.converged),
+                }
+            )
         shift = rng.uniform(-3, 3, (len(batch), 3))
-        moved = GraspBatch(batch.contacts + shift[:, None, :], batch.normals, batch.mu, batch.center_of_mass + shift)
+        moved = GraspBatch(
+            batch.contacts + shift[:, None, :],
+            batch.normals,
+            batch.mu,
+            batch.center_of_mass + shift,
+        )
         u = rng.standard_normal((len(batch), 6))
-        translation = {"n": len(batch),
-                       "q8_diff": float(np.max(np.abs(quality_lower(moved, 8) - quality_lower(batch, 8)))),
-                       "h_diff": float(np.max(np.abs(support_function(moved, u) - support_function(batch, u))))}
-        stable = [k for k in range(len(batch)) if exact_data["lower"][k] > 1e-6][:profile.pairs]
+        translation = {
+            "n": len(batch),
+            "q8_diff": float(np.max(np.abs(quality_lower(moved, 8) - quality_lower(batch, 8)))),
+            "h_diff": float(
+                np.max(np.abs(support_function(moved, u) - support_function(batch, u)))
+            ),
+        }
+        stable = [k for k in range(len(batch)) if exact_data["lower"][k] > 1e-6][: profile.pairs]
         forward = {"grasps": 0, "neighbours": 0, "kept_positive": 0, "unverified": 0}
         for k in stable:
             cert = certify(batch[k])
@@ -333,6 +438,9 @@ def lipschitz(store: Store, profile: Profile, seed: int, exact_data: dict) -> di
                     step *= 0.9 * cert.certified_radius / grasp_distance(batch[k], h)
                     h = perturb(batch[k], step, rng)
                 forward["neighbours"] += 1
-                forward["kept_positive"] += socp.force_closure_margin(h).extra.get("sign") == "positive"
+                forward["kept_positive"] += (
+                    socp.force_closure_margin(h).extra.get("sign") == "positive"
+                )
         return {"pairs": rows, "translation": translation, "forward": forward}
+
     return store.piece("lipschitz", run)

@@ -47,8 +47,11 @@ def fig1(data: dict, out: Path) -> tuple:
             ax.set_title(f"{'circle' if l is None else f'l = {l}'}, mu = {mu:g}", fontsize=9)
             ax.set_xlim(-1, 1), ax.set_ylim(-1, 1), ax.set_zlim(0, 1)
             ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
-    return _save(fig, out, "fig1.png"), "Fig. 1: the friction cone F(0, 0, 1) and its uniform l-edge approximations " \
-                                        "(edges from friction_edges)."
+    return (
+        _save(fig, out, "fig1.png"),
+        "Fig. 1: the friction cone F(0, 0, 1) and its uniform l-edge approximations "
+        "(edges from friction_edges).",
+    )
 
 
 def fig2a(data: dict, out: Path) -> tuple:
@@ -60,7 +63,9 @@ def fig2a(data: dict, out: Path) -> tuple:
     ax.semilogy(edges, naive, "o-", label="naive Q_l^- (Qhull, thread pool)")
     ax.set_xlabel("edges l"), ax.set_ylabel("seconds per 10 000 grasps"), ax.legend(fontsize=8)
     ax.set_title("Fig. 2(a): time of Q_l^-, mu = 1", fontsize=10)
-    return _save(fig, out, "fig2a.png"), f"Fig. 2(a): time of naive Q_l^- on {t['n']} grasps of D(2), scaled to 10 000."
+    return _save(
+        fig, out, "fig2a.png"
+    ), f"Fig. 2(a): time of naive Q_l^- on {t['n']} grasps of D(2), scaled to 10 000."
 
 
 def fig2b(data: dict, out: Path) -> tuple:
@@ -68,17 +73,24 @@ def fig2b(data: dict, out: Path) -> tuple:
     q = naive_values(data["timing"], len(ex["lower"]))
     l = np.arange(3, 41)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    ax.semilogy(l, [error_bound(2.0, k, 1.0) for k in l], "-",
-                label="Err(2, l) bound (Lemma 3.2)")
+    ax.semilogy(l, [error_bound(2.0, k, 1.0) for k in l], "-", label="Err(2, l) bound (Lemma 3.2)")
     edges = sorted(q)
     worst = [float(np.max(ex["Q_upper"] - q[k])) for k in edges]
-    ax.semilogy(edges, np.maximum(worst, 1e-12), "s", label="worst observed Q - Q_l^- (certified Q)")
+    ax.semilogy(
+        edges, np.maximum(worst, 1e-12), "s", label="worst observed Q - Q_l^- (certified Q)"
+    )
     ax.axhline(PAPER["err_2_20"]["value"], color="gray", ls=":", lw=0.8)
-    ax.annotate("paper: Err(2, 20) = 0.037", (20, PAPER["err_2_20"]["value"]), fontsize=7,
-                xytext=(22, PAPER["err_2_20"]["value"] * 1.6))
+    ax.annotate(
+        "paper: Err(2, 20) = 0.037",
+        (20, PAPER["err_2_20"]["value"]),
+        fontsize=7,
+        xytext=(22, PAPER["err_2_20"]["value"] * 1.6),
+    )
     ax.set_xlabel("edges l"), ax.set_ylabel("error"), ax.legend(fontsize=8)
     ax.set_title("Fig. 2(b): error bound, mu = 1, r = 2", fontsize=10)
-    return _save(fig, out, "fig2b.png"), "Fig. 2(b): the bound Err(2, l) and the worst error measured on the exact subset."
+    return _save(
+        fig, out, "fig2b.png"
+    ), "Fig. 2(b): the bound Err(2, l) and the worst error measured on the exact subset."
 
 
 def fig3(data: dict, out: Path) -> tuple:
@@ -91,7 +103,9 @@ def fig3(data: dict, out: Path) -> tuple:
     ax.plot([0], [f["at_pole"]], "ko", ms=4, label="eps = 0")
     ax.set_xlabel("eps"), ax.set_ylabel("Q_3(g(eps, theta))"), ax.legend(fontsize=8)
     ax.set_title("Fig. 3: discontinuity of Q_3 at the pole", fontsize=10)
-    return _save(fig, out, "fig3.png"), "Fig. 3: Q_3 of the paper's three-contact grasp as c_3 passes the north pole."
+    return _save(
+        fig, out, "fig3.png"
+    ), "Fig. 3: Q_3 of the paper's three-contact grasp as c_3 passes the north pole."
 
 
 def error_series(data: dict) -> dict:
@@ -101,42 +115,76 @@ def error_series(data: dict) -> dict:
     q_true = np.maximum(0.5 * (ex["lower"] + ex["upper"]), 0.0)
     q = naive_values(data["timing"], len(ok))
     t = data["timing"]
-    lower = [(1e4 * t["per_edges"][str(l)]["naive_s"] / t["n"], q[l][ok] - q_true[ok]) for l in sorted(q)]
+    lower = [
+        (1e4 * t["per_edges"][str(l)]["naive_s"] / t["n"], q[l][ok] - q_true[ok]) for l in sorted(q)
+    ]
     up = data["upper"]
     k = up["n"]
-    upper = [(1e4 * r["seconds"] / k, np.maximum(np.asarray(r["q_upper"], float), 0)[ok[:k]] - q_true[:k][ok[:k]])
-             for m, r in sorted(up["per_restarts"].items(), key=lambda kv: int(kv[0]))]
-    return {"lower": lower, "upper": upper, "edges": sorted(q),
-            "restarts": sorted(int(m) for m in up["per_restarts"])}
+    upper = [
+        (
+            1e4 * r["seconds"] / k,
+            np.maximum(np.asarray(r["q_upper"], float), 0)[ok[:k]] - q_true[:k][ok[:k]],
+        )
+        for m, r in sorted(up["per_restarts"].items(), key=lambda kv: int(kv[0]))
+    ]
+    return {
+        "lower": lower,
+        "upper": upper,
+        "edges": sorted(q),
+        "restarts": sorted(int(m) for m in up["per_restarts"]),
+    }
 
 
 def fig5(data: dict, out: Path) -> tuple:
     e = error_series(data)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    for key, color, label in (("lower", "tab:red", "Q_l^- - Q, l = {}".format(e["edges"])),
-                              ("upper", "tab:blue", "Q^+ - Q, M = {}".format(e["restarts"]))):
+    for key, color, label in (
+        ("lower", "tab:red", "Q_l^- - Q, l = {}".format(e["edges"])),
+        ("upper", "tab:blue", "Q^+ - Q, M = {}".format(e["restarts"])),
+    ):
         x = [s for s, _ in e[key]]
         mean = [float(d.mean()) if d.size else np.nan for _, d in e[key]]
         std = [float(d.std()) if d.size else np.nan for _, d in e[key]]
         ax.errorbar(x, mean, yerr=std, fmt="o-", color=color, ms=3, capsize=2, label=label)
     ax.axhline(0, color="gray", lw=0.6)
-    ax.set_xscale("log"), ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("mean error (± std)")
+    (
+        ax.set_xscale("log"),
+        ax.set_xlabel("seconds per 10 000 grasps"),
+        ax.set_ylabel("mean error (± std)"),
+    )
     ax.legend(fontsize=6), ax.set_title("Fig. 5: mean errors against the certified Q", fontsize=10)
-    return _save(fig, out, "fig5.png"), "Fig. 5: mean and standard deviation of Q_l^- - Q and Q^+ - Q (Algorithm 2, " \
-                                        "N as in the profile) against time; Q is the certified bracket, not Q_40^-."
+    return (
+        _save(fig, out, "fig5.png"),
+        "Fig. 5: mean and standard deviation of Q_l^- - Q and Q^+ - Q (Algorithm 2, "
+        "N as in the profile) against time; Q is the certified bracket, not Q_40^-.",
+    )
 
 
 def fig6(data: dict, out: Path) -> tuple:
     e = error_series(data)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    ax.plot([s for s, _ in e["lower"]], [float(d.min()) if d.size else np.nan for _, d in e["lower"]], "o-",
-            color="tab:red", ms=3, label="min (Q_l^- - Q)")
-    ax.plot([s for s, _ in e["upper"]], [float(d.max()) if d.size else np.nan for _, d in e["upper"]], "o-",
-            color="tab:blue", ms=3, label="max (Q^+ - Q)")
+    ax.plot(
+        [s for s, _ in e["lower"]],
+        [float(d.min()) if d.size else np.nan for _, d in e["lower"]],
+        "o-",
+        color="tab:red",
+        ms=3,
+        label="min (Q_l^- - Q)",
+    )
+    ax.plot(
+        [s for s, _ in e["upper"]],
+        [float(d.max()) if d.size else np.nan for _, d in e["upper"]],
+        "o-",
+        color="tab:blue",
+        ms=3,
+        label="max (Q^+ - Q)",
+    )
     ax.axhline(0, color="gray", lw=0.6)
     ax.set_xscale("log"), ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("worst error")
     ax.legend(fontsize=8), ax.set_title("Fig. 6: worst-case errors", fontsize=10)
-    return _save(fig, out, "fig6.png"), "Fig. 6: worst-case errors of Q_l^- and Q^+ against the certified Q."
+    return _save(
+        fig, out, "fig6.png"
+    ), "Fig. 6: worst-case errors of Q_l^- and Q^+ against the certified Q."
 
 
 def fig7(data: dict, out: Path) -> tuple:
@@ -144,15 +192,30 @@ def fig7(data: dict, out: Path) -> tuple:
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     for method, color in (("paper", "tab:red"), ("minnorm", "tab:green")):
         rows = rej["curves"][method]
-        ax.plot([r["seconds"] * 1e4 / rej["n"] for r in rows], [100 * r["rejected"] / rej["n"] for r in rows], "o-",
-                ms=3, color=color, label="Algorithm 1 (paper)" if method == "paper" else "min-norm point")
+        ax.plot(
+            [r["seconds"] * 1e4 / rej["n"] for r in rows],
+            [100 * r["rejected"] / rej["n"] for r in rows],
+            "o-",
+            ms=3,
+            color=color,
+            label="Algorithm 1 (paper)" if method == "paper" else "min-norm point",
+        )
     ax.axhline(100 * PAPER["rejected"]["value"], color="gray", ls=":", lw=0.8, label="paper: 97%")
     if rej["n"]:
-        ax.axhline(100 * rej["strict"] / rej["n"], color="black", ls="--", lw=0.6, label="q < -1e-6 (SOCP)")
-    ax.set_xscale("log"), ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("% of U' rejected")
+        ax.axhline(
+            100 * rej["strict"] / rej["n"], color="black", ls="--", lw=0.6, label="q < -1e-6 (SOCP)"
+        )
+    (
+        ax.set_xscale("log"),
+        ax.set_xlabel("seconds per 10 000 grasps"),
+        ax.set_ylabel("% of U' rejected"),
+    )
     ax.legend(fontsize=7), ax.set_title("Fig. 7: rejection of U' against N", fontsize=10)
-    return _save(fig, out, "fig7.png"), f"Fig. 7: share of U' ({rej['n']} grasps with Q_20^- = 0) rejected for " \
-                                        "N = 50..1000, against time."
+    return (
+        _save(fig, out, "fig7.png"),
+        f"Fig. 7: share of U' ({rej['n']} grasps with Q_20^- = 0) rejected for "
+        "N = 50..1000, against time.",
+    )
 
 
 def fig8(data: dict, out: Path) -> tuple:
@@ -161,13 +224,25 @@ def fig8(data: dict, out: Path) -> tuple:
         t = data[key]
         edges = sorted(int(l) for l in t["per_edges"])
         per = 1e4 / t["n"]
-        ax.semilogy(edges, [t["per_edges"][str(l)]["naive_s"] * per for l in edges], "x--", color=color,
-                    label=f"naive, mu = {mu:g}")
-        ax.semilogy(edges, [t["per_edges"][str(l)]["pipeline_s"] * per for l in edges], "o-", color=color,
-                    label=f"pipeline, mu = {mu:g}")
+        ax.semilogy(
+            edges,
+            [t["per_edges"][str(l)]["naive_s"] * per for l in edges],
+            "x--",
+            color=color,
+            label=f"naive, mu = {mu:g}",
+        )
+        ax.semilogy(
+            edges,
+            [t["per_edges"][str(l)]["pipeline_s"] * per for l in edges],
+            "o-",
+            color=color,
+            label=f"pipeline, mu = {mu:g}",
+        )
     ax.set_xlabel("edges l"), ax.set_ylabel("seconds per 10 000 grasps"), ax.legend(fontsize=7)
     ax.set_title("Fig. 8: pipeline vs naive Q_l^-", fontsize=10)
-    return _save(fig, out, "fig8.png"), "Fig. 8: time of the pipeline (rejection first) and of naive Q_l^-."
+    return _save(
+        fig, out, "fig8.png"
+    ), "Fig. 8: time of the pipeline (rejection first) and of naive Q_l^-."
 
 
 def _speedup_figure(data: dict, out: Path, key: str, name: str, mu: float) -> tuple:
@@ -179,8 +254,9 @@ def _speedup_figure(data: dict, out: Path, key: str, name: str, mu: float) -> tu
     ax.set_title(f"{name}: speed-up, mu = {mu:g}", fontsize=10)
     if mu < 1:
         ax.set_yscale("log")
-    return _save(fig, out, f"{name.lower().replace('. ', '')}.png"), \
-        f"{name}: speed-up of the pipeline over naive Q_l^- on the same grasps, mu = {mu:g}."
+    return _save(
+        fig, out, f"{name.lower().replace('. ', '')}.png"
+    ), f"{name}: speed-up of the pipeline over naive Q_l^- on the same grasps, mu = {mu:g}."
 
 
 def fig9(data: dict, out: Path) -> tuple:

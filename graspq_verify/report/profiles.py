@@ -15,22 +15,22 @@ class Profile:
     """How many grasps each experiment of the report uses."""
 
     name: str
-    survey: int                 # grasps of D(2) for the stable fractions under Q_20^- (mu = 1; U' comes from them)
-    survey_low_mu: int          # the same at mu = 0.2
-    timing: int                 # grasps on which naive Q_l^- and the pipeline are timed (per mu), Figs. 2a, 8-10
-    edges: tuple                # the l of Figs. 2a, 5, 6, 8-10
-    exact: int                  # grasps with certified brackets, SOCP margins and distances (<= timing)
-    upper: int                  # grasps for Algorithm 2 (Figs. 5, 6), <= exact
-    restarts: tuple             # M of Algorithm 2
-    iters: int                  # N of Algorithm 2
-    reference: int              # grasps on which Q_40^- (the paper's ground truth) is computed, <= exact
-    reference_edges: int        # the paper's 40
-    rejection: int              # grasps of U' for Fig. 7 (taken from the survey)
-    rejection_iters: tuple      # the N of Fig. 7
-    variants: int               # grasps per sampling variant (the breakdown of the mu = 1 stable fraction)
-    pairs: int                  # nearby pairs for Theorem 3.6
-    directions: int             # directions for Lemma 3.5
-    chunk: int                  # grasps per saved chunk
+    survey: int  # grasps of D(2) for the stable fractions under Q_20^- (mu = 1; U' comes from them)
+    survey_low_mu: int  # the same at mu = 0.2
+    timing: int  # grasps on which naive Q_l^- and the pipeline are timed (per mu), Figs. 2a, 8-10
+    edges: tuple  # the l of Figs. 2a, 5, 6, 8-10
+    exact: int  # grasps with certified brackets, SOCP margins and distances (<= timing)
+    upper: int  # grasps for Algorithm 2 (Figs. 5, 6), <= exact
+    restarts: tuple  # M of Algorithm 2
+    iters: int  # N of Algorithm 2
+    reference: int  # grasps on which Q_40^- (the paper's ground truth) is computed, <= exact
+    reference_edges: int  # the paper's 40
+    rejection: int  # grasps of U' for Fig. 7 (taken from the survey)
+    rejection_iters: tuple  # the N of Fig. 7
+    variants: int  # grasps per sampling variant (the breakdown of the mu = 1 stable fraction)
+    pairs: int  # nearby pairs for Theorem 3.6
+    directions: int  # directions for Lemma 3.5
+    chunk: int  # grasps per saved chunk
 
     def __post_init__(self) -> None:
         # the exact layer reuses the timed naive values, Algorithm 2 and Q_40 the exact subset
@@ -42,15 +42,61 @@ class Profile:
 
 
 PROFILES = {
-    "tiny": Profile("tiny", survey=120, survey_low_mu=600, timing=24, edges=(3, 4, 8), exact=24, upper=8,
-                    restarts=(2, 5), iters=100, reference=2, reference_edges=12, rejection=80,
-                    rejection_iters=(50, 100, 200), variants=40, pairs=4, directions=40, chunk=6),
-    "quick": Profile("quick", survey=2000, survey_low_mu=50000, timing=200, edges=(3, 4, 5, 6, 8, 10, 12, 16, 20),
-                     exact=200, upper=100, restarts=(5, 10, 20, 30, 40, 50), iters=1000, reference=12,
-                     reference_edges=40, rejection=2000, rejection_iters=tuple(range(50, 1001, 50)), variants=400,
-                     pairs=30, directions=400, chunk=50000),
-    "full": Profile("full", survey=100000, survey_low_mu=100000, timing=100000, edges=tuple(range(3, 21)),
-                    exact=10000, upper=10000, restarts=(5, 10, 20, 30, 40, 50), iters=1000, reference=10000,
-                    reference_edges=40, rejection=100000, rejection_iters=tuple(range(50, 1001, 50)),
-                    variants=20000, pairs=1000, directions=10000, chunk=10000),
+    "tiny": Profile(
+        "tiny",
+        survey=120,
+        survey_low_mu=600,
+        timing=24,
+        edges=(3, 4, 8),
+        exact=24,
+        upper=8,
+        restarts=(2, 5),
+        iters=100,
+        reference=2,
+        reference_edges=12,
+        rejection=80,
+        rejection_iters=(50, 100, 200),
+        variants=40,
+        pairs=4,
+        directions=40,
+        chunk=6,
+    ),
+    "quick": Profile(
+        "quick",
+        survey=2000,
+        survey_low_mu=50000,
+        timing=200,
+        edges=(3, 4, 5, 6, 8, 10, 12, 16, 20),
+        exact=200,
+        upper=100,
+        restarts=(5, 10, 20, 30, 40, 50),
+        iters=1000,
+        reference=12,
+        reference_edges=40,
+        rejection=2000,
+        rejection_iters=tuple(range(50, 1001, 50)),
+        variants=400,
+        pairs=30,
+        directions=400,
+        chunk=50000,
+    ),
+    "full": Profile(
+        "full",
+        survey=100000,
+        survey_low_mu=100000,
+        timing=100000,
+        edges=tuple(range(3, 21)),
+        exact=10000,
+        upper=10000,
+        restarts=(5, 10, 20, 30, 40, 50),
+        iters=1000,
+        reference=10000,
+        reference_edges=40,
+        rejection=100000,
+        rejection_iters=tuple(range(50, 1001, 50)),
+        variants=20000,
+        pairs=1000,
+        directions=10000,
+        chunk=10000,
+    ),
 }

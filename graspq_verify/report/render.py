@@ -9,10 +9,12 @@ from __future__ import annotations
 import html
 from typing import Any
 
-STYLE = ("body{font-family:sans-serif;max-width:60em;margin:2em auto;line-height:1.4}"
-         "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;padding:2px 6px;font-size:90%}"
-         "th{background:#eee}.pass{color:#060}.fail{color:#b00;font-weight:bold}img{max-width:100%}"
-         "figure{margin:1em 0}figcaption{font-size:90%;color:#444}")
+STYLE = (
+    "body{font-family:sans-serif;max-width:60em;margin:2em auto;line-height:1.4}"
+    "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;padding:2px 6px;font-size:90%}"
+    "th{background:#eee}.pass{color:#060}.fail{color:#b00;font-weight:bold}img{max-width:100%}"
+    "figure{margin:1em 0}figcaption{font-size:90%;color:#444}"
+)
 
 
 def cell(value: Any) -> str:
@@ -40,7 +42,10 @@ def markdown(blocks: list) -> str:
             columns, rows = block[1], block[2]
             lines.append("| " + " | ".join(columns) + " |")
             lines.append("|" + "---|" * len(columns))
-            lines += ["| " + " | ".join(cell(r.get(c)).replace("|", "\\|") for c in columns) + " |" for r in rows]
+            lines += [
+                "| " + " | ".join(cell(r.get(c)).replace("|", "\\|") for c in columns) + " |"
+                for r in rows
+            ]
             lines.append("")
         elif kind == "img":
             lines += [f"![{block[2]}]({block[1]})", "", f"*{block[2]}*", ""]
@@ -65,10 +70,16 @@ def to_html(blocks: list, title: str) -> str:
         elif kind == "table":
             columns, rows = block[1], block[2]
             head = "".join(f"<th>{html.escape(c)}</th>" for c in columns)
-            lines = ["<tr>" + "".join(_html_cell(r.get(c)) for c in columns) + "</tr>" for r in rows]
+            lines = [
+                "<tr>" + "".join(_html_cell(r.get(c)) for c in columns) + "</tr>" for r in rows
+            ]
             body.append(f"<table><tr>{head}</tr>{''.join(lines)}</table>")
         elif kind == "img":
-            body.append(f'<figure><img src="{html.escape(block[1])}" alt="{html.escape(block[2])}">'
-                        f"<figcaption>{html.escape(block[2])}</figcaption></figure>")
-    return (f"<!DOCTYPE html>\n<html><head><meta charset=\"utf-8\"><title>{html.escape(title)}</title>"
-            f"<style>{STYLE}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n")
+            body.append(
+                f'<figure><img src="{html.escape(block[1])}" alt="{html.escape(block[2])}">'
+                f"<figcaption>{html.escape(block[2])}</figcaption></figure>"
+            )
+    return (
+        f'<!DOCTYPE html>\n<html><head><meta charset="utf-8"><title>{html.escape(title)}</title>'
+        f"<style>{STYLE}</style></head><body>\n" + "\n".join(body) + "\n</body></html>\n"
+    )

@@ -32,8 +32,11 @@ class Store:
         if meta_file.exists():
             old = json.loads(meta_file.read_text())
             if old != self.meta:
-                raise InvalidGraspError("out", f"{self.dir} holds parts of another run ({old}); "
-                                               "use --fresh to start over or choose another --out")
+                raise InvalidGraspError(
+                    "out",
+                    f"{self.dir} holds parts of another run ({old}); "
+                    "use --fresh to start over or choose another --out",
+                )
         else:
             meta_file.write_text(json.dumps(self.meta, indent=1))
 
@@ -52,8 +55,10 @@ class Store:
 
     def chunks(self, key: str, n: int, size: int, compute: Callable[[int, int], dict]) -> dict:
         """``compute(start, stop)`` over ``[0, n)`` in chunks of ``size``; lists are joined, numbers summed."""
-        parts = [self.piece(f"{key}-{start:07d}", lambda a=start: compute(a, min(a + size, n)))
-                 for start in range(0, n, max(1, size))]
+        parts = [
+            self.piece(f"{key}-{start:07d}", lambda a=start: compute(a, min(a + size, n)))
+            for start in range(0, n, max(1, size))
+        ]
         return join(parts)
 
 
