@@ -18,15 +18,14 @@ a convex program: its primal forces, pushed exactly into the cones, give a point
 from __future__ import annotations
 
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from . import socp, validate
 from .errors import HullError, InvalidGraspError
-from .hull import scaled_equations, wrench_scaling
 from .grasp import Grasp
+from .hull import scaled_equations, wrench_scaling
 from .subgradient import pinch_support, reject_unstable
 from .wrench import circle_wrenches, contact_frames, frame_support, grasp_matrix, support_function
 
@@ -71,11 +70,11 @@ class Bracket:
     converged: bool
     reason: str
     method: str
-    direction: Optional[np.ndarray] = None
-    inner_contact: Optional[np.ndarray] = None
-    inner_angle: Optional[np.ndarray] = None
-    forces: Optional[np.ndarray] = None
-    witness: Optional[np.ndarray] = None
+    direction: np.ndarray | None = None
+    inner_contact: np.ndarray | None = None
+    inner_angle: np.ndarray | None = None
+    forces: np.ndarray | None = None
+    witness: np.ndarray | None = None
     rounds: int = 0
     solver_status: tuple = field(default_factory=tuple)
 
@@ -163,7 +162,7 @@ def _initial_angles(m: int, k: int) -> tuple:
     return contact, angle
 
 
-def supporting_facets(points: np.ndarray) -> Optional[tuple]:
+def supporting_facets(points: np.ndarray) -> tuple | None:
     """Facet distances ``lambda_k`` and unit normals of ``conv(points)``, checked to support it.
 
     Only option sets that keep facets exact, or merge within 1e-12, are used (``INNER_OPTIONS``):
@@ -200,8 +199,8 @@ class _InnerHull:
 
     def __init__(self, points: np.ndarray) -> None:
         self.points = points
-        self.lam: Optional[np.ndarray] = None
-        self.normals: Optional[np.ndarray] = None
+        self.lam: np.ndarray | None = None
+        self.normals: np.ndarray | None = None
         self.flat = False
         self._rebuild()
 

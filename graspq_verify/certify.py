@@ -20,18 +20,17 @@ import json
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from importlib import metadata
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
-from . import socp
+from . import socp, validate
 from .bounds import contact_radius, error_bound, lipschitz_constant
 from .bracket import TOLERANCE, exact_bracket, supporting_facets
 from .errors import HullError, InvalidGraspError
 from .grasp import Grasp
 from .hull import quality_lower
 from .jsonable import jsonable
-from . import validate
 from .subgradient import witness_threshold
 from .wrench import circle_wrenches, contact_frames, grasp_matrix, support_function
 
@@ -71,11 +70,11 @@ class Certificate:
     grasp: dict
     versions: dict = field(default_factory=dict)
 
-    def to_json(self, indent: Optional[int] = 2) -> str:
+    def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(jsonable(asdict(self)), indent=indent)
 
     @classmethod
-    def from_json(cls, text: str) -> "Certificate":
+    def from_json(cls, text: str) -> Certificate:
         if not isinstance(text, (str, bytes, bytearray)):
             raise InvalidGraspError("certificate", f"expected JSON text, got {type(text).__name__}")
         try:
@@ -167,7 +166,7 @@ def _radius(verdict: str, q_lower: float, q_upper: float, L: float) -> float:
 # --- the checks (no solver: closed forms and Qhull only) ----------------------------------------
 
 
-def _array(value: Any, shape: tuple) -> Optional[np.ndarray]:
+def _array(value: Any, shape: tuple) -> np.ndarray | None:
     if value is None:
         return None
     arr = np.asarray(value, dtype=float)

@@ -7,7 +7,6 @@ Section III ("Continuity"): ``D_l(n) = R(n) D_l(e3)`` with ``R(n)`` the rotation
 
 from __future__ import annotations
 
-from typing import Optional
 
 import numpy as np
 
@@ -53,7 +52,7 @@ def edge_angles(edges: int) -> np.ndarray:
 MAX_EDGES = 256
 
 
-def check_edges(edges: int, most: Optional[int] = MAX_EDGES) -> int:
+def check_edges(edges: int, most: int | None = MAX_EDGES) -> int:
     """Validate the number of cone edges: an integer ``3 <= l <= most`` (no upper limit when ``most`` is None)."""
     if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)) or edges < 3:
         raise InvalidGraspError("edges", f"must be an integer >= 3, got {edges!r}")

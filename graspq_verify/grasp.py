@@ -9,9 +9,10 @@ with the keys ``contacts``, ``normals``, ``mu``, ``center_of_mass``.
 from __future__ import annotations
 
 import json
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Iterator, Union
+from typing import Any, Union
 
 import numpy as np
 
@@ -44,7 +45,7 @@ def _positive_mu(mu: Any, shape: tuple) -> np.ndarray:
     return arr
 
 
-def _read_mapping(source: Union[str, Path, dict]) -> dict:
+def _read_mapping(source: str | Path | dict) -> dict:
     if isinstance(source, dict):
         data = source
     elif not isinstance(source, (str, Path)):
@@ -114,7 +115,7 @@ class Grasp:
         """Contact positions relative to the centre of mass, ``c_i - z``, shape ``(m, 3)``."""
         return self.contacts - self.center_of_mass
 
-    def as_batch(self) -> "GraspBatch":
+    def as_batch(self) -> GraspBatch:
         """This grasp as a batch of one (its arrays are valid already: no second check)."""
         return GraspBatch._trusted(
             self.contacts[None], self.normals[None], np.array([self.mu]), self.center_of_mass[None]
@@ -123,7 +124,7 @@ class Grasp:
     @classmethod
     def _trusted(
         cls, contacts: np.ndarray, normals: np.ndarray, mu: float, center_of_mass: np.ndarray
-    ) -> "Grasp":
+    ) -> Grasp:
         """A grasp from arrays taken out of a validated grasp or batch (read-only views)."""
         g = object.__new__(cls)
         for name, value in (
@@ -145,7 +146,7 @@ class Grasp:
         }
 
     @classmethod
-    def from_dict(cls, data: dict) -> "Grasp":
+    def from_dict(cls, data: dict) -> Grasp:
         data = _read_mapping(data)
         return cls(
             data["contacts"],
@@ -157,12 +158,12 @@ class Grasp:
     def to_json(self) -> str:
         return json.dumps(self.to_dict())
 
-    def save(self, path: Union[str, Path]) -> None:
+    def save(self, path: str | Path) -> None:
         """Write the grasp as JSON."""
         Path(path).write_text(json.dumps(self.to_dict(), indent=2) + "\n")
 
     @classmethod
-    def load(cls, path: Union[str, Path]) -> "Grasp":
+    def load(cls, path: str | Path) -> Grasp:
         """Read a grasp from a JSON file."""
         return cls.from_dict(_read_mapping(path))
 
@@ -238,7 +239,7 @@ class GraspBatch:
         """``c_i - z`` for every grasp, shape ``(n, m, 3)``."""
         return self.contacts - self.center_of_mass[:, None, :]
 
-    def subset(self, index: Any) -> "GraspBatch":
+    def subset(self, index: Any) -> GraspBatch:
         """The grasps selected by a mask, an index array or a slice (at least one)."""
         try:
             parts = [a[index] for a in (self.contacts, self.normals, self.mu, self.center_of_mass)]
@@ -255,7 +256,7 @@ class GraspBatch:
     @classmethod
     def _trusted(
         cls, contacts: np.ndarray, normals: np.ndarray, mu: np.ndarray, center_of_mass: np.ndarray
-    ) -> "GraspBatch":
+    ) -> GraspBatch:
         """A batch from arrays taken out of validated grasps (no second check)."""
         b = object.__new__(cls)
         for name, value in (
@@ -269,7 +270,7 @@ class GraspBatch:
         return b
 
     @classmethod
-    def from_grasps(cls, grasps: list) -> "GraspBatch":
+    def from_grasps(cls, grasps: list) -> GraspBatch:
         if not grasps:
             raise InvalidGraspError("contacts", "the batch is empty")
         if len({g.m for g in grasps}) != 1:
@@ -292,7 +293,7 @@ class GraspBatch:
         }
 
     @classmethod
-    def from_dict(cls, data: dict) -> "GraspBatch":
+    def from_dict(cls, data: dict) -> GraspBatch:
         data = _read_mapping(data)
         return cls(
             data["contacts"],
@@ -301,7 +302,7 @@ class GraspBatch:
             data.get("center_of_mass", (0.0, 0.0, 0.0)),
         )
 
-    def save(self, path: Union[str, Path]) -> None:
+    def save(self, path: str | Path) -> None:
         """Write the batch as ``.npz`` (by extension) or JSON."""
         path = Path(path)
         if path.suffix == ".npz":
@@ -316,7 +317,7 @@ class GraspBatch:
             path.write_text(json.dumps(self.to_dict()) + "\n")
 
     @classmethod
-    def load(cls, path: Union[str, Path]) -> "GraspBatch":
+    def load(cls, path: str | Path) -> GraspBatch:
         """Read a batch from ``.npz`` or JSON; a single-grasp JSON file becomes a batch of one."""
         path = Path(path)
         if path.suffix != ".npz":

@@ -17,15 +17,16 @@ and never reaches the caller.
 from __future__ import annotations
 
 import os
+from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import Any, Callable, Optional, Sequence
+from typing import Any, Callable
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
-from .cones import check_edges, friction_edges
 from . import validate
+from .cones import check_edges, friction_edges
 from .errors import HullError
 from .grasp import AnyGrasp, Grasp, as_batch
 from .wrench import wrenches
@@ -39,7 +40,7 @@ RANK_TOLERANCE = 1e-9
 #: (a pinch with ``q = 0`` otherwise comes out as ``+-1e-16``) and are reported as 0.
 ROUNDOFF = 1e-12
 #: Option sets tried in turn; scipy's default for 6-D input is "Qx" (and "Qt" always).
-QHULL_OPTIONS: Sequence[Optional[str]] = (None, "Qx Q12", "Qx Q12 C-0", "QJ")
+QHULL_OPTIONS: Sequence[str | None] = (None, "Qx Q12", "Qx Q12 C-0", "QJ")
 
 
 @dataclass(frozen=True)
@@ -83,7 +84,7 @@ def wrench_scaling(points: np.ndarray) -> np.ndarray:
     return diag
 
 
-def roundoff_scale(points: np.ndarray, diag: Optional[np.ndarray] = None) -> np.ndarray:
+def roundoff_scale(points: np.ndarray, diag: np.ndarray | None = None) -> np.ndarray:
     """The largest norm of the wrench points as Qhull sees them (after ``wrench_scaling``), per grasp.
 
     Facet distances within ``ROUNDOFF`` times this are round-off.  Measured before scaling, the
@@ -101,7 +102,7 @@ def scaled_equations(equations: np.ndarray, diag: np.ndarray) -> tuple:
 
 
 def _min_facet_distance(
-    points: np.ndarray, origin: np.ndarray, diag: Optional[np.ndarray] = None
+    points: np.ndarray, origin: np.ndarray, diag: np.ndarray | None = None
 ) -> tuple:
     """``min_k lambda_k`` of ``conv(points)`` seen from ``origin``, retrying Qhull options.
 
@@ -159,8 +160,8 @@ def _affine_ranks(points: np.ndarray) -> np.ndarray:
 def thread_map(
     fn: Callable[[int], Any],
     n: int,
-    workers: Optional[int] = None,
-    progress: Optional[Callable[[int], Any]] = None,
+    workers: int | None = None,
+    progress: Callable[[int], Any] | None = None,
 ) -> list:
     """``[fn(i) for i in range(n)]`` on a thread pool (Qhull releases the GIL).
 
@@ -180,8 +181,8 @@ def hull_quality(
     edges: int = 8,
     signed: bool = False,
     circumscribed: bool = False,
-    workers: Optional[int] = None,
-    progress: Optional[Callable[[int], Any]] = None,
+    workers: int | None = None,
+    progress: Callable[[int], Any] | None = None,
 ) -> HullResult:
     """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, with rank and method."""
     edges = check_edges(edges)
@@ -191,8 +192,8 @@ def hull_quality(
 def facet_margins(
     points: np.ndarray,
     signed: bool = False,
-    workers: Optional[int] = None,
-    progress: Optional[Callable[[int], Any]] = None,
+    workers: int | None = None,
+    progress: Callable[[int], Any] | None = None,
     roundoff: bool = True,
 ) -> HullResult:
     """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)`` (``hull_quality``'s core).
@@ -230,7 +231,7 @@ def _scalar_or_array(g: AnyGrasp, values: np.ndarray) -> Any:
 
 
 def quality_lower(
-    g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Optional[int] = None
+    g: AnyGrasp, edges: int = 8, signed: bool = False, workers: int | None = None
 ) -> Any:
     """``Q_l^-(g) = max(0, min_k lambda_k)`` over the inscribed l-edge cones (Section II, Eq. 3).
 
@@ -243,7 +244,7 @@ def quality_lower(
 
 
 def quality_outer(
-    g: AnyGrasp, edges: int = 8, signed: bool = False, workers: Optional[int] = None
+    g: AnyGrasp, edges: int = 8, signed: bool = False, workers: int | None = None
 ) -> Any:
     """``Q_l^+ >= Q`` from the circumscribed cones (``mu / cos(pi / l)``), by the same Qhull code.
 

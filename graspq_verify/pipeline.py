@@ -21,15 +21,14 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
-from typing import Optional
 
 import numpy as np
 
-from .bracket import exact_bracket
 from . import validate
+from .bracket import exact_bracket
+from .cones import check_edges
 from .errors import InvalidGraspError
 from .grasp import AnyGrasp, as_batch
-from .cones import check_edges
 from .hull import ROUNDOFF, facet_margins, polytope_wrenches, roundoff_scale
 from .subgradient import pinch_support, reject_polytope, reject_unstable
 
@@ -47,9 +46,9 @@ class Evaluation:
     decided_by: np.ndarray
     timings: dict
     edges: int
-    lower: Optional[np.ndarray] = None
-    upper: Optional[np.ndarray] = None
-    converged: Optional[np.ndarray] = None
+    lower: np.ndarray | None = None
+    upper: np.ndarray | None = None
+    converged: np.ndarray | None = None
     counts: dict = field(default_factory=dict)
 
 
@@ -59,7 +58,7 @@ def evaluate(
     method: str = "pipeline",
     certified: bool = False,
     max_iter: int = 400,
-    workers: Optional[int] = None,
+    workers: int | None = None,
     progress=None,
 ) -> Evaluation:
     """``Q_l^-`` for every grasp of a batch, equal to the naive value; see the module doc.

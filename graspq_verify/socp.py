@@ -26,20 +26,18 @@ something.
 
 from __future__ import annotations
 
+import threading
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any, Optional
-
-import threading
+from typing import Any
 
 import numpy as np
 import scipy.sparse as sp
 
+from . import validate, wrench
 from .cones import rotation_to_normal
-from . import validate
 from .errors import InvalidGraspError
 from .grasp import Grasp
-from . import wrench
 from .wrench import grasp_matrix
 
 __all__ = [
@@ -87,11 +85,11 @@ class SocpResult:
     solver attempt (the fast path retries a failed solve with ``RETRY_SETTINGS``).
     """
 
-    value: Optional[float]
+    value: float | None
     status: str
     optimal: bool
-    forces: Optional[np.ndarray]
-    dual: Optional[np.ndarray]
+    forces: np.ndarray | None
+    dual: np.ndarray | None
     path: str
     extra: dict = field(default_factory=dict)
     attempts: tuple = ()
@@ -152,7 +150,7 @@ class _Conic:
             }[kind](size)
         )
 
-    def friction_cones(self, slack: Optional[int] = None) -> None:
+    def friction_cones(self, slack: int | None = None) -> None:
         """``(mu <F_i, n_i> - s, <F_i, t1_i>, <F_i, t2_i>) in SOC(3)`` for every contact."""
         import clarabel
 
@@ -177,7 +175,7 @@ class _Conic:
         row[: 3 * self.m] = self.g.normals.ravel()
         return row
 
-    def solve(self, q: np.ndarray, key: Optional[tuple] = None) -> tuple:
+    def solve(self, q: np.ndarray, key: tuple | None = None) -> tuple:
         """Solve with ``SETTINGS``, then each of ``RETRY_SETTINGS`` while the status is not "Solved".
 
         With a ``key`` naming the program's structure, the first attempt reuses a persistent

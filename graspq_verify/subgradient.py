@@ -20,15 +20,14 @@ round-off from ever rejecting a grasp with ``q = 0`` (a pinch).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Optional
 
 import numpy as np
 
 from . import validate
-from .errors import InvalidGraspError
-from .grasp import AnyGrasp, as_batch
 from .bounds import contact_radius, lipschitz_constant
 from .cones import friction_edges
+from .errors import InvalidGraspError
+from .grasp import AnyGrasp, as_batch
 from .whitening import whiten
 from .wrench import contact_frames, frame_support, wrenches
 
@@ -116,9 +115,9 @@ class _Working:
         mu: np.ndarray,
         threshold: np.ndarray,
         idx: np.ndarray,
-        inside: Optional[np.ndarray] = None,
-        point_scale: Optional[np.ndarray] = None,
-        B: Optional[np.ndarray] = None,
+        inside: np.ndarray | None = None,
+        point_scale: np.ndarray | None = None,
+        B: np.ndarray | None = None,
     ) -> None:
         self.idx, self.B = idx, B
         self.frames, self.mu, self.threshold = frames[idx], mu[idx], threshold[idx]

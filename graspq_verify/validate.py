@@ -2,7 +2,7 @@
 
 from __future__ import annotations
 
-from typing import Any, Optional
+from typing import Any
 
 import numpy as np
 
@@ -16,7 +16,7 @@ def integer(field: str, value: Any, least: int = 1) -> int:
     return int(value)
 
 
-def workers(value: Any) -> Optional[int]:
+def workers(value: Any) -> int | None:
     """A thread count: None (one per core) or an integer >= 1."""
     return None if value is None else integer("workers", value)
 

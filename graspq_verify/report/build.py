@@ -14,7 +14,6 @@ import time
 from datetime import datetime, timezone
 from importlib import metadata
 from pathlib import Path
-from typing import Optional, Union
 
 import numpy as np
 
@@ -22,7 +21,7 @@ from ..errors import InvalidGraspError
 from ..jsonable import jsonable
 from . import experiments as ex
 from .claims import all_claims, cross_check
-from .compare import PAPER, comparisons, rejection_breakdown, stable_breakdown, speedups
+from .compare import PAPER, comparisons, rejection_breakdown, speedups, stable_breakdown
 from .figures import draw_all, error_series
 from .profiles import PROFILES
 from .render import markdown, to_html
@@ -106,7 +105,7 @@ def _survey_summary(s: dict) -> dict:
 def measure(
     profile: str = "quick",
     seed: int = 0,
-    out: Optional[Path] = None,
+    out: Path | None = None,
     fresh: bool = False,
     progress: bool = True,
 ) -> dict:
@@ -167,7 +166,7 @@ def measure(
 
 def build_report(
     profile: str = "quick",
-    out: Union[str, Path, None] = None,
+    out: str | Path | None = None,
     seed: int = 0,
     fresh: bool = False,
     progress: bool = True,

@@ -10,7 +10,7 @@ from __future__ import annotations
 import json
 import shutil
 from pathlib import Path
-from typing import Callable, Optional
+from typing import Callable
 
 from ..errors import InvalidGraspError
 from ..jsonable import jsonable
@@ -19,7 +19,7 @@ from ..jsonable import jsonable
 class Store:
     """Finished pieces of a run under ``root/parts`` (nothing is saved when ``root`` is None)."""
 
-    def __init__(self, root: Optional[Path], meta: dict, fresh: bool = False) -> None:
+    def __init__(self, root: Path | None, meta: dict, fresh: bool = False) -> None:
         self.meta = jsonable(meta)
         self.reused = 0
         self.dir = None if root is None else Path(root) / "parts"
