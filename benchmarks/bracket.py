@@ -2,10 +2,10 @@
 
     python benchmarks/bracket.py [--n 30] [--seed 0]
 
-On grasps of D(2) (mu = 1) with Q_8^- > 0, on as many unstable ones and on ``3 n`` grasps as
-drawn (about 14% stable), prints the mean and median time per grasp of ``exact_bracket`` and of one ``Q_40^-`` Qhull call, measured in the
-same run, their ratio, how many brackets closed, and the widths reached.  The issue's goal is
-a bracket at 1/100 of the time of ``Q_40^-``.
+On grasps of D(2) (mu = 1) with Q_8^- > 0, on as many unstable ones and on ``3 n`` grasps as drawn
+(about 14% stable), prints the mean and median time per grasp of ``exact_bracket`` and of one
+``Q_40^-`` Qhull call, measured in the same run, their ratio, how many brackets closed, and the
+widths reached.  The issue's goal is a bracket at 1/100 of the time of ``Q_40^-``.
 
 For the stable grasps it also times one Qhull build of each final inner polytope alone (the
 evidence that ``verify_certificate`` re-checks): a floor under any cutting-plane bracket
@@ -63,15 +63,16 @@ def main() -> None:
             quality_lower(g, 40)
         t40 = (time.perf_counter() - start) / max(1, len(grasps) // 3)
         print(
-            f"{name:>22} {len(grasps):>4} {1e3 * np.mean(times):>11.2f} {1e3 * np.median(times):>8.2f} "
-            f"{1e3 * t40:>9.1f} {t40 / np.mean(times):>7.1f} {closed:>7} {max(widths):>10.2e}"
+            f"{name:>22} {len(grasps):>4} {1e3 * np.mean(times):>11.2f} "
+            f"{1e3 * np.median(times):>8.2f} {1e3 * t40:>9.1f} {t40 / np.mean(times):>7.1f} "
+            f"{closed:>7} {max(widths):>10.2e}"
         )
         if floors:
             floor = np.mean([f[0] for f in floors])
             print(
-                f"{'final hull alone':>22} {len(floors):>4} {1e3 * floor:>11.2f} {'':>8} {1e3 * t40:>9.1f} "
-                f"{t40 / floor:>7.1f}   (one Qhull build of the final inner polytope, "
-                f"{np.mean([f[1] for f in floors]):.0f} points on average)"
+                f"{'final hull alone':>22} {len(floors):>4} {1e3 * floor:>11.2f} {'':>8} "
+                f"{1e3 * t40:>9.1f} {t40 / floor:>7.1f}   (one Qhull build of the final inner "
+                f"polytope, {np.mean([f[1] for f in floors]):.0f} points on average)"
             )
 
 

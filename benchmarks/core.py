@@ -35,7 +35,8 @@ def main() -> None:
     se = np.sqrt(p * (1 - p) / len(q))
     print(f"D(2), m = 3, mu = {args.mu}, {args.n} grasps, seed {args.seed}")
     print(
-        f"  Q_20^- > 0     : {100 * p:.2f}% +- {100 * se:.2f}% (1 s.e.)   paper: 17.8% (mu = 1), 0.09% (mu = 0.2)"
+        f"  Q_20^- > 0     : {100 * p:.2f}% +- {100 * se:.2f}% (1 s.e.)   paper: 17.8% (mu = 1), "
+        "0.09% (mu = 0.2)"
     )
     print(f"  Q_20^- > 1e-9  : {100 * np.mean(q > 1e-9):.2f}%")
     print(
@@ -59,7 +60,8 @@ def main() -> None:
         serial, threaded = (t1 - t0) / len(timed), (t2 - t1) / len(timed)
         base = base or serial
         print(
-            f"{l:>3} {1e3 * serial:>10.3f} {1e3 * threaded:>11.3f} {serial / base:>11.1f} {serial / threaded:>15.2f}"
+            f"{l:>3} {1e3 * serial:>10.3f} {1e3 * threaded:>11.3f} {serial / base:>11.1f} "
+            f"{serial / threaded:>15.2f}"
         )
 
 

@@ -8,19 +8,20 @@ witness ``h_S(u) < 0``, so ``q < 0`` and ``Q_20^- <= Q = 0`` (Lemmas 3.7 and 3.1
 ``Q_20^-`` is computed only for the others.
 
 For each method and budget ``N = 50, 100, ..., 1000`` the script prints the fraction of U'
-rejected, the best-of-repeats time, and the speed-up over naive ``Q_8^-`` on the same grasps:
-on the thread pool (both cores) and on one thread.  The rejection itself runs on one core, so
-the one-thread column is the like-for-like ratio (the paper's Qhull was single-threaded too: it
-"is ... currently not thread-safe").  It also splits U' by what is known of ``q``: rejected (``q < 0`` by witness),
-certified ``q >= -1e-9 * scale`` by the min-norm method (a point of S that close to 0: the
-pinches and ``q >= 0``), and unknown; the coverage of ``q < -1e-6`` is at least
-rejected / (rejected + unknown).
+rejected, the best-of-repeats time, and the speed-up over naive ``Q_8^-`` on the same grasps: on
+the thread pool (both cores) and on one thread.  The rejection itself runs on one core, so the
+one-thread column is the like-for-like ratio (the paper's Qhull was single-threaded too: it "is
+... currently not thread-safe").  It also splits U' by what is known of ``q``: rejected
+(``q < 0`` by witness), certified ``q >= -1e-9 * scale`` by the min-norm method (a point of S
+that close to 0: the pinches and ``q >= 0``), and unknown; the coverage of ``q < -1e-6`` is at
+least rejected / (rejected + unknown).
 """
 
 from __future__ import annotations
 
 import argparse
 import time
+from functools import partial
 
 import numpy as np
 
@@ -66,7 +67,8 @@ def main() -> None:
     t_serial = best_time(lambda: quality_lower(part, 8, workers=1), 1)[0] * len(u_prime) / len(part)
     print(f"U': {len(u_prime)} grasps of D(2), m = 3, mu = 1 with Q_20^- = 0 (seed {args.seed})")
     print(
-        f"naive Q_8^- on U' (thread pool): {t_q8:.2f} s  ({1e3 * t_q8 / len(u_prime):.3f} ms per grasp); "
+        f"naive Q_8^- on U' (thread pool): {t_q8:.2f} s  "
+        f"({1e3 * t_q8 / len(u_prime):.3f} ms per grasp); "
         f"one thread: {t_serial:.2f} s (from {len(part)} grasps)"
     )
     print(
@@ -79,25 +81,25 @@ def main() -> None:
     unknown = ~rejected & ~near_zero
     print(
         f"U' by what is known of q (min-norm, N = 1000): rejected {100 * rejected.mean():.2f}%, "
-        f"certified q >= -1e-9 scale {100 * near_zero.mean():.2f}%, unknown {100 * unknown.mean():.2f}%"
+        f"certified q >= -1e-9 scale {100 * near_zero.mean():.2f}%, "
+        f"unknown {100 * unknown.mean():.2f}%"
     )
-    print(
-        f"coverage of q < -1e-6 is at least {100 * rejected.sum() / max(1, rejected.sum() + unknown.sum()):.3f}%\n"
-    )
+    coverage = rejected.sum() / max(1, rejected.sum() + unknown.sum())
+    print(f"coverage of q < -1e-6 is at least {100 * coverage:.3f}%\n")
 
     print(
-        f"{'method':>8} {'N':>5} {'rejected %':>11} {'time s':>9} {'x Q_8':>8} {'x Q_8 1 thread':>15} "
-        f"{'mean iter':>10}"
+        f"{'method':>8} {'N':>5} {'rejected %':>11} {'time s':>9} {'x Q_8':>8} "
+        f"{'x Q_8 1 thread':>15} {'mean iter':>10}"
     )
     best = {}
     for method in ("paper", "minnorm"):
         for budget in args.budgets:
             t, result = best_time(
-                lambda: reject_unstable(u_prime, max_iter=budget, method=method), args.repeats
+                partial(reject_unstable, u_prime, max_iter=budget, method=method), args.repeats
             )
             print(
-                f"{method:>8} {budget:>5} {100 * result.unstable.mean():>11.2f} {t:>9.4f} {t_q8 / t:>8.0f} "
-                f"{t_serial / t:>15.0f} {result.iterations.mean():>10.1f}"
+                f"{method:>8} {budget:>5} {100 * result.unstable.mean():>11.2f} {t:>9.4f} "
+                f"{t_q8 / t:>8.0f} {t_serial / t:>15.0f} {result.iterations.mean():>10.1f}"
             )
             if method == "minnorm" and result.unstable.sum() == rejected.sum():
                 best[budget] = t
@@ -107,9 +109,9 @@ def main() -> None:
     # the thread pool uses both cores of this machine.
     if best:
         budget = min(best, key=best.get)
-        coverage = rejected.sum() / max(1, rejected.sum() + unknown.sum())
         print(
-            f"\ngoal: min-norm at N = {budget} rejects {100 * coverage:.3f}% of q < -1e-6 (>= 99.5%), "
+            f"\ngoal: min-norm at N = {budget} rejects {100 * coverage:.3f}% of q < -1e-6 "
+            "(>= 99.5%), "
             f"{t_serial / best[budget]:.0f}x naive Q_8^- on one core (>= 300x), "
             f"{t_q8 / best[budget]:.0f}x the two-thread pool"
         )

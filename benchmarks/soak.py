@@ -1,6 +1,7 @@
 """Soak test (not in CI): random grasps through certify and verify_certificate, counting trouble.
 
-    python benchmarks/soak.py [--n 100000] [--mus 0.2 0.5 1.0] [--seed 0] [--workers 2] [--chunk 1000]
+    python benchmarks/soak.py [--n 100000] [--mus 0.2 0.5 1.0] [--seed 0] [--workers 2]
+                              [--chunk 1000]
 
 For each friction coefficient, ``n`` grasps of D(2) are certified and the certificates checked
 without a solver, in chunks spread over worker processes.  Counted: crashes (any exception),

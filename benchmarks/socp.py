@@ -34,7 +34,8 @@ def main() -> None:
     ref_n = max(1, args.n // 4)
     print(f"{args.n} grasps of D(2), m = {args.m}; cvxpy timed on the first {ref_n}")
     print(
-        f"{'program':>24} {'fast ms':>9} {'cvxpy ms':>9} {'ratio':>7} {'max |diff|':>11} {'not solved':>11}"
+        f"{'program':>24} {'fast ms':>9} {'cvxpy ms':>9} {'ratio':>7} {'max |diff|':>11} "
+        f"{'not solved':>11}"
     )
     for name, run in programs.items():
         run(grasps[0], "fast")

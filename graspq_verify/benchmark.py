@@ -8,7 +8,8 @@ from __future__ import annotations
 
 import time
 import tracemalloc
-from collections.abc import Iterable
+from collections.abc import Iterable, Mapping, Sequence
+from typing import Any
 
 import numpy as np
 
@@ -24,8 +25,8 @@ def pipeline_table(
     mus: Iterable[float] = (1.0, 0.2),
     edges: Iterable[int] = range(3, 21),
     seed: int = 0,
-) -> list:
-    """Pipeline against naive ``Q_l^-`` (same thread pool, same grasps of D(2)) per ``mu`` and ``l``."""
+) -> list[dict[str, Any]]:
+    """Pipeline against naive ``Q_l^-`` per ``mu`` and ``l`` (same thread pool, grasps of D(2))."""
     rows = []
     for mu in mus:
         batch = sample_grasps(n, mu=mu, seed=seed)
@@ -52,10 +53,10 @@ def error_table(
     seed: int = 0,
     edges: Iterable[int] = range(3, 21),
     restarts: Iterable[int] = (5, 10, 20),
-) -> dict:
-    """Errors of ``Q_l^-`` and ``Q^+`` (Algorithm 2, ``N = 1000``) against the certified ``Q`` (Figs. 5-6).
+) -> dict[str, Any]:
+    """Errors of ``Q_l^-`` and ``Q^+`` (Algorithm 2, ``N = 1000``) against the certified ``Q``.
 
-    Grasps whose bracket did not close are left out (and counted).
+    The data of Figs. 5-6.  Grasps whose bracket did not close are left out (and counted).
     """
     batch = sample_grasps(n, seed=seed)
     brackets = [exact_bracket(g) for g in batch]
@@ -100,8 +101,8 @@ def scaling_table(
     contacts: Iterable[int] = (3, 4, 6, 8),
     edges: int = 8,
     seed: int = 0,
-) -> list:
-    """Pipeline time and peak traced memory against the batch size (m = 3) and the number of contacts."""
+) -> list[dict[str, Any]]:
+    """Pipeline time and peak traced memory against batch size (m = 3) and number of contacts."""
     rows = []
     cases = [(size, 3) for size in sizes] + [(min(sizes), m) for m in contacts if m != 3]
     for size, m in cases:
@@ -125,10 +126,10 @@ def scaling_table(
     return rows
 
 
-def format_rows(rows: list, columns: list) -> str:
+def format_rows(rows: Sequence[Mapping[str, Any]], columns: Sequence[str]) -> str:
     """A plain text table of ``rows`` (dicts) in the given columns."""
 
-    def cell(value) -> str:
+    def cell(value: object) -> str:
         if isinstance(value, float):
             return f"{value:.4g}"
         return str(value)

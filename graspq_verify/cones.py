@@ -7,11 +7,10 @@ Section III ("Continuity"): ``D_l(n) = R(n) D_l(e3)`` with ``R(n)`` the rotation
 
 from __future__ import annotations
 
-
 import numpy as np
 
 from . import validate
-from .errors import InvalidGraspError
+from .errors import InvalidArgumentError, InvalidGraspError
 
 
 def rotation_to_normal(normals: np.ndarray) -> np.ndarray:
@@ -53,11 +52,14 @@ MAX_EDGES = 256
 
 
 def check_edges(edges: int, most: int | None = MAX_EDGES) -> int:
-    """Validate the number of cone edges: an integer ``3 <= l <= most`` (no upper limit when ``most`` is None)."""
+    """Validate the number of cone edges: an integer ``3 <= l <= most``.
+
+    There is no upper limit when ``most`` is None.
+    """
     if isinstance(edges, bool) or not isinstance(edges, (int, np.integer)) or edges < 3:
-        raise InvalidGraspError("edges", f"must be an integer >= 3, got {edges!r}")
+        raise InvalidArgumentError("edges", f"must be an integer >= 3, got {edges!r}")
     if most is not None and edges > most:
-        raise InvalidGraspError(
+        raise InvalidArgumentError(
             "edges",
             f"must be at most {most} for Qhull (its time grows like l^3), got {edges}; "
             "exact_bracket / certify give Q to 1e-6 instead",

@@ -9,14 +9,15 @@ with the keys ``contacts``, ``normals``, ``mu``, ``center_of_mass``.
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
-from typing import Any, Union
+from typing import Any, Union, overload
 
 import numpy as np
+import numpy.typing as npt
 
-from .errors import InvalidGraspError
+from .errors import InvalidArgumentError, InvalidGraspError
 from .validate import number
 
 #: Normals whose length is within this of 1 are normalised; others are rejected.
@@ -36,7 +37,7 @@ def _unit_normals(normals: np.ndarray) -> np.ndarray:
     return normals / norms[..., None]
 
 
-def _positive_mu(mu: Any, shape: tuple) -> np.ndarray:
+def _positive_mu(mu: npt.ArrayLike, shape: tuple[int, ...]) -> np.ndarray:
     arr = number("mu", mu)
     if arr.shape not in ((), shape):
         raise InvalidGraspError("mu", f"must be a number or have shape {shape}, got {arr.shape}")
@@ -45,7 +46,7 @@ def _positive_mu(mu: Any, shape: tuple) -> np.ndarray:
     return arr
 
 
-def _read_mapping(source: str | Path | dict) -> dict:
+def _read_mapping(source: str | Path | dict[str, Any]) -> dict[str, Any]:
     if isinstance(source, dict):
         data = source
     elif not isinstance(source, (str, Path)):
@@ -82,7 +83,11 @@ class Grasp:
     center_of_mass: np.ndarray
 
     def __init__(
-        self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)
+        self,
+        contacts: npt.ArrayLike,
+        normals: npt.ArrayLike,
+        mu: float,
+        center_of_mass: npt.ArrayLike = (0.0, 0.0, 0.0),
     ) -> None:
         c = number("contacts", contacts)
         if c.ndim != 2 or c.shape[1] != 3 or c.shape[0] < 1:
@@ -137,7 +142,7 @@ class Grasp:
         object.__setattr__(g, "mu", float(mu))
         return g
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "contacts": self.contacts.tolist(),
             "normals": self.normals.tolist(),
@@ -146,7 +151,7 @@ class Grasp:
         }
 
     @classmethod
-    def from_dict(cls, data: dict) -> Grasp:
+    def from_dict(cls, data: dict[str, Any]) -> Grasp:
         data = _read_mapping(data)
         return cls(
             data["contacts"],
@@ -182,7 +187,11 @@ class GraspBatch:
     center_of_mass: np.ndarray
 
     def __init__(
-        self, contacts: Any, normals: Any, mu: Any, center_of_mass: Any = (0.0, 0.0, 0.0)
+        self,
+        contacts: npt.ArrayLike,
+        normals: npt.ArrayLike,
+        mu: npt.ArrayLike,
+        center_of_mass: npt.ArrayLike = (0.0, 0.0, 0.0),
     ) -> None:
         c = number("contacts", contacts)
         if c.ndim != 3 or c.shape[2] != 3 or c.shape[1] < 1:
@@ -215,13 +224,21 @@ class GraspBatch:
     def __len__(self) -> int:
         return self.contacts.shape[0]
 
-    def __getitem__(self, index: Any) -> Any:
+    @overload
+    def __getitem__(self, index: int | np.integer) -> Grasp: ...
+
+    @overload
+    def __getitem__(self, index: slice) -> GraspBatch: ...
+
+    def __getitem__(self, index: int | np.integer | slice) -> Grasp | GraspBatch:
         if isinstance(index, slice):
             return self.subset(index)
         if not isinstance(index, (int, np.integer)) or isinstance(index, bool):
-            raise InvalidGraspError("index", f"must be an integer or a slice, got {index!r}")
+            raise InvalidArgumentError("index", f"must be an integer or a slice, got {index!r}")
         if not -len(self) <= index < len(self):
-            raise InvalidGraspError("index", f"{index} is out of range for a batch of {len(self)}")
+            raise InvalidArgumentError(
+                "index", f"{index} is out of range for a batch of {len(self)}"
+            )
         return Grasp._trusted(
             self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index]
         )
@@ -244,11 +261,11 @@ class GraspBatch:
         try:
             parts = [a[index] for a in (self.contacts, self.normals, self.mu, self.center_of_mass)]
         except (IndexError, TypeError, ValueError) as exc:
-            raise InvalidGraspError(
+            raise InvalidArgumentError(
                 "index", f"cannot select grasps with {index!r} ({exc})"
             ) from None
         if parts[0].ndim != 3 or len(parts[0]) == 0:
-            raise InvalidGraspError(
+            raise InvalidArgumentError(
                 "index", "must select at least one grasp (as a mask, index array or slice)"
             )
         return GraspBatch._trusted(*parts)
@@ -270,7 +287,7 @@ class GraspBatch:
         return b
 
     @classmethod
-    def from_grasps(cls, grasps: list) -> GraspBatch:
+    def from_grasps(cls, grasps: Sequence[Grasp]) -> GraspBatch:
         if not grasps:
             raise InvalidGraspError("contacts", "the batch is empty")
         if len({g.m for g in grasps}) != 1:
@@ -284,7 +301,7 @@ class GraspBatch:
             np.stack([g.center_of_mass for g in grasps]),
         )
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return {
             "contacts": self.contacts.tolist(),
             "normals": self.normals.tolist(),
@@ -293,7 +310,7 @@ class GraspBatch:
         }
 
     @classmethod
-    def from_dict(cls, data: dict) -> GraspBatch:
+    def from_dict(cls, data: dict[str, Any]) -> GraspBatch:
         data = _read_mapping(data)
         return cls(
             data["contacts"],

@@ -20,7 +20,7 @@ import os
 from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
-from typing import Any, Callable
+from typing import Callable, TypeVar, overload
 
 import numpy as np
 from scipy.spatial import ConvexHull, QhullError
@@ -28,7 +28,7 @@ from scipy.spatial import ConvexHull, QhullError
 from . import validate
 from .cones import check_edges, friction_edges
 from .errors import HullError
-from .grasp import AnyGrasp, Grasp, as_batch
+from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
 from .wrench import wrenches
 
 #: Affine rank: singular values of the centred wrench points below this fraction of the
@@ -41,6 +41,8 @@ RANK_TOLERANCE = 1e-9
 ROUNDOFF = 1e-12
 #: Option sets tried in turn; scipy's default for 6-D input is "Qx" (and "Qt" always).
 QHULL_OPTIONS: Sequence[str | None] = (None, "Qx Q12", "Qx Q12 C-0", "QJ")
+
+T = TypeVar("T")
 
 
 @dataclass(frozen=True)
@@ -58,7 +60,7 @@ class HullResult:
 
 
 def polytope_wrenches(g: AnyGrasp, edges: int, circumscribed: bool = False) -> np.ndarray:
-    """The vertices ``w_i(f_ij)`` of ``S_l^-`` (or of the outer ``S_l^+``): shape ``(n, m * l, 6)``."""
+    """The vertices ``w_i(f_ij)`` of ``S_l^-`` (or of the outer ``S_l^+``), ``(n, m * l, 6)``."""
     batch = as_batch(g)
     f = friction_edges(batch.normals, batch.mu, edges, circumscribed)  # (n, m, l, 3)
     w = wrenches(batch.offsets, f)
@@ -85,17 +87,21 @@ def wrench_scaling(points: np.ndarray) -> np.ndarray:
 
 
 def roundoff_scale(points: np.ndarray, diag: np.ndarray | None = None) -> np.ndarray:
-    """The largest norm of the wrench points as Qhull sees them (after ``wrench_scaling``), per grasp.
+    """The largest norm of the wrench points as Qhull sees them (after ``wrench_scaling``).
 
-    Facet distances within ``ROUNDOFF`` times this are round-off.  Measured before scaling, the
-    rule would erase real margins of grasps with contacts at ``1e12`` (torques of that size).
+    One value per grasp.  Facet distances within ``ROUNDOFF`` times this are round-off.  Measured
+    before scaling, the rule would erase real margins of grasps with contacts at ``1e12`` (torques
+    of that size).
     """
     diag = wrench_scaling(points) if diag is None else diag
     return np.linalg.norm(points * diag[..., None, :], axis=-1).max(axis=-1)
 
 
-def scaled_equations(equations: np.ndarray, diag: np.ndarray) -> tuple:
-    """Facets ``n'.x' + o' <= 0`` of ``conv(P D)`` as unit normals and distances ``lambda`` for ``conv(P)``."""
+def scaled_equations(equations: np.ndarray, diag: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Facets ``n'.x' + o' <= 0`` of ``conv(P D)`` as unit normals and distances for ``conv(P)``.
+
+    Returns ``(normals, lambda)``: the facets ``normals . x <= lambda`` of ``conv(P)``.
+    """
     normals = equations[:, :-1] * diag
     length = np.linalg.norm(normals, axis=1)
     return normals / length[:, None], -equations[:, -1] / length
@@ -103,7 +109,7 @@ def scaled_equations(equations: np.ndarray, diag: np.ndarray) -> tuple:
 
 def _min_facet_distance(
     points: np.ndarray, origin: np.ndarray, diag: np.ndarray | None = None
-) -> tuple:
+) -> tuple[float | None, str]:
     """``min_k lambda_k`` of ``conv(points)`` seen from ``origin``, retrying Qhull options.
 
     ``diag`` (6-D wrench points only) runs Qhull on ``points * diag`` (``wrench_scaling``).
@@ -143,6 +149,7 @@ def _flat_signed_distance(points: np.ndarray, rank: int) -> float:
     local = (points - mean) @ basis.T
     origin = -mean @ basis.T
     off_plane = float(np.linalg.norm(-mean - origin @ basis))
+    inner: float | None
     if rank == 1:
         inner = float(min(origin[0] - local[:, 0].min(), local[:, 0].max() - origin[0]))
     else:
@@ -158,11 +165,11 @@ def _affine_ranks(points: np.ndarray) -> np.ndarray:
 
 
 def thread_map(
-    fn: Callable[[int], Any],
+    fn: Callable[[int], T],
     n: int,
     workers: int | None = None,
-    progress: Callable[[int], Any] | None = None,
-) -> list:
+    progress: Callable[[int], object] | None = None,
+) -> list[T]:
     """``[fn(i) for i in range(n)]`` on a thread pool (Qhull releases the GIL).
 
     ``progress``, if given, is called with 1 as each item finishes (e.g. ``tqdm.update``).
@@ -182,9 +189,9 @@ def hull_quality(
     signed: bool = False,
     circumscribed: bool = False,
     workers: int | None = None,
-    progress: Callable[[int], Any] | None = None,
+    progress: Callable[[int], object] | None = None,
 ) -> HullResult:
-    """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, with rank and method."""
+    """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, rank and method."""
     edges = check_edges(edges)
     return facet_margins(polytope_wrenches(g, edges, circumscribed), signed, workers, progress)
 
@@ -193,13 +200,14 @@ def facet_margins(
     points: np.ndarray,
     signed: bool = False,
     workers: int | None = None,
-    progress: Callable[[int], Any] | None = None,
+    progress: Callable[[int], object] | None = None,
     roundoff: bool = True,
 ) -> HullResult:
-    """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)`` (``hull_quality``'s core).
+    """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)``.
 
-    ``roundoff=False`` keeps Qhull's raw value where it lies within ``ROUNDOFF`` of zero (what an
-    implementation without that rule reports: a pinch's ``+-1e-16``); only the reports use it.
+    The core of ``hull_quality``.  ``roundoff=False`` keeps Qhull's raw value where it lies within
+    ``ROUNDOFF`` of zero (what an implementation without that rule reports: a pinch's ``+-1e-16``);
+    only the reports use it.
     """
     diag = wrench_scaling(points)
     ranks = _affine_ranks(points * diag[:, None, :])
@@ -207,7 +215,7 @@ def facet_margins(
     scale = roundoff_scale(points, diag)
     origin = np.zeros(6)
 
-    def one(i: int) -> tuple:
+    def one(i: int) -> tuple[float, str]:
         if ranks[i] >= 6:
             value, method = _min_facet_distance(points[i], origin, diag[i] if scaled[i] else None)
             if value is not None:
@@ -226,13 +234,25 @@ def facet_margins(
     return HullResult(value, ranks, np.array([m for _, m in out], dtype=object))
 
 
-def _scalar_or_array(g: AnyGrasp, values: np.ndarray) -> Any:
+def _scalar_or_array(g: AnyGrasp, values: np.ndarray) -> float | np.ndarray:
     return float(values[0]) if isinstance(g, Grasp) else values
+
+
+@overload
+def quality_lower(
+    g: Grasp, edges: int = 8, signed: bool = False, workers: int | None = None
+) -> float: ...
+
+
+@overload
+def quality_lower(
+    g: GraspBatch, edges: int = 8, signed: bool = False, workers: int | None = None
+) -> np.ndarray: ...
 
 
 def quality_lower(
     g: AnyGrasp, edges: int = 8, signed: bool = False, workers: int | None = None
-) -> Any:
+) -> float | np.ndarray:
     """``Q_l^-(g) = max(0, min_k lambda_k)`` over the inscribed l-edge cones (Section II, Eq. 3).
 
     ``signed=True`` returns ``min_k lambda_k`` (negative when the origin is outside
@@ -243,9 +263,21 @@ def quality_lower(
     )
 
 
+@overload
+def quality_outer(
+    g: Grasp, edges: int = 8, signed: bool = False, workers: int | None = None
+) -> float: ...
+
+
+@overload
+def quality_outer(
+    g: GraspBatch, edges: int = 8, signed: bool = False, workers: int | None = None
+) -> np.ndarray: ...
+
+
 def quality_outer(
     g: AnyGrasp, edges: int = 8, signed: bool = False, workers: int | None = None
-) -> Any:
+) -> float | np.ndarray:
     """``Q_l^+ >= Q`` from the circumscribed cones (``mu / cos(pi / l)``), by the same Qhull code.
 
     ``S(g) ⊆ S_l^+(g)``, so the inscribed radius can only grow; the signed value is ``>= q``

@@ -3,15 +3,28 @@
 from __future__ import annotations
 
 import math
-from typing import Any
+from typing import Any, overload
 
 import numpy as np
 
 
-def jsonable(value: Any) -> Any:
-    """``value`` as JSON-ready Python: arrays to lists, numpy scalars to Python, non-finite floats to None.
+@overload
+def jsonable(value: dict[Any, Any]) -> dict[str, Any]: ...
 
-    JSON has no infinity or NaN; readers map None back where a bound may be infinite.
+
+@overload
+def jsonable(value: list[Any] | tuple[Any, ...]) -> list[Any]: ...
+
+
+@overload
+def jsonable(value: object) -> Any: ...
+
+
+def jsonable(value: object) -> Any:
+    """``value`` as JSON-ready Python: arrays to lists, numpy scalars to Python types.
+
+    Non-finite floats become None: JSON has no infinity or NaN; readers map None back where a
+    bound may be infinite.
     """
     if isinstance(value, dict):
         return {str(k): jsonable(v) for k, v in value.items()}

@@ -21,45 +21,51 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from typing import Callable, Literal
 
 import numpy as np
 
 from . import validate
 from .bracket import exact_bracket
 from .cones import check_edges
-from .errors import InvalidGraspError
+from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, as_batch
 from .hull import ROUNDOFF, facet_margins, polytope_wrenches, roundoff_scale
 from .subgradient import pinch_support, reject_polytope, reject_unstable
 
 METHODS = ("pipeline", "naive")
+#: The evaluation methods of ``evaluate`` (``METHODS``).
+EvaluationMethod = Literal["pipeline", "naive"]
 #: How each grasp was decided.
 DECIDED_BY = ("witness", "pinch", "polytope", "qhull")
 
 
 @dataclass(frozen=True)
 class Evaluation:
-    """Values per grasp (``Q_l^-``; with ``certified``, the bracket on ``q`` in ``lower``/``upper``),
-    the stage that decided each grasp, and the seconds spent per stage."""
+    """Values per grasp, the stage that decided each grasp, and the seconds spent per stage.
+
+    ``values`` are ``Q_l^-``; with ``certified``, ``lower <= q <= upper`` and ``converged``
+    (where the bracket closed), else None.  ``counts``: the grasps each stage decided.
+    """
 
     values: np.ndarray
     decided_by: np.ndarray
-    timings: dict
+    timings: dict[str, float]
     edges: int
     lower: np.ndarray | None = None
     upper: np.ndarray | None = None
     converged: np.ndarray | None = None
-    counts: dict = field(default_factory=dict)
+    counts: dict[str, int] = field(default_factory=dict)
 
 
 def evaluate(
     g: AnyGrasp,
     edges: int = 8,
-    method: str = "pipeline",
+    method: EvaluationMethod = "pipeline",
     certified: bool = False,
     max_iter: int = 400,
     workers: int | None = None,
-    progress=None,
+    progress: Callable[[int], object] | None = None,
 ) -> Evaluation:
     """``Q_l^-`` for every grasp of a batch, equal to the naive value; see the module doc.
 
@@ -69,7 +75,7 @@ def evaluate(
     all, ``2 n`` with ``certified``), e.g. ``tqdm.update``.
     """
     if method not in METHODS:
-        raise InvalidGraspError("method", f"must be one of {METHODS}, got {method!r}")
+        raise InvalidArgumentError("method", f"must be one of {METHODS}, got {method!r}")
     batch = as_batch(g)
     edges = check_edges(edges)
     max_iter, workers = validate.integer("max_iter", max_iter), validate.workers(workers)
@@ -78,7 +84,7 @@ def evaluate(
     points = polytope_wrenches(batch, edges)  # one Qhull input for both methods
     values = np.zeros(n)
     decided = np.full(n, "qhull", dtype=object)
-    timings: dict = {}
+    timings: dict[str, float] = {}
     start = time.perf_counter()
     if method == "naive":
         values = facet_margins(points, workers=workers, progress=progress).value
@@ -110,7 +116,9 @@ def evaluate(
         if rest.size:
             values[rest] = facet_margins(points[rest], workers=workers, progress=progress).value
         timings["qhull"] = time.perf_counter() - mark
-    lower = upper = converged = None
+    lower: np.ndarray | None = None
+    upper: np.ndarray | None = None
+    converged: np.ndarray | None = None
     if certified:
         mark = time.perf_counter()
         lower, upper, converged = np.empty(n), np.empty(n), np.zeros(n, dtype=bool)

@@ -8,7 +8,7 @@ from . import validate
 from .grasp import Grasp, GraspBatch
 
 
-def unit_vectors(rng: np.random.Generator, shape: tuple) -> np.ndarray:
+def unit_vectors(rng: np.random.Generator, shape: tuple[int, ...]) -> np.ndarray:
     """Directions uniform on the sphere ``S^2``: normalised Gaussians, shape ``shape + (3,)``."""
     while True:
         x = rng.standard_normal(shape + (3,))
@@ -17,15 +17,16 @@ def unit_vectors(rng: np.random.Generator, shape: tuple) -> np.ndarray:
             return x / norm
 
 
-def points_in_ball(rng: np.random.Generator, shape: tuple, r: float) -> np.ndarray:
+def points_in_ball(rng: np.random.Generator, shape: tuple[int, ...], r: float) -> np.ndarray:
     """Points uniform in the ball ``B(r)`` of R^3: a direction times ``r U^(1/3)``."""
     return unit_vectors(rng, shape) * (r * rng.random(shape) ** (1.0 / 3.0))[..., None]
 
 
 def sample_grasps(n: int, m: int = 3, r: float = 2.0, mu: float = 1.0, seed: int = 0) -> GraspBatch:
-    """``n`` grasps drawn from D(r): contacts uniform in ``B(r)``, normals uniform on ``S^2``, ``z = 0``.
+    """``n`` grasps drawn from D(r): contacts uniform in ``B(r)``, normals uniform on ``S^2``.
 
-    The draw is determined by ``seed`` (numpy's ``default_rng``).
+    The centre of mass is the origin (``z = 0``).  The draw is determined by ``seed`` (numpy's
+    ``default_rng``).
     """
     n, m = validate.integer("n", n), validate.integer("m", m)
     r = float(validate.number("r", r, positive=True))
@@ -36,7 +37,10 @@ def sample_grasps(n: int, m: int = 3, r: float = 2.0, mu: float = 1.0, seed: int
 
 
 def perturb(g: Grasp, step: float, rng: np.random.Generator) -> Grasp:
-    """A grasp near ``g``: contacts moved by ``step`` times a Gaussian, normals tilted likewise and renormalised."""
+    """A grasp near ``g``: contacts moved by ``step`` times a Gaussian, normals tilted likewise.
+
+    The tilted normals are normalised again.
+    """
     normals = g.normals + step * rng.standard_normal(g.normals.shape)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
     return Grasp(

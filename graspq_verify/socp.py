@@ -3,16 +3,19 @@
 With ``K_i = {F : ||F - <F, n_i> n_i|| <= mu <F, n_i>}``, ``G`` the ``6 x 3m`` grasp matrix and
 ``S = {G F : F in prod K_i, sum_i <F_i, n_i> = 1}`` (DESIGN.md, "Exact convex formulations"):
 
-===========================  =====================================================  ======================
-function                     program                                                certifies
-===========================  =====================================================  ======================
-``support_function(g, u)``   max ``<u, G F>`` over ``S``                            Lemma 3.5 cross-check
-``contains_wrench(g, w)``    min ``||G F - w||`` over ``S`` (or ``conv({0} ∪ S)``)  membership
-``ray_length(g, u)``         max ``t``: ``t u`` in ``conv({0} ∪ S)``                ``Q <= rho(u)``
-``force_closure_margin(g)``  max ``s``: ``G F = 0``, ``||F_t|| <= mu F_n - s``     sign of ``q`` (with rank G)
-``distance_to_wrench_set``   min ``||G F||`` over ``S``                             ``q = -dist`` if ``q <= 0``
-``contains_ball(g, r, P)``   points of ``S`` whose hull holds ``B(0, r)``           ``Q >= r``
-===========================  =====================================================  ======================
+===========================  ================================================  =====================
+function                     program                                           certifies
+===========================  ================================================  =====================
+``support_function(g, u)``   max ``<u, G F>`` over ``S``                       Lemma 3.5 cross-check
+``contains_wrench(g, w)``    min ``||G F - w||`` over ``S``                    membership
+                             (or over ``conv({0} ∪ S)``)
+``ray_length(g, u)``         max ``t``: ``t u`` in ``conv({0} ∪ S)``           ``Q <= rho(u)``
+``force_closure_margin(g)``  max ``s``: ``G F = 0``,                           sign of ``q``
+                             ``||F_t|| <= mu F_n - s``                         (with rank G)
+``distance_to_wrench_set``   min ``||G F||`` over ``S``                        ``q = -dist``
+                                                                               if ``q <= 0``
+``contains_ball(g, r, P)``   points of ``S`` whose hull holds ``B(0, r)``      ``Q >= r``
+===========================  ================================================  =====================
 
 Each function has two paths: ``path="cvxpy"`` builds a readable cvxpy model solved by Clarabel
 (the reference), and ``path="fast"`` (default) hands the same program to Clarabel's own API
@@ -27,18 +30,23 @@ something.
 from __future__ import annotations
 
 import threading
+from collections.abc import Hashable, Mapping
 from dataclasses import dataclass, field
 from functools import lru_cache
-from typing import Any
+from typing import TYPE_CHECKING, Any, Literal
 
 import numpy as np
+import numpy.typing as npt
 import scipy.sparse as sp
 
 from . import validate, wrench
 from .cones import rotation_to_normal
-from .errors import InvalidGraspError
+from .errors import InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
 from .wrench import grasp_matrix
+
+if TYPE_CHECKING:
+    import cvxpy as cp
 
 __all__ = [
     "SocpResult",
@@ -70,6 +78,8 @@ MARGIN_TOL = 1e-8
 #: ``rank G`` counts singular values above this fraction of the largest.
 RANK_TOL = 1e-10
 PATHS = ("fast", "cvxpy")
+#: The two solution paths of every program (``PATHS``).
+SolverPath = Literal["fast", "cvxpy"]
 
 
 @dataclass(frozen=True)
@@ -90,27 +100,27 @@ class SocpResult:
     optimal: bool
     forces: np.ndarray | None
     dual: np.ndarray | None
-    path: str
-    extra: dict = field(default_factory=dict)
-    attempts: tuple = ()
+    path: SolverPath
+    extra: dict[str, Any] = field(default_factory=dict)
+    attempts: tuple[str, ...] = ()
 
 
-def _check(g: Any, path: str) -> Grasp:
+def _check(g: object, path: str) -> Grasp:
     if not isinstance(g, Grasp):
         raise InvalidGraspError(
             "grasp", f"expected a Grasp, got {type(g).__name__} (loop over a batch)"
         )
     if path not in PATHS:
-        raise InvalidGraspError("path", f"must be one of {PATHS}, got {path!r}")
+        raise InvalidArgumentError("path", f"must be one of {PATHS}, got {path!r}")
     return g
 
 
-def _vector(value: Any, field_name: str, size: int, nonzero: bool = False) -> np.ndarray:
+def _vector(value: npt.ArrayLike, field_name: str, size: int, nonzero: bool = False) -> np.ndarray:
     arr = validate.number(field_name, value)
     if arr.shape != (size,):
-        raise InvalidGraspError(field_name, f"must be {size} finite numbers, got shape {arr.shape}")
+        raise validate.error(field_name, f"must be {size} finite numbers, got shape {arr.shape}")
     if nonzero and not np.any(arr):
-        raise InvalidGraspError(field_name, "must be a non-zero direction")
+        raise validate.error(field_name, "must be a non-zero direction")
     return arr
 
 
@@ -132,11 +142,11 @@ class _Conic:
     def __init__(self, g: Grasp, extra: int) -> None:
         self.g, self.m = g, g.m
         self.n_var = 3 * g.m + extra
-        self.rows: list = []
-        self.rhs: list = []
-        self.cones: list = []
+        self.rows: list[np.ndarray] = []
+        self.rhs: list[np.ndarray] = []
+        self.cones: list[Any] = []  # clarabel's cone objects
 
-    def add(self, kind: str, a: np.ndarray, b: np.ndarray) -> None:
+    def add(self, kind: Literal["zero", "nonneg", "soc"], a: np.ndarray, b: npt.ArrayLike) -> None:
         import clarabel
 
         self.rows.append(np.atleast_2d(a))
@@ -175,8 +185,10 @@ class _Conic:
         row[: 3 * self.m] = self.g.normals.ravel()
         return row
 
-    def solve(self, q: np.ndarray, key: tuple | None = None) -> tuple:
-        """Solve with ``SETTINGS``, then each of ``RETRY_SETTINGS`` while the status is not "Solved".
+    def solve(
+        self, q: np.ndarray, key: tuple[Hashable, ...] | None = None
+    ) -> tuple[str, bool, np.ndarray, np.ndarray, tuple[str, ...]]:
+        """Solve with ``SETTINGS``, then with each of ``RETRY_SETTINGS`` until it is "Solved".
 
         With a ``key`` naming the program's structure, the first attempt reuses a persistent
         Clarabel solver for that structure (``A`` stored dense, so its sparsity never changes)
@@ -210,7 +222,8 @@ class _Conic:
         )
 
 
-def _settings(options: dict, persistent: bool = False):
+def _settings(options: Mapping[str, Any], persistent: bool = False) -> Any:
+    """Clarabel settings (a ``clarabel.DefaultSettings``) with ``options`` applied."""
     import clarabel
 
     settings = clarabel.DefaultSettings()
@@ -247,12 +260,22 @@ def _csc(dense: np.ndarray, structural: bool = False) -> sp.csc_matrix:
 
 
 def reset_solvers() -> None:
-    """Drop this thread's persistent Clarabel solvers (the next solve of each structure sets up anew)."""
+    """Drop this thread's persistent Clarabel solvers (the next solve of each sets up anew)."""
     _LOCAL.solvers = {}
 
 
-def _persistent_solve(key: tuple, P, q: np.ndarray, dense: np.ndarray, b: np.ndarray, cones: list):
-    """Solve on this thread's persistent solver for ``key``, creating it on first use."""
+def _persistent_solve(
+    key: tuple[Hashable, ...],
+    P: sp.csc_matrix,
+    q: np.ndarray,
+    dense: np.ndarray,
+    b: np.ndarray,
+    cones: list[Any],
+) -> Any:
+    """Solve on this thread's persistent solver for ``key``, creating it on first use.
+
+    Returns Clarabel's solution object.
+    """
     import clarabel
 
     cache = getattr(_LOCAL, "solvers", None)
@@ -268,7 +291,7 @@ def _persistent_solve(key: tuple, P, q: np.ndarray, dense: np.ndarray, b: np.nda
     return solver.solve()
 
 
-def _cvxpy_solve(problem) -> tuple:
+def _cvxpy_solve(problem: cp.Problem) -> tuple[str, bool]:
     import cvxpy as cp
 
     try:
@@ -278,7 +301,7 @@ def _cvxpy_solve(problem) -> tuple:
     return str(problem.status), problem.status == cp.OPTIMAL
 
 
-def _cvxpy_cones(g: Grasp, F, slack=None) -> list:
+def _cvxpy_cones(g: Grasp, F: cp.Variable, slack: cp.Variable | None = None) -> list[cp.Constraint]:
     import cvxpy as cp
 
     cons = []
@@ -294,11 +317,18 @@ def _forces(x: np.ndarray, m: int) -> np.ndarray:
     return np.asarray(x[: 3 * m], dtype=float).reshape(m, 3)
 
 
+def _solved(variable: cp.Variable) -> np.ndarray:
+    """The value of a cvxpy variable after an optimal solve (cvxpy types it as optional)."""
+    value = variable.value
+    assert value is not None  # only read when the solve was optimal
+    return value
+
+
 # --- the programs ------------------------------------------------------------------------------
 
 
-def support_function(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
-    """``h_S(u) = max <u, G F>`` over ``F in prod K_i``, ``sum <F_i, n_i> = 1`` (cross-checks Lemma 3.5).
+def support_function(g: Grasp, u: npt.ArrayLike, path: SolverPath = "fast") -> SocpResult:
+    """``h_S(u) = max <u, G F>`` over ``F in prod K_i``, ``sum <F_i, n_i> = 1`` (checks Lemma 3.5).
 
     ``dual`` is the multiplier of the normalisation ``sum <F_i, n_i> = 1``.
     """
@@ -326,20 +356,22 @@ def support_function(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
     conic.add("zero", conic.normal_sum(), 1.0)
     conic.friction_cones()
     status, ok, x, z, attempts = conic.solve(-(G.T @ u), key=("support", g.m))
-    F = _forces(x, g.m)
+    forces = _forces(x, g.m)
     return SocpResult(
-        float(u @ (G @ F.ravel())) if ok else None,
+        float(u @ (G @ forces.ravel())) if ok else None,
         status,
         ok,
-        F if ok else None,
+        forces if ok else None,
         z[:1] if ok else None,
         path,
         attempts=attempts,
     )
 
 
-def _distance(g: Grasp, w: np.ndarray, with_origin: bool, path: str) -> SocpResult:
-    """``min t``: ``(t, G F - w) in SOC(7)``, ``F`` in the cones, ``sum <F_i, n_i> = 1`` (``<= 1``: ``W``).
+def _distance(g: Grasp, w: np.ndarray, with_origin: bool, path: SolverPath) -> SocpResult:
+    """``min t``: ``(t, G F - w) in SOC(7)``, ``F`` in the cones, ``sum <F_i, n_i> = 1``.
+
+    With ``with_origin`` the sum is ``<= 1`` instead (the distance to ``W = conv({0} ∪ S)``).
 
     ``dual`` is the unit vector of the SOC multiplier's vector part: the separating direction
     ``u`` with ``h(u) = <u, w> - dist`` (more accurate than the direction of the residual).
@@ -356,23 +388,24 @@ def _distance(g: Grasp, w: np.ndarray, with_origin: bool, path: str) -> SocpResu
         status, ok = _cvxpy_solve(problem)
         forces = np.asarray(F.value) if ok else None
         multiplier = np.asarray(ball.dual_value[1], dtype=float).ravel() if ok else None
-        attempts = (status,)
+        attempts: tuple[str, ...] = (status,)
     else:
         conic = _Conic(g, extra=1)
-        t = 3 * g.m
+        k = 3 * g.m  # the variable t
         conic.add("nonneg" if with_origin else "zero", conic.normal_sum(), 1.0)
         a = np.zeros((7, conic.n_var))
-        a[0, t] = -1.0
-        a[1:, :t] = -G
+        a[0, k] = -1.0
+        a[1:, :k] = -G
         conic.add("soc", a, np.concatenate([[0.0], -w]))
         conic.friction_cones()
         q = np.zeros(conic.n_var)
-        q[t] = 1.0
+        q[k] = 1.0
         status, ok, x, z, attempts = conic.solve(q, key=("distance", g.m, with_origin))
         forces = _forces(x, g.m) if ok else None
         multiplier = z[2:8] if ok else None
     if not ok:
         return SocpResult(None, status, False, None, None, path, attempts=attempts)
+    assert forces is not None and multiplier is not None  # both set when ok
     point = G @ forces.ravel()
     dist = float(np.linalg.norm(point - w))
     size = np.linalg.norm(multiplier)
@@ -380,8 +413,8 @@ def _distance(g: Grasp, w: np.ndarray, with_origin: bool, path: str) -> SocpResu
     return SocpResult(dist, status, True, forces, direction, path, {"point": point}, attempts)
 
 
-def distance_to_wrench_set(g: Grasp, path: str = "fast") -> SocpResult:
-    """``dist(0, S) = min ||G F||`` over ``S``; when ``q <= 0``, ``q = -dist`` exactly (Theorem 3.6's ``q``).
+def distance_to_wrench_set(g: Grasp, path: SolverPath = "fast") -> SocpResult:
+    """``dist(0, S) = min ||G F||`` over ``S``; ``q = -dist`` when ``q <= 0`` (Theorem 3.6's ``q``).
 
     ``extra["point"] = G F`` is a point of ``S`` (so ``q >= -|G F|``); ``dual`` is the unit
     separating direction from the SOC multiplier: ``h_S(dual)``, evaluated in closed form,
@@ -390,8 +423,10 @@ def distance_to_wrench_set(g: Grasp, path: str = "fast") -> SocpResult:
     return _distance(_check(g, path), np.zeros(6), False, path)
 
 
-def contains_wrench(g: Grasp, w: Any, with_origin: bool = False, path: str = "fast") -> SocpResult:
-    """Is ``w`` in ``S`` (``with_origin``: in ``W = conv({0} ∪ S)``)?  By the distance ``min ||G F - w||``.
+def contains_wrench(
+    g: Grasp, w: npt.ArrayLike, with_origin: bool = False, path: SolverPath = "fast"
+) -> SocpResult:
+    """Is ``w`` in ``S`` (``with_origin``: in ``W = conv({0} ∪ S)``)?  By ``min ||G F - w||``.
 
     ``extra["contained"]`` is True when the distance is at most ``MEMBERSHIP_TOL``, False
     beyond it, ``None`` when the solver did not succeed.  ``dual`` is the unit separating
@@ -399,7 +434,7 @@ def contains_wrench(g: Grasp, w: Any, with_origin: bool = False, path: str = "fa
     """
     g = _check(g, path)
     res = _distance(g, _vector(w, "w", 6), with_origin, path)
-    contained = None if not res.optimal else bool(res.value <= MEMBERSHIP_TOL)
+    contained = None if not res.optimal or res.value is None else bool(res.value <= MEMBERSHIP_TOL)
     return SocpResult(
         res.value,
         res.status,
@@ -412,7 +447,7 @@ def contains_wrench(g: Grasp, w: Any, with_origin: bool = False, path: str = "fa
     )
 
 
-def ray_length(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
+def ray_length(g: Grasp, u: npt.ArrayLike, path: SolverPath = "fast") -> SocpResult:
     """``rho(u) = max {t : t u in conv({0} ∪ S)}``; for a unit ``u``, ``Q <= rho(u)``."""
     g = _check(g, path)
     u = _vector(u, "u", 6, nonzero=True)
@@ -428,7 +463,7 @@ def ray_length(g: Grasp, u: Any, path: str = "fast") -> SocpResult:
         problem = cp.Problem(cp.Maximize(t), cons)
         status, ok = _cvxpy_solve(problem)
         return SocpResult(
-            float(t.value) if ok else None,
+            float(_solved(t)) if ok else None,
             status,
             ok,
             np.asarray(F.value) if ok else None,
@@ -464,8 +499,9 @@ def grasp_matrix_rank(g: Grasp) -> int:
     return int(np.sum(sv > RANK_TOL * sv[0]))
 
 
-def force_closure_margin(g: Grasp, path: str = "fast") -> SocpResult:
-    """``max s``: ``G F = 0``, ``sum <F_i, n_i> = 1``, ``||F_i - <F_i, n_i> n_i|| <= mu <F_i, n_i> - s``.
+def force_closure_margin(g: Grasp, path: SolverPath = "fast") -> SocpResult:
+    """The force-closure margin: ``max s`` with ``G F = 0`` and ``sum <F_i, n_i> = 1`` in cones
+    shrunk by ``s``, ``||F_i - <F_i, n_i> n_i|| <= mu <F_i, n_i> - s``.
 
     With ``rank G`` it decides the sign of ``q`` (``extra["sign"]``): ``s > 0`` and rank 6:
     internal forces strictly inside the cones, force closure, ``q > 0``; ``s > 0`` with rank
@@ -493,9 +529,9 @@ def force_closure_margin(g: Grasp, path: str = "fast") -> SocpResult:
         problem = cp.Problem(cp.Maximize(s), cons)
         status, ok = _cvxpy_solve(problem)
         infeasible = problem.status == cp.INFEASIBLE
-        value = float(s.value) if ok else None
+        value = float(_solved(s)) if ok else None
         forces = np.asarray(F.value) if ok else None
-        attempts = (status,)
+        attempts: tuple[str, ...] = (status,)
     else:
         conic = _Conic(g, extra=1)
         k = 3 * g.m
@@ -512,7 +548,7 @@ def force_closure_margin(g: Grasp, path: str = "fast") -> SocpResult:
         forces = _forces(x, g.m) if ok else None
     if infeasible:
         sign = "negative"
-    elif not ok or abs(value) <= MARGIN_TOL:
+    elif not ok or value is None or abs(value) <= MARGIN_TOL:
         sign = "undecided"
     elif value < 0:
         sign = "negative"
@@ -521,13 +557,16 @@ def force_closure_margin(g: Grasp, path: str = "fast") -> SocpResult:
     return SocpResult(value, status, ok, forces, None, path, {"rank": rank, "sign": sign}, attempts)
 
 
-def circle_wrenches(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """``w_i(n_i + mu (cos a t1_i + sin a t2_i))``: points of ``S`` on the friction circles, ``(k, 6)``."""
+def circle_wrenches(g: Grasp, contact: npt.ArrayLike, angle: npt.ArrayLike) -> np.ndarray:
+    """``w_i(n_i + mu (cos a t1_i + sin a t2_i))``: points of ``S`` on the friction circles.
+
+    One wrench ``(k, 6)`` per pair of a contact index and an angle ``(k,)``.
+    """
     idx, angle = validate.number("contact", contact), validate.number("angle", angle)
     if idx.ndim != 1 or np.any(idx != np.round(idx)) or np.any((idx < 0) | (idx >= g.m)):
-        raise InvalidGraspError("contact", f"must be a list of contact indices in [0, {g.m})")
+        raise InvalidArgumentError("contact", f"must be a list of contact indices in [0, {g.m})")
     if angle.shape != idx.shape:
-        raise InvalidGraspError(
+        raise InvalidArgumentError(
             "angle", f"must be one angle per contact index, got shape {angle.shape}"
         )
     contact = idx.astype(int)
@@ -537,7 +576,12 @@ def circle_wrenches(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndar
 
 
 def contains_ball(
-    g: Grasp, r: float, points: Any, contact: Any = None, angle: Any = None, path: str = "fast"
+    g: Grasp,
+    r: float,
+    points: npt.ArrayLike,
+    contact: npt.ArrayLike | None = None,
+    angle: Any = None,
+    path: SolverPath = "fast",
 ) -> SocpResult:
     """Certified ``B(0, r) ⊆ conv(points) ⊆ S``, hence ``Q >= r``.
 
@@ -553,18 +597,19 @@ def contains_ball(
     g = _check(g, path)
     pts = validate.number("points", points)
     if pts.ndim != 2 or pts.shape[1] != 6 or pts.shape[0] < 7:
-        raise InvalidGraspError(
+        raise InvalidArgumentError(
             "points", f"need at least 7 finite points of R^6, got shape {pts.shape}"
         )
     members = np.zeros(len(pts), dtype=bool)
-    statuses = []
+    statuses: list[str] = []
     if contact is not None:
         exact = circle_wrenches(g, contact, angle)
         if exact.shape != pts.shape:
-            raise InvalidGraspError(
+            raise InvalidArgumentError(
                 "contact", f"must label each of the {len(pts)} points, got {len(exact)}"
             )
-        members = np.linalg.norm(exact - pts, axis=1) <= 1e-12 * (1.0 + np.linalg.norm(pts, axis=1))
+        scale = 1.0 + np.linalg.norm(pts, axis=1)
+        members = np.linalg.norm(exact - pts, axis=1) <= 1e-12 * scale
     for k in np.flatnonzero(~members):
         res = contains_wrench(g, pts[k], path=path)
         statuses.append(res.status)

@@ -20,14 +20,15 @@ round-off from ever rejecting a grasp with ``q = 0`` (a pinch).
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Literal
 
 import numpy as np
 
 from . import validate
 from .bounds import contact_radius, lipschitz_constant
 from .cones import friction_edges
-from .errors import InvalidGraspError
-from .grasp import AnyGrasp, as_batch
+from .errors import InvalidArgumentError
+from .grasp import AnyGrasp, GraspBatch, as_batch
 from .whitening import whiten
 from .wrench import contact_frames, frame_support, wrenches
 
@@ -38,10 +39,12 @@ REJECT_MARGIN = 1e-10
 #: fraction of the scale ``(1 + mu)(1 + r)``: then ``q >= -|x|`` (near zero, or above it).
 INSIDE_TOL = 1e-9
 METHODS = ("paper", "minnorm")
+#: The rejection methods of ``reject_unstable`` (``METHODS``).
+RejectionMethod = Literal["paper", "minnorm"]
 
 
 def _inside_radius(threshold: np.ndarray) -> np.ndarray:
-    """``INSIDE_TOL (1 + mu)(1 + r)`` from the witness threshold ``REJECT_MARGIN (1 + mu)(1 + r)``."""
+    """``INSIDE_TOL (1 + mu)(1 + r)``, from the threshold ``REJECT_MARGIN (1 + mu)(1 + r)``."""
     return INSIDE_TOL / REJECT_MARGIN * threshold
 
 
@@ -63,19 +66,22 @@ class RejectionResult:
     q_upper: np.ndarray
     q_lower: np.ndarray
     iterations: np.ndarray
-    method: str
+    method: Literal["paper", "minnorm", "polytope"]
 
 
 @dataclass(frozen=True)
 class UpperBoundResult:
-    """Algorithm 2: ``q_upper >= q`` with the unit direction ``witness`` attaining it; ``Q_upper = max(0, q_upper)``."""
+    """Algorithm 2: ``q_upper >= q`` with the unit direction ``witness`` attaining it.
+
+    ``Q_upper = max(0, q_upper)``.
+    """
 
     q_upper: np.ndarray
     Q_upper: np.ndarray
     witness: np.ndarray
 
 
-def witness_threshold(batch) -> np.ndarray:
+def witness_threshold(batch: GraspBatch) -> np.ndarray:
     """``REJECT_MARGIN (1 + mu)(1 + r)`` per grasp: a witness needs ``h_S(u) < -threshold |u|``.
 
     ``(1 + mu)(1 + r)`` (Theorem 3.6's Lipschitz constant) bounds ``|h_S(u)| / |u|``, so the
@@ -100,13 +106,14 @@ class _Outcome:
 
 
 class _Working:
-    """The grasps still undecided: their indices, frames, friction and thresholds, compressed as they leave.
+    """The grasps still undecided: indices, frames, friction and thresholds.
 
-    ``threshold``: a witness of ``S`` needs ``h_S(u) < -threshold |u|``.  With whitened frames
-    (``B`` given, for the whole batch: ``whitening.py``) a unit direction ``u'`` of these frames is
-    the direction ``B u'`` of ``S``, so the test is ``h < -threshold |B u'|``.  ``inside``: an
-    iterate with ``|x|`` below it proves ``q >= -point_scale |x|`` (``point_scale`` bounds the
-    stretch from these frames' points to points of ``S``; 1 unless whitened).
+    The arrays are compressed as grasps leave.  ``threshold``: a witness of ``S`` needs
+    ``h_S(u) < -threshold |u|``.  With whitened frames (``B`` given, for the whole batch:
+    ``whitening.py``) a unit direction ``u'`` of these frames is the direction ``B u'`` of ``S``, so
+    the test is ``h < -threshold |B u'|``.  ``inside``: an iterate with ``|x|`` below it proves
+    ``q >= -point_scale |x|`` (``point_scale`` bounds the stretch from these frames' points to
+    points of ``S``; 1 unless whitened).
     """
 
     def __init__(
@@ -125,7 +132,7 @@ class _Working:
         self.point_scale = np.ones(idx.size) if point_scale is None else point_scale[idx]
 
     def witnesses(self, h: np.ndarray, u: np.ndarray) -> np.ndarray:
-        """Which unit directions ``u`` (with ``h`` their support values here) are witnesses of ``S``."""
+        """Which unit directions ``u`` (``h`` their support values here) are witnesses of ``S``."""
         if self.B is None:
             return h < -self.threshold
         neg = h < 0
@@ -140,7 +147,7 @@ class _Working:
         self.mu, self.threshold = self.mu[mask], self.threshold[mask]
         self.inside, self.point_scale = self.inside[mask], self.point_scale[mask]
 
-    def support(self, u: np.ndarray) -> tuple:
+    def support(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``h_S(u)`` and a support point of ``S(g)`` on a friction circle (Lemma 3.5)."""
         return frame_support(self.frames, self.mu, u, centre=False)
 
@@ -150,7 +157,7 @@ class _Working:
 
 
 class _PolytopeWorking(_Working):
-    """The same search on a polytope ``conv(vertices)`` (``S_l^-``): its support point is a vertex."""
+    """The same search on a polytope ``conv(vertices)`` (``S_l^-``): support points are vertices."""
 
     def __init__(self, vertices: np.ndarray, threshold: np.ndarray, idx: np.ndarray) -> None:
         self.idx, self.vertices, self.threshold, self.B = idx, vertices[idx], threshold[idx], None
@@ -164,7 +171,7 @@ class _PolytopeWorking(_Working):
         )
         self.inside, self.point_scale = self.inside[mask], self.point_scale[mask]
 
-    def support(self, u: np.ndarray) -> tuple:
+    def support(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         values = np.einsum("nkj,nj->nk", self.vertices, u)
         best = np.argmax(values, axis=1)
         rows = np.arange(len(u))
@@ -282,18 +289,19 @@ class Pinch:
     forces: np.ndarray
 
 
-def pinch_pairs(batch) -> np.ndarray:
+def pinch_pairs(batch: GraspBatch) -> np.ndarray:
     """For each grasp, whether two of its contacts pinch: the line joining them lies in both cones.
 
-    Then ``f = +-(c_j - c_i)`` (squeezing or spreading) is in ``K_i``, ``-f`` in ``K_j``, and their
-    wrenches cancel (the torques ``(c_i - z) x f + (c_j - z) x (-f) = (c_i - c_j) x f`` vanish), so
-    the origin is in ``S`` and ``q >= 0``: no witness can exist.  The cone test keeps a ``1e-12`` margin.
+    Then ``f = +-(c_j - c_i)`` (squeezing or spreading) is in ``K_i``, ``-f`` in ``K_j``, and
+    their wrenches cancel (the torques ``(c_i - z) x f + (c_j - z) x (-f) = (c_i - c_j) x f``
+    vanish), so the origin is in ``S`` and ``q >= 0``: no witness can exist.  The cone test keeps
+    a ``1e-12`` margin.
     """
     return pinch_support(batch, directions=False).pinched
 
 
-def pinch_support(batch, directions: bool = True) -> Pinch:
-    """Closed-form pinch test and, for pinched grasps, the supporting direction at the origin (``Pinch``)."""
+def pinch_support(batch: GraspBatch, directions: bool = True) -> Pinch:
+    """Closed-form pinch test and, for pinched grasps, the supporting direction at the origin."""
     c, n, r = batch.contacts, batch.normals, batch.offsets
     size = len(batch)
     found = np.zeros(size, dtype=bool)
@@ -316,6 +324,7 @@ def pinch_support(batch, directions: bool = True) -> Pinch:
             found |= here
             if not directions or not np.any(here):
                 continue
+            assert frames is not None  # computed above when ``directions``
             u = np.concatenate([np.cross(r[:, i], d), d], axis=1)
             u /= _norms(u)[:, None]
             push = np.where(squeeze, 1.0, -1.0)[:, None] * d  # the force at c_i
@@ -334,7 +343,7 @@ def pinch_support(batch, directions: bool = True) -> Pinch:
 
 
 def _gilbert_phase(work: _Working, max_iter: int, out: _Outcome, x: np.ndarray) -> np.ndarray:
-    """Gilbert's min-norm-point iteration on ``S(g)``: ``x <- argmin |.|`` on the segment ``[x, s]``.
+    """Gilbert's iteration for the min-norm point of ``S(g)``: ``x <- argmin |.|`` on ``[x, s]``.
 
     ``s`` is the support point of ``u = -x / |x|``; every iterate is a point of ``S``.  Each step
     tries ``u`` as a witness.  Cheap per step (one evaluation of ``h_S``), it decides most grasps
@@ -427,8 +436,10 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
         _minor_cycles(gram, corral, weight)
 
 
-def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -> RejectionResult:
-    """Reject grasps with ``q < 0`` by a witness ``u``, ``|u| <= 1``, with ``h_S(u) < 0`` (Lemma 3.7).
+def reject_unstable(
+    g: AnyGrasp, max_iter: int = 400, method: RejectionMethod = "minnorm"
+) -> RejectionResult:
+    """Reject grasps with ``q < 0`` by a witness ``u``, ``|u| <= 1``, ``h_S(u) < 0`` (Lemma 3.7).
 
     ``method="paper"``: Algorithm 1 with ``N = max_iter``.  ``method="minnorm"`` (default):
     the min-norm point of ``S(g)`` by Gilbert's steps, then Wolfe's algorithm, within
@@ -437,7 +448,7 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
     rejected.
     """
     if method not in METHODS:
-        raise InvalidGraspError("method", f"must be one of {METHODS}, got {method!r}")
+        raise InvalidArgumentError("method", f"must be one of {METHODS}, got {method!r}")
     max_iter = validate.integer("max_iter", max_iter)
     batch = as_batch(g)
     n = len(batch)
@@ -483,7 +494,7 @@ def reject_unstable(g: AnyGrasp, max_iter: int = 400, method: str = "minnorm") -
 def upper_bound(
     g: AnyGrasp, restarts: int = 5, iters: int = 1000, seed: int = 0
 ) -> UpperBoundResult:
-    """Algorithm 2: ``q^+ = min h_S(u)`` over ``M = restarts`` subgradient runs on ``S^5`` (``q^+ >= q``).
+    """Algorithm 2: ``q^+ = min h_S(u) >= q`` over ``M = restarts`` subgradient runs on ``S^5``.
 
     Each run starts at a uniform random ``u`` on ``S^5`` (``numpy.random.default_rng(seed)``)
     and takes ``N = iters`` steps ``u <- (u - s / (4 sqrt(i) |s|)) / |.|``.  The restarts of
@@ -499,7 +510,7 @@ def upper_bound(
     frames = np.repeat(contact_frames(batch.offsets, batch.normals), restarts, axis=0)
     mu = np.repeat(batch.mu, restarts)
     u = u.reshape(n * restarts, 6)
-    best = np.full(n * restarts, np.inf)
+    best: np.ndarray = np.full(n * restarts, np.inf)
     best_u = u.copy()
     for i in range(1, iters + 1):
         h, s = frame_support(frames, mu, u, centre=True)
@@ -517,13 +528,13 @@ def upper_bound(
 
 
 def reject_polytope(g: AnyGrasp, edges: int, max_iter: int = 400) -> RejectionResult:
-    """Prove that ``S_l^-(g)`` misses the origin: ``u`` with ``max_ij <u, w_ij> < 0``, so ``Q_l^- = 0``.
+    """Prove that ``S_l^-(g)`` misses the origin, by ``max_ij <u, w_ij> < 0``: then ``Q_l^- = 0``.
 
     The min-norm machinery of ``reject_unstable`` run on the ``m * l`` edge wrenches (the support
     point of a polytope is its best vertex).  Beyond the circular cones, this also decides the
     grasps with ``q >= 0`` but ``Q_l^- = 0`` (linearisation loss, pinches).  ``q_upper`` holds
-    ``max_ij <u, w_ij> / |u|`` (an upper bound on ``Q_l^-``'s signed value), ``q_lower`` where the
-    iterate came within tolerance of the origin (``S_l^-`` then holds it, or nearly).
+    ``max_ij <u, w_ij> / |u|`` (an upper bound on ``Q_l^-``'s signed value), ``q_lower`` where
+    the iterate came within tolerance of the origin (``S_l^-`` then holds it, or nearly).
     """
     batch = as_batch(g)
     max_iter = validate.integer("max_iter", max_iter)

@@ -8,10 +8,10 @@ so ``u'`` is a witness for ``S'`` (``h_{S'}(u') < 0``) exactly when ``u = B u'``
 (Lemma 3.7), and a point ``x'`` of ``S'`` is the point ``x = B^{-T} x'`` of ``S``.  The
 contact frames of ``S'`` are the frames of ``S`` times ``B`` (``Z_i B``).
 
-The choice here whitens the frames: with ``M = [Z_1; ...; Z_m]`` (``3m x 6``), ``(M B)^T (M B) = I``.
-Because each contact's frame ``(n_i, t1_i, t2_i)`` is orthonormal, ``M^T M`` has a closed form
-that depends on the contact offsets only: with ``p`` the contacts' centroid, ``r_i' = r_i - p``
-and ``J = sum_i |r_i'|^2 I - r_i' r_i'^T`` (their inertia about ``p``),
+The choice here whitens the frames: with ``M = [Z_1; ...; Z_m]`` (``3m x 6``),
+``(M B)^T (M B) = I``.  Because each contact's frame ``(n_i, t1_i, t2_i)`` is orthonormal, ``M^T M``
+has a closed form that depends on the contact offsets only: with ``p`` the contacts' centroid,
+``r_i' = r_i - p`` and ``J = sum_i |r_i'|^2 I - r_i' r_i'^T`` (their inertia about ``p``),
 
     B^T = diag(I / sqrt(m), L^{-1}) [[I, 0], [-[p]x, I]],       J = L L^T (Cholesky).
 
@@ -51,12 +51,18 @@ class Whitening:
     point_scale: np.ndarray
 
     def directions(self, u: np.ndarray, rows: np.ndarray) -> np.ndarray:
-        """Whitened directions ``u'`` ``(k, 6)`` of grasps ``rows`` as directions of ``S``: ``B u'``."""
+        """Whitened directions ``u'`` ``(k, 6)`` of the grasps ``rows`` as directions of ``S``.
+
+        That is ``B u'`` for each grasp's ``B``.
+        """
         return np.einsum("kij,kj->ki", self.B[rows], u)
 
 
 def _cross_times(p: np.ndarray, a: np.ndarray) -> np.ndarray:
-    """``[p]x A`` (each column of ``A`` crossed with ``p`` from the left) for ``p`` ``(n, 3)``, ``A`` ``(n, 3, k)``."""
+    """``[p]x A``: each column of ``A`` crossed with ``p`` from the left.
+
+    ``p`` is ``(n, 3)`` and ``A`` ``(n, 3, k)``.
+    """
     out = np.empty_like(a)
     out[:, 0] = p[:, 1, None] * a[:, 2] - p[:, 2, None] * a[:, 1]
     out[:, 1] = p[:, 2, None] * a[:, 0] - p[:, 0, None] * a[:, 2]
@@ -64,8 +70,11 @@ def _cross_times(p: np.ndarray, a: np.ndarray) -> np.ndarray:
     return out
 
 
-def _cholesky3(a: np.ndarray) -> tuple:
-    """Lower Cholesky factor of symmetric ``(n, 3, 3)`` matrices in closed form, and where it exists."""
+def _cholesky3(a: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Lower Cholesky factors of symmetric ``(n, 3, 3)`` matrices in closed form.
+
+    Returns the factors and a mask of the matrices where they exist.
+    """
     l11 = np.sqrt(np.maximum(a[:, 0, 0], 0.0))
     ok = l11 > 0
     s11 = np.where(ok, l11, 1.0)
@@ -84,7 +93,7 @@ def _cholesky3(a: np.ndarray) -> tuple:
 
 
 def _lower_inverse3(L: np.ndarray) -> np.ndarray:
-    """Inverse of lower-triangular ``(n, 3, 3)`` matrices with a positive diagonal, in closed form."""
+    """Inverses of lower-triangular ``(n, 3, 3)`` matrices with positive diagonals (closed form)."""
     a, b, c = L[:, 0, 0], L[:, 1, 1], L[:, 2, 2]
     d, e, f = L[:, 1, 0], L[:, 2, 0], L[:, 2, 1]
     inv = np.zeros_like(L)
@@ -95,7 +104,7 @@ def _lower_inverse3(L: np.ndarray) -> np.ndarray:
     return inv
 
 
-def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple:
+def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple[np.ndarray, Whitening]:
     """Whitened contact frames ``Z_i B`` ``(n, m, 3, 6)`` and the ``Whitening`` that maps back.
 
     The frames are multiplied by ``B`` (one batched 6 x 6 product).  A grasp keeps ``B = I``
@@ -130,7 +139,8 @@ def whiten(frames: np.ndarray, offsets: np.ndarray) -> tuple:
     B[:, :3, :3] = np.eye(3) / np.sqrt(m)
     B[:, :3, 3:] = _cross_times(p, LinvT)
     B[:, 3:, 3:] = LinvT
-    # |B^{-T}|_F in closed form: B^{-T} = T^{-1} D^{-1} = [[sqrt(m) I, 0], [sqrt(m) [p]x, L]], |[p]x|^2 = 2 |p|^2
+    # |B^{-T}|_F in closed form: B^{-T} = T^{-1} D^{-1} = [[sqrt(m) I, 0], [sqrt(m) [p]x, L]],
+    # with |[p]x|^2 = 2 |p|^2
     with np.errstate(over="ignore", invalid="ignore"):
         scale_x = np.sqrt(3.0 * m + 2.0 * m * pp + np.einsum("nij,nij->n", L, L))
     ok &= np.isfinite(scale_x)

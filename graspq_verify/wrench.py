@@ -12,18 +12,22 @@ directions ``(n, k, 6)``.
 
 from __future__ import annotations
 
-from typing import Any
+from typing import overload
 
 import numpy as np
+import numpy.typing as npt
 
 from . import validate
 from .cones import rotation_of_unit
-from .errors import InvalidGraspError
-from .grasp import AnyGrasp, Grasp, as_batch
+from .errors import InvalidArgumentError
+from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
 
 
 def wrenches(offsets: np.ndarray, forces: np.ndarray) -> np.ndarray:
-    """``w(f) = (f, (c - z) x f)`` for forces ``(n, m, k, 3)`` at offsets ``(n, m, 3)`` -> ``(n, m, k, 6)``."""
+    """``w(f) = (f, (c - z) x f)`` for forces ``(n, m, k, 3)`` at offsets ``(n, m, 3)``.
+
+    The result has shape ``(n, m, k, 6)``.
+    """
     torques = np.cross(offsets[..., None, :], forces)
     return np.concatenate([forces, torques], axis=-1)
 
@@ -42,7 +46,7 @@ def grasp_matrix_of(offsets: np.ndarray) -> np.ndarray:
 
 
 def grasp_matrix(g: AnyGrasp) -> np.ndarray:
-    """The grasp matrix ``G`` (``6 x 3m``; ``(n, 6, 3m)`` for a batch) with ``G F = sum_i w_i(F_i)``."""
+    """The grasp matrix ``G`` (``6 x 3m``; ``(n, 6, 3m)`` for a batch): ``G F = sum_i w_i(F_i)``."""
     if isinstance(g, Grasp):
         return grasp_matrix_of(g.offsets)
     return grasp_matrix_of(as_batch(g).offsets)
@@ -65,13 +69,14 @@ def contact_support(
 
 
 def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
-    """Rows ``(n_i, r_i x n_i)``, ``(t1_i, r_i x t1_i)``, ``(t2_i, r_i x t2_i)`` per contact: ``(n, m, 3, 6)``.
+    """Rows ``(n_i, r_i x n_i)``, ``(t1_i, r_i x t1_i)``, ``(t2_i, r_i x t2_i)`` per contact.
 
-    With ``t1, t2 = R(n_i) e1, R(n_i) e2`` and ``y = Z_i u`` these give Lemma 3.5 as
-    ``h_i(u) = y_0 + mu sqrt(y_1^2 + y_2^2)``, since ``<x, v_i> = <w_i(x), u>``: the three rows
-    are the wrenches of ``n_i``, ``t1_i`` and ``t2_i``.  Precomputing them turns every
-    evaluation of ``h_S`` into one batched matrix-vector product.  ``normals`` are a grasp's
-    (checked unit vectors when the ``Grasp`` or ``GraspBatch`` was made).
+    The result has shape ``(n, m, 3, 6)``.  With ``t1, t2 = R(n_i) e1, R(n_i) e2`` and
+    ``y = Z_i u`` these give Lemma 3.5 as ``h_i(u) = y_0 + mu sqrt(y_1^2 + y_2^2)``, since
+    ``<x, v_i> = <w_i(x), u>``: the three rows are the wrenches of ``n_i``, ``t1_i`` and
+    ``t2_i``.  Precomputing them turns every evaluation of ``h_S`` into one batched
+    matrix-vector product.  ``normals`` are a grasp's (checked unit vectors when the ``Grasp``
+    or ``GraspBatch`` was made).
     """
     rot = rotation_of_unit(normals)  # (n, m, 3, 3); a grasp's normals are checked already
     frames = np.empty(normals.shape[:-1] + (3, 6))
@@ -88,7 +93,9 @@ def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
     return frames
 
 
-def frame_support(frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: bool = False) -> tuple:
+def frame_support(
+    frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: bool = False
+) -> tuple[np.ndarray, np.ndarray]:
     """``h_S(u)`` and a support point's wrench (a subgradient of ``h_S``) for ``k`` grasps at once.
 
     Lemma 3.5 in the contact frames: ``y = Z_i u`` gives ``h_i = y_0 + mu |(y_1, y_2)|``, and the
@@ -119,37 +126,49 @@ def frame_support(frames: np.ndarray, mu: np.ndarray, u: np.ndarray, centre: boo
 def circle_wrenches(
     frames: np.ndarray, mu: float, contact: np.ndarray, angle: np.ndarray
 ) -> np.ndarray:
-    """Wrenches ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` of friction-circle points: ``Z_i0 + mu (cos a Z_i1 + sin a Z_i2)``.
+    """Wrenches ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` of friction-circle points.
 
-    ``frames`` are one grasp's ``contact_frames`` ``(m, 3, 6)``; ``contact`` and ``angle`` ``(k,)``.
+    In the contact frames they are ``Z_i0 + mu (cos a Z_i1 + sin a Z_i2)``.  ``frames`` are one
+    grasp's ``contact_frames`` ``(m, 3, 6)``; ``contact`` and ``angle`` ``(k,)``.
     """
     z = frames[contact]
     return z[:, 0] + mu * (np.cos(angle)[:, None] * z[:, 1] + np.sin(angle)[:, None] * z[:, 2])
 
 
-def _directions(g: AnyGrasp, u: Any) -> tuple:
-    """Validate directions for a grasp or batch; return the batch, ``(n, k, 6)`` directions and the output shape."""
+def _directions(g: AnyGrasp, u: npt.ArrayLike) -> tuple[GraspBatch, np.ndarray, tuple[int, ...]]:
+    """Validate directions for a grasp or batch.
+
+    Returns the batch, the directions as ``(n, k, 6)`` and the shape of the output.
+    """
     batch = as_batch(g)
     arr = validate.number("u", u)
     if arr.shape[-1:] != (6,):
-        raise InvalidGraspError(
+        raise InvalidArgumentError(
             "u", f"directions must have a last axis of length 6, got shape {arr.shape}"
         )
     if isinstance(g, Grasp):
         if arr.ndim > 2:
-            raise InvalidGraspError(
+            raise InvalidArgumentError(
                 "u", f"must have shape (6,) or (k, 6) for one grasp, got {arr.shape}"
             )
         return batch, arr.reshape(1, -1, 6), arr.shape[:-1]
     n = len(batch)
     if arr.ndim not in (2, 3) or arr.shape[0] != n:
-        raise InvalidGraspError(
+        raise InvalidArgumentError(
             "u", f"must have shape ({n}, 6) or ({n}, k, 6) for a batch of {n}, got {arr.shape}"
         )
     return batch, arr.reshape(n, -1, 6), arr.shape[:-1]
 
 
-def support_function(g: AnyGrasp, u: Any) -> Any:
+@overload
+def support_function(g: GraspBatch, u: npt.ArrayLike) -> np.ndarray: ...
+
+
+@overload
+def support_function(g: Grasp, u: npt.ArrayLike) -> float | np.ndarray: ...
+
+
+def support_function(g: AnyGrasp, u: npt.ArrayLike) -> float | np.ndarray:
     """``h_S(u) = max_i <n_i, v_i> + mu ||n_i x v_i||`` (Lemma 3.5), for a grasp or a batch.
 
     One grasp: ``u`` of shape ``(6,)`` gives a float, ``(k, 6)`` an array ``(k,)``.  A batch of
@@ -161,7 +180,7 @@ def support_function(g: AnyGrasp, u: Any) -> Any:
     return float(out) if out.ndim == 0 else out
 
 
-def support_subgradient(g: AnyGrasp, u: Any) -> np.ndarray:
+def support_subgradient(g: AnyGrasp, u: npt.ArrayLike) -> np.ndarray:
     """A subgradient of ``h_S`` at ``u`` (the gradient where smooth), shaped like ``u``.
 
     It is the wrench of the support point (Lemma 3.5): ``(x, (c_i - z) x x)`` with

@@ -12,23 +12,36 @@ import os
 import platform
 import time
 from datetime import datetime, timezone
+from functools import partial
 from importlib import metadata
 from pathlib import Path
+from typing import Any, Callable, Protocol, TypeVar
 
 import numpy as np
 
-from ..errors import InvalidGraspError
+from ..errors import InvalidArgumentError
 from ..jsonable import jsonable
+from ..pipeline import DECIDED_BY
 from . import experiments as ex
-from .claims import all_claims, cross_check
+from .claims import Claim, all_claims, cross_check
 from .compare import PAPER, comparisons, rejection_breakdown, speedups, stable_breakdown
 from .figures import draw_all, error_series
-from .profiles import PROFILES
-from .render import markdown, to_html
+from .profiles import PROFILES, ProfileName
+from .render import Block, markdown, to_html
 from .store import Store
 
 TITLE = "graspq-verify: Pokorny & Kragic (2013) re-verified"
 PACKAGES = ("graspq-verify", "numpy", "scipy", "cvxpy", "clarabel", "matplotlib", "tqdm")
+
+T = TypeVar("T")
+
+
+class _Bar(Protocol):
+    """What ``measure`` uses of a progress bar."""
+
+    def update(self, k: int = 1) -> object: ...
+
+    def close(self) -> None: ...
 
 
 class _Bars:
@@ -37,7 +50,7 @@ class _Bars:
     def __init__(self, enabled: bool) -> None:
         self.enabled = enabled
 
-    def __call__(self, total: int, desc: str):
+    def __call__(self, total: int, desc: str) -> _Bar:
         if not self.enabled or total <= 0:
             return _Quiet()
         from tqdm import tqdm
@@ -55,7 +68,7 @@ class _Quiet:
         pass
 
 
-def environment(seed: int, profile: str, seconds: float, reused: int) -> dict:
+def environment(seed: int, profile: str, seconds: float, reused: int) -> dict[str, Any]:
     versions = {}
     for name in PACKAGES:
         try:
@@ -84,7 +97,7 @@ def environment(seed: int, profile: str, seconds: float, reused: int) -> dict:
     }
 
 
-def _survey_summary(s: dict) -> dict:
+def _survey_summary(s: dict[str, Any]) -> dict[str, Any]:
     values = np.asarray(s["values"], dtype=float)
     decided = np.asarray(s["decided"], dtype=object)
     return {
@@ -98,22 +111,26 @@ def _survey_summary(s: dict) -> dict:
         "raw_positive_or_pinch": int(
             np.sum(np.asarray(s["raw_positive"], dtype=bool) | (decided == "pinch"))
         ),
-        "decided": {name: int(np.sum(decided == name)) for name in ex.DECIDED_BY},
+        "decided": {name: int(np.sum(decided == name)) for name in DECIDED_BY},
     }
 
 
+def _check_profile(profile: object) -> None:
+    if profile not in PROFILES:
+        raise InvalidArgumentError("profile", f"must be one of {sorted(PROFILES)}, got {profile!r}")
+
+
 def measure(
-    profile: str = "quick",
+    profile: ProfileName = "quick",
     seed: int = 0,
     out: Path | None = None,
     fresh: bool = False,
     progress: bool = True,
-) -> dict:
-    """Every measurement of the report (``experiments``), with resumable pieces under ``out/parts``."""
-    if profile not in PROFILES:
-        raise InvalidGraspError("profile", f"must be one of {sorted(PROFILES)}, got {profile!r}")
+) -> dict[str, Any]:
+    """Every measurement of the report (``experiments``), resumable from pieces in ``out/parts``."""
+    _check_profile(profile)
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-        raise InvalidGraspError("seed", f"must be a non-negative integer, got {seed!r}")
+        raise InvalidArgumentError("seed", f"must be a non-negative integer, got {seed!r}")
     p = PROFILES[profile]
     store = Store(
         out,
@@ -121,9 +138,9 @@ def measure(
         fresh,
     )
     bars = _Bars(progress)
-    data: dict = {}
+    data: dict[str, Any] = {}
 
-    def stage(name: str, total: int, run):
+    def stage(name: str, total: int, run: Callable[[Callable[[int], object]], T]) -> T:
         bar = bars(total, name)
         try:
             return run(bar.update)
@@ -133,9 +150,7 @@ def measure(
     surveys = {}
     for mu in (1.0, 0.2):
         n = p.survey if mu == 1.0 else p.survey_low_mu
-        surveys[mu] = stage(
-            f"survey mu={mu:g}", n, lambda tick, mu=mu: ex.survey(store, p, seed, mu, tick)
-        )
+        surveys[mu] = stage(f"survey mu={mu:g}", n, partial(ex.survey, store, p, seed, mu))
     data["survey"] = {f"{mu:g}": _survey_summary(s) for mu, s in surveys.items()}
     data["timing"] = stage(
         "timing mu=1", p.timing * len(p.edges), lambda t: ex.timing(store, p, seed, 1.0, t)
@@ -165,25 +180,26 @@ def measure(
 
 
 def build_report(
-    profile: str = "quick",
+    profile: ProfileName = "quick",
     out: str | Path | None = None,
     seed: int = 0,
     fresh: bool = False,
     progress: bool = True,
-) -> dict:
+) -> dict[str, Any]:
     """Measure, check and write the report; returns what ``data.json`` holds.
 
     ``out`` defaults to ``reports/<profile>``.  The claims, comparisons and cross-checks are in
     the returned dict under ``claims``, ``comparisons`` and ``cross_check``.
     """
     start = time.perf_counter()
+    _check_profile(profile)  # before a directory is made for it
     out = Path(out if out is not None else Path("reports") / str(profile))
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
-        raise InvalidGraspError("out", f"cannot create {out}: {exc.strerror}") from None
+        raise InvalidArgumentError("out", f"cannot create {out}: {exc.strerror}") from None
     data = measure(profile, seed, out, fresh, progress)
-    result = {
+    result: dict[str, Any] = {
         "claims": all_claims(data),
         "cross_check": cross_check(data),
         "comparisons": comparisons(data),
@@ -202,8 +218,8 @@ def build_report(
     return result
 
 
-def _slim(data: dict) -> dict:
-    """The data for ``data.json``: per-grasp arrays beyond the exact subset are left in ``parts/``."""
+def _slim(data: dict[str, Any]) -> dict[str, Any]:
+    """The data for ``data.json``: per-grasp arrays beyond the exact subset stay in ``parts/``."""
     slim = dict(data)
     n = len(data["exact"]["lower"])
     slim["timing"] = {
@@ -223,11 +239,11 @@ def _slim(data: dict) -> dict:
     return slim
 
 
-def _worst(claim: dict) -> float:
+def _worst(claim: Claim) -> float:
     return min((c["worst_slack"] for c in claim["checks"]), default=float("nan"))
 
 
-def document(result: dict) -> list:
+def document(result: dict[str, Any]) -> list[Block]:
     """The report's blocks (see ``render``), from the checked results only."""
     env, claims, comps = result["environment"], result["claims"], result["comparisons"]
     passed = sum(c["passed"] for c in claims)
@@ -235,7 +251,7 @@ def document(result: dict) -> list:
         r for r in comps if r["kind"] in ("fraction", "value") and not r["verdict"].startswith("(")
     ]
     agree = sum(r["verdict"] == "agrees" for r in fractions)
-    blocks: list = [
+    blocks: list[Block] = [
         ("h1", TITLE),
         (
             "p",
@@ -270,9 +286,9 @@ def document(result: dict) -> list:
         ("h2", "Published figures beside ours"),
         (
             "p",
-            "A fraction agrees when it is within 3 standard errors of the paper's (the spread of the "
-            "difference if both samples had the paper's rate); a closed form when it rounds to the printed "
-            "digits; speed-ups depend on the machine and are only compared.",
+            "A fraction agrees when it is within 3 standard errors of the paper's (the spread of "
+            "the difference if both samples had the paper's rate); a closed form when it rounds to "
+            "the printed digits; speed-ups depend on the machine and are only compared.",
         ),
         ("table", ["quantity", "paper", "ours", "se", "n", "verdict", "where"], comps),
     ]
@@ -283,8 +299,8 @@ def document(result: dict) -> list:
         ("h2", "Cross-check: Qhull, SOCP, subgradient and certified bracket"),
         (
             "p",
-            "Each row compares two independent methods on the same grasps; a violation breaks an inequality "
-            "the paper proves, an allowed disagreement does not.",
+            "Each row compares two independent methods on the same grasps; a violation breaks an "
+            "inequality the paper proves, an allowed disagreement does not.",
         ),
         ("table", ["comparison", "grasps", "agree", "violations", "note"], result["cross_check"]),
     ]
@@ -301,28 +317,30 @@ def document(result: dict) -> list:
     return blocks
 
 
-def stable_section(breakdown: dict, row: dict) -> list:
-    """The mu = 1 stable fraction: the comparison in words, what it is made of, and the sampling variants."""
+def stable_section(breakdown: dict[str, Any], row: dict[str, Any]) -> list[Block]:
+    """The mu = 1 stable fraction: the comparison in words, its parts, the sampling variants."""
     ours, raw = breakdown["rows"][0], breakdown["rows"][1]
     with_raw = (ours["count"] + raw["count"]) / ours["n"]
     with_all = (ours["count"] + breakdown["raw_positive_or_pinch"]) / ours["n"]
     text = (
-        f"Ours: {100 * row['ours']:.2f}% ± {100 * row['se']:.2f}% of {row['n']} grasps have Q_20^- > 0 at mu = 1; "
-        f"the paper: {100 * row['paper']:.1f}% — {row['verdict']}. "
+        f"Ours: {100 * row['ours']:.2f}% ± {100 * row['se']:.2f}% of {row['n']} grasps have Q_20^- "
+        f"> 0 at mu = 1; the paper: {100 * row['paper']:.1f}% — {row['verdict']}. "
     )
     if row["verdict"] != "agrees":
         text += (
-            f"Counting Qhull's round-off positives as stable would give {100 * with_raw:.2f}%, and counting every "
-            f"exact pinch (q = 0) as well {100 * with_all:.2f}%. "
+            f"Counting Qhull's round-off positives as stable would give {100 * with_raw:.2f}%, and "
+            f"counting every exact pinch (q = 0) as well {100 * with_all:.2f}%. "
         )
         best = min(breakdown["variants"], key=lambda v: v["z_vs_paper"])
         near = [v["sampling"] for v in breakdown["variants"] if v["z_vs_paper"] <= 2.0]
         text += (
-            f'Of the other readings of the sampling tried, the closest to the paper is "{best["sampling"]}" '
-            f"({100 * best['fraction']:.2f}% ± {100 * best['se']:.2f}%, {best['z_vs_paper']:.1f} standard errors "
-            f"away); within 2 standard errors of it at {best['n']} grasps each: "
+            "Of the other readings of the sampling tried, the closest to the paper is "
+            f'"{best["sampling"]}" ({100 * best["fraction"]:.2f}% ± {100 * best["se"]:.2f}%, '
+            f"{best['z_vs_paper']:.1f} standard errors away); within 2 standard errors of it at "
+            f"{best['n']} grasps each: "
             + (", ".join(f'"{v}"' for v in near) if near else "none")
-            + ". The claim is not reproduced as printed; the tables show what the difference is made of."
+            + ". The claim is not reproduced as printed; the tables show what the difference is "
+            "made of."
         )
     return [
         ("h2", "What the mu = 1 stable fraction is made of"),
@@ -336,15 +354,15 @@ def stable_section(breakdown: dict, row: dict) -> list:
     ]
 
 
-def rejection_section(breakdown: dict) -> list:
+def rejection_section(breakdown: dict[str, Any]) -> list[Block]:
     """What U' is made of, and how much of it any sound method may reject."""
     rows = breakdown["rows"]
     strict = rows[0]
     text = (
-        f"U' ({strict['n']} grasps with Q_20^- = 0) holds {100 * strict['fraction']:.2f}% grasps with q < -1e-6 "
-        "(SOCP distance). The rest have q >= -1e-6: pinches (q = 0), q > 0 with Q_20^- = 0, or q barely below "
-        "zero; those with q >= 0 may never be rejected, so a sound method rejects little more than the strict "
-        "share. The paper's 97% is "
+        f"U' ({strict['n']} grasps with Q_20^- = 0) holds {100 * strict['fraction']:.2f}% grasps "
+        "with q < -1e-6 (SOCP distance). The rest have q >= -1e-6: pinches (q = 0), q > 0 with "
+        "Q_20^- = 0, or q barely below zero; those with q >= 0 may never be rejected, so a sound "
+        "method rejects little more than the strict share. The paper's 97% is "
         + (
             "within that share."
             if breakdown["paper"] <= strict["fraction"] + 3 * strict["se"]
@@ -358,7 +376,7 @@ def rejection_section(breakdown: dict) -> list:
     ]
 
 
-def figure_notes(result: dict) -> dict:
+def figure_notes(result: dict[str, Any]) -> dict[str, str]:
     """The paper's published numbers quoted beside each redrawn figure, with ours."""
     data = result["data"]
     comps = {r["quantity"]: r for r in result["comparisons"]}

@@ -1,4 +1,4 @@
-"""One section per claim of the paper: the inequalities checked, on how many grasps, the worst slack.
+"""One section per claim of the paper: the inequalities checked, on how many grasps, worst slack.
 
 A check's slack is ``right-hand side - left-hand side`` of its inequality (or minus the number of
 violations for a counting check); it passes when ``slack >= -tolerance``.  A claim passes when
@@ -7,14 +7,39 @@ all its checks do.  Everything is computed from the measurements in ``experiment
 
 from __future__ import annotations
 
+from collections.abc import Mapping
+from typing import Any, TypedDict
+
 import numpy as np
+import numpy.typing as npt
 
 from ..bounds import error_bound
 from ..certify import HULL_ATOL
 
 
-def check(inequality: str, slack: float, n: int, tolerance: float = 0.0) -> dict:
-    """One checked inequality: ``passed`` when its worst ``slack >= -tolerance`` (nan slack fails)."""
+class Check(TypedDict):
+    """One checked inequality (a row of a claim's table)."""
+
+    inequality: str
+    n: int
+    worst_slack: float
+    tolerance: float
+    passed: bool
+
+
+class Claim(TypedDict):
+    """One claim of the paper with its checks."""
+
+    claim: str
+    statement: str
+    method: str
+    checks: list[Check]
+    grasps: int
+    passed: bool
+
+
+def check(inequality: str, slack: float, n: int, tolerance: float = 0.0) -> Check:
+    """One checked inequality: ``passed`` when its worst ``slack >= -tolerance`` (nan fails)."""
     slack = float(slack) + 0.0  # no "-0" in the tables
     return {
         "inequality": inequality,
@@ -25,11 +50,11 @@ def check(inequality: str, slack: float, n: int, tolerance: float = 0.0) -> dict
     }
 
 
-def _count(inequality: str, violations: int, n: int) -> dict:
+def _count(inequality: str, violations: int, n: int) -> Check:
     return check(inequality + " (violations counted)", 0.0 - violations, n)
 
 
-def _claim(key: str, statement: str, method: str, checks: list) -> dict:
+def _claim(key: str, statement: str, method: str, checks: list[Check]) -> Claim:
     return {
         "claim": key,
         "statement": statement,
@@ -40,13 +65,13 @@ def _claim(key: str, statement: str, method: str, checks: list) -> dict:
     }
 
 
-def _min(values) -> float:
+def _min(values: npt.ArrayLike) -> float:
     values = np.asarray(values, dtype=float)
     return float(values.min()) if values.size else float("nan")
 
 
-def exact_arrays(exact: dict) -> dict:
-    """The exact layer's per-grasp data as arrays; ``Q`` bounds from the certified bracket on ``q``."""
+def exact_arrays(exact: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    """The exact layer's per-grasp data as arrays; ``Q`` bounds from the certified ``q`` bracket."""
     lower = np.asarray(exact["lower"], dtype=float)
     upper = np.asarray(exact["upper"], dtype=float)
     return {
@@ -64,7 +89,7 @@ def exact_arrays(exact: dict) -> dict:
     }
 
 
-def naive_values(timing: dict, n: int) -> dict:
+def naive_values(timing: Mapping[str, Any], n: int) -> dict[int, np.ndarray]:
     """``Q_l^-`` per ``l`` (naive Qhull) on the first ``n`` timed grasps."""
     return {
         int(l): np.asarray(row["naive_values"], dtype=float)[:n]
@@ -72,12 +97,12 @@ def naive_values(timing: dict, n: int) -> dict:
     }
 
 
-def nearest_edges(q: dict, l: int) -> int:
+def nearest_edges(q: Mapping[int, object], l: int) -> int:
     """The measured edge count closest to ``l`` (the profiles may not include ``l`` itself)."""
     return min(q, key=lambda k: abs(k - l))
 
 
-def lemma_3_1(data: dict) -> dict:
+def lemma_3_1(data: Mapping[str, Any]) -> Claim:
     ex = exact_arrays(data["exact"])
     n = len(ex["lower"])
     q = naive_values(data["timing"], n)
@@ -110,7 +135,8 @@ def lemma_3_1(data: dict) -> dict:
             HULL_ATOL,
         ),
         check(
-            "Q(g) <= Q_8^+(g) (Qhull on the circumscribed 8-edge cones): max(0, certified lower) <= Q_8^+",
+            "Q(g) <= Q_8^+(g) (Qhull on the circumscribed 8-edge cones): max(0, certified lower) "
+            "<= Q_8^+",
             _min(ex["outer8"] - ex["Q_lower"]),
             n,
             HULL_ATOL,
@@ -126,13 +152,13 @@ def lemma_3_1(data: dict) -> dict:
         "Lemma 3.1",
         "0 <= Q_l^-(g) <= Q(g), and Q_l^- -> Q as l grows (uniform edges); with Algorithm 2, "
         "Q_l^- <= Q <= Q^+.",
-        f"Naive Qhull Q_l^- for l in {edges} against the certified bracket on q (exact_bracket, closed to "
-        "1e-6) on the same grasps of D(2), mu = 1; nested edge sets compared directly.",
+        f"Naive Qhull Q_l^- for l in {edges} against the certified bracket on q (exact_bracket, "
+        "closed to 1e-6) on the same grasps of D(2), mu = 1; nested edge sets compared directly.",
         checks,
     )
 
 
-def lemma_3_2(data: dict) -> dict:
+def lemma_3_2(data: Mapping[str, Any]) -> Claim:
     ex = exact_arrays(data["exact"])
     n = len(ex["lower"])
     q = naive_values(data["timing"], n)
@@ -148,7 +174,8 @@ def lemma_3_2(data: dict) -> dict:
     )
     checks = [
         check(
-            "Q(g) - Q_l^-(g) <= Err(r_g, l) = mu (1 + r_g)(1 - cos(pi/l)), r_g = max ||c_i - z||, every l",
+            "Q(g) - Q_l^-(g) <= Err(r_g, l) = mu (1 + r_g)(1 - cos(pi/l)), r_g = max ||c_i - z||, "
+            "every l",
             _min(slack),
             n * len(q),
             HULL_ATOL,
@@ -164,12 +191,13 @@ def lemma_3_2(data: dict) -> dict:
         "Lemma 3.2",
         "Err(r, l) = max |Q_l^-(g) - Q(g)| over grasps with ||c_i - z|| <= r is at most "
         "mu (1 + r)(1 - cos(pi / l)).",
-        "Per grasp, the certified upper bound on Q minus Q_l^- against the bound at that grasp's own radius.",
+        "Per grasp, the certified upper bound on Q minus Q_l^- against the bound at that grasp's "
+        "own radius.",
         checks,
     )
 
 
-def theorem_3_3(data: dict) -> dict:
+def theorem_3_3(data: Mapping[str, Any]) -> Claim:
     co, f3 = data["continuity"], data["fig3"]
     jump, move = co["edge_jump"][-1], co["edge_move"][-1]
     limits = {k: np.asarray(v, dtype=float) for k, v in f3["limits"].items()}
@@ -178,8 +206,9 @@ def theorem_3_3(data: dict) -> dict:
     gaps = np.abs(means[:, None] - means[None, :])[np.triu_indices(len(means), 1)]
     checks = [
         check(
-            f"the first edge approaching -e3 from theta = {co['theta'][0]:.3f} and {co['theta'][1]:.3f} stays "
-            f"apart: jump at eps = {co['eps'][-1]:g} >= half the predicted {co['predicted_jump']:.4f}",
+            f"the first edge approaching -e3 from theta = {co['theta'][0]:.3f} and "
+            f"{co['theta'][1]:.3f} stays apart: jump at eps = {co['eps'][-1]:g} >= half the "
+            f"predicted {co['predicted_jump']:.4f}",
             jump - 0.5 * co["predicted_jump"],
             len(co["eps"]),
         ),
@@ -189,7 +218,8 @@ def theorem_3_3(data: dict) -> dict:
             len(co["eps"]),
         ),
         check(
-            "Fig. 3: the limits of Q_3 along the three approaches differ by more than 100x their spread",
+            "Fig. 3: the limits of Q_3 along the three approaches differ by more than 100x their "
+            "spread",
             float(gaps.min()) - 100 * spread,
             len(limits) * len(f3["near_zero"]),
         ),
@@ -198,25 +228,28 @@ def theorem_3_3(data: dict) -> dict:
         "Theorem 3.3",
         "No continuous edge assignment f(n) in C(n) exists on the whole sphere (hairy ball); "
         "so every implementation of Q_l^- has a discontinuity somewhere.",
-        "The assignment R(n) in use is discontinuous at -e3: its edges approached along two directions "
-        "converge to different limits, and Q_3 of the Fig. 3 grasp has direction-dependent limits.",
+        "The assignment R(n) in use is discontinuous at -e3: its edges approached along two "
+        "directions converge to different limits, and Q_3 of the Fig. 3 grasp has "
+        "direction-dependent limits.",
         checks,
     )
 
 
-def lemma_3_4(data: dict) -> dict:
+def lemma_3_4(data: Mapping[str, Any]) -> Claim:
     co, f3 = data["continuity"], data["fig3"]
     rel = np.asarray(co["quotient_rel_diff"], dtype=float)
     limits = {k: np.asarray(v, dtype=float) for k, v in f3["limits"].items()}
     spread = max(float(v.max() - v.min()) for v in limits.values()) + 1e-12
     checks = [
         check(
-            "away from -e3 (n_z >= -0.9): |dq(1e-5) - dq(1e-7)| <= 1e-3 dq, dq(s) = ||R(n') - R(n)|| / s",
+            "away from -e3 (n_z >= -0.9): |dq(1e-5) - dq(1e-7)| <= 1e-3 dq, dq(s) = ||R(n') - "
+            "R(n)|| / s",
             1e-3 - rel.max(),
             rel.size,
         ),
         check(
-            "at -e3, R(-e3) = diag(1, -1, -1) is the theta = pi/2 limit: |Q_3(eps = 0) - lim| <= spread",
+            "at -e3, R(-e3) = diag(1, -1, -1) is the theta = pi/2 limit: |Q_3(eps = 0) - lim| <= "
+            "spread",
             spread - abs(f3["at_pole"] - limits["pi/2"].mean()),
             len(limits["pi/2"]),
         ),
@@ -224,13 +257,13 @@ def lemma_3_4(data: dict) -> dict:
     return _claim(
         "Lemma 3.4",
         "n -> F_l(n) is continuous on the sphere punctured at (0, 0, -1) and discontinuous there.",
-        "Difference quotients of R(n) at two step sizes on random normals; the pole's value against the "
-        "limits of Fig. 3.",
+        "Difference quotients of R(n) at two step sizes on random normals; the pole's value "
+        "against the limits of Fig. 3.",
         checks,
     )
 
 
-def lemma_3_5(data: dict) -> dict:
+def lemma_3_5(data: Mapping[str, Any]) -> Claim:
     d = data["lemma35"]
     diff = np.asarray(d["closed_minus_sampled"], dtype=float)
     sag = np.asarray(d["sag"], dtype=float)
@@ -262,7 +295,7 @@ def lemma_3_5(data: dict) -> dict:
     )
 
 
-def theorem_3_6(data: dict) -> dict:
+def theorem_3_6(data: Mapping[str, Any]) -> Claim:
     lip = data["lipschitz"]
     pairs = lip["pairs"]
     slack = [p["L"] * p["d"] - p["gap"] for p in pairs]
@@ -290,13 +323,14 @@ def theorem_3_6(data: dict) -> dict:
             tr["n"],
         ),
         _count(
-            "q = min over |u| = 1 of h_S(u): the sign of the certified bracket agrees with the SOCP force-closure "
-            "margin",
+            "q = min over |u| = 1 of h_S(u): the sign of the certified bracket agrees with the "
+            "SOCP force-closure margin",
             contradictions,
             len(ex["lower"]),
         ),
         _count(
-            "grasps within the certified radius lower/L of a stable certificate keep a positive margin",
+            "grasps within the certified radius lower/L of a stable certificate keep a positive "
+            "margin",
             fw["neighbours"] - fw["kept_positive"] + fw["unverified"],
             fw["neighbours"],
         ),
@@ -305,25 +339,26 @@ def theorem_3_6(data: dict) -> dict:
         "Theorem 3.6",
         "q(g) = min over |u| = 1 of max_i h_Wi(g)(u); q is translation invariant and "
         "Lipschitz: |q(g) - q(g')| <= (1 + mu)(1 + r) d(g, g').",
-        "Nearby pairs (steps 1e-3, 1e-2, 1e-1) with certified brackets on both; common translations; "
-        "neighbours of certified stable grasps checked by the SOCP margin.",
+        "Nearby pairs (steps 1e-3, 1e-2, 1e-1) with certified brackets on both; common "
+        "translations; neighbours of certified stable grasps checked by the SOCP margin.",
         checks,
     )
 
 
-def lemma_3_7(data: dict) -> dict:
+def lemma_3_7(data: Mapping[str, Any]) -> Claim:
     ex = exact_arrays(data["exact"])
     n = len(ex["lower"])
     q = naive_values(data["timing"], n)
     rej = data["rejection"]
     last = {m: rows[-1] for m, rows in rej["curves"].items()}
     l8 = nearest_edges(q, 8)
-    checks = []
+    checks: list[Check] = []
     for method in ("paper", "minnorm"):
         r = ex[method]
         checks += [
             check(
-                f"{method}: rejected (h_S(u) < 0) => Q_l^-(g) = 0 for every l: max Q_l^- over rejected",
+                f"{method}: rejected (h_S(u) < 0) => Q_l^-(g) = 0 for every l: max Q_l^- over "
+                "rejected",
                 -max((float(q[l][r].max()) if r.any() else 0.0) for l in q),
                 int(r.sum()),
             ),
@@ -343,7 +378,8 @@ def lemma_3_7(data: dict) -> dict:
         ]
     checks.append(
         _count(
-            f"min-norm on U' at N = {last['minnorm']['N']}: every grasp with q < -1e-6 has a witness",
+            f"min-norm on U' at N = {last['minnorm']['N']}: every grasp with q < -1e-6 has a "
+            "witness",
             rej["strict"] - last["minnorm"]["rejected_strict"],
             rej["strict"],
         )
@@ -352,13 +388,14 @@ def lemma_3_7(data: dict) -> dict:
         "Lemma 3.7",
         "q(g) >= 0 iff min over |u| <= 1 of h_S(g)(u) = 0; so h_S(u) < 0 proves q < 0 "
         "(Algorithm 1 rejects on it).",
-        "Both rejection methods (the paper's Algorithm 1 with N = 400, the min-norm point) against Qhull "
-        "and the SOCP distance; on U' the min-norm method must find every strictly unstable grasp.",
+        "Both rejection methods (the paper's Algorithm 1 with N = 400, the min-norm point) against "
+        "Qhull and the SOCP distance; on U' the min-norm method must find every strictly unstable "
+        "grasp.",
         checks,
     )
 
 
-def all_claims(data: dict) -> list:
+def all_claims(data: Mapping[str, Any]) -> list[Claim]:
     """The report's claims in the paper's order."""
     return [
         lemma_3_1(data),
@@ -371,15 +408,15 @@ def all_claims(data: dict) -> list:
     ]
 
 
-def cross_check(data: dict) -> list:
-    """Rows ``method A vs method B``: grasps compared, agreements, and violations of a proven inequality."""
+def cross_check(data: Mapping[str, Any]) -> list[dict[str, Any]]:
+    """Rows ``method A vs method B``: grasps compared, agreements, violations of a proven bound."""
     ex = exact_arrays(data["exact"])
     n = len(ex["lower"])
     q = naive_values(data["timing"], n)
     l8 = nearest_edges(q, 8)
     positive = ex["sign"] == "positive"
     negative = ex["sign"] == "negative"
-    rows = []
+    rows: list[dict[str, Any]] = []
 
     def row(
         name: str, compared: np.ndarray, agree: np.ndarray, violate: np.ndarray, note: str

@@ -1,12 +1,15 @@
-"""The paper's published figures beside ours, with a plain verdict and, where they differ, a breakdown.
+"""The paper's published figures beside ours, with a plain verdict and, where they differ, why.
 
 ``PAPER`` quotes the paper (numbers and where they are printed); everything on our side is
 computed from the measurements.  A fraction "agrees" when it lies within three standard errors
-of the published value (the spread of the difference if both samples had the paper's rate); speed-ups depend on the
-machine and are reported as higher / lower, not as pass or fail.
+of the published value (the spread of the difference if both samples had the paper's rate);
+speed-ups depend on the machine and are reported as higher / lower, not as pass or fail.
 """
 
 from __future__ import annotations
+
+from collections.abc import Mapping
+from typing import Any
 
 import numpy as np
 
@@ -14,7 +17,7 @@ from ..bounds import error_bound
 from .claims import exact_arrays, naive_values, nearest_edges
 
 #: Published figures: value, where printed, and the sample size behind it (None: not a sample).
-PAPER = {
+PAPER: dict[str, dict[str, Any]] = {
     "stable_mu1": {
         "value": 0.178,
         "where": "Sec. IV (Figs. 8-10 text): 17.8% stable under Q_20^-, mu = 1",
@@ -61,13 +64,16 @@ def _se(p: float, n: int) -> float:
     return float(np.sqrt(max(p * (1 - p), 0.0) / max(n, 1)))
 
 
-def _null_sigma(paper: dict, n: int) -> float:
-    """Standard error of our fraction minus the paper's if both sampled the paper's rate (the test's null)."""
+def _null_sigma(paper: Mapping[str, Any], n: int) -> float:
+    """Standard error of our fraction minus the paper's if both sampled the paper's rate.
+
+    (The null hypothesis of the comparison.)
+    """
     p = paper["value"]
     return float(np.hypot(_se(p, n), _se(p, paper["n"]) if paper["n"] else 0.0))
 
 
-def fraction_row(key: str, label: str, hits: int, n: int) -> dict:
+def fraction_row(key: str, label: str, hits: int, n: int) -> dict[str, Any]:
     """Our fraction ``hits / n`` against the paper's, with both sampling errors and the verdict."""
     paper = PAPER[key]
     ours = hits / n if n else float("nan")
@@ -88,7 +94,7 @@ def fraction_row(key: str, label: str, hits: int, n: int) -> dict:
     }
 
 
-def value_row(key: str, label: str, ours: float) -> dict:
+def value_row(key: str, label: str, ours: float) -> dict[str, Any]:
     """A closed-form figure (no sampling): agrees when it rounds to the paper's printed digits."""
     paper = PAPER[key]
     digits = len(f"{paper['value']:.10g}".split(".")[-1])
@@ -106,7 +112,7 @@ def value_row(key: str, label: str, ours: float) -> dict:
     }
 
 
-def speed_row(key: str, label: str, ours: float) -> dict:
+def speed_row(key: str, label: str, ours: float) -> dict[str, Any]:
     paper = PAPER[key]
     verdict = "higher on this machine" if ours >= paper["value"] else "lower on this machine"
     return {
@@ -122,7 +128,7 @@ def speed_row(key: str, label: str, ours: float) -> dict:
     }
 
 
-def speedups(timing: dict) -> dict:
+def speedups(timing: Mapping[str, Any]) -> dict[int, float]:
     """Naive seconds over pipeline seconds per ``l``."""
     return {
         int(l): r["naive_s"] / r["pipeline_s"]
@@ -131,7 +137,7 @@ def speedups(timing: dict) -> dict:
     }
 
 
-def comparisons(data: dict) -> list:
+def comparisons(data: Mapping[str, Any]) -> list[dict[str, Any]]:
     """Every published figure we re-measured, in the paper's order."""
     s1, s02 = data["survey"]["1"], data["survey"]["0.2"]
     rows = [
@@ -196,7 +202,7 @@ def comparisons(data: dict) -> list:
     return rows
 
 
-def stable_breakdown(data: dict) -> dict:
+def stable_breakdown(data: Mapping[str, Any]) -> dict[str, Any]:
     """What our ``mu = 1`` stable fraction is made of, and what other readings of the sampling give.
 
     Counts on the survey: ``Q_20^- > 0``; raw-Qhull positives that the round-off rule sets to 0;
@@ -257,7 +263,7 @@ def stable_breakdown(data: dict) -> dict:
     }
 
 
-def rejection_breakdown(data: dict) -> dict:
+def rejection_breakdown(data: Mapping[str, Any]) -> dict[str, Any]:
     """U' by its exact class, and what each method rejected of the strictly unstable part."""
     rej = data["rejection"]
     n = rej["n"]

@@ -1,4 +1,4 @@
-"""The measurements behind a verification report, each a call into the library on fresh grasps of D(2).
+"""The measurements behind a verification report: calls into the library on fresh grasps of D(2).
 
 Every function takes the run's ``Store`` (finished pieces are reused on resume), the
 ``Profile`` (sizes) and the seed, and returns plain JSON-ready data.  Nothing here is a
@@ -8,7 +8,8 @@ result written by hand: the report's text and figures are drawn from what these 
 from __future__ import annotations
 
 import time
-from typing import Callable, Optional
+from functools import partial
+from typing import Any, Callable, Optional, TypeVar
 
 import numpy as np
 
@@ -21,7 +22,7 @@ from ..grasp import GraspBatch
 from ..hull import facet_margins, polytope_wrenches, quality_lower, quality_outer
 from ..pipeline import DECIDED_BY, evaluate
 from ..sampling import fig3_grasp, perturb, points_in_ball, sample_grasps, unit_vectors
-from ..subgradient import reject_unstable, upper_bound
+from ..subgradient import RejectionMethod, reject_unstable, upper_bound
 from ..wrench import adjoint, support_function
 from .profiles import Profile
 from .store import Store
@@ -34,21 +35,24 @@ SURVEY_EDGES = 20
 CIRCLE_SAMPLES = 4096
 
 Tick = Optional[Callable[[int], object]]
+T = TypeVar("T")
 
 
-def _seconds(fn: Callable[[], object]) -> tuple:
+def _seconds(fn: Callable[[], T]) -> tuple[T, float]:
     start = time.perf_counter()
     out = fn()
     return out, time.perf_counter() - start
 
 
 def survey_batch(profile: Profile, seed: int, mu: float) -> GraspBatch:
-    """The survey's grasps: the same contacts and normals for every ``mu`` (as in the paper's Fig. 8)."""
+    """The survey's grasps: the same contacts and normals for every ``mu`` (as in Fig. 8)."""
     n = max(profile.survey, profile.survey_low_mu, profile.timing)  # one draw, whatever the mu
     return sample_grasps(n, mu=mu, seed=seed)
 
 
-def survey(store: Store, profile: Profile, seed: int, mu: float, tick: Tick = None) -> dict:
+def survey(
+    store: Store, profile: Profile, seed: int, mu: float, tick: Tick = None
+) -> dict[str, Any]:
     """``Q_20^-`` of every survey grasp by the pipeline, with how each was decided.
 
     ``raw_positive`` marks grasps whose raw Qhull value (without the round-off rule) is
@@ -57,7 +61,7 @@ def survey(store: Store, profile: Profile, seed: int, mu: float, tick: Tick = No
     batch = survey_batch(profile, seed, mu)
     n = profile.survey if mu == 1.0 else profile.survey_low_mu
 
-    def chunk(a: int, b: int) -> dict:
+    def chunk(a: int, b: int) -> dict[str, Any]:
         sub = batch.subset(np.arange(a, b))
         result, seconds = _seconds(lambda: evaluate(sub, SURVEY_EDGES, progress=tick))
         raw_positive = np.zeros(len(sub), dtype=bool)
@@ -81,13 +85,18 @@ def survey(store: Store, profile: Profile, seed: int, mu: float, tick: Tick = No
     return out
 
 
-def timing(store: Store, profile: Profile, seed: int, mu: float, tick: Tick = None) -> dict:
-    """Naive ``Q_l^-`` against the pipeline on the same grasps and thread pool, per ``l`` (Figs. 2a, 8-10)."""
+def timing(
+    store: Store, profile: Profile, seed: int, mu: float, tick: Tick = None
+) -> dict[str, Any]:
+    """Naive ``Q_l^-`` against the pipeline on the same grasps and thread pool, per ``l``.
+
+    The data of Figs. 2a and 8-10.
+    """
     batch = survey_batch(profile, seed, mu).subset(np.arange(profile.timing))
 
-    def chunk(a: int, b: int) -> dict:
+    def chunk(a: int, b: int) -> dict[str, Any]:
         sub = batch.subset(np.arange(a, b))
-        rows = {}
+        rows: dict[str, Any] = {}
         for l in profile.edges:
             naive = evaluate(sub, l, method="naive", progress=tick)
             fast = evaluate(sub, l)
@@ -104,26 +113,32 @@ def timing(store: Store, profile: Profile, seed: int, mu: float, tick: Tick = No
     return {"mu": mu, "n": profile.timing, "edges": list(profile.edges), "per_edges": out}
 
 
-def exact(store: Store, profile: Profile, seed: int, tick: Tick = None) -> dict:
-    """The exact layer on the first ``profile.exact`` survey grasps (mu = 1): certified brackets on ``q``,
-    SOCP force-closure margins and distances, both rejection methods, ``Q_8^+`` (circumscribed cones)
-    and the contact radii."""
+def exact(store: Store, profile: Profile, seed: int, tick: Tick = None) -> dict[str, Any]:
+    """The exact layer on the first ``profile.exact`` survey grasps (mu = 1).
+
+    Certified brackets on ``q``, SOCP force-closure margins and distances, both rejection
+    methods, ``Q_8^+`` (circumscribed cones) and the contact radii.
+    """
     batch = survey_batch(profile, seed, 1.0).subset(np.arange(profile.exact))
 
-    def chunk(a: int, b: int) -> dict:
+    def chunk(a: int, b: int) -> dict[str, Any]:
         sub = batch.subset(np.arange(a, b))
-        lower, upper, converged, seconds = [], [], [], []
-        margin, sign, distance = [], [], []
+        lower: list[float] = []
+        upper: list[float] = []
+        converged: list[bool] = []
+        seconds: list[float] = []
+        margin: list[float | None] = []
+        sign: list[str] = []
+        distance: list[float | None] = []
         for g in sub:
-            br, s = _seconds(lambda: exact_bracket(g))
-            (
-                lower.append(br.lower),
-                upper.append(br.upper),
-                converged.append(br.converged),
-                seconds.append(s),
-            )
+            br, s = _seconds(partial(exact_bracket, g))
+            lower.append(br.lower)
+            upper.append(br.upper)
+            converged.append(br.converged)
+            seconds.append(s)
             fc = socp.force_closure_margin(g)
-            margin.append(fc.value), sign.append(fc.extra.get("sign", "undecided"))
+            margin.append(fc.value)
+            sign.append(fc.extra.get("sign", "undecided"))
             distance.append(socp.distance_to_wrench_set(g).value)
             if tick is not None:
                 tick(1)
@@ -146,13 +161,16 @@ def exact(store: Store, profile: Profile, seed: int, tick: Tick = None) -> dict:
     return out
 
 
-def upper_bounds(store: Store, profile: Profile, seed: int) -> dict:
-    """Algorithm 2 with each ``M`` of the profile and ``N = profile.iters`` on the first ``profile.upper`` grasps."""
+def upper_bounds(store: Store, profile: Profile, seed: int) -> dict[str, Any]:
+    """Algorithm 2 with each ``M`` of the profile and ``N = profile.iters``.
+
+    On the first ``profile.upper`` grasps.
+    """
     batch = survey_batch(profile, seed, 1.0).subset(np.arange(profile.upper))
-    rows = {}
+    rows: dict[str, Any] = {}
     for m in profile.restarts:
 
-        def chunk(a: int, b: int, m: int = m) -> dict:
+        def chunk(a: int, b: int, m: int = m) -> dict[str, Any]:
             result, s = _seconds(
                 lambda: upper_bound(batch.subset(np.arange(a, b)), m, profile.iters, seed)
             )
@@ -162,8 +180,8 @@ def upper_bounds(store: Store, profile: Profile, seed: int) -> dict:
     return {"n": profile.upper, "iters": profile.iters, "per_restarts": rows}
 
 
-def reference(store: Store, profile: Profile, seed: int, rejected: np.ndarray) -> dict:
-    """The paper's ground truth ``Q_40^-`` on the first ``profile.reference`` grasps with no witness.
+def reference(store: Store, profile: Profile, seed: int, rejected: np.ndarray) -> dict[str, Any]:
+    """The paper's ground truth ``Q_40^-`` on the first ``profile.reference`` unrejected grasps.
 
     Grasps with a witness have ``Q_l^- = 0`` for every ``l`` (Lemma 3.7), so the reference
     is computed only where it can be positive.
@@ -173,7 +191,7 @@ def reference(store: Store, profile: Profile, seed: int, rejected: np.ndarray) -
         return {"values": [], "seconds": 0.0, "index": index, "edges": profile.reference_edges}
     batch = survey_batch(profile, seed, 1.0).subset(index)
 
-    def chunk(a: int, b: int) -> dict:
+    def chunk(a: int, b: int) -> dict[str, Any]:
         values, s = _seconds(
             lambda: quality_lower(batch.subset(np.arange(a, b)), profile.reference_edges)
         )
@@ -184,14 +202,17 @@ def reference(store: Store, profile: Profile, seed: int, rejected: np.ndarray) -
     return out
 
 
-def rejection(store: Store, profile: Profile, seed: int, survey1: dict) -> dict:
-    """Fig. 7 on U' (survey grasps with ``Q_20^- = 0``): fraction rejected and seconds per ``N`` and method,
-    the exact distance of each grasp (to count the strictly unstable ones), and naive ``Q_8^-`` on U'."""
+def rejection(store: Store, profile: Profile, seed: int, survey1: dict[str, Any]) -> dict[str, Any]:
+    """Fig. 7 on U' (survey grasps with ``Q_20^- = 0``): fraction rejected and seconds per ``N``.
+
+    Per method; also the exact distance of each grasp (to count the strictly unstable ones) and
+    naive ``Q_8^-`` on U'.
+    """
     values = np.asarray(survey1["values"], dtype=float)
     index = np.flatnonzero(values == 0)[: profile.rejection]
     batch = survey_batch(profile, seed, 1.0).subset(index)
 
-    def distances(a: int, b: int) -> dict:
+    def distances(a: int, b: int) -> dict[str, Any]:
         return {
             "distance": [
                 socp.distance_to_wrench_set(g).value for g in batch.subset(np.arange(a, b))
@@ -204,12 +225,13 @@ def rejection(store: Store, profile: Profile, seed: int, survey1: dict) -> dict:
     )
     strict = dist > STRICT
     curves = {}
-    for method in ("paper", "minnorm"):
+    methods: tuple[RejectionMethod, ...] = ("paper", "minnorm")
+    for method in methods:
 
-        def run(method: str = method) -> dict:
+        def run(method: RejectionMethod = method) -> dict[str, Any]:
             rows = []
             for n_iter in profile.rejection_iters:
-                res, s = _seconds(lambda: reject_unstable(batch, n_iter, method=method))
+                res, s = _seconds(partial(reject_unstable, batch, n_iter, method=method))
                 rows.append(
                     {
                         "N": n_iter,
@@ -224,7 +246,7 @@ def rejection(store: Store, profile: Profile, seed: int, survey1: dict) -> dict:
         curves[method] = store.piece(f"rejection-{method}", run)["rows"]
     sample = batch.subset(np.arange(min(len(index), profile.timing)))
 
-    def naive() -> dict:
+    def naive() -> dict[str, Any]:
         _, s = _seconds(lambda: quality_lower(sample, 8))
         return {"grasps": len(sample), "seconds": s}
 
@@ -244,8 +266,11 @@ def _inward(rng: np.random.Generator, n: int) -> GraspBatch:
     return GraspBatch(contacts, np.where(outward, -normals, normals), 1.0)
 
 
+#: A batch of ``n`` grasps drawn with a generator.
+Sampler = Callable[[np.random.Generator, int], GraspBatch]
+
 #: Other readings of "uniform grasps with ||c_i|| <= 2" that an implementation might have used.
-VARIANTS = {
+VARIANTS: dict[str, Sampler] = {
     "D(2) as specified (contacts uniform in the ball)": lambda rng, n: sample_grasps(
         n, seed=int(rng.integers(2**31))
     ),
@@ -262,12 +287,13 @@ VARIANTS = {
 }
 
 
-def variants(store: Store, profile: Profile, seed: int) -> dict:
-    """Fraction with ``Q_20^- > 0`` (mu = 1) under each sampling variant, ``profile.variants`` grasps each."""
+def variants(store: Store, profile: Profile, seed: int) -> dict[str, Any]:
+    """Fraction with ``Q_20^- > 0`` (mu = 1) under each sampling variant (``profile.variants``
+    grasps each)."""
     out = {}
     for k, (name, draw) in enumerate(VARIANTS.items()):
 
-        def run(k: int = k, draw=draw) -> dict:
+        def run(k: int = k, draw: Sampler = draw) -> dict[str, Any]:
             batch = draw(np.random.default_rng([seed, 7, k]), profile.variants)
             return {
                 "stable": int(np.sum(evaluate(batch, SURVEY_EDGES).values > 0)),
@@ -278,10 +304,13 @@ def variants(store: Store, profile: Profile, seed: int) -> dict:
     return out
 
 
-def fig3(store: Store) -> dict:
-    """Fig. 3: ``Q_3(g(eps, theta))`` for ``eps`` in [-0.01, 0.01] and three approach angles, and at ``eps = 0``."""
+def fig3(store: Store) -> dict[str, Any]:
+    """Fig. 3: ``Q_3(g(eps, theta))`` for ``eps`` in [-0.01, 0.01] and three approach angles.
 
-    def run() -> dict:
+    Also the value at ``eps = 0``.
+    """
+
+    def run() -> dict[str, Any]:
         eps = np.linspace(-0.01, 0.01, 201)
         thetas = {"-3pi/4": -3 * np.pi / 4, "pi/2": np.pi / 2, "3pi/4": 3 * np.pi / 4}
         curves = {
@@ -302,10 +331,10 @@ def fig3(store: Store) -> dict:
     return store.piece("fig3", run)
 
 
-def lemma35(store: Store, profile: Profile, seed: int) -> dict:
-    """Lemma 3.5: the closed form against the maximum over sampled circle points and against the SOCP."""
+def lemma35(store: Store, profile: Profile, seed: int) -> dict[str, Any]:
+    """Lemma 3.5: the closed form against the maximum over sampled circle points and the SOCP."""
 
-    def run() -> dict:
+    def run() -> dict[str, Any]:
         rng = np.random.default_rng([seed, 35])
         batch = sample_grasps(profile.directions, mu=1.0, seed=seed + 35)
         u = rng.standard_normal((profile.directions, 6))
@@ -334,10 +363,10 @@ def lemma35(store: Store, profile: Profile, seed: int) -> dict:
     return store.piece("lemma35", run)
 
 
-def continuity(store: Store, profile: Profile, seed: int) -> dict:
-    """Lemma 3.4 and Theorem 3.3: the edge assignment ``R(n)`` away from and at the south pole ``-e3``."""
+def continuity(store: Store, profile: Profile, seed: int) -> dict[str, Any]:
+    """Lemma 3.4 and Theorem 3.3: the edge assignment ``R(n)`` away from and at the pole ``-e3``."""
 
-    def run() -> dict:
+    def run() -> dict[str, Any]:
         rng = np.random.default_rng([seed, 34])
         k = profile.directions
         z = rng.uniform(-0.9, 1.0, k)
@@ -381,17 +410,22 @@ def continuity(store: Store, profile: Profile, seed: int) -> dict:
 
 
 def _pole_limit(theta: float) -> np.ndarray:
-    """``lim_{eps -> 0} R(n(eps, theta)) = 2 v v^T - I``, ``v = (-sin theta, cos theta, 0)`` (the paper's Sec. III)."""
+    """``lim_{eps -> 0} R(n(eps, theta)) = 2 v v^T - I``, ``v = (-sin theta, cos theta, 0)``.
+
+    (The paper's Sec. III.)
+    """
     v = np.array([-np.sin(theta), np.cos(theta), 0.0])
     return 2 * np.outer(v, v) - np.eye(3)
 
 
-def lipschitz(store: Store, profile: Profile, seed: int, exact_data: dict) -> dict:
-    """Theorem 3.6: nearby pairs with certified brackets on both, translation invariance, and the certified
-    radius used forward (grasps within it keep a positive force-closure margin)."""
+def lipschitz(
+    store: Store, profile: Profile, seed: int, exact_data: dict[str, Any]
+) -> dict[str, Any]:
+    """Theorem 3.6: nearby pairs with certified brackets on both, translation invariance, and
+    the certified radius used forward (grasps within it keep a positive force-closure margin)."""
     batch = survey_batch(profile, seed, 1.0).subset(np.arange(profile.exact))
 
-    def run() -> dict:
+    def run() -> dict[str, Any]:
         rng = np.random.default_rng([seed, 36])
         steps = (1e-3, 1e-2, 1e-1)
         rows = []

@@ -6,12 +6,14 @@ Each function draws one figure from the report data and returns its file name an
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import matplotlib
 
 matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
+from matplotlib.figure import Figure  # noqa: E402
 
 from ..bounds import error_bound  # noqa: E402
 from ..cones import friction_edges  # noqa: E402
@@ -21,14 +23,14 @@ from .compare import PAPER, speedups  # noqa: E402
 DPI = 110
 
 
-def _save(fig, out: Path, name: str) -> str:
+def _save(fig: Figure, out: Path, name: str) -> str:
     fig.tight_layout()
     fig.savefig(out / name, dpi=DPI)
     plt.close(fig)
     return name
 
 
-def fig1(data: dict, out: Path) -> tuple:
+def fig1(data: dict[str, Any], out: Path) -> tuple[str, str]:
     """Friction cone and its 3-, 8- and 20-edge approximations, mu = 1 (top) and 1/2 (bottom)."""
     fig = plt.figure(figsize=(10, 5))
     up = np.array([[[0.0, 0.0, 1.0]]])
@@ -54,7 +56,7 @@ def fig1(data: dict, out: Path) -> tuple:
     )
 
 
-def fig2a(data: dict, out: Path) -> tuple:
+def fig2a(data: dict[str, Any], out: Path) -> tuple[str, str]:
     t = data["timing"]
     edges = sorted(int(l) for l in t["per_edges"])
     per = 1e4 / t["n"]
@@ -68,12 +70,13 @@ def fig2a(data: dict, out: Path) -> tuple:
     ), f"Fig. 2(a): time of naive Q_l^- on {t['n']} grasps of D(2), scaled to 10 000."
 
 
-def fig2b(data: dict, out: Path) -> tuple:
+def fig2b(data: dict[str, Any], out: Path) -> tuple[str, str]:
     ex = exact_arrays(data["exact"])
     q = naive_values(data["timing"], len(ex["lower"]))
     l = np.arange(3, 41)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    ax.semilogy(l, [error_bound(2.0, k, 1.0) for k in l], "-", label="Err(2, l) bound (Lemma 3.2)")
+    bound = [error_bound(2.0, int(k), 1.0) for k in l]
+    ax.semilogy(l, bound, "-", label="Err(2, l) bound (Lemma 3.2)")
     edges = sorted(q)
     worst = [float(np.max(ex["Q_upper"] - q[k])) for k in edges]
     ax.semilogy(
@@ -93,7 +96,7 @@ def fig2b(data: dict, out: Path) -> tuple:
     ), "Fig. 2(b): the bound Err(2, l) and the worst error measured on the exact subset."
 
 
-def fig3(data: dict, out: Path) -> tuple:
+def fig3(data: dict[str, Any], out: Path) -> tuple[str, str]:
     f = data["fig3"]
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     styles = {"-3pi/4": ("tab:red", "-"), "pi/2": ("black", "--"), "3pi/4": ("tab:blue", "-")}
@@ -108,8 +111,11 @@ def fig3(data: dict, out: Path) -> tuple:
     ), "Fig. 3: Q_3 of the paper's three-contact grasp as c_3 passes the north pole."
 
 
-def error_series(data: dict) -> dict:
-    """Errors of Q_l^- and Q^+ against the certified Q (converged brackets), with times per 10 000 grasps."""
+def error_series(data: dict[str, Any]) -> dict[str, Any]:
+    """Errors of Q_l^- and Q^+ against the certified Q (converged brackets), and their times.
+
+    The times are seconds per 10 000 grasps.
+    """
     ex = exact_arrays(data["exact"])
     ok = ex["converged"]
     q_true = np.maximum(0.5 * (ex["lower"] + ex["upper"]), 0.0)
@@ -135,7 +141,7 @@ def error_series(data: dict) -> dict:
     }
 
 
-def fig5(data: dict, out: Path) -> tuple:
+def fig5(data: dict[str, Any], out: Path) -> tuple[str, str]:
     e = error_series(data)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     for key, color, label in (
@@ -147,11 +153,8 @@ def fig5(data: dict, out: Path) -> tuple:
         std = [float(d.std()) if d.size else np.nan for _, d in e[key]]
         ax.errorbar(x, mean, yerr=std, fmt="o-", color=color, ms=3, capsize=2, label=label)
     ax.axhline(0, color="gray", lw=0.6)
-    (
-        ax.set_xscale("log"),
-        ax.set_xlabel("seconds per 10 000 grasps"),
-        ax.set_ylabel("mean error (± std)"),
-    )
+    ax.set_xscale("log")
+    ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("mean error (± std)")
     ax.legend(fontsize=6), ax.set_title("Fig. 5: mean errors against the certified Q", fontsize=10)
     return (
         _save(fig, out, "fig5.png"),
@@ -160,7 +163,7 @@ def fig5(data: dict, out: Path) -> tuple:
     )
 
 
-def fig6(data: dict, out: Path) -> tuple:
+def fig6(data: dict[str, Any], out: Path) -> tuple[str, str]:
     e = error_series(data)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     ax.plot(
@@ -180,14 +183,15 @@ def fig6(data: dict, out: Path) -> tuple:
         label="max (Q^+ - Q)",
     )
     ax.axhline(0, color="gray", lw=0.6)
-    ax.set_xscale("log"), ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("worst error")
+    ax.set_xscale("log")
+    ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("worst error")
     ax.legend(fontsize=8), ax.set_title("Fig. 6: worst-case errors", fontsize=10)
     return _save(
         fig, out, "fig6.png"
     ), "Fig. 6: worst-case errors of Q_l^- and Q^+ against the certified Q."
 
 
-def fig7(data: dict, out: Path) -> tuple:
+def fig7(data: dict[str, Any], out: Path) -> tuple[str, str]:
     rej = data["rejection"]
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     for method, color in (("paper", "tab:red"), ("minnorm", "tab:green")):
@@ -205,11 +209,8 @@ def fig7(data: dict, out: Path) -> tuple:
         ax.axhline(
             100 * rej["strict"] / rej["n"], color="black", ls="--", lw=0.6, label="q < -1e-6 (SOCP)"
         )
-    (
-        ax.set_xscale("log"),
-        ax.set_xlabel("seconds per 10 000 grasps"),
-        ax.set_ylabel("% of U' rejected"),
-    )
+    ax.set_xscale("log")
+    ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("% of U' rejected")
     ax.legend(fontsize=7), ax.set_title("Fig. 7: rejection of U' against N", fontsize=10)
     return (
         _save(fig, out, "fig7.png"),
@@ -218,7 +219,7 @@ def fig7(data: dict, out: Path) -> tuple:
     )
 
 
-def fig8(data: dict, out: Path) -> tuple:
+def fig8(data: dict[str, Any], out: Path) -> tuple[str, str]:
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     for key, color, mu in (("timing", "tab:red", 1.0), ("timing_low_mu", "tab:blue", 0.2)):
         t = data[key]
@@ -245,7 +246,9 @@ def fig8(data: dict, out: Path) -> tuple:
     ), "Fig. 8: time of the pipeline (rejection first) and of naive Q_l^-."
 
 
-def _speedup_figure(data: dict, out: Path, key: str, name: str, mu: float) -> tuple:
+def _speedup_figure(
+    data: dict[str, Any], out: Path, key: str, name: str, mu: float
+) -> tuple[str, str]:
     up = speedups(data[key])
     edges = sorted(up)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
@@ -259,17 +262,17 @@ def _speedup_figure(data: dict, out: Path, key: str, name: str, mu: float) -> tu
     ), f"{name}: speed-up of the pipeline over naive Q_l^- on the same grasps, mu = {mu:g}."
 
 
-def fig9(data: dict, out: Path) -> tuple:
+def fig9(data: dict[str, Any], out: Path) -> tuple[str, str]:
     return _speedup_figure(data, out, "timing", "Fig. 9", 1.0)
 
 
-def fig10(data: dict, out: Path) -> tuple:
+def fig10(data: dict[str, Any], out: Path) -> tuple[str, str]:
     return _speedup_figure(data, out, "timing_low_mu", "Fig. 10", 0.2)
 
 
 FIGURES = (fig1, fig2a, fig2b, fig3, fig5, fig6, fig7, fig8, fig9, fig10)
 
 
-def draw_all(data: dict, out: Path) -> list:
+def draw_all(data: dict[str, Any], out: Path) -> list[tuple[str, str]]:
     """Every figure as ``(file name, caption)``."""
     return [draw(data, out) for draw in FIGURES]

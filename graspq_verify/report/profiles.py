@@ -1,4 +1,4 @@
-"""Sizes of a verification report run: ``tiny`` (the test suite), ``quick`` (<= 3 min), ``full`` (the paper's).
+"""Sizes of a report run: ``tiny`` (the test suite), ``quick`` (<= 3 min), ``full`` (the paper's).
 
 Every experiment draws its grasps from D(2) with the run's seed; the sizes below say how many
 grasps each measurement sees.  ``chunk`` is the number of grasps processed (and saved) at a
@@ -8,6 +8,10 @@ time, so that an interrupted ``full`` run resumes from its last finished chunk.
 from __future__ import annotations
 
 from dataclasses import asdict, dataclass
+from typing import Any, Literal
+
+#: The names of ``PROFILES``.
+ProfileName = Literal["tiny", "quick", "full"]
 
 
 @dataclass(frozen=True)
@@ -18,15 +22,15 @@ class Profile:
     survey: int  # grasps of D(2) for the stable fractions under Q_20^- (mu = 1; U' comes from them)
     survey_low_mu: int  # the same at mu = 0.2
     timing: int  # grasps on which naive Q_l^- and the pipeline are timed (per mu), Figs. 2a, 8-10
-    edges: tuple  # the l of Figs. 2a, 5, 6, 8-10
+    edges: tuple[int, ...]  # the l of Figs. 2a, 5, 6, 8-10
     exact: int  # grasps with certified brackets, SOCP margins and distances (<= timing)
     upper: int  # grasps for Algorithm 2 (Figs. 5, 6), <= exact
-    restarts: tuple  # M of Algorithm 2
+    restarts: tuple[int, ...]  # M of Algorithm 2
     iters: int  # N of Algorithm 2
     reference: int  # grasps on which Q_40^- (the paper's ground truth) is computed, <= exact
     reference_edges: int  # the paper's 40
     rejection: int  # grasps of U' for Fig. 7 (taken from the survey)
-    rejection_iters: tuple  # the N of Fig. 7
+    rejection_iters: tuple[int, ...]  # the N of Fig. 7
     variants: int  # grasps per sampling variant (the breakdown of the mu = 1 stable fraction)
     pairs: int  # nearby pairs for Theorem 3.6
     directions: int  # directions for Lemma 3.5
@@ -37,11 +41,11 @@ class Profile:
         if not self.upper <= self.exact <= self.timing <= min(self.survey, self.survey_low_mu):
             raise ValueError(f"profile {self.name}: need upper <= exact <= timing <= survey sizes")
 
-    def to_dict(self) -> dict:
+    def to_dict(self) -> dict[str, Any]:
         return asdict(self)
 
 
-PROFILES = {
+PROFILES: dict[str, Profile] = {
     "tiny": Profile(
         "tiny",
         survey=120,

@@ -1,4 +1,5 @@
-"""The report as a list of blocks, written out twice: Markdown (``report.md``) and HTML (``index.html``).
+"""The report as a list of blocks, written out twice: Markdown (``report.md``) and HTML
+(``index.html``).
 
 Blocks are ``("h1" | "h2" | "h3", text)``, ``("p", text)``, ``("table", columns, rows)`` and
 ``("img", file, caption)``; both writers read the same blocks, so the two documents agree.
@@ -7,11 +8,16 @@ Blocks are ``("h1" | "h2" | "h3", text)``, ``("p", text)``, ``("table", columns,
 from __future__ import annotations
 
 import html
+from collections.abc import Sequence
 from typing import Any
+
+#: One block: ``(kind, ...)`` with the fields of its kind (see the module doc).
+Block = tuple[Any, ...]
 
 STYLE = (
     "body{font-family:sans-serif;max-width:60em;margin:2em auto;line-height:1.4}"
-    "table{border-collapse:collapse;margin:0.5em 0}td,th{border:1px solid #bbb;padding:2px 6px;font-size:90%}"
+    "table{border-collapse:collapse;margin:0.5em 0}"
+    "td,th{border:1px solid #bbb;padding:2px 6px;font-size:90%}"
     "th{background:#eee}.pass{color:#060}.fail{color:#b00;font-weight:bold}img{max-width:100%}"
     "figure{margin:1em 0}figcaption{font-size:90%;color:#444}"
 )
@@ -30,8 +36,8 @@ def cell(value: Any) -> str:
     return str(value)
 
 
-def markdown(blocks: list) -> str:
-    lines = []
+def markdown(blocks: Sequence[Block]) -> str:
+    lines: list[str] = []
     for block in blocks:
         kind = block[0]
         if kind in ("h1", "h2", "h3"):
@@ -59,8 +65,8 @@ def _html_cell(value: Any) -> str:
     return f"<td>{text}</td>"
 
 
-def to_html(blocks: list, title: str) -> str:
-    body = []
+def to_html(blocks: Sequence[Block], title: str) -> str:
+    body: list[str] = []
     for block in blocks:
         kind = block[0]
         if kind in ("h1", "h2", "h3"):

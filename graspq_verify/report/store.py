@@ -9,17 +9,18 @@ from __future__ import annotations
 
 import json
 import shutil
+from functools import partial
 from pathlib import Path
-from typing import Callable
+from typing import Any, Callable
 
-from ..errors import InvalidGraspError
+from ..errors import InvalidArgumentError
 from ..jsonable import jsonable
 
 
 class Store:
     """Finished pieces of a run under ``root/parts`` (nothing is saved when ``root`` is None)."""
 
-    def __init__(self, root: Path | None, meta: dict, fresh: bool = False) -> None:
+    def __init__(self, root: Path | None, meta: dict[str, Any], fresh: bool = False) -> None:
         self.meta = jsonable(meta)
         self.reused = 0
         self.dir = None if root is None else Path(root) / "parts"
@@ -32,7 +33,7 @@ class Store:
         if meta_file.exists():
             old = json.loads(meta_file.read_text())
             if old != self.meta:
-                raise InvalidGraspError(
+                raise InvalidArgumentError(
                     "out",
                     f"{self.dir} holds parts of another run ({old}); "
                     "use --fresh to start over or choose another --out",
@@ -40,12 +41,13 @@ class Store:
         else:
             meta_file.write_text(json.dumps(self.meta, indent=1))
 
-    def piece(self, key: str, compute: Callable[[], dict]) -> dict:
-        """The saved result ``key`` if this run has it, else ``compute()`` (saved before returning)."""
+    def piece(self, key: str, compute: Callable[[], dict[str, Any]]) -> dict[str, Any]:
+        """The saved result ``key`` if this run has it, else ``compute()`` (saved first)."""
         path = None if self.dir is None else self.dir / f"{key}.json"
         if path is not None and path.exists():
             self.reused += 1
-            return json.loads(path.read_text())
+            saved: dict[str, Any] = json.loads(path.read_text())
+            return saved
         result = jsonable(compute())
         if path is not None:
             tmp = path.with_suffix(".tmp")
@@ -53,18 +55,20 @@ class Store:
             tmp.replace(path)
         return result
 
-    def chunks(self, key: str, n: int, size: int, compute: Callable[[int, int], dict]) -> dict:
-        """``compute(start, stop)`` over ``[0, n)`` in chunks of ``size``; lists are joined, numbers summed."""
+    def chunks(
+        self, key: str, n: int, size: int, compute: Callable[[int, int], dict[str, Any]]
+    ) -> dict[str, Any]:
+        """``compute(start, stop)`` over ``[0, n)`` in chunks of ``size``, joined (``join``)."""
         parts = [
-            self.piece(f"{key}-{start:07d}", lambda a=start: compute(a, min(a + size, n)))
+            self.piece(f"{key}-{start:07d}", partial(compute, start, min(start + size, n)))
             for start in range(0, n, max(1, size))
         ]
         return join(parts)
 
 
-def join(parts: list) -> dict:
-    """Concatenate the per-chunk dicts: lists end to end, numbers added, nested dicts joined alike."""
-    out: dict = {}
+def join(parts: list[dict[str, Any]]) -> dict[str, Any]:
+    """Concatenate per-chunk dicts: lists end to end, numbers added, nested dicts joined alike."""
+    out: dict[str, Any] = {}
     for key in parts[0]:
         values = [p[key] for p in parts]
         first = values[0]
