@@ -1,6 +1,8 @@
 """graspq-verify: evaluate, bound and certify the classical L1 (Ferrari–Canny) grasp quality.
 
 Re-verifies Pokorny & Kragic, "Classical Grasp Quality Evaluation: New Algorithms and Theory".
+The public API is ``__all__``: the grasp data, the classical values, the paper's algorithms,
+the batch pipeline (``evaluate``), the certified layer and the errors (all ``GraspqError``).
 """
 
 from __future__ import annotations
@@ -10,23 +12,35 @@ from .bounds import contact_radius, error_bound, grasp_distance, lipschitz_const
 from .bracket import Bracket, exact_bracket
 from .certify import Certificate, certify, check_certificate, verify_certificate
 from .cones import friction_edges, rotation_to_normal
-from .errors import HullError, InvalidGraspError
+from .errors import (
+    CertificateError,
+    GraspqError,
+    HullError,
+    InvalidArgumentError,
+    InvalidGraspError,
+)
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality, quality_lower, quality_outer
+from .pipeline import Evaluation, evaluate
 from .sampling import sample_grasps
 from .subgradient import RejectionResult, UpperBoundResult, reject_unstable, upper_bound
 from .wrench import grasp_matrix, support_function, support_subgradient
 
-__version__ = "0.1.0"
+__version__ = "0.2.0"
 
 __all__ = [
     "Grasp",
     "GraspBatch",
+    "GraspqError",
+    "InvalidArgumentError",
     "InvalidGraspError",
     "HullError",
+    "CertificateError",
     "quality_lower",
     "quality_outer",
     "hull_quality",
+    "evaluate",
+    "Evaluation",
     "reject_unstable",
     "upper_bound",
     "RejectionResult",

@@ -10,13 +10,14 @@ import json
 import os
 import sys
 from collections.abc import Sequence
+from typing import Any, NoReturn
 
 import numpy as np
 
 from . import __version__
 from .bounds import contact_radius, error_bound, lipschitz_constant
 from .certify import certify, check_certificate
-from .errors import HullError, InvalidGraspError
+from .errors import GraspqError, HullError, InvalidArgumentError
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality
 
@@ -26,7 +27,7 @@ EXIT_OK, EXIT_NOT_STABLE, EXIT_BAD_INPUT = 0, 1, 2
 class _Parser(argparse.ArgumentParser):
     """argparse with usage errors on one line and exit code 2."""
 
-    def error(self, message: str) -> None:  # type: ignore[override]
+    def error(self, message: str) -> NoReturn:
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
@@ -77,10 +78,12 @@ def _quality(args: argparse.Namespace) -> int:
         )
         print(f"{prefix}Q_{args.edges}^- = {row['Q_lower']:.9g}{note}")
         print(
-            f"{prefix}Q_{args.edges}^+ = {row['Q_outer']:.9g}  (circumscribed cones, an upper bound on Q)"
+            f"{prefix}Q_{args.edges}^+ = {row['Q_outer']:.9g}  "
+            "(circumscribed cones, an upper bound on Q)"
         )
         print(
-            f"{prefix}Err(r={row['radius']:.4g}, l={args.edges}) = {row['error_bound']:.6g}  (Lemma 3.2)"
+            f"{prefix}Err(r={row['radius']:.4g}, l={args.edges}) = {row['error_bound']:.6g}  "
+            "(Lemma 3.2)"
         )
         print(f"{prefix}Lipschitz constant L = {row['lipschitz_constant']:.6g}  (Theorem 3.6)")
     if len(rows) > 1:
@@ -96,16 +99,18 @@ def _certify(args: argparse.Namespace) -> int:
         print(cert.to_json())
     else:
         print(f"verdict: {cert.verdict}" + (f"  ({cert.reason})" if cert.reason else ""))
+        reached = "reached" if cert.converged else "not reached"
         print(
-            f"q in [{cert.q_lower:.9g}, {cert.q_upper:.9g}]  (width {cert.q_upper - cert.q_lower:.2g}, "
-            f"tolerance {cert.tolerance:g}; method {cert.method})"
+            f"q in [{cert.q_lower:.9g}, {cert.q_upper:.9g}]  "
+            f"(width {cert.width:.2g}, tolerance {cert.tolerance:g} {reached}; "
+            f"method {cert.method})"
         )
         print(f"Q in [{cert.Q_lower:.9g}, {cert.Q_upper:.9g}]")
         if cert.certified_radius > 0:
             kind = "force closure" if cert.verdict == "stable" else "q < 0"
             print(
-                f"certified radius {cert.certified_radius:.6g}: every grasp g' with d(g, g') < it keeps {kind} "
-                f"(Theorem 3.6, L = {cert.lipschitz_constant:.6g})"
+                f"certified radius {cert.certified_radius:.6g}: every grasp g' with d(g, g') < it "
+                f"keeps {kind} (Theorem 3.6, L = {cert.lipschitz_constant:.6g})"
             )
         print(
             "classical: "
@@ -125,7 +130,7 @@ def _evaluate(args: argparse.Namespace) -> int:
 
     batch = _load_batch(args)
     if args.out is not None and not args.out.endswith((".npz", ".csv")):
-        raise InvalidGraspError("out", f"must end in .npz or .csv, got {args.out!r}")
+        raise InvalidArgumentError("out", f"must end in .npz or .csv, got {args.out!r}")
     bar = None
     if len(batch) >= 2000 or args.certified:
         from tqdm import tqdm
@@ -142,7 +147,10 @@ def _evaluate(args: argparse.Namespace) -> int:
     )
     if bar is not None:
         bar.close()
-    columns = {"Q_lower": result.values, "decided_by": result.decided_by.astype(str)}
+    columns: dict[str, Any] = {
+        "Q_lower": result.values,
+        "decided_by": result.decided_by.astype(str),
+    }
     if args.certified:
         columns.update(q_lower=result.lower, q_upper=result.upper, converged=result.converged)
     if args.out is not None:
@@ -168,6 +176,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         "seconds": {k: round(v, 4) for k, v in result.timings.items()},
     }
     if args.certified:
+        assert result.converged is not None  # evaluate(certified=True) fills it
         summary["brackets_closed"] = int(np.sum(result.converged))
     if args.json:
         print(json.dumps(summary, indent=2))
@@ -283,8 +292,11 @@ def build_parser() -> argparse.ArgumentParser:
     c = sub.add_parser(
         "certify",
         help="certify one grasp: verdict, q bracket, certified radius, evidence",
-        description="Bracket the signed quality q to --tol, gather evidence that re-checks without a "
-        "solver, and print the verdict. Exit 0 stable, 1 not stable or undecided, "
+        description="Bracket the signed quality q to --tol, gather evidence that re-checks "
+        "without a solver, and print the verdict: what the bracket proves (stable when its "
+        "lower end exceeds --tol, unstable when its upper end is below -tol, marginal within "
+        "[-tol, tol]), and separately its width and whether it reached --tol. Exit 0 stable "
+        "(whether or not the bracket reached --tol), 1 unstable, marginal or undecided, "
         "2 bad input.",
     )
     c.add_argument("file", help="grasp JSON with keys contacts, normals, mu, center_of_mass")
@@ -294,8 +306,8 @@ def build_parser() -> argparse.ArgumentParser:
     e = sub.add_parser(
         "evaluate",
         help="Q_l^- of a batch, rejecting provably zero grasps first",
-        description="The pipeline: witnesses on the circular cones, separation of the edge polytope, "
-        "Qhull on the rest; values equal the naive Q_l^-.",
+        description="The pipeline: witnesses on the circular cones, separation of the edge "
+        "polytope, Qhull on the rest; values equal the naive Q_l^-.",
     )
     _batch_options(e, "batch .npz or .json with keys contacts, normals, mu, center_of_mass")
     e.add_argument("--certified", action="store_true", help="also bracket q for every grasp (slow)")
@@ -305,8 +317,8 @@ def build_parser() -> argparse.ArgumentParser:
     b = sub.add_parser(
         "bench",
         help="run the benchmark suite and print its tables",
-        description="Pipeline vs naive Q_l^- (Figs. 8-10), errors against the certified Q (Figs. 5-6), "
-        "growth with size; every ratio measured in this run.",
+        description="Pipeline vs naive Q_l^- (Figs. 8-10), errors against the certified Q "
+        "(Figs. 5-6), growth with size; every ratio measured in this run.",
     )
     b.add_argument("--quick", action="store_true", help="small sizes (about a minute)")
     b.add_argument("--seed", type=int, default=0)
@@ -323,7 +335,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--profile",
         choices=("tiny", "quick", "full"),
         default="quick",
-        help="sizes: quick (about 2 minutes), full (the paper's 100 000 grasps; hours), tiny (seconds)",
+        help="sizes: quick (about 2 minutes), full (the paper's 100 000 grasps; hours), "
+        "tiny (seconds)",
     )
     r.add_argument("--out", default=None, help="output directory (default reports/<profile>)")
     r.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
@@ -342,7 +355,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         code = args.run(args)
         sys.stdout.flush()  # a closed pipe shows here, inside the handlers below
         return code
-    except InvalidGraspError as exc:
+    except InvalidArgumentError as exc:
         print(f"graspq-verify: invalid input: {exc}", file=sys.stderr)
         return EXIT_BAD_INPUT
     except BrokenPipeError:  # the reader stopped early (``| head``): nothing to report
@@ -356,6 +369,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         return EXIT_BAD_INPUT
     except HullError as exc:
         print(f"graspq-verify: Qhull failed: {str(exc).splitlines()[0]}", file=sys.stderr)
+        return EXIT_NOT_STABLE
+    except GraspqError as exc:  # e.g. a certificate that could not be made to re-check
+        print(f"graspq-verify: {type(exc).__name__}: {str(exc).splitlines()[0]}", file=sys.stderr)
         return EXIT_NOT_STABLE
 
 

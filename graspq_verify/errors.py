@@ -1,15 +1,34 @@
-"""Errors raised by graspq-verify (one module, so callers catch one family)."""
+"""Errors raised by graspq-verify (one module, so callers catch one family: ``GraspqError``).
+
+``InvalidArgumentError`` (a ``ValueError``) names the offending argument in ``err.field`` and
+at the start of its message; ``InvalidGraspError`` is the kind for the grasp itself (contacts,
+normals, ``mu``, centre of mass, a grasp file).  The CLI prints either on one line and exits
+with code 2.
+"""
 
 from __future__ import annotations
 
 
-class InvalidGraspError(ValueError):
-    """Bad input: names the offending field (``err.field``) in its message."""
+class GraspqError(Exception):
+    """Base of every error that graspq-verify raises on purpose."""
+
+
+class InvalidArgumentError(GraspqError, ValueError):
+    """Bad input: names the offending field (``err.field``) at the start of its message."""
 
     def __init__(self, field: str, message: str) -> None:
         self.field = field
         super().__init__(f"{field}: {message}")
 
 
-class HullError(RuntimeError):
+class InvalidGraspError(InvalidArgumentError):
+    """A bad grasp: contacts, normals, ``mu``, ``center_of_mass``, a grasp file or batch."""
+
+
+class HullError(GraspqError, RuntimeError):
     """Qhull failed on full-rank input under every option set that was tried."""
+
+
+class CertificateError(GraspqError, RuntimeError):
+    """``certify`` could not build a certificate that re-checks, even after dropping every claim
+    whose evidence failed (never seen; raised rather than issuing one that does not)."""

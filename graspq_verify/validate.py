@@ -1,4 +1,8 @@
-"""Argument checks shared by the public functions: each raises ``InvalidGraspError`` naming the field."""
+"""Argument checks shared by the public functions.
+
+Each raises an ``InvalidArgumentError`` naming the offending field: an ``InvalidGraspError``
+when the field is part of a grasp (``GRASP_FIELDS``).
+"""
 
 from __future__ import annotations
 
@@ -6,13 +10,22 @@ from typing import Any
 
 import numpy as np
 
-from .errors import InvalidGraspError
+from .errors import InvalidArgumentError, InvalidGraspError
+
+#: Fields that belong to a grasp: errors in them are ``InvalidGraspError``.
+GRASP_FIELDS = frozenset({"contacts", "normals", "mu", "center_of_mass", "grasp", "file"})
+
+
+def error(field: str, message: str) -> InvalidArgumentError:
+    """The error for a bad ``field``: ``InvalidGraspError`` for a grasp's own fields."""
+    kind = InvalidGraspError if field in GRASP_FIELDS else InvalidArgumentError
+    return kind(field, message)
 
 
 def integer(field: str, value: Any, least: int = 1) -> int:
     """An integer ``>= least`` (bools, floats and strings are refused)."""
     if isinstance(value, bool) or not isinstance(value, (int, np.integer)) or value < least:
-        raise InvalidGraspError(field, f"must be an integer >= {least}, got {value!r}")
+        raise error(field, f"must be an integer >= {least}, got {value!r}")
     return int(value)
 
 
@@ -23,11 +36,12 @@ def workers(value: Any) -> int | None:
 
 def flag(field: str, value: Any) -> bool:
     if not isinstance(value, (bool, np.bool_)):
-        raise InvalidGraspError(field, f"must be True or False, got {value!r}")
+        raise error(field, f"must be True or False, got {value!r}")
     return bool(value)
 
 
-#: Largest magnitude accepted anywhere: beyond it, products of squared lengths overflow double precision.
+#: Largest magnitude accepted anywhere: beyond it, products of squared lengths overflow double
+#: precision.
 MAX_MAGNITUDE = 1e100
 
 
@@ -35,33 +49,29 @@ def number(field: str, value: Any, positive: bool = False, nonnegative: bool = F
     """A finite number or array of numbers up to ``MAX_MAGNITUDE``, optionally ``> 0`` or ``>= 0``
     (bools are refused)."""
     if isinstance(value, (bool, np.bool_)):
-        raise InvalidGraspError(field, f"must be a number, got {value!r}")
+        raise error(field, f"must be a number, got {value!r}")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
-        raise InvalidGraspError(field, f"must be a number, got {value!r}") from None
+        raise error(field, f"must be a number, got {value!r}") from None
     if not np.all(np.isfinite(arr)):
-        raise InvalidGraspError(field, "contains NaN or infinity")
+        raise error(field, "contains NaN or infinity")
     if arr.size and np.max(np.abs(arr)) > MAX_MAGNITUDE:
-        raise InvalidGraspError(
-            field, f"has a value beyond {MAX_MAGNITUDE:g} (overflows double precision)"
-        )
+        raise error(field, f"has a value beyond {MAX_MAGNITUDE:g} (overflows double precision)")
     if positive and np.any(arr <= 0):
-        raise InvalidGraspError(field, f"must be > 0, got {value!r}")
+        raise error(field, f"must be > 0, got {value!r}")
     if nonnegative and np.any(arr < 0):
-        raise InvalidGraspError(field, f"must be >= 0, got {value!r}")
+        raise error(field, f"must be >= 0, got {value!r}")
     return arr
 
 
 def vectors(field: str, value: Any, length: int = 3, unit: bool = False) -> np.ndarray:
-    """A finite array whose last axis has ``length`` entries; with ``unit``, of length 1 within 1e-6."""
+    """A finite array whose last axis has ``length`` entries; ``unit``: of length 1 within 1e-6."""
     arr = number(field, value)
     if arr.ndim == 0 or arr.shape[-1] != length:
-        raise InvalidGraspError(
-            field, f"must have a last axis of length {length}, got shape {arr.shape}"
-        )
+        raise error(field, f"must have a last axis of length {length}, got shape {arr.shape}")
     if unit:
         norms = np.linalg.norm(arr, axis=-1)
         if np.any(np.abs(norms - 1.0) > 1e-6):
-            raise InvalidGraspError(field, "must be unit vectors (within 1e-06)")
+            raise error(field, "must be unit vectors (within 1e-06)")
     return arr
