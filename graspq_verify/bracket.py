@@ -23,7 +23,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from . import socp, validate
-from .errors import HullError, InvalidGraspError
+from .errors import HullError, InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
 from .hull import scaled_equations, wrench_scaling
 from .subgradient import pinch_support, reject_unstable
@@ -53,7 +53,8 @@ FACETS_PER_ROUND = 1
 
 @dataclass(frozen=True)
 class Bracket:
-    """``lower <= q <= upper``; ``converged`` when ``upper - lower <= tol`` (else ``reason`` says why not).
+    """``lower <= q <= upper``; ``converged`` when ``upper - lower <= tol`` (else ``reason``
+    says why).
 
     Evidence for a later check without any solver:
 
@@ -76,7 +77,7 @@ class Bracket:
     forces: np.ndarray | None = None
     witness: np.ndarray | None = None
     rounds: int = 0
-    solver_status: tuple = field(default_factory=tuple)
+    solver_status: tuple[str, ...] = field(default_factory=tuple)
 
     @property
     def width(self) -> float:
@@ -108,7 +109,7 @@ def _unit(v: np.ndarray) -> np.ndarray:
 def _negative_bracket(g: Grasp, witness: np.ndarray, tol: float) -> Bracket:
     """``q < 0``: the SOCP distance ``dist(0, S)``, checked through the closed form."""
     res = socp.distance_to_wrench_set(g)
-    h_witness = support_function(g, _unit(witness))
+    h_witness = float(support_function(g, _unit(witness)))
     if not res.optimal:
         return Bracket(
             -np.inf,
@@ -120,11 +121,12 @@ def _negative_bracket(g: Grasp, witness: np.ndarray, tol: float) -> Bracket:
             witness=witness,
             solver_status=res.attempts,
         )
+    assert res.forces is not None  # an optimal solve has forces
     forces = into_cones(g, res.forces)
     lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
     direction, upper = _unit(witness), h_witness
     if res.dual is not None:
-        h_dual = support_function(g, res.dual)
+        h_dual = float(support_function(g, res.dual))
         if h_dual < upper:
             direction, upper = res.dual, h_dual
     converged = upper - lower <= tol
@@ -142,15 +144,16 @@ def _negative_bracket(g: Grasp, witness: np.ndarray, tol: float) -> Bracket:
     )
 
 
-def _flat_upper(g: Grasp, points: np.ndarray) -> tuple:
-    """A flat ``S`` (affine rank < 6) lies in a hyperplane; its normal ``u`` gives ``q <= min h_S(+-u)``."""
+def _flat_upper(g: Grasp, points: np.ndarray) -> tuple[float, np.ndarray]:
+    """A flat ``S`` (affine rank < 6) lies in a hyperplane; its normal ``u`` gives
+    ``q <= min h_S(+-u)``."""
     _, _, vt = np.linalg.svd(points, full_matrices=True)
     u = vt[-1]
-    hp, hm = support_function(g, u), support_function(g, -u)
+    hp, hm = float(support_function(g, u)), float(support_function(g, -u))
     return (hp, u) if hp <= hm else (hm, -u)
 
 
-def _initial_angles(m: int, k: int) -> tuple:
+def _initial_angles(m: int, k: int) -> tuple[np.ndarray, np.ndarray]:
     """``k`` angles per contact, each contact's set turned by a golden-ratio offset.
 
     Exactly symmetric starting points (the same angles on every circle of a symmetric grasp)
@@ -162,15 +165,17 @@ def _initial_angles(m: int, k: int) -> tuple:
     return contact, angle
 
 
-def supporting_facets(points: np.ndarray) -> tuple | None:
+def supporting_facets(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Facet distances ``lambda_k`` and unit normals of ``conv(points)``, checked to support it.
 
     Only option sets that keep facets exact, or merge within 1e-12, are used (``INNER_OPTIONS``):
     never the wide merges of ``Q12`` or the joggle of ``QJ``.  Every facet is then checked to be a
     supporting hyperplane: the largest ``<p_j, v_k> - lambda_k`` over all points and facets is
-    subtracted from the distances, so that ``min_k lambda_k`` stays a lower bound of the
-    inscribed radius.  Returns None for a flat point set; raises ``HullError`` if Qhull fails
-    or a facet is off by more than ``1e-9`` of the points' scale.
+    subtracted from the distances (a facet that cuts into the points), and each distance is at
+    most ``max_j <p_j, v_k>`` (a facet reported beyond every point), so that ``min_k lambda_k``
+    stays a lower bound of the inscribed radius as long as Qhull lists every facet.  Returns
+    None for a flat point set; raises ``HullError`` if Qhull fails or a facet is off by more
+    than ``1e-9`` of the points' scale.
     """
     diag = wrench_scaling(points)
     for opts in INNER_OPTIONS:
@@ -181,12 +186,13 @@ def supporting_facets(points: np.ndarray) -> tuple | None:
                 return None
             continue
         normals, lam = scaled_equations(eq, diag)
-        slack = float(np.max(points @ normals.T - lam))
+        support = np.max(points @ normals.T, axis=0)  # h_P(v_k)
+        slack = float(np.max(support - lam))
         if slack > 1e-9 * (1.0 + float(np.max(np.linalg.norm(points, axis=1)))):
             raise HullError(
                 f"a Qhull facet misses a point by {slack:.3g}: the hull is not reliable"
             )
-        return lam - max(slack, 0.0), normals
+        return np.minimum(lam - max(slack, 0.0), support), normals
     raise HullError("Qhull failed on the inner polytope under every exact option set")
 
 
@@ -221,15 +227,20 @@ class _InnerHull:
             self.points = before
             raise
 
-    def nearest_facets(self, band: float, most: int) -> tuple:
-        """Distances and unit normals of the facets within ``band`` of the nearest (at most ``most``)."""
+    def nearest_facets(self, band: float, most: int) -> tuple[np.ndarray, np.ndarray]:
+        """Distances and unit normals of the facets within ``band`` of the nearest (at most
+        ``most``)."""
+        assert self.lam is not None and self.normals is not None  # not flat: facets exist
         order = np.argsort(self.lam)[:most]
         order = order[self.lam[order] <= self.lam[order[0]] + band]
         return self.lam[order], self.normals[order]
 
 
-def _first_polytope(g: Grasp, frames: np.ndarray) -> tuple:
-    """The first inner polytope: ``INITIAL_ANGLES`` circle points per contact (or the Qhull error)."""
+def _first_polytope(
+    g: Grasp, frames: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, _InnerHull | None, HullError | None]:
+    """The first inner polytope: ``INITIAL_ANGLES`` circle points per contact (or the Qhull
+    error)."""
     contact, angle = _initial_angles(g.m, INITIAL_ANGLES)
     try:
         return contact, angle, _InnerHull(circle_wrenches(frames, g.mu, contact, angle)), None
@@ -237,16 +248,18 @@ def _first_polytope(g: Grasp, frames: np.ndarray) -> tuple:
         return contact, angle, None, exc
 
 
-def _circle_support(frames: np.ndarray, mu: float, normals: np.ndarray) -> tuple:
-    """``h_S`` at unit ``normals`` ``(k, 6)`` (``frame_support``: Lemma 3.5 in the contact frames) and
-    each contact's support angle on its circle: ``(k,)`` and ``(k, m)``."""
+def _circle_support(
+    frames: np.ndarray, mu: float, normals: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """``h_S`` at unit ``normals`` ``(k, 6)`` (``frame_support``: Lemma 3.5 in the contact
+    frames) and each contact's support angle on its circle: ``(k,)`` and ``(k, m)``."""
     k = len(normals)
     h, _ = frame_support(np.broadcast_to(frames, (k,) + frames.shape), np.full(k, mu), normals)
     y = np.einsum("mkj,fj->fmk", frames, normals)  # (k, m, 3): <Z_ik, v_f>
     return h, np.arctan2(y[..., 2], y[..., 1])
 
 
-def _stalled(gaps: list, max_rounds: int, tol: float) -> str:
+def _stalled(gaps: list[float], max_rounds: int, tol: float) -> str:
     """Why further rounds are futile, or ``""``: from round ``STALL_AFTER`` on, the gap of the last
     ``STALL_WINDOW`` rounds, extrapolated at its rate over the rounds left, stays above
     ``STALL_MARGIN * tol``.
@@ -265,37 +278,53 @@ def _stalled(gaps: list, max_rounds: int, tol: float) -> str:
     if projected <= STALL_MARGIN * tol:
         return ""
     return (
-        f"the gap of {gaps[-1]:.3g} shrank only {1 / rate:.3g}x in the last {STALL_WINDOW} cutting-plane "
+        f"the gap of {gaps[-1]:.3g} shrank only {1 / rate:.3g}x in the last {STALL_WINDOW} "
+        "cutting-plane "
         f"rounds: at that rate {max_rounds} rounds cannot close it to {tol:g}"
     )
 
 
 def _cutting_plane(
-    g: Grasp, tol: float, floor: float, max_rounds: int, frames: np.ndarray, first: tuple
+    g: Grasp,
+    tol: float,
+    floor: float,
+    max_rounds: int,
+    frames: np.ndarray,
+    first: tuple[np.ndarray, np.ndarray, _InnerHull | None, HullError | None],
 ) -> Bracket:
     """Cutting planes on an inner polytope of circle points (``q`` near or above zero).
 
-    ``first`` is ``_first_polytope``'s result; ``floor`` a lower bound on ``q`` known beforehand.
+    ``first`` is ``_first_polytope``'s result; ``floor`` a lower bound on ``q`` known beforehand,
+    used only up to 0: a positive lower bound is always the inscribed radius of the polytope
+    whose points are returned as evidence (the best one seen, not necessarily the last: a
+    rebuilt hull's facet slack can lower its radius by round-off), so that it re-checks.
     """
     contact, angle, inner, error = first
     upper, direction = np.inf, None
-    lower, rounds = floor, 0
+    lower, rounds = min(floor, 0.0), 0
     if inner is None:
         return Bracket(lower, upper, False, str(error), "cutting-plane", None, contact, angle)
     if inner.flat:
         upper, direction = _flat_upper(g, inner.points)
         converged = upper - lower <= tol
+        reason = "" if converged else "flat wrench set"
+        return Bracket(lower, upper, converged, reason, "flat", direction, contact, angle)
+    gaps: list[float] = []
+    evidence = len(contact)  # points of the polytope that gave ``lower`` (a prefix of ``contact``)
+
+    def bracket(converged: bool, reason: str, rounds: int) -> Bracket:
         return Bracket(
             lower,
             upper,
             converged,
-            "" if converged else "flat wrench set",
-            "flat",
+            reason,
+            "cutting-plane",
             direction,
-            contact,
-            angle,
+            contact[:evidence],
+            angle[:evidence],
+            rounds=rounds,
         )
-    gaps: list = []
+
     for rounds in range(1, max_rounds + 1):
         gap = upper - lower if np.isfinite(upper - lower) else np.inf
         radii, normals = inner.nearest_facets(min(0.5 * gap, 1.0), FACETS_PER_ROUND)
@@ -303,77 +332,43 @@ def _cutting_plane(
         best = int(np.argmin(h))
         if h[best] < upper:
             upper, direction = float(h[best]), normals[best]
-        lower = max(lower, float(radii[0]))
+        if float(radii[0]) > lower:
+            lower, evidence = float(radii[0]), len(contact)
         if upper - lower <= tol:
-            return Bracket(
-                lower, upper, True, "", "cutting-plane", direction, contact, angle, rounds=rounds
-            )
+            return bracket(True, "", rounds)
         gaps.append(upper - lower)
         stalled = _stalled(gaps, max_rounds, tol)
         if stalled:
-            return Bracket(
-                lower,
-                upper,
-                False,
-                stalled,
-                "cutting-plane",
-                direction,
-                contact,
-                angle,
-                rounds=rounds,
-            )
+            return bracket(False, stalled, rounds)
         # each contact's support point in each facet's normal; only those beyond their facet cut it
         new_contact = np.broadcast_to(np.arange(g.m), new_angle.shape)
-        new = circle_wrenches(frames, g.mu, new_contact.ravel(), new_angle.ravel()).reshape(
-            len(normals), g.m, 6
-        )
+        new = circle_wrenches(frames, g.mu, new_contact.ravel(), new_angle.ravel())
+        new = new.reshape(len(normals), g.m, 6)
         cuts = (np.einsum("fmj,fj->fm", new, normals) > radii[:, None] + 1e-12).ravel()
-        new, new_contact, new_angle = (
-            new.reshape(-1, 6)[cuts],
-            new_contact.ravel()[cuts],
-            new_angle.ravel()[cuts],
-        )
-        # keep the points that are new: not within 1e-12 of a point already there or of an earlier new one
+        new = new.reshape(-1, 6)[cuts]
+        new_contact, new_angle = new_contact.ravel()[cuts], new_angle.ravel()[cuts]
+        # keep the points that are new: not within 1e-12 of a point already there or of an
+        # earlier new one (each is compared only with the earlier ones)
         known = np.concatenate([inner.points, new])
         dist = np.linalg.norm(known[None, :, :] - new[:, None, :], axis=2)  # (new, known)
-        dist[:, len(inner.points) :][np.triu_indices(len(new))] = (
-            np.inf
-        )  # compare only with earlier ones
+        dist[:, len(inner.points) :][np.triu_indices(len(new))] = np.inf
         fresh = np.min(dist, axis=1) > 1e-12 if len(new) else np.zeros(0, dtype=bool)
         if not np.any(fresh):
             break
         try:
             inner.add(new[fresh])
         except HullError as exc:
-            # the evidence stays the last polytope whose facets were checked: it gave ``lower``
-            return Bracket(
-                lower,
-                upper,
-                False,
-                str(exc),
-                "cutting-plane",
-                direction,
-                contact,
-                angle,
-                rounds=rounds,
-            )
+            # the evidence stays the polytope whose checked facets gave ``lower``
+            return bracket(False, str(exc), rounds)
         contact = np.concatenate([contact, new_contact[fresh]])
         angle = np.concatenate([angle, new_angle[fresh]])
-    return Bracket(
-        lower,
-        upper,
-        False,
-        f"{rounds} cutting-plane rounds left a gap of {upper - lower:.3g}",
-        "cutting-plane",
-        direction,
-        contact,
-        angle,
-        rounds=rounds,
+    return bracket(
+        False, f"{rounds} cutting-plane rounds left a gap of {upper - lower:.3g}", rounds
     )
 
 
 def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS) -> Bracket:
-    """``lower <= q <= upper`` with ``upper - lower <= tol`` unless ``converged`` is False (``reason``).
+    """``lower <= q <= upper``, ``upper - lower <= tol`` unless ``converged`` is False (``reason``).
 
     A grasp that the min-norm rejection proves unstable is bracketed by the SOCP distance;
     every other grasp by cutting planes.  The order keeps both common cases cheap: a short
@@ -387,17 +382,23 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     tol_arr = validate.number("tol", tol, positive=True)
     if tol_arr.ndim:
-        raise InvalidGraspError("tol", f"must be one number, got shape {tol_arr.shape}")
+        raise InvalidArgumentError("tol", f"must be one number, got shape {tol_arr.shape}")
     tol = float(tol_arr)
     max_rounds = validate.integer("max_rounds", max_rounds)
-    # Most unstable grasps are rejected within a few Gilbert steps; a grasp that is not may be stable,
-    # and then the first inner polytope (P ⊂ S) usually holds the origin: q > 0, no pinch, no search.
+    # Most unstable grasps are rejected within a few Gilbert steps; a grasp that is not may be
+    # stable, and then the first inner polytope (P ⊂ S) usually holds the origin: q > 0, no pinch,
+    # no search.
     rejection = reject_unstable(g, max_iter=QUICK_REJECT)
     if rejection.unstable[0]:
         return _negative_bracket(g, rejection.witness[0], tol)
     frames = contact_frames(g.offsets[None], g.normals[None])[0]  # (m, 3, 6)
     first = _first_polytope(g, frames)
-    if first[2] is not None and not first[2].flat and float(np.min(first[2].lam)) > 0:
+    if (
+        first[2] is not None
+        and not first[2].flat
+        and first[2].lam is not None
+        and float(np.min(first[2].lam)) > 0
+    ):
         return _cutting_plane(g, tol, -np.inf, max_rounds, frames, first)
     rejection = reject_unstable(g, max_iter=1000)
     if rejection.unstable[0]:
@@ -406,8 +407,10 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
     if pinch.pinched[0] and pinch.h[0] <= 0.5 * tol:
         # q = 0 in closed form: the pinch forces balance (q >= -|G F| ~ 0) and u supports S at 0
         forces = pinch.forces[0]
-        lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
-        upper = float(support_function(g, pinch.direction[0]))
+        lower = 0.0 - float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))  # no -0.0
+        # h_S(u) >= <u, G F> >= lower in exact arithmetic; at tiny scales round-off can put the
+        # computed h_S(u) (e.g. -3e-203) below the computed lower end: the bracket stays ordered
+        upper = max(float(support_function(g, pinch.direction[0])), lower)
         converged = upper - lower <= tol
         return Bracket(
             lower,
@@ -437,6 +440,7 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
             rounds=result.rounds,
             solver_status=res.attempts,
         )
+    assert res.forces is not None  # an optimal solve has forces
     forces = into_cones(g, res.forces)
     lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
     converged = result.upper - lower <= tol

@@ -1,4 +1,4 @@
-"""Certificates for one grasp: a verdict on the sign of ``q`` with evidence that re-checks without a solver.
+"""Certificates for one grasp: the sign of ``q`` with evidence that re-checks without a solver.
 
 ``certify(g)`` brackets ``q`` (``exact_bracket``), gathers the evidence, re-checks it with
 ``check_certificate`` — closed forms and Qhull only — and only then issues a verdict:
@@ -20,23 +20,27 @@ import json
 from dataclasses import asdict, dataclass, field
 from functools import lru_cache
 from importlib import metadata
-from typing import Any
+from typing import Any, Literal
 
 import numpy as np
 
 from . import socp, validate
 from .bounds import contact_radius, error_bound, lipschitz_constant
-from .bracket import TOLERANCE, exact_bracket, supporting_facets
-from .errors import HullError, InvalidGraspError
+from .bracket import TOLERANCE, Bracket, exact_bracket, supporting_facets
+from .errors import CertificateError, HullError, InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
-from .hull import quality_lower
+from .hull import polytope_wrenches, quality_lower
 from .jsonable import jsonable
 from .subgradient import witness_threshold
 from .wrench import circle_wrenches, contact_frames, grasp_matrix, support_function
 
 VERDICTS = ("stable", "unstable", "marginal", "undecided")
+#: A certificate's verdict (``VERDICTS``).
+Verdict = Literal["stable", "unstable", "marginal", "undecided"]
 EDGES = (4, 8, 20)
-#: Slack allowed when a check re-evaluates a stored number (round-off of the closed forms).
+#: Slack allowed when a check re-evaluates a stored number: round-off of the closed forms,
+#: relative to the number's size (``_slack``) and never below this.  ``certify`` stores the
+#: very numbers the checks recompute, so on the machine that issued it the slack is unused.
 CHECK_ATOL = 1e-12
 #: Stored ``Q_l^-`` values must match Qhull's recomputation to this.
 HULL_ATOL = 1e-9
@@ -46,29 +50,37 @@ HULL_ATOL = 1e-9
 class Certificate:
     """The verdict, the brackets, the classical values and the evidence for one grasp.
 
+    The verdict says what is proven (``verdict_for``); ``width = q_upper - q_lower`` and
+    ``converged`` (``width <= tolerance``) say separately whether the bracket reached the
+    tolerance.  A ``quality_lower`` value of NaN (``null`` in JSON) is no claim: Qhull failed.
+
     ``evidence`` holds plain lists: ``upper_direction`` (``h_S`` of it is ``q_upper``),
-    ``witness`` (``h_S < 0``, unstable grasps), ``inner_contact`` / ``inner_angle`` (points
-    ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` of the inner polytope, when ``q_lower > 0``),
-    ``lower_forces`` (forces in the cones with ``sum <F_i, n_i> = 1`` and ``q_lower = -|G F|``,
-    when ``q_lower <= 0``) and ``internal_forces`` (``G F ~ 0`` strictly inside the cones).
+    ``witness`` (``h_S < 0``, unstable grasps) and one lower-bound evidence: ``inner_contact`` /
+    ``inner_angle`` (points ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` of an inner polytope
+    whose facets hold ``B(0, q_lower)``), ``lower_edges`` (an edge count ``l``: the inscribed
+    ``l``-edge pyramids' polytope ``S_l^- ⊂ S`` holds it, Lemma 3.1) or ``lower_forces`` (forces
+    in the cones with ``sum <F_i, n_i> = 1`` and ``q_lower = -|G F|``); and ``internal_forces``
+    (``G F ~ 0`` strictly inside the cones: force closure, for ``stable``).
     """
 
-    verdict: str
+    verdict: Verdict
     q_lower: float
     q_upper: float
     Q_lower: float
     Q_upper: float
     tolerance: float
-    quality_lower: dict
-    error_bound: dict
+    width: float
+    converged: bool
+    quality_lower: dict[int, float]
+    error_bound: dict[int, float]
     lipschitz_constant: float
     contact_radius: float
     certified_radius: float
     reason: str
     method: str
-    evidence: dict
-    grasp: dict
-    versions: dict = field(default_factory=dict)
+    evidence: dict[str, Any]
+    grasp: dict[str, Any]
+    versions: dict[str, str] = field(default_factory=dict)
 
     def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(jsonable(asdict(self)), indent=indent)
@@ -76,17 +88,19 @@ class Certificate:
     @classmethod
     def from_json(cls, text: str) -> Certificate:
         if not isinstance(text, (str, bytes, bytearray)):
-            raise InvalidGraspError("certificate", f"expected JSON text, got {type(text).__name__}")
+            raise InvalidArgumentError(
+                "certificate", f"expected JSON text, got {type(text).__name__}"
+            )
         try:
             data = json.loads(text)
         except json.JSONDecodeError as exc:
-            raise InvalidGraspError("certificate", f"not valid JSON ({exc.msg})") from None
+            raise InvalidArgumentError("certificate", f"not valid JSON ({exc.msg})") from None
         if not isinstance(data, dict):
-            raise InvalidGraspError("certificate", "must be a JSON object")
+            raise InvalidArgumentError("certificate", "must be a JSON object")
         names = set(cls.__dataclass_fields__)
-        missing = names - set(data) - {"versions"}
+        missing = names - set(data) - {"versions", "width", "converged"}
         if missing:
-            raise InvalidGraspError("certificate", f"missing keys: {', '.join(sorted(missing))}")
+            raise InvalidArgumentError("certificate", f"missing keys: {', '.join(sorted(missing))}")
         data = {k: v for k, v in data.items() if k in names}
         missing_value = {"q_lower": -np.inf, "q_upper": np.inf, "Q_lower": 0.0, "Q_upper": np.inf}
         for key, default in missing_value.items():  # JSON has no infinity: None stands for it
@@ -100,8 +114,13 @@ class Certificate:
         )
         for key in ("quality_lower", "error_bound"):
             if not isinstance(data[key], dict) or not all(str(k).isdigit() for k in data[key]):
-                raise InvalidGraspError(key, "must map edge counts to numbers")
-            data[key] = {int(k): _json_number(key, v) for k, v in data[key].items()}
+                raise InvalidArgumentError(key, "must map edge counts to numbers")
+            data[key] = {int(k): _json_number(key, v, none=np.nan) for k, v in data[key].items()}
+        data.setdefault("width", data["q_upper"] - data["q_lower"])  # absent before 0.2.0
+        data["width"] = _json_number("width", data["width"], none=np.inf)
+        data.setdefault("converged", bool(data["width"] <= data["tolerance"]))
+        if not isinstance(data["converged"], bool):
+            raise InvalidArgumentError("converged", "must be true or false")
         for key, kind in (
             ("verdict", str),
             ("reason", str),
@@ -111,25 +130,27 @@ class Certificate:
             ("versions", dict),
         ):
             if key in data and not isinstance(data[key], kind):
-                raise InvalidGraspError(
+                raise InvalidArgumentError(
                     key, f"must be a JSON {'string' if kind is str else 'object'}"
                 )
         if data["verdict"] not in VERDICTS:
-            raise InvalidGraspError(
+            raise InvalidArgumentError(
                 "verdict", f"must be one of {VERDICTS}, got {data['verdict']!r}"
             )
         return cls(**data)
 
 
-def _json_number(field: str, value: Any) -> float:
-    """A number read from JSON (not a bool, a string or a list)."""
+def _json_number(field: str, value: Any, none: float | None = None) -> float:
+    """A number read from JSON (not a bool, a string or a list); ``null`` is ``none`` if given."""
+    if value is None and none is not None:
+        return none
     if isinstance(value, bool) or not isinstance(value, (int, float)):
-        raise InvalidGraspError(field, f"must be a number, got {value!r}")
+        raise InvalidArgumentError(field, f"must be a number, got {value!r}")
     return float(value)
 
 
 @lru_cache(maxsize=1)
-def _cached_versions() -> tuple:
+def _cached_versions() -> tuple[tuple[str, str], ...]:
     """Package versions, read once per process (importlib.metadata takes ~25 ms per call)."""
     out = []
     for name in ("graspq-verify", "numpy", "scipy", "clarabel", "cvxpy"):
@@ -140,19 +161,21 @@ def _cached_versions() -> tuple:
     return tuple(out)
 
 
-def _versions() -> dict:
+def _versions() -> dict[str, str]:
     return dict(_cached_versions())
 
 
-def verdict_for(q_lower: float, q_upper: float, tol: float) -> str:
-    """The verdict a bracket supports: stable / unstable beyond ``tol``, marginal within it."""
-    if not (np.isfinite(q_lower) and np.isfinite(q_upper)) or q_upper - q_lower > tol:
-        return "undecided"
+def verdict_for(q_lower: float, q_upper: float, tol: float) -> Verdict:
+    """The verdict a bracket proves, whatever its width: ``stable`` when ``q_lower > tol``,
+    ``unstable`` when ``q_upper < -tol``, ``marginal`` when ``[q_lower, q_upper]`` lies within
+    ``[-tol, tol]`` (``Q`` is 0 to within ``tol``), ``undecided`` otherwise."""
     if q_lower > tol:
         return "stable"
     if q_upper < -tol:
         return "unstable"
-    return "marginal" if -tol <= q_lower and q_upper <= tol else "undecided"
+    if -tol <= q_lower and q_upper <= tol:
+        return "marginal"
+    return "undecided"
 
 
 def _radius(verdict: str, q_lower: float, q_upper: float, L: float) -> float:
@@ -164,9 +187,17 @@ def _radius(verdict: str, q_lower: float, q_upper: float, L: float) -> float:
 
 
 # --- the checks (no solver: closed forms and Qhull only) ----------------------------------------
+#
+# Each kind of evidence has one function that turns it into the number it proves; ``certify``
+# stores exactly that number and ``check_certificate`` recomputes it with the same function.
 
 
-def _array(value: Any, shape: tuple) -> np.ndarray | None:
+def _slack(value: float) -> float:
+    """Round-off allowed when a stored number is recomputed: ``CHECK_ATOL`` relative to its size."""
+    return CHECK_ATOL * max(1.0, abs(value)) if np.isfinite(value) else 0.0
+
+
+def _array(value: Any, shape: tuple[int, ...]) -> np.ndarray | None:
     if value is None:
         return None
     arr = np.asarray(value, dtype=float)
@@ -175,49 +206,72 @@ def _array(value: Any, shape: tuple) -> np.ndarray | None:
     return arr
 
 
-def _check_upper(g: Grasp, cert: Certificate) -> bool:
-    u = _array(cert.evidence.get("upper_direction"), (6,))
-    if u is None or not np.isfinite(cert.q_upper):
-        return False
-    return bool(support_function(g, u / np.linalg.norm(u)) <= cert.q_upper + CHECK_ATOL)
+def upper_from_direction(g: Grasp, u: np.ndarray) -> float:
+    """``h_S(u / |u|)``: an upper bound on ``q = min_{|u|=1} h_S(u)`` (Theorem 3.6, Lemma 3.5)."""
+    return float(support_function(g, u / np.linalg.norm(u)))
+
+
+def lower_from_points(points: np.ndarray) -> float:
+    """``min_k lambda_k`` of ``conv(points)``, every facet checked to support it (``-inf`` when
+    flat or when Qhull fails): a lower bound on ``q`` whenever the points lie in ``S``."""
+    try:
+        facets = supporting_facets(points)
+    except HullError:
+        return -np.inf
+    return -np.inf if facets is None else float(np.min(facets[0]))
+
+
+def inner_points(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
+    """The friction-circle points ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` (exactly in ``S``)."""
+    return circle_wrenches(
+        contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle
+    )
+
+
+def lower_from_forces(g: Grasp, F: np.ndarray) -> float:
+    """``-|G F|`` for forces in the cones with ``sum <F_i, n_i> = 1`` (``G F`` is a point of
+    ``S``, so ``q >= -|G F|``); ``-inf`` when the forces are not in the cones to round-off."""
+    fn = np.sum(F * g.normals, axis=1)
+    ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
+    in_cones = np.all(fn >= 0) and np.all(ft <= g.mu * fn * (1.0 + CHECK_ATOL) + 1e-300)
+    if not (in_cones and abs(np.sum(fn) - 1.0) <= CHECK_ATOL):
+        return -np.inf
+    return 0.0 - float(np.linalg.norm(grasp_matrix(g) @ F.ravel()))  # no -0.0
+
+
+def _lower_evidence(g: Grasp, evidence: dict[str, Any]) -> tuple[str, float] | None:
+    """The lower-bound evidence of a certificate, by name, and the bound it proves (or None)."""
+    if evidence.get("lower_edges") is not None:
+        edges = evidence["lower_edges"]
+        if isinstance(edges, bool) or not isinstance(edges, int) or edges not in EDGES:
+            raise ValueError(f"lower_edges must be one of {EDGES}, got {edges!r}")
+        name = f"lower bound: the inscribed {edges}-edge pyramids hold B(0, q_lower)"
+        return name, lower_from_points(polytope_wrenches(g, edges)[0])
+    if evidence.get("inner_contact") is not None:
+        contact = np.asarray(evidence["inner_contact"], dtype=int)
+        angle = _array(evidence.get("inner_angle"), contact.shape)
+        name = "lower bound: circle points hold B(0, q_lower)"
+        if contact.ndim != 1 or contact.size < 7 or np.any((contact < 0) | (contact >= g.m)):
+            return name, -np.inf
+        if angle is None:  # "inner_angle": null is unreadable evidence
+            raise TypeError("inner_angle is null")
+        return name, lower_from_points(inner_points(g, contact, angle))
+    F = _array(evidence.get("lower_forces"), (g.m, 3))
+    if F is not None:
+        return "lower bound: forces in the cones, q >= -|G F|", lower_from_forces(g, F)
+    return None
 
 
 def _check_witness(g: Grasp, cert: Certificate) -> bool:
     u = _array(cert.evidence.get("witness"), (6,))
     if u is None:
         return False
-    return bool(support_function(g, u) < -witness_threshold(g.as_batch())[0] * np.linalg.norm(u))
-
-
-def _check_inner_points(g: Grasp, cert: Certificate) -> bool:
-    contact = np.asarray(cert.evidence.get("inner_contact", []), dtype=int)
-    angle = _array(cert.evidence.get("inner_angle", []), contact.shape)
-    if contact.ndim != 1 or contact.size < 7 or np.any((contact < 0) | (contact >= g.m)):
-        return False
-    points = circle_wrenches(
-        contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle
-    )
-    try:
-        facets = supporting_facets(points)
-    except HullError:
-        return False
-    return facets is not None and float(np.min(facets[0])) >= cert.q_lower - CHECK_ATOL
-
-
-def _check_lower_forces(g: Grasp, cert: Certificate) -> bool:
-    F = _array(cert.evidence.get("lower_forces"), (g.m, 3))
-    if F is None:
-        return False
-    fn = np.sum(F * g.normals, axis=1)
-    ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
-    in_cones = np.all(ft <= g.mu * fn + CHECK_ATOL) and abs(np.sum(fn) - 1.0) <= CHECK_ATOL
-    return bool(
-        in_cones and -np.linalg.norm(grasp_matrix(g) @ F.ravel()) >= cert.q_lower - CHECK_ATOL
-    )
+    threshold = witness_threshold(g.as_batch())[0] * np.linalg.norm(u)
+    return bool(support_function(g, u) < -threshold)
 
 
 def _check_internal_forces(g: Grasp, cert: Certificate) -> bool:
-    """Force closure: ``rank G = 6`` and forces whose cone margin exceeds what ``|G F| / sigma_min`` can undo.
+    """Force closure: ``rank G = 6`` and cone margins larger than ``|G F| / sigma_min`` can undo.
 
     ``F* = F - G^+ (G F)`` has ``G F* = 0`` and ``|F* - F| <= |G F| / sigma_min(G)``; if every
     ``F_i`` is farther than that from its cone's boundary, ``F*`` is strictly inside the cones.
@@ -235,70 +289,85 @@ def _check_internal_forces(g: Grasp, cert: Certificate) -> bool:
     return bool(np.min(margin) > np.linalg.norm(G @ F.ravel()) / sigma[5])
 
 
-def check_certificate(g: Grasp, cert: Certificate) -> dict:
-    """Every check of ``cert`` against ``g``, by name -> passed.  No solver is called."""
-    checks: dict = {}
+def _same_grasp(g: Grasp, cert: Certificate) -> bool:
     try:
         stored = Grasp.from_dict(cert.grasp)
-        # normals are normalised again on loading, which may move them by an ulp
-        checks["same grasp"] = bool(
-            stored.m == g.m
-            and np.array_equal(stored.contacts, g.contacts)
-            and np.allclose(stored.normals, g.normals, rtol=0.0, atol=1e-14)
-            and stored.mu == g.mu
-            and np.array_equal(stored.center_of_mass, g.center_of_mass)
-        )
-    except (InvalidGraspError, TypeError, KeyError):
-        checks["same grasp"] = False
+    except (InvalidArgumentError, TypeError, KeyError):
+        return False
+    # normals are normalised again on loading, which may move them by an ulp
+    return bool(
+        stored.m == g.m
+        and np.array_equal(stored.contacts, g.contacts)
+        and np.allclose(stored.normals, g.normals, rtol=0.0, atol=1e-14)
+        and stored.mu == g.mu
+        and np.array_equal(stored.center_of_mass, g.center_of_mass)
+    )
+
+
+def _classical_values(g: Grasp, cert: Certificate) -> bool:
+    """``Q_l^-`` (unless NaN: no claim) and ``Err(r, l)`` recomputed."""
+    if set(cert.quality_lower) != set(EDGES) or set(cert.error_bound) != set(EDGES):
+        return False
+    r = contact_radius(g)
+    if any(abs(cert.error_bound[l] - float(error_bound(r, l, g.mu))) > CHECK_ATOL for l in EDGES):
+        return False
+    # a witness (q < 0: the origin is outside S ⊇ S_l^-) proves Q_l^- = 0 without Qhull
+    proven_zero = cert.evidence.get("witness") is not None and _check_witness(g, cert)
+    for l in EDGES:
+        claimed = cert.quality_lower[l]
+        if np.isnan(claimed):
+            continue
+        value = 0.0 if proven_zero else float(quality_lower(g, l))
+        if not abs(claimed - value) <= HULL_ATOL:
+            return False
+    return True
+
+
+def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
+    """Every check of ``cert`` against ``g``, by name -> passed.  No solver is called.
+
+    Every number the certificate claims is recomputed from its evidence: a finite ``q_lower``
+    needs lower-bound evidence and a finite ``q_upper`` a direction; ``stable`` also needs
+    internal forces and ``unstable`` a witness (Lemma 3.7).
+    """
+    checks: dict[str, bool] = {"same grasp": _same_grasp(g, cert)}
     if not checks["same grasp"]:
         return checks
     try:
-        checks["verdict follows from the bracket"] = (
+        checks["verdict follows from the bracket"] = bool(
             cert.verdict in VERDICTS
-            and (
-                cert.verdict == verdict_for(cert.q_lower, cert.q_upper, cert.tolerance)
-                or cert.verdict == "undecided"
-            )
+            and cert.verdict
+            in (verdict_for(cert.q_lower, cert.q_upper, cert.tolerance), "undecided")
             and cert.Q_lower == max(0.0, cert.q_lower)
             and cert.Q_upper == max(0.0, cert.q_upper)
+            and cert.q_lower <= cert.q_upper
+        )
+        width = cert.q_upper - cert.q_lower
+        checks["bracket width and convergence recomputed"] = bool(
+            (cert.width == width or abs(cert.width - width) <= _slack(width))
+            and cert.converged == bool(width <= cert.tolerance)
         )
         checks["contact radius recomputed"] = bool(
             abs(cert.contact_radius - contact_radius(g)) <= CHECK_ATOL
         )
         L = float(lipschitz_constant(contact_radius(g), g.mu))
+        radius = _radius(cert.verdict, cert.q_lower, cert.q_upper, L)
         checks["Lipschitz radius (Theorem 3.6)"] = bool(
             abs(cert.lipschitz_constant - L) <= CHECK_ATOL * L
-            and abs(cert.certified_radius - _radius(cert.verdict, cert.q_lower, cert.q_upper, L))
-            <= CHECK_ATOL
+            and abs(cert.certified_radius - radius) <= _slack(radius)
         )
-        if cert.evidence.get("witness") is not None and _check_witness(g, cert):
-            values = [0.0] * len(EDGES)  # q < 0: the origin is outside S ⊇ S_l^-, Q_l^- = 0
-        else:
-            values = [quality_lower(g, l) for l in EDGES]
-        checks["Q_l^- and Err(r, l) recomputed"] = bool(
-            set(cert.quality_lower) == set(EDGES)
-            and all(
-                abs(cert.quality_lower[l] - float(v)) <= HULL_ATOL for l, v in zip(EDGES, values)
+        checks["Q_l^- and Err(r, l) recomputed"] = _classical_values(g, cert)
+        if np.isfinite(cert.q_upper):
+            u = _array(cert.evidence.get("upper_direction"), (6,))
+            checks["upper bound: h_S(direction) <= q_upper"] = bool(
+                u is not None and upper_from_direction(g, u) <= cert.q_upper + _slack(cert.q_upper)
             )
-            and all(
-                abs(cert.error_bound[l] - float(error_bound(contact_radius(g), l, g.mu)))
-                <= CHECK_ATOL
-                for l in EDGES
-            )
-        )
-        if cert.verdict != "undecided" or np.isfinite(cert.q_upper):
-            checks["upper bound: h_S(direction) <= q_upper"] = _check_upper(g, cert)
         if cert.verdict == "unstable":
             checks["witness: h_S(u) < 0 (Lemma 3.7)"] = _check_witness(g, cert)
-        if cert.verdict != "undecided" or np.isfinite(cert.q_lower):
-            if cert.q_lower > 0:
-                checks["lower bound: circle points hold B(0, q_lower)"] = _check_inner_points(
-                    g, cert
-                )
-            else:
-                checks["lower bound: forces in the cones, q >= -|G F|"] = _check_lower_forces(
-                    g, cert
-                )
+        if np.isfinite(cert.q_lower):
+            found = _lower_evidence(g, cert.evidence)
+            name, value = found if found else ("lower bound: evidence given", -np.inf)
+            checks[name] = bool(value >= cert.q_lower - _slack(cert.q_lower))
         if cert.verdict == "stable":
             checks["force closure: internal forces inside the cones"] = _check_internal_forces(
                 g, cert
@@ -317,68 +386,135 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict:
 
 
 def verify_certificate(g: Grasp, cert: Certificate) -> bool:
-    """True when every check of ``check_certificate`` passes (closed forms and Qhull only, no solver)."""
+    """True when every check of ``check_certificate`` passes (closed forms and Qhull, no solver)."""
     if not isinstance(g, Grasp) or not isinstance(cert, Certificate):
-        raise InvalidGraspError("certificate", "verify_certificate takes a Grasp and a Certificate")
+        raise InvalidArgumentError(
+            "certificate", "verify_certificate takes a Grasp and a Certificate"
+        )
     return all(check_certificate(g, cert).values())
 
 
 # --- issuing ---------------------------------------------------------------------------------
 
 
+def _bounds(g: Grasp, bracket: Bracket, values: dict[int, float]) -> tuple[float, float, dict]:
+    """``q_lower``, ``q_upper`` and their evidence: the numbers the checks recompute from it.
+
+    The bracket's own numbers are recomputed from its evidence (a bound is only as good as the
+    evidence that re-checks it).  When a classical ``Q_l^-`` is above the bracket's lower end,
+    the inscribed pyramids' polytope (exact points of ``S``, Lemma 3.1), with every facet
+    checked, may give a better lower bound: it is used when it does.
+    """
+    evidence: dict[str, Any] = {
+        "upper_direction": bracket.direction,
+        "witness": bracket.witness,
+        "inner_contact": None,
+        "inner_angle": None,
+        "lower_edges": None,
+        "lower_forces": None,
+        "internal_forces": None,
+    }
+    upper = np.inf
+    if bracket.direction is not None and np.isfinite(bracket.upper):
+        upper = upper_from_direction(g, np.asarray(bracket.direction))
+    lower = -np.inf
+    if bracket.lower > 0 and bracket.inner_contact is not None:
+        evidence["inner_contact"], evidence["inner_angle"] = (
+            bracket.inner_contact,
+            bracket.inner_angle,
+        )
+    elif bracket.forces is not None and np.isfinite(bracket.lower):
+        evidence["lower_forces"] = bracket.forces
+    found = _lower_evidence(g, jsonable(evidence))
+    if found is not None:
+        lower = found[1]
+    if not bracket.converged:
+        for l in sorted(EDGES, key=lambda e: -values[e] if np.isfinite(values[e]) else np.inf):
+            if not values[l] > max(lower, 0.0):
+                break
+            value = lower_from_points(polytope_wrenches(g, l)[0])
+            if value > lower:
+                lower = value
+                evidence.update(inner_contact=None, inner_angle=None, lower_forces=None)
+                evidence["lower_edges"] = l
+            break
+    if not np.isfinite(lower):
+        evidence.update(inner_contact=None, inner_angle=None, lower_forces=None, lower_edges=None)
+    if not np.isfinite(upper):
+        evidence["upper_direction"] = None
+    # every upper bound h_S(u) is at least any lower bound (a ball or a point of S); equal
+    # bounds computed in two ways may cross by round-off (a pinch: q = 0, h_S(u) = -1e-203)
+    return lower, max(upper, lower), evidence
+
+
+def _weakened(cert: Certificate, failed: list[str]) -> None:
+    """Drop every claim whose check failed, so that what remains re-checks (``undecided``)."""
+    cert.verdict = "undecided"
+    if any(name.startswith("lower bound") for name in failed):
+        cert.q_lower = -np.inf
+        for key in ("inner_contact", "inner_angle", "lower_edges", "lower_forces"):
+            cert.evidence[key] = None
+    if any(name.startswith("upper bound") for name in failed):
+        cert.q_upper, cert.evidence["upper_direction"] = np.inf, None
+    if any(name.startswith("Q_l^-") for name in failed):
+        cert.quality_lower = {l: float("nan") for l in EDGES}
+    cert.Q_lower, cert.Q_upper = max(0.0, cert.q_lower), max(0.0, cert.q_upper)
+    cert.width = cert.q_upper - cert.q_lower
+    cert.converged = bool(cert.width <= cert.tolerance)
+    cert.certified_radius = 0.0
+    cert.reason = "; ".join(
+        x for x in [cert.reason, "evidence did not re-check: " + ", ".join(failed)] if x
+    )
+
+
+def _reasons(
+    g: Grasp, verdict: str, lower: float, upper: float, bracket: Bracket, tol: float
+) -> list[str]:
+    reasons: list[str] = []
+    if g.m <= 2:
+        axis = "any axis through the contact" if g.m == 1 else "the line through the contacts"
+        reasons.append(
+            f"{g.m} contact{'s' if g.m > 1 else ''}: no torque about {axis} can be resisted, "
+            "so S has no interior and Q = 0"
+        )
+    if verdict == "stable":
+        reasons.append(
+            f"q >= {lower:.9g} > {tol:g} is proven: exact points of S hold the ball B(0, "
+            f"{lower:.9g}), and internal forces inside the cones balance (force closure)"
+        )
+    elif verdict == "unstable" and g.m > 2:
+        reasons.append(
+            "a direction u with h_S(u) < 0 separates the origin from S (Lemma 3.7), so Q = 0"
+        )
+    elif verdict == "marginal" and g.m > 2:
+        pinch = (
+            " (two contacts pinch along their joining line)"
+            if bracket.method.startswith("pinch")
+            else ""
+        )
+        reasons.append(
+            f"|q| <= {tol:g}: the origin lies on the boundary of S to within the tolerance, "
+            f"so Q = 0 to within it{pinch}"
+        )
+    if upper - lower > tol:
+        why = f" ({bracket.reason})" if bracket.reason else ""
+        reasons.append(f"the bracket's width {upper - lower:.3g} did not reach {tol:g}{why}")
+    return reasons
+
+
 def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
-    """Bracket ``q`` to ``tol``, gather the evidence, re-check it, and issue a verdict (see module doc)."""
+    """Bracket ``q`` to ``tol``, gather the evidence, re-check it, and issue a verdict.
+
+    The verdict says what is proven, whether or not the bracket closed to ``tol`` (module doc,
+    ``verdict_for``).  The certificate returned always re-checks (``verify_certificate``): a
+    claim whose evidence does not is dropped and the verdict is then ``undecided``.
+    """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     bracket = exact_bracket(g, tol)
     r = contact_radius(g)
     L = float(lipschitz_constant(r, g.mu))
-    evidence: dict = {
-        "upper_direction": bracket.direction,
-        "witness": bracket.witness,
-        "inner_contact": bracket.inner_contact if bracket.lower > 0 else None,
-        "inner_angle": bracket.inner_angle if bracket.lower > 0 else None,
-        "lower_forces": bracket.forces if bracket.lower <= 0 else None,
-        "internal_forces": None,
-    }
-    verdict = verdict_for(bracket.lower, bracket.upper, tol)
-    reasons = [] if bracket.converged else [bracket.reason]
-    if verdict == "stable":
-        margin = socp.force_closure_margin(g)
-        if margin.extra["sign"] == "positive":
-            evidence["internal_forces"] = margin.forces
-        else:
-            verdict = "undecided"
-            reasons.append(f"force-closure SOCP gave {margin.extra['sign']} ({margin.status})")
-    if g.m <= 2:
-        reasons.insert(
-            0,
-            f"{g.m} contact{'s' if g.m > 1 else ''}: no torque about "
-            f"{'any axis through the contact' if g.m == 1 else 'the line through the contacts'} "
-            "can be resisted, so S has no interior and Q = 0",
-        )
-    elif verdict == "unstable":
-        reasons.append(
-            "a direction u with h_S(u) < 0 separates the origin from S (Lemma 3.7), so Q = 0"
-        )
-    elif verdict == "marginal":
-        reasons.append(
-            f"|q| <= {tol:g}: the origin lies on the boundary of S to within the tolerance, so Q = 0 "
-            "to within it"
-            + (
-                " (two contacts pinch along their joining line)"
-                if bracket.method.startswith("pinch")
-                else ""
-            )
-        )
-    if verdict == "undecided" and bracket.lower > tol:
-        reasons.append(
-            f"q > 0 is proven (q >= {bracket.lower:.9g}) but the bracket is wider than {tol:g}"
-        )
-    elif verdict == "undecided" and bracket.upper < -tol:
-        reasons.append(
-            f"q < 0 is proven (q <= {bracket.upper:.9g}) but the bracket is wider than {tol:g}"
-        )
+    extra: list[str] = []
     # a witness (h_S(u) < 0) proves Q_l^- = 0 for every l: no Qhull call needed
     try:
         values = {
@@ -386,31 +522,47 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
         }
     except HullError as exc:
         values = {l: float("nan") for l in EDGES}
+        extra.append(f"Qhull failed on Q_l^- ({str(exc).splitlines()[0][:120]})")
+    lower, upper, evidence = _bounds(g, bracket, values)
+    verdict = verdict_for(lower, upper, tol)
+    if verdict == "stable":
+        margin = socp.force_closure_margin(g)
+        if margin.extra["sign"] == "positive":
+            evidence["internal_forces"] = margin.forces
+        else:
+            verdict = "undecided"
+            extra.append(
+                f"q >= {lower:.9g} is proven, but the force-closure SOCP gave "
+                f"{margin.extra['sign']} ({margin.status}), so force closure is not confirmed"
+            )
+    if verdict == "unstable" and bracket.witness is None:
         verdict = "undecided"
-        reasons.append(f"Qhull failed on Q_l^- ({str(exc).splitlines()[0][:120]})")
+        extra.append(f"q <= {upper:.9g} is proven, but no rejection witness was found")
     cert = Certificate(
         verdict=verdict,
-        q_lower=float(bracket.lower),
-        q_upper=float(bracket.upper),
-        Q_lower=max(0.0, float(bracket.lower)),
-        Q_upper=max(0.0, float(bracket.upper)),
+        q_lower=lower,
+        q_upper=upper,
+        Q_lower=max(0.0, lower),
+        Q_upper=max(0.0, upper),
         tolerance=float(tol),
+        width=upper - lower,
+        converged=bool(upper - lower <= tol),
         quality_lower=values,
         error_bound={l: float(error_bound(r, l, g.mu)) for l in EDGES},
         lipschitz_constant=L,
         contact_radius=float(r),
-        certified_radius=_radius(verdict, bracket.lower, bracket.upper, L),
-        reason="; ".join(x for x in reasons if x),
-        method=bracket.method,
+        certified_radius=_radius(verdict, lower, upper, L),
+        reason="; ".join(x for x in _reasons(g, verdict, lower, upper, bracket, tol) + extra if x),
+        method=bracket.method + ("+edges" if evidence["lower_edges"] else ""),
         evidence=jsonable(evidence),
         grasp=g.to_dict(),
         versions=_versions(),
     )
     checks = check_certificate(g, cert)
-    if not all(checks.values()) and verdict != "undecided":
-        failed = [name for name, ok in checks.items() if not ok]
-        cert.verdict, cert.certified_radius = "undecided", 0.0
-        cert.reason = "; ".join(
-            x for x in [cert.reason, "evidence did not re-check: " + ", ".join(failed)] if x
-        )
+    if not all(checks.values()):
+        _weakened(cert, [name for name, ok in checks.items() if not ok])
+        checks = check_certificate(g, cert)
+        if not all(checks.values()):
+            failed = ", ".join(name for name, ok in checks.items() if not ok)
+            raise CertificateError(f"no certificate of this grasp re-checks ({failed})")
     return cert

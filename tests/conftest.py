@@ -1,7 +1,9 @@
 """Test configuration: Hypothesis profiles and seeded global RNGs.
 
 Under ``CI=true`` Hypothesis loads its built-in ``ci`` profile (derandomised).  Locally the
-``dev`` profile is used; ``HYPOTHESIS_PROFILE=thorough`` runs ten times as many examples.
+``dev`` profile is used (60 examples a test, fresh draws each run); ``HYPOTHESIS_PROFILE=thorough``
+runs 1000.  Tests that set their own count (slow ones) take it from ``strategies.examples(n)``,
+which scales it by the same ratio under ``thorough``.
 """
 
 from __future__ import annotations
@@ -13,11 +15,16 @@ import numpy as np
 import pytest
 from hypothesis import HealthCheck, settings
 
+from .strategies import DEV_EXAMPLES, THOROUGH_EXAMPLES
+
 settings.register_profile(
-    "dev", deadline=None, max_examples=60, suppress_health_check=[HealthCheck.too_slow]
+    "dev", deadline=None, max_examples=DEV_EXAMPLES, suppress_health_check=[HealthCheck.too_slow]
 )
 settings.register_profile(
-    "thorough", deadline=None, max_examples=1000, suppress_health_check=[HealthCheck.too_slow]
+    "thorough",
+    deadline=None,
+    max_examples=THOROUGH_EXAMPLES,
+    suppress_health_check=[HealthCheck.too_slow],
 )
 if os.environ.get("HYPOTHESIS_PROFILE"):
     settings.load_profile(os.environ["HYPOTHESIS_PROFILE"])
@@ -29,4 +36,4 @@ elif settings._current_profile != "ci":  # the built-in ci profile is already ac
 def _seed_global_rngs() -> None:
     """Seed the global RNGs so that any code path that uses them reproduces."""
     random.seed(0)
-    np.random.seed(0)
+    np.random.seed(0)  # noqa: NPY002 -- seeding the legacy global RNG is the point here

@@ -3,14 +3,31 @@
 from __future__ import annotations
 
 import numpy as np
+from hypothesis import settings
 from hypothesis import strategies as st
 
 from graspq_verify import Grasp, GraspBatch
 
+#: Examples per test under the ``dev`` and ``thorough`` profiles (registered in conftest.py).
+DEV_EXAMPLES, THOROUGH_EXAMPLES = 60, 1000
+
+
+def examples(n: int) -> int:
+    """A test's own example count ``n`` (a slow test sets one below the profile's), scaled like
+    the active profile: ``n`` under ``dev`` and ``ci``, ``n * 1000 / 60`` under ``thorough``.
+
+    (A test's ``@settings(max_examples=n)`` overrides the profile; without this the thorough
+    profile would run such tests no more often than the default.)
+    """
+    if settings.get_current_profile_name() == "thorough":
+        return max(n, round(n * THOROUGH_EXAMPLES / DEV_EXAMPLES))
+    return n
+
 
 @st.composite
 def unit_vectors(draw, min_z: float = -1.0) -> np.ndarray:
-    """A unit vector in R^3: ``z`` uniform in ``[min_z, 1]`` and an azimuth (area-uniform for ``min_z = -1``)."""
+    """A unit vector in R^3: ``z`` uniform in ``[min_z, 1]`` and an azimuth (area-uniform for
+    ``min_z = -1``)."""
     z = draw(st.floats(min_z, 1.0, allow_nan=False))
     phi = draw(st.floats(0.0, 2.0 * np.pi, allow_nan=False))
     s = np.sqrt(max(0.0, 1.0 - z * z))
@@ -33,9 +50,13 @@ def directions(draw, dim: int = 6) -> np.ndarray:
     return x / np.linalg.norm(x)
 
 
+_FRICTION = st.floats(0.1, 2.0, allow_nan=False)
+
+
 @st.composite
-def grasps(draw, m: int = 3, r: float = 2.0, mu=st.floats(0.1, 2.0, allow_nan=False)) -> Grasp:
-    """A grasp of ``m`` contacts in ``B(r)`` with unit normals, ``z`` in ``B(r / 4)`` and friction ``mu``."""
+def grasps(draw, m: int = 3, r: float = 2.0, mu=_FRICTION) -> Grasp:
+    """A grasp of ``m`` contacts in ``B(r)`` with unit normals, ``z`` in ``B(r / 4)`` and friction
+    ``mu``."""
     contacts = np.array([draw(points_in_ball(r)) for _ in range(m)])
     normals = np.array([draw(unit_vectors()) for _ in range(m)])
     z = draw(points_in_ball(r / 4))

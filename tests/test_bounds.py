@@ -12,7 +12,8 @@ from .strategies import grasps
 
 
 def test_error_bound_formula_and_the_papers_figure() -> None:
-    """``Err(r, l) = mu (1 + r)(1 - cos(pi / l))``; the paper quotes Err(2, 20) = 0.037 and Err(2, 40) = 0.0092."""
+    """``Err(r, l) = mu (1 + r)(1 - cos(pi / l))``; the paper quotes Err(2, 20) = 0.037 and
+    Err(2, 40) = 0.0092."""
     assert error_bound(2.0, 20, 1.0) == pytest.approx(3 * (1 - np.cos(np.pi / 20)))
     assert round(error_bound(2.0, 20, 1.0), 3) == 0.037
     assert round(error_bound(2.0, 40, 1.0), 4) == 0.0092

@@ -1,4 +1,5 @@
-"""The certified bracket: it contains the classical values, agrees with the exact layer, and closes."""
+"""The certified bracket: it contains the classical values, agrees with the exact layer,
+and closes."""
 
 from __future__ import annotations
 
@@ -9,17 +10,20 @@ from hypothesis import given, settings
 from graspq_verify import (
     Grasp,
     GraspBatch,
+    InvalidArgumentError,
     InvalidGraspError,
+    certify,
     exact_bracket,
     quality_lower,
     sample_grasps,
     socp,
     support_function,
     upper_bound,
+    verify_certificate,
 )
 from graspq_verify.bracket import into_cones
 
-from .strategies import inward_batch, pinch_grasps
+from .strategies import examples, inward_batch, pinch_grasps
 
 HULL_ATOL = 1e-9
 
@@ -41,7 +45,8 @@ def test_brackets_close_to_the_tolerance(bracketed) -> None:
 
 
 def test_bracket_contains_the_classical_values(bracketed) -> None:
-    """``Q_l^- <= max(0, upper)`` for every ``l`` (Lemma 3.1) and ``max(0, lower) <= Q^+`` (Algorithm 2)."""
+    """``Q_l^- <= max(0, upper)`` for every ``l`` (Lemma 3.1) and ``max(0, lower) <= Q^+``
+    (Algorithm 2)."""
     batch, brackets = bracketed
     plus = upper_bound(batch, restarts=3, iters=300).Q_upper
     for l in (3, 4, 8, 12):
@@ -95,13 +100,13 @@ def test_into_cones_moves_forces_inside() -> None:
 
 
 def test_bad_arguments() -> None:
-    with pytest.raises(InvalidGraspError, match="^tol"):
+    with pytest.raises(InvalidArgumentError, match="^tol"):
         exact_bracket(sample_grasps(1)[0], tol=0.0)
     with pytest.raises(InvalidGraspError, match="^grasp"):
         exact_bracket(sample_grasps(2))
 
 
-@settings(max_examples=40)
+@settings(max_examples=examples(40))
 @given(pinch_grasps(extra=1))
 def test_pinch_brackets(g) -> None:
     """A pinch has ``q >= 0``: its bracket's upper end is never negative and the exact layer never
@@ -129,9 +134,9 @@ def test_dupridge_point_sets_still_close() -> None:
 
 
 def test_a_stalled_bracket_stops_early_and_says_why() -> None:
-    """The exactly symmetric example closes its gap by only about 3x per 10 rounds: the bracket stops
-    at round 20 (``STALL_AFTER``), not 60, with the rate in its reason; its lower bound is still
-    positive and below the upper one (``q > 0`` is proven)."""
+    """The exactly symmetric example closes its gap by only about 3x per 10 rounds: the bracket
+    stops at round 20 (``STALL_AFTER``), not 60, with the rate in its reason; its lower bound is
+    still positive and below the upper one (``q > 0`` is proven)."""
     from pathlib import Path
 
     from graspq_verify.bracket import STALL_AFTER
@@ -140,3 +145,156 @@ def test_a_stalled_bracket_stops_early_and_says_why() -> None:
     b = exact_bracket(g)
     assert not b.converged and b.rounds == STALL_AFTER and "shrank only" in b.reason
     assert 0 < b.lower < b.upper
+
+
+def test_supporting_facets_subtracts_the_slack_of_perturbed_facets(monkeypatch) -> None:
+    """``supporting_facets`` with a Qhull whose offsets are off by round-off-sized amounts (a fake
+    ``ConvexHull`` in ``graspq_verify.bracket`` returning the real facets with the nearest one moved
+    out by ``d / 2`` and the farthest moved in by ``d``, ``d = 1e-10``, below the ``1e-9`` rejection
+    scale): every returned distance is at most the true distance of its hyperplane,
+    ``lambda_k <= max_j <p_j, v_k> + 1e-14`` recomputed from the points, and ``min_k lambda_k`` at
+    most the true inscribed radius (scipy's unperturbed hull) + 1e-14.  The farthest facet's
+    vertices stick out by ``d``, so the measured slack is ``d`` and every returned distance is the
+    reported ``lambda_k - d`` (to 1e-14).  An offset error of ``5e-6`` (far beyond the scale)
+    raises ``HullError``."""
+    from pathlib import Path
+
+    from scipy.spatial import ConvexHull
+
+    import graspq_verify.bracket as bracket_module
+    from graspq_verify.bracket import supporting_facets
+    from graspq_verify.errors import HullError
+    from graspq_verify.hull import wrench_scaling
+    from graspq_verify.wrench import circle_wrenches, contact_frames
+
+    g = Grasp.load(Path(__file__).resolve().parents[1] / "examples" / "three_finger_stable.json")
+    frames = contact_frames(g.offsets[None], g.normals[None])[0]
+    contact = np.repeat(np.arange(3), 8)
+    angle = np.tile(2 * np.pi * np.arange(8) / 8, 3) + 0.3 * contact
+    points = circle_wrenches(frames, g.mu, contact, angle)
+    assert np.all(wrench_scaling(points) == 1.0)  # Qhull sees the points themselves
+    radius = float(np.min(-ConvexHull(points).equations[:, -1]))
+    assert radius > 0
+
+    def perturbed(d: float) -> type:
+        class Perturbed:
+            def __init__(self, pts: np.ndarray, qhull_options: str | None = None) -> None:
+                eq = ConvexHull(pts, qhull_options=qhull_options).equations.copy()
+                lam = -eq[:, -1]
+                eq[np.argmin(lam), -1] -= 0.5 * d  # nearest facet: lambda + d/2 (outward)
+                eq[np.argmax(lam), -1] += d  # farthest facet: lambda - d (cuts into the points)
+                self.equations = eq
+
+        return Perturbed
+
+    d = 1e-10
+    monkeypatch.setattr(bracket_module, "ConvexHull", perturbed(d))
+    lam, normals = supporting_facets(points)
+    true = np.max(points @ normals.T, axis=0)  # the distance of each returned hyperplane
+    assert np.all(lam <= true + 1e-14), float(np.max(lam - true))
+    assert float(np.min(lam)) <= radius + 1e-14
+    reported = -perturbed(d)(points).equations[:, -1]
+    np.testing.assert_allclose(lam, reported - d, rtol=0, atol=1e-14)
+    monkeypatch.setattr(bracket_module, "ConvexHull", perturbed(5e-6))
+    with pytest.raises(HullError, match="misses a point"):
+        supporting_facets(points)
+
+
+def _independent_facet_distances(points: np.ndarray) -> tuple:
+    """Unit facet normals ``v_k`` of ``conv(points)`` by scipy's Qhull (default options, then
+    ``Qx C-0`` and ``Qs`` if it stops), checked to support the points to 1e-9, and each normal's
+    true distance ``max_j <p_j, v_k>``: computed without the package."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    for options in (None, "Qx C-0", "Qs"):
+        try:
+            eq = ConvexHull(points, qhull_options=options).equations
+        except QhullError:
+            continue
+        length = np.linalg.norm(eq[:, :-1], axis=1)
+        normals, lam = eq[:, :-1] / length[:, None], -eq[:, -1] / length
+        true = np.max(points @ normals.T, axis=0)
+        assert np.all(np.abs(true - lam) <= 1e-9), float(np.max(np.abs(true - lam)))
+        return normals, true
+    raise AssertionError("Qhull failed on the evidence polytope under every option set")
+
+
+def _assert_lower_below_own_facets(g: Grasp, b, label) -> None:
+    """``lower <= min_k max_j <p_j, v_k> + 1e-12`` over the facets of the evidence polytope, and
+    ``lower <= min_k h_S(v_k) + 1e-12`` (each unit ``v_k`` bounds ``q`` from above)."""
+    from graspq_verify.wrench import circle_wrenches, contact_frames
+
+    frames = contact_frames(g.offsets[None], g.normals[None])[0]
+    points = circle_wrenches(frames, g.mu, b.inner_contact, b.inner_angle)
+    normals, true = _independent_facet_distances(points)
+    assert b.lower <= float(np.min(true)) + 1e-12, (label, b.lower, float(np.min(true)))
+    assert b.lower <= float(np.min(support_function(g, normals))) + 1e-12, label
+
+
+def test_bracket_lower_bounds_are_below_their_own_facets() -> None:
+    """For 160 seeded grasps (140 of D(2) at ``mu = 1``, 20 of ``inward_batch``): every bracket has
+    ``lower <= upper`` and ``upper = h_S(direction)`` to 1e-12, and every one with ``lower > 0`` has
+    ``lower <= min_k max_j <p_j, v_k> + 1e-12`` over the facets ``v_k`` of its own evidence polytope
+    (points rebuilt from ``inner_contact`` / ``inner_angle``, hull recomputed by scipy) and
+    ``lower <= min_k h_S(v_k) + 1e-12``."""
+    batch = GraspBatch.from_grasps(
+        list(sample_grasps(140, mu=1.0, seed=170)) + list(inward_batch(20, mu=0.8, seed=171))
+    )
+    positive = 0
+    for k, g in enumerate(batch):
+        b = exact_bracket(g)
+        assert b.lower <= b.upper, k
+        assert abs(support_function(g, b.direction) - b.upper) <= 1e-12, k
+        if b.lower > 0:
+            positive += 1
+            _assert_lower_below_own_facets(g, b, k)
+    assert positive >= 15
+
+
+def test_early_round_lower_bounds_are_below_their_own_facets() -> None:
+    """The same inequalities after two cutting-plane rounds (``max_rounds=2``), where the nearest
+    facets of the small polytopes are far apart, on those of 400 grasps of D(2) (``mu = 1``) and
+    40 of ``inward_batch`` that a 20-step rejection does not decide: ``lower <= upper``,
+    ``upper = h_S(direction)`` to 1e-12, and for ``lower > 0`` the bound by the evidence's own
+    facets and by ``h_S`` of their normals (both + 1e-12)."""
+    from graspq_verify import reject_unstable
+
+    batch = GraspBatch.from_grasps(
+        list(sample_grasps(400, mu=1.0, seed=170)) + list(inward_batch(40, mu=0.8, seed=171))
+    )
+    open_ = np.flatnonzero(~reject_unstable(batch, max_iter=20).unstable)
+    positive = 0
+    for k in open_:
+        g = batch[k]
+        b = exact_bracket(g, max_rounds=2)
+        assert b.lower <= b.upper, k
+        assert abs(support_function(g, b.direction) - b.upper) <= 1e-12, k
+        if b.lower > 0:
+            positive += 1
+            _assert_lower_below_own_facets(g, b, k)
+    assert positive >= 50
+
+
+def test_pinch_at_tiny_scales_keeps_its_bracket_ordered() -> None:
+    """Regression (issue 13): a pinch whose coordinates include components near 1e-174 and a third
+    contact near 1e-168 (found by fresh draws) gave the "converged" bracket ``[-0.0, -2.9e-190]``:
+    the computed ``h_S(u)`` fell below the computed lower end by round-off.  ``h_S(u) >= <u, G F>
+    >= -|G F|`` in exact arithmetic, so the bracket is now ``-1e-12 <= lower <= upper <= tol``,
+    with no negative zero, and the certificate is ``marginal`` and re-checks."""
+    axis = [0.8701362502903042, 8.64351252892462e-174, 0.4928112274803904]
+    contacts = [
+        [0.7155796392203865, 7.108221930739264e-174, 0.40527639234260165],
+        [-0.7155796392203865, -7.108221930739264e-174, -0.40527639234260165],
+        [-2.250060719483871e-168, 1.5636838922213628e-168, 1.9327e-318],
+    ]
+    normals = [
+        -np.asarray(axis),
+        np.asarray(axis),
+        [0.9967374492969064, 6.851678140109565e-183, 0.08071218724019902],
+    ]
+    g = Grasp(np.array(contacts), np.array(normals), 0.5)
+    b = exact_bracket(g)
+    assert b.method == "pinch" and b.converged
+    assert -1e-12 <= b.lower <= b.upper <= 1e-6 and not np.signbit(b.lower)
+    cert = certify(g)
+    assert cert.verdict == "marginal" and verify_certificate(g, cert)

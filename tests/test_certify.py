@@ -1,7 +1,10 @@
-"""Certificates: verdicts on the examples, checks without a solver, tampering, JSON, Theorem 3.6 forward."""
+"""Certificates: verdicts on the examples, checks without a solver, tampering, JSON,
+Theorem 3.6 forward."""
 
 from __future__ import annotations
 
+import dataclasses
+import importlib
 import json
 from pathlib import Path
 
@@ -10,19 +13,25 @@ import pytest
 
 from graspq_verify import (
     Certificate,
+    CertificateError,
     Grasp,
+    InvalidArgumentError,
     InvalidGraspError,
     certify,
     check_certificate,
+    exact_bracket,
     grasp_distance,
     socp,
     verify_certificate,
 )
+from graspq_verify.certify import verdict_for
 from graspq_verify.cli import main
 
 from .fakes import failing_solver
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
+# the module (the package's attribute ``certify`` is the function)
+certify_module = importlib.import_module("graspq_verify.certify")
 
 
 @pytest.fixture(scope="module")
@@ -68,7 +77,7 @@ def test_json_round_trip(certified) -> None:
             and back.q_upper == cert.q_upper
         )
         assert verify_certificate(g, back)
-    with pytest.raises(InvalidGraspError, match="^certificate"):
+    with pytest.raises(InvalidArgumentError, match="^certificate"):
         Certificate.from_json("{}")
 
 
@@ -135,7 +144,8 @@ def test_a_certificate_fails_on_another_grasp(certified) -> None:
 
 
 def test_theorem_3_6_forward_within_the_certified_radius(certified) -> None:
-    """Every ``g'`` with ``d(g, g') < lower / L`` (contacts kept in the same ball) keeps ``q > 0``: checked exactly."""
+    """Every ``g'`` with ``d(g, g') < lower / L`` (contacts kept in the same ball) keeps ``q > 0``:
+    checked exactly."""
     g, cert = certified["three_finger_stable"]
     rng = np.random.default_rng(70)
     r = cert.contact_radius
@@ -155,14 +165,106 @@ def test_theorem_3_6_forward_within_the_certified_radius(certified) -> None:
         assert socp.force_closure_margin(near).extra["sign"] == "positive"
 
 
-def test_symmetric_grasp_is_undecided_with_the_reason() -> None:
+def test_symmetric_grasp_is_stable_although_its_bracket_is_wide() -> None:
     """An exactly symmetric grasp defeats the cutting planes (its nearest facets come in symmetric
-    families and the gap stalls): the bracket stays wide, so no verdict, but ``q > 0`` is proven
-    and the certificate verifies."""
+    families and the gap stalls): the bracket stays wider than ``tol``, but ``q > tol`` is proven,
+    so the verdict is ``stable`` with ``converged`` False; the lower end is the best sound bound
+    held: the inscribed 20-edge pyramids (exact points of S, every facet checked) are above the
+    bracket's own, ``q_lower = Q_20^-`` to Qhull's round-off (1e-9)."""
     g = Grasp.load(EXAMPLES / "three_finger_symmetric.json")
     cert = certify(g)
-    assert cert.verdict == "undecided" and "q > 0 is proven" in cert.reason
-    assert cert.q_lower > 0 and verify_certificate(g, cert)
+    own = exact_bracket(g)
+    assert not own.converged and own.lower > cert.tolerance
+    assert cert.verdict == "stable" and not cert.converged, cert.reason
+    assert cert.width == cert.q_upper - cert.q_lower > cert.tolerance
+    assert "did not reach" in cert.reason
+    assert cert.evidence["lower_edges"] == 20 and cert.q_lower > own.lower
+    assert abs(cert.q_lower - cert.quality_lower[20]) <= 1e-9
+    assert cert.certified_radius == cert.q_lower / cert.lipschitz_constant
+    assert verify_certificate(g, cert)
+    assert verify_certificate(g, Certificate.from_json(cert.to_json()))
+
+
+@pytest.mark.parametrize(
+    "lower, upper, verdict",
+    [
+        (0.3, 0.5, "stable"),  # wide, but q > tol is proven
+        (2e-6, 2e-6, "stable"),
+        (-np.inf, -0.2, "unstable"),  # no lower bound needed: q < -tol is proven
+        (-0.5, -2e-6, "unstable"),
+        (-1e-7, 1e-7, "marginal"),
+        (-1e-6, 1e-6, "marginal"),
+        (-0.5, 0.5, "undecided"),
+        (5e-7, 0.5, "undecided"),  # q > 0 but not beyond tol
+        (-np.inf, np.inf, "undecided"),
+        (np.nan, 1.0, "undecided"),
+    ],
+)
+def test_verdict_says_what_the_bracket_proves(lower: float, upper: float, verdict: str) -> None:
+    """``verdict_for``: stable iff ``lower > tol``, unstable iff ``upper < -tol``, marginal iff
+    ``-tol <= lower <= upper <= tol``, whatever the width (tol = 1e-6)."""
+    assert verdict_for(lower, upper, 1e-6) == verdict
+
+
+def _circle_points_bracket_is_wrong(monkeypatch) -> None:
+    """Make ``certify`` receive a bracket whose lower end its evidence does not prove."""
+    real = certify_module.exact_bracket
+
+    def inflated(g, tol=1e-6):
+        b = real(g, tol)
+        return dataclasses.replace(b, lower=b.lower + 0.01, upper=b.upper + 0.01)
+
+    monkeypatch.setattr(certify_module, "exact_bracket", inflated)
+
+
+def test_claims_that_do_not_recheck_are_dropped_never_issued(monkeypatch) -> None:
+    """A bracket whose lower end is 0.01 above what its inner polytope proves (planted): the
+    certificate recomputes the lower end from the evidence (never above it), so it still
+    verifies, and nothing claims more than the evidence gives."""
+    _circle_points_bracket_is_wrong(monkeypatch)
+    g = Grasp.load(EXAMPLES / "three_finger_stable.json")
+    honest = exact_bracket(g)
+    cert = certify(g)
+    assert verify_certificate(g, cert)
+    assert cert.q_lower <= honest.lower + 1e-12
+
+
+def test_failed_evidence_leaves_an_undecided_certificate_that_rechecks(monkeypatch) -> None:
+    """Evidence that does not re-check (the inner points' check planted to fail after certify
+    gathered it) is dropped: the certificate is ``undecided``, claims no lower bound, says why,
+    and still verifies."""
+    g = Grasp.load(EXAMPLES / "three_finger_stable.json")
+    real = certify_module._lower_evidence
+    calls = {"n": 0}
+
+    def failing_once(g, evidence):  # right when certify gathers it, wrong when checked
+        calls["n"] += 1
+        found = real(g, evidence)
+        return (found[0], -np.inf) if found and calls["n"] > 1 else found
+
+    monkeypatch.setattr(certify_module, "_lower_evidence", failing_once)
+    cert = certify(g)
+    assert cert.verdict == "undecided" and "did not re-check" in cert.reason
+    assert cert.q_lower == -np.inf and cert.certified_radius == 0.0
+    assert verify_certificate(g, cert)
+
+
+def test_no_certificate_is_issued_when_nothing_rechecks(monkeypatch) -> None:
+    """When even the weakened certificate fails its checks (the grasp check planted to fail),
+    ``certify`` raises ``CertificateError`` instead of returning it."""
+    monkeypatch.setattr(certify_module, "_same_grasp", lambda g, cert: False)
+    with pytest.raises(CertificateError, match="re-checks"):
+        certify(Grasp.load(EXAMPLES / "three_finger_stable.json"))
+
+
+def test_certificates_of_0_1_0_without_width_still_load() -> None:
+    """Certificates written before ``width`` and ``converged`` existed load, with both derived."""
+    g = Grasp.load(EXAMPLES / "three_finger_stable.json")
+    data = json.loads(certify(g).to_json())
+    del data["width"], data["converged"]
+    back = Certificate.from_json(json.dumps(data))
+    assert back.converged and back.width == back.q_upper - back.q_lower
+    assert verify_certificate(g, back)
 
 
 @pytest.mark.parametrize(
@@ -185,9 +287,9 @@ def test_cli_certify_bad_input(tmp_path, capsys) -> None:
 
 
 def test_certify_rejects_bad_arguments() -> None:
-    with pytest.raises(InvalidGraspError):
+    with pytest.raises(InvalidGraspError, match="^grasp"):
         certify("not a grasp")
-    with pytest.raises(InvalidGraspError):
+    with pytest.raises(InvalidArgumentError, match="^certificate"):
         verify_certificate(Grasp.load(EXAMPLES / "unstable_top.json"), {"verdict": "stable"})
 
 
@@ -205,8 +307,9 @@ def test_renormalised_normals_still_match() -> None:
 
 
 def test_a_failing_solver_never_yields_a_wrong_verdict(monkeypatch) -> None:
-    """With every Clarabel solve failing, certificates fall back to ``undecided`` — except the pinch,
-    whose bracket is closed form — and whatever is issued still re-checks."""
+    """With every Clarabel solve failing, certificates fall back to ``undecided`` — except the
+    pinch, whose bracket is closed form, and the unstable grasp, whose witness ``h_S(u) < 0`` is a
+    closed form (Lemma 3.7) — and whatever is issued still re-checks."""
     import clarabel
 
     socp.reset_solvers()
@@ -215,7 +318,9 @@ def test_a_failing_solver_never_yields_a_wrong_verdict(monkeypatch) -> None:
         for name in ("three_finger_stable", "unstable_top", "pinch_marginal", "fig3_sphere"):
             g = Grasp.load(EXAMPLES / f"{name}.json")
             cert = certify(g)
-            expected = "marginal" if name == "pinch_marginal" else "undecided"
+            expected = {"pinch_marginal": "marginal", "unstable_top": "unstable"}.get(
+                name, "undecided"
+            )
             assert cert.verdict == expected, (name, cert.verdict, cert.reason)
             assert verify_certificate(g, cert)
     finally:

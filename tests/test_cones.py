@@ -6,7 +6,11 @@ import numpy as np
 import pytest
 from hypothesis import given
 
-from graspq_verify import InvalidGraspError, friction_edges, rotation_to_normal
+from graspq_verify import (
+    InvalidArgumentError,
+    friction_edges,
+    rotation_to_normal,
+)
 
 from .reference import rotation as reference_rotation
 from .strategies import unit_vectors
@@ -35,7 +39,8 @@ def test_rotation_at_the_poles() -> None:
 
 @given(unit_vectors())
 def test_edges_lie_on_the_friction_circle(n: np.ndarray) -> None:
-    """Inscribed edges: ``<f, n> = 1``, ``|f - n| = mu``; circumscribed: ``|f - n| = mu / cos(pi / l)``."""
+    """Inscribed edges: ``<f, n> = 1``, ``|f - n| = mu``; circumscribed:
+    ``|f - n| = mu / cos(pi / l)``."""
     mu, l = 0.7, 7
     for circumscribed, radius in ((False, mu), (True, mu / np.cos(np.pi / l))):
         f = friction_edges(n[None, None], np.array([mu]), l, circumscribed)[0, 0]
@@ -60,5 +65,5 @@ def test_standard_disc_matches_the_paper() -> None:
 
 @pytest.mark.parametrize("edges", [2, 0, -3, 2.5, True])
 def test_edge_count_is_validated(edges) -> None:
-    with pytest.raises(InvalidGraspError, match="^edges"):
+    with pytest.raises(InvalidArgumentError, match="^edges"):
         friction_edges(np.array([[[0.0, 0.0, 1.0]]]), np.array([1.0]), edges)

@@ -17,7 +17,7 @@ from hypothesis import strategies as st
 
 from graspq_verify import Grasp, certify, quality_lower, reject_unstable, socp, verify_certificate
 
-from .strategies import points_in_ball, unit_vectors
+from .strategies import examples, points_in_ball, unit_vectors
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 
@@ -43,7 +43,7 @@ def awkward_grasps(draw, least: int = 2, most: int = 20) -> Grasp:
     return Grasp(contacts, normals, mu)
 
 
-@settings(max_examples=40)
+@settings(max_examples=examples(40))
 @given(awkward_grasps())
 def test_methods_agree_on_awkward_grasps(g: Grasp) -> None:
     q8 = quality_lower(g, 8)
@@ -55,13 +55,13 @@ def test_methods_agree_on_awkward_grasps(g: Grasp) -> None:
         assert not rejection.unstable[0] and sign in ("positive", "undecided")
 
 
-@settings(max_examples=15)
+@settings(max_examples=examples(15))
 @given(awkward_grasps(most=4))
 def test_certificates_on_awkward_grasps(g: Grasp) -> None:
     _certificate_agrees(g)
 
 
-@settings(max_examples=4, deadline=None)
+@settings(max_examples=examples(4), deadline=None)
 @given(awkward_grasps(least=5, most=20))
 def test_certificates_with_many_contacts(g: Grasp) -> None:
     """Up to 20 contacts: the certificate re-checks and agrees with Qhull and the rejection."""
@@ -100,9 +100,10 @@ def test_extreme_coordinate_scales(scale: float) -> None:
 
 
 def test_round_off_rule_keeps_real_margins_at_huge_reach() -> None:
-    """Contacts at 1e12..1e20: torques dwarf forces, the origin stays inside ``S_8^-`` and the margin is
-    limited by the forces, so ``Q_8^-`` settles to one positive value (the round-off rule, measured on
-    the scaled wrenches, must not erase it); ``certify`` never calls such a grasp unstable."""
+    """Contacts at 1e12..1e20: torques dwarf forces, the origin stays inside ``S_8^-`` and the
+    margin is limited by the forces, so ``Q_8^-`` settles to one positive value (the round-off rule,
+    measured on the scaled wrenches, must not erase it); ``certify`` never calls such a grasp
+    unstable."""
     g0 = Grasp.load(EXAMPLES / "three_finger_stable.json")
     values = [
         quality_lower(Grasp(g0.contacts * s, g0.normals, g0.mu), 8) for s in (1e12, 1e15, 1e20)

@@ -1,5 +1,6 @@
-"""Hostile input: every public function and CLI command fails with a clear InvalidGraspError (exit 2)
-naming the field — never a traceback from numpy, Qhull or the solver, never a number or a certificate.
+"""Hostile input: every public function and CLI command fails with a clear InvalidArgumentError
+(exit 2) naming the field — never a traceback from numpy, Qhull or the solver, never a number or a
+certificate.
 
 Valid but awkward input (one or two contacts, duplicate or coincident contacts, extreme scales)
 gets a correct answer with its reason instead.
@@ -13,13 +14,15 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hypothesis import given, settings
+from hypothesis import example, given, settings
 from hypothesis import strategies as st
 
 import graspq_verify as gv
-from graspq_verify import Certificate, Grasp, GraspBatch, InvalidGraspError, socp
+from graspq_verify import Certificate, Grasp, GraspBatch, InvalidArgumentError, socp
 from graspq_verify.cli import main
 from graspq_verify.pipeline import evaluate
+
+from .strategies import examples
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 NAN, INF = float("nan"), float("inf")
@@ -117,7 +120,7 @@ HOSTILE = [
     "call, field", HOSTILE, ids=[f"{i}-{f}" for i, (_, f) in enumerate(HOSTILE)]
 )
 def test_hostile_arguments_raise_invalid_grasp_error_naming_the_field(call, field) -> None:
-    with pytest.raises(InvalidGraspError) as err:
+    with pytest.raises(InvalidArgumentError) as err:
         call()
     assert err.value.field == field and str(err.value).startswith(field + ":")
 
@@ -152,7 +155,8 @@ def test_duplicate_contacts_change_nothing() -> None:
 
 
 def test_coincident_contacts_with_different_normals_are_valid() -> None:
-    """Two normals at one point (an edge contact): a valid grasp; the methods agree and certify re-checks."""
+    """Two normals at one point (an edge contact): a valid grasp; the methods agree and certify
+    re-checks."""
     c = np.array([[0, 0, 1.0], [0, 0, 1.0], [0, 0, -1.0], [0.8, 0.0, 0.0]])
     n = np.array([[0.6, 0, -0.8], [-0.6, 0, -0.8], [0, 0, 1.0], [-1.0, 0, 0]])
     g = Grasp(c, n, 0.5)
@@ -184,8 +188,9 @@ CORE = (
     "example", ["three_finger_stable.json", "unstable_top.json", "pinch_marginal.json"]
 )
 def test_tampered_certificates_never_raise_anything_else_and_never_verify(example: str) -> None:
-    """Every field of a real certificate replaced by garbage: ``from_json`` raises InvalidGraspError or
-    ``verify_certificate`` answers; where a field that carries the verdict changed, the answer is False."""
+    """Every field of a real certificate replaced by garbage: ``from_json`` raises
+    InvalidArgumentError or ``verify_certificate`` answers; where a field that carries the verdict
+    changed, the answer is False."""
     g = Grasp.load(EXAMPLES / example)
     base = json.loads(gv.certify(g).to_json())
     original = Certificate.from_json(json.dumps(base))
@@ -198,7 +203,7 @@ def test_tampered_certificates_never_raise_anything_else_and_never_verify(exampl
                 data[key] = value
             try:
                 cert = Certificate.from_json(json.dumps(data))
-            except InvalidGraspError:
+            except InvalidArgumentError:
                 continue
             ok = gv.verify_certificate(g, cert)
             assert ok in (True, False)
@@ -284,7 +289,13 @@ def test_cli_empty_batch_file(tmp_path, capsys) -> None:
 finite_or_not = st.floats(allow_nan=True, allow_infinity=True, width=64)
 
 
-@settings(max_examples=60)
+# found by fresh draws (issue 13): a friction coefficient of 1e8, whose bracket's lower end came
+# from an earlier inner polytope than the one given as evidence; and contacts at 1e71 and 1e74
+@example(data=([[0, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 0, 1], [0, 0, 1], [0, 1, 0]], 111477310.0))
+@example(
+    data=([[0, 0, 0], [0, 0, 1.66e71], [0, 4.0e74, 0]], [[0, 0, 1], [0, 0, 1], [0, 1, 0]], 3591.0)
+)
+@settings(max_examples=examples(60))
 @given(
     st.integers(1, 5).flatmap(
         lambda m: st.tuples(
@@ -295,8 +306,9 @@ finite_or_not = st.floats(allow_nan=True, allow_infinity=True, width=64)
     )
 )
 def test_arbitrary_floats_either_fail_cleanly_or_give_consistent_answers(data) -> None:
-    """Any floats at all: construction fails with InvalidGraspError, or (after normalising the normals)
-    the classical value, the rejection and the certificate agree and the certificate re-checks."""
+    """Any floats at all: construction fails with InvalidArgumentError, or (after normalising the
+    normals) the classical value, the rejection and the certificate agree and the certificate
+    re-checks."""
     contacts, normals, mu = data
     try:
         arr = np.asarray(normals, dtype=float)
@@ -304,7 +316,7 @@ def test_arbitrary_floats_either_fail_cleanly_or_give_consistent_answers(data) -
             norms = np.linalg.norm(arr, axis=1, keepdims=True)
             unit = arr / norms
         g = Grasp(contacts, unit if np.all(np.isfinite(unit)) else arr, mu)
-    except InvalidGraspError:
+    except InvalidArgumentError:
         return
     q8 = gv.quality_lower(g, 8)
     assert np.isfinite(q8) and q8 >= 0
@@ -323,16 +335,32 @@ def _broken_qhull(points, qhull_options=None):
     raise scipy.spatial.QhullError("QH6271 qhull topology error (injected)")
 
 
-@pytest.mark.parametrize("module", ["graspq_verify.hull", "graspq_verify.bracket"])
-def test_qhull_failing_everywhere_gives_undecided_never_a_verdict(monkeypatch, module: str) -> None:
-    """Qhull failing under every option (injected) in the classical values or in the bracket's inner
-    polytope: the certificate is ``undecided`` with the reason; it is never stable."""
+def test_qhull_failing_on_the_classical_values_leaves_them_unclaimed(monkeypatch) -> None:
+    """Qhull failing under every option (injected) on ``Q_l^-`` only: the values are NaN (no
+    claim) and the reason says so; the verdict still follows from the bracket, whose inner
+    polytope and forces do not need them, and the certificate re-checks (with Qhull restored)."""
     import importlib
 
-    monkeypatch.setattr(importlib.import_module(module), "ConvexHull", _broken_qhull)
+    monkeypatch.setattr(importlib.import_module("graspq_verify.hull"), "ConvexHull", _broken_qhull)
+    cert = gv.certify(G3)
+    assert cert.verdict == "stable" and "Qhull failed on Q_l^-" in cert.reason
+    assert all(np.isnan(v) for v in cert.quality_lower.values())
+    monkeypatch.undo()
+    assert gv.verify_certificate(G3, cert)
+
+
+def test_qhull_failing_on_the_inner_polytope_gives_undecided_never_a_verdict(monkeypatch) -> None:
+    """Qhull failing under every option (injected) in the bracket's inner polytope: no lower
+    bound is proven, so the certificate is ``undecided`` with the reason, never stable."""
+    import importlib
+
+    monkeypatch.setattr(
+        importlib.import_module("graspq_verify.bracket"), "ConvexHull", _broken_qhull
+    )
     cert = gv.certify(G3)
     assert cert.verdict == "undecided" and cert.certified_radius == 0.0
-    assert "Qhull" in cert.reason
+    assert "Qhull" in cert.reason and cert.q_lower <= 0
+    assert gv.verify_certificate(G3, cert)
 
 
 def test_cli_reports_qhull_failure_on_one_line(monkeypatch, capsys) -> None:
@@ -342,19 +370,20 @@ def test_cli_reports_qhull_failure_on_one_line(monkeypatch, capsys) -> None:
     assert main(["quality", str(EXAMPLES / "three_finger_stable.json")]) == 1
     err = capsys.readouterr().err.strip()
     assert err.startswith("graspq-verify: Qhull failed") and len(err.splitlines()) == 1
-    assert main(["certify", str(EXAMPLES / "three_finger_stable.json")]) == 1
-    assert "verdict: undecided" in capsys.readouterr().out
+    assert main(["certify", str(EXAMPLES / "three_finger_stable.json")]) == 0
+    assert "Qhull failed on Q_l^-" in capsys.readouterr().out
 
 
-@settings(max_examples=60)
+@settings(max_examples=examples(60))
 @given(st.lists(finite_or_not, min_size=6, max_size=6))
 def test_arbitrary_directions_fail_cleanly_or_agree(u) -> None:
-    """Any six floats as a direction: InvalidGraspError (NaN, infinity, beyond 1e100), or a finite
-    ``h_S(u)`` that is positively homogeneous (``h_S(u / 2) = h_S(u) / 2``) and, for moderate ``|u|``, equal to the SOCP's value."""
+    """Any six floats as a direction: InvalidArgumentError (NaN, infinity, beyond 1e100), or a
+    finite ``h_S(u)`` that is positively homogeneous (``h_S(u / 2) = h_S(u) / 2``) and, for moderate
+    ``|u|``, equal to the SOCP's value."""
     u = np.asarray(u)
     try:
         h = gv.support_function(G3, u)
-    except InvalidGraspError:
+    except InvalidArgumentError:
         assert not np.all(np.isfinite(u)) or np.max(np.abs(u)) > 1e100
         return
     scale = float(np.linalg.norm(u))
@@ -363,3 +392,39 @@ def test_arbitrary_directions_fail_cleanly_or_agree(u) -> None:
     if 1e-6 <= scale <= 1e6:
         exact = socp.support_function(G3, u)
         assert not exact.optimal or abs(exact.value - h) <= 1e-7 * max(1.0, scale)
+
+
+@pytest.mark.parametrize(
+    "contacts, normals, mu",
+    [
+        ([[0, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 0, 1], [0, 0, 1], [0, 1, 0]], 111477310.0),
+        ([[0, 0, 0], [0, 0, 1.66e71], [0, 4.0e74, 0]], [[0, 0, 1], [0, 0, 1], [0, 1, 0]], 3591.0),
+    ],
+)
+def test_certificates_at_extreme_friction_and_reach_recheck(contacts, normals, mu) -> None:
+    """Regression (issue 13): at mu = 1.1e8 the bracket's lower end came from an earlier inner
+    polytope than the one stored as evidence, whose rebuilt facets were 2e-6 lower, so the
+    certificate failed its own check.  Now ``q_lower`` is what the stored evidence proves, and
+    the certificate re-checks whatever its verdict; ``q_lower <= q_upper``."""
+    g = Grasp(contacts, normals, mu)
+    cert = gv.certify(g)
+    assert gv.verify_certificate(g, cert), gv.check_certificate(g, cert)
+    assert cert.q_lower <= cert.q_upper
+    assert gv.verify_certificate(g, Certificate.from_json(cert.to_json()))
+
+
+@pytest.mark.parametrize("mu", [1e3, 1e6, 1e10, 1e20, 1e50, 1e100])
+def test_friction_far_beyond_physics_gives_certificates_that_recheck(mu: float) -> None:
+    """Friction up to the input limit 1e100: every certificate re-checks (stored numbers are the
+    ones its checks recompute, compared relative to their size) and never contradicts the classical
+    value: a ``stable`` verdict needs ``Q_8^- <= Q <= q_upper``, an ``unstable`` one
+    ``Q_8^- = 0``."""
+    batch = gv.sample_grasps(4, mu=1.0, seed=int(np.log10(mu)))
+    for k in range(len(batch)):
+        g = Grasp(batch.contacts[k], batch.normals[k], mu, batch.center_of_mass[k])
+        cert = gv.certify(g)
+        assert gv.verify_certificate(g, cert), (k, gv.check_certificate(g, cert))
+        if cert.verdict == "unstable":
+            assert cert.quality_lower[8] == 0.0
+        if np.isfinite(cert.q_upper):
+            assert cert.quality_lower[8] <= cert.Q_upper * (1 + 1e-9) + 1e-9

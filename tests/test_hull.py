@@ -21,7 +21,8 @@ from . import reference
 
 @pytest.mark.parametrize("edges, n", [(8, 150), (20, 40)])
 def test_values_equal_an_independent_implementation(edges: int, n: int) -> None:
-    """Same definitions, written independently (tests/reference.py): equal to 1e-7 on random grasps."""
+    """Same definitions, written independently (tests/reference.py): equal to 1e-7 on random
+    grasps."""
     batch = sample_grasps(n, seed=21, mu=1.0)
     ours = quality_lower(batch, edges)
     theirs = np.array(
@@ -81,7 +82,8 @@ def test_low_rank_wrench_sets_give_zero_without_qhull(monkeypatch, contacts, nor
 
 
 def test_signed_value_of_flat_sets() -> None:
-    """A pinch holds the origin in ``S`` (``q = 0``): signed value 0.  One contact: ``-dist(0, aff S) < 0``."""
+    """A pinch holds the origin in ``S`` (``q = 0``): signed value 0.  One contact:
+    ``-dist(0, aff S) < 0``."""
     pinch = Grasp([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5)
     assert quality_lower(pinch, 8, signed=True) == 0.0
     single = Grasp([[0, 0, 1]], [[0, 0, -1]], 0.5)

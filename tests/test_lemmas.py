@@ -76,7 +76,8 @@ def test_lemma_3_5_closed_form_is_the_maximum_over_the_circles(g: Grasp, u: np.n
 def test_lemma_3_5_gradient_matches_finite_differences_where_smooth(
     g: Grasp, u: np.ndarray
 ) -> None:
-    """Where one contact attains ``h_S`` with a gap and ``n_i x v_i != 0``, ``grad h_S`` equals central differences.
+    """Where one contact attains ``h_S`` with a gap and ``n_i x v_i != 0``, ``grad h_S`` equals
+    central differences.
 
     Central differences with step ``s`` err by ``O(s^2 |h'''|)``; with ``||n_i x v_i|| >= 0.05``
     and the maximum unique by ``0.05``, ``s = 1e-6`` leaves an error far below ``1e-6``.
@@ -163,7 +164,8 @@ def test_lemma_3_2_error_bound(mu: float) -> None:
 def test_lemma_3_4_assignment_is_continuous_away_from_the_south_pole(
     z: float, phi: float, psi: float
 ) -> None:
-    """``||R(n + s d) - R(n)|| / s`` converges as ``s -> 0`` (R is differentiable, hence continuous).
+    """``||R(n + s d) - R(n)|| / s`` converges as ``s -> 0`` (R is differentiable, hence
+    continuous).
 
     For ``n_z >= -0.9`` the difference quotients at ``s = 1e-5`` and ``s = 1e-7`` agree to
     ``1e-3`` relative (a jump would make the second one 100 times larger).
@@ -190,7 +192,8 @@ def _rodrigues(axis: np.ndarray, angle: float) -> np.ndarray:
 def test_lemma_3_4_limits_at_the_south_pole_depend_on_the_direction(
     eps: float, t1: float, t2: float
 ) -> None:
-    """Near ``-e3``, ``R(n(eps, theta)) = exp((pi - eps) xi_(-sin theta, cos theta, 0))`` (the paper's formula).
+    """Near ``-e3``, ``R(n(eps, theta)) = exp((pi - eps) xi_(-sin theta, cos theta, 0))`` (the
+    paper's formula).
 
     Its limit ``2 v v^T - I`` depends on ``theta``: two approach directions give limits at
     Frobenius distance ``2 sqrt(2) |sin(theta_1 - theta_2)|`` — no continuous extension exists
@@ -252,7 +255,8 @@ def test_theorem_3_6_translation_invariance(g: Grasp, shift: list) -> None:
 
 @pytest.mark.parametrize("method", ["paper", "minnorm"])
 def test_lemma_3_7_stable_grasps_are_never_rejected(method: str) -> None:
-    """``Q_l^- > 0  =>  q > 0  =>  h_S(u) >= 0`` on the unit ball: no grasp with ``Q_8^- > 0`` is rejected."""
+    """``Q_l^- > 0  =>  q > 0  =>  h_S(u) >= 0`` on the unit ball: no grasp with ``Q_8^- > 0`` is
+    rejected."""
     batch = GraspBatch.from_grasps(
         list(sample_grasps(300, seed=31)) + list(inward_batch(300, mu=0.5, seed=2))
     )
@@ -264,7 +268,8 @@ def test_lemma_3_7_stable_grasps_are_never_rejected(method: str) -> None:
 
 @pytest.mark.parametrize("method", ["paper", "minnorm"])
 def test_lemma_3_7_rejected_grasps_have_negative_q(method: str) -> None:
-    """A rejected grasp has ``|u| <= 1`` and ``h_S(u) < 0``, so ``q <= h_S(u / |u|) < 0`` and every ``Q_l^- = 0``.
+    """A rejected grasp has ``|u| <= 1`` and ``h_S(u) < 0``, so ``q <= h_S(u / |u|) < 0`` and every
+    ``Q_l^- = 0``.
 
     The witness is re-evaluated here by ``support_function``, and the consequence ``Q_l^- = 0``
     is checked by Qhull, a method that shares nothing with the subgradient code.
@@ -287,7 +292,8 @@ def test_lemma_3_7_rejected_grasps_have_negative_q(method: str) -> None:
 
 
 def test_lemma_3_1_q_l_below_algorithm_2() -> None:
-    """``Q_l^- <= Q <= Q^+ = max(0, q^+)`` for every ``l``; ``q^+ = h_S(u)`` at a unit ``u`` is ``>= q``."""
+    """``Q_l^- <= Q <= Q^+ = max(0, q^+)`` for every ``l``; ``q^+ = h_S(u)`` at a unit ``u`` is
+    ``>= q``."""
     batch = GraspBatch.from_grasps(
         list(sample_grasps(60, seed=33)) + list(inward_batch(60, mu=0.5, seed=3))
     )
@@ -389,7 +395,8 @@ def test_theorem_3_6_lipschitz_bound() -> None:
 
 
 def test_force_closure_sign_agrees_with_qhull_and_algorithm_1() -> None:
-    """``Q_l^- > 1e-6  =>  sign = positive``; rejected by Algorithm 1 (``h_S(u) < 0``)  =>  ``sign = negative``."""
+    """``Q_l^- > 1e-6  =>  sign = positive``; rejected by Algorithm 1 (``h_S(u) < 0``)  =>
+    ``sign = negative``."""
     batch = GraspBatch.from_grasps(
         list(sample_grasps(40, seed=55)) + list(inward_batch(20, mu=0.8, noise=0.2, seed=56))
     )

@@ -7,7 +7,7 @@ import json
 import numpy as np
 import pytest
 
-from graspq_verify import GraspBatch, InvalidGraspError, quality_lower, sample_grasps
+from graspq_verify import GraspBatch, InvalidArgumentError, quality_lower, sample_grasps
 from graspq_verify.cli import main
 from graspq_verify.pipeline import evaluate
 from graspq_verify.subgradient import reject_polytope
@@ -34,7 +34,8 @@ def test_pipeline_on_stable_batches() -> None:
 
 
 def test_polytope_separation_is_sound() -> None:
-    """A polytope witness has ``max_ij <u, w_ij> < 0`` (re-checked), and then naive ``Q_l^- = 0``."""
+    """A polytope witness has ``max_ij <u, w_ij> < 0`` (re-checked), and then naive
+    ``Q_l^- = 0``."""
     from graspq_verify.hull import polytope_wrenches
 
     batch = sample_grasps(300, seed=82)
@@ -55,7 +56,7 @@ def test_certified_option_gives_brackets() -> None:
 
 
 def test_bad_method() -> None:
-    with pytest.raises(InvalidGraspError, match="^method"):
+    with pytest.raises(InvalidArgumentError, match="^method"):
         evaluate(sample_grasps(3), method="fast")
 
 
@@ -77,7 +78,8 @@ def test_cli_evaluate(tmp_path, capsys) -> None:
 
 def test_pinch_support_direction_decides_the_pinches() -> None:
     """For a pinch, ``u = +-(r_i x d, d)`` is the only candidate supporting direction at 0:
-    ``h_S(u) ~ 0``  =>  no force closure and every ``Q_l^- = 0``;  ``h_S(+-u) > 0``  =>  force closure."""
+    ``h_S(u) ~ 0``  =>  no force closure and every ``Q_l^- = 0``;  ``h_S(+-u) > 0``  =>  force
+    closure."""
     from graspq_verify import socp
     from graspq_verify.subgradient import pinch_support
 

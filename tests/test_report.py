@@ -1,4 +1,5 @@
-"""The verification report: built whole on the tiny profile; its numbers come from the measurements."""
+"""The verification report: built whole on the tiny profile;
+its numbers come from the measurements."""
 
 from __future__ import annotations
 
@@ -9,7 +10,7 @@ import re
 import numpy as np
 import pytest
 
-from graspq_verify import InvalidGraspError
+from graspq_verify import InvalidArgumentError
 from graspq_verify.cli import main
 from graspq_verify.report import PROFILES, build_report
 from graspq_verify.report.build import document
@@ -64,7 +65,8 @@ def test_tiny_report_writes_every_document_and_figure(tiny) -> None:
 
 
 def test_every_claim_passes_on_the_tiny_profile_with_checked_slack(tiny) -> None:
-    """Each claim has at least two checks, each with a finite worst slack >= -tolerance, on > 0 grasps."""
+    """Each claim has at least two checks, each with a finite worst slack >= -tolerance, on > 0
+    grasps."""
     _, result = tiny
     for claim in result["claims"]:
         assert len(claim["checks"]) >= 2, claim["claim"]
@@ -93,7 +95,8 @@ def test_report_numbers_are_the_measurements(tiny) -> None:
 
 
 def test_a_violated_inequality_shows_as_failed(tiny) -> None:
-    """Push one Q_3^- above the certified upper bound: Lemma 3.1 fails and the document says FAILED."""
+    """Push one Q_3^- above the certified upper bound: Lemma 3.1 fails and the document says
+    FAILED."""
     _, result = tiny
     data = copy.deepcopy(result["data"])
     ex = data["exact"]
@@ -114,7 +117,7 @@ def test_resume_reuses_parts_and_refuses_another_run(tiny) -> None:
     assert again["environment"]["reused_pieces"] > 0
     assert again["claims"] == result["claims"]
     assert again["comparisons"] == result["comparisons"]
-    with pytest.raises(InvalidGraspError) as err:
+    with pytest.raises(InvalidArgumentError) as err:
         build_report("tiny", out, seed=1, progress=False)
     assert err.value.field == "out"
 
@@ -141,7 +144,8 @@ def test_cli_report_and_bad_profile(tiny, capsys) -> None:
 
 
 def test_both_friction_coefficients_see_the_same_grasps() -> None:
-    """As in the paper's Fig. 8: the mu = 0.2 survey reuses the contacts and normals of the mu = 1 one."""
+    """As in the paper's Fig. 8: the mu = 0.2 survey reuses the contacts and normals of the mu = 1
+    one."""
     from graspq_verify.report.experiments import survey_batch
 
     a, b = survey_batch(PROFILES["tiny"], 0, 1.0), survey_batch(PROFILES["tiny"], 0, 0.2)

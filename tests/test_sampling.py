@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from graspq_verify import InvalidGraspError, sample_grasps
+from graspq_verify import InvalidArgumentError, InvalidGraspError, sample_grasps
 
 
 @pytest.mark.parametrize("m", [1, 3, 8])
@@ -22,7 +22,8 @@ def test_seeded_and_uniform() -> None:
     np.testing.assert_array_equal(a.contacts, b.contacts)
     assert not np.array_equal(a.contacts, sample_grasps(20000, seed=6).contacts)
     # uniform in the ball: P(|c| <= r/2) = 1/8; uniform on the sphere: E[n] = 0, E[n_z^2] = 1/3.
-    # With 60 000 draws the standard errors are 0.0014, 0.0024 and 0.0012; the tolerances are 5 of them.
+    # With 60 000 draws the standard errors are 0.0014, 0.0024 and 0.0012;
+    # the tolerances are 5 of them.
     inner = np.mean(np.linalg.norm(a.contacts, axis=-1) <= 1.0)
     assert inner == pytest.approx(1 / 8, abs=5 * 0.0014)
     assert np.all(np.abs(a.normals.reshape(-1, 3).mean(axis=0)) < 5 * 0.0024)
@@ -30,7 +31,7 @@ def test_seeded_and_uniform() -> None:
 
 
 def test_bad_parameters() -> None:
-    with pytest.raises(InvalidGraspError, match="^n"):
+    with pytest.raises(InvalidArgumentError, match="^n"):
         sample_grasps(0)
     with pytest.raises(InvalidGraspError, match="^mu"):
         sample_grasps(3, mu=0.0)

@@ -7,6 +7,7 @@ import pytest
 
 from graspq_verify import (
     Grasp,
+    InvalidArgumentError,
     InvalidGraspError,
     hull_quality,
     quality_lower,
@@ -50,7 +51,8 @@ def test_paths_agree(grasps) -> None:
 
 
 def test_distance_certificates(grasps) -> None:
-    """``G F`` is a point of ``S`` at distance ``dist``; the dual direction has ``h_S = -dist`` (to tolerance)."""
+    """``G F`` is a point of ``S`` at distance ``dist``; the dual direction has ``h_S = -dist`` (to
+    tolerance)."""
     for g in grasps:
         res = socp.distance_to_wrench_set(g)
         assert res.optimal
@@ -192,13 +194,48 @@ def test_cvxpy_solver_errors_are_reported(monkeypatch) -> None:
 
 def test_bad_arguments() -> None:
     g = sample_grasps(1)[0]
-    with pytest.raises(InvalidGraspError, match="^u"):
+    with pytest.raises(InvalidArgumentError, match="^u"):
         socp.support_function(g, np.ones(5))
-    with pytest.raises(InvalidGraspError, match="^path"):
+    with pytest.raises(InvalidArgumentError, match="^path"):
         socp.distance_to_wrench_set(g, path="slow")
     with pytest.raises(InvalidGraspError, match="^grasp"):
         socp.distance_to_wrench_set(sample_grasps(2))
-    with pytest.raises(InvalidGraspError, match="^points"):
+    with pytest.raises(InvalidArgumentError, match="^points"):
         socp.contains_ball(g, 0.1, np.zeros((3, 6)))
     assert hull_quality(g, 8).value.shape == (1,)
     assert reject_unstable(g).unstable.shape == (1,)
+
+
+@pytest.mark.parametrize("mu", [0.1, 0.3, 1.0, 2.5])
+def test_friction_scaling_agrees_across_closed_form_and_both_paths(mu: float) -> None:
+    """At ``mu`` in {0.1, 0.3, 1, 2.5} (the cones' ``mu <F_i, n_i>`` is built separately by each
+    path): ``|h_fast(u) - h(u)| <= 1e-7`` and ``|h_cvxpy(u) - h(u)| <= 1e-7`` against Lemma 3.5's
+    closed form ``h``, for seeded unit ``u``; the distance, force-closure margin and ray length of
+    the fast (direct Clarabel) path equal the cvxpy path's to ``PATH_ATOL``; and where
+    ``dist(0, S) > 1e-6`` the fast path's dual direction has ``|h(dual) + dist| <= 1e-7``."""
+    grasps = list(sample_grasps(2, mu=mu, seed=150)) + list(
+        inward_batch(2, mu=mu, noise=0.2, seed=151)
+    )
+    rng = np.random.default_rng(152)
+    for g in grasps:
+        assert g.mu == mu
+        u = rng.standard_normal((3, 6))
+        u /= np.linalg.norm(u, axis=1, keepdims=True)
+        closed = support_function(g, u)
+        for k in range(3):
+            fast = socp.support_function(g, u[k], path="fast")
+            ref = socp.support_function(g, u[k], path="cvxpy")
+            assert fast.optimal and ref.optimal
+            assert abs(fast.value - closed[k]) <= 1e-7, (mu, k, fast.value, closed[k])
+            assert abs(ref.value - closed[k]) <= 1e-7, (mu, k, ref.value, closed[k])
+        for fn, args in (
+            (socp.distance_to_wrench_set, ()),
+            (socp.force_closure_margin, ()),
+            (socp.ray_length, (u[0],)),
+        ):
+            fast, ref = fn(g, *args, path="fast"), fn(g, *args, path="cvxpy")
+            assert fast.optimal and ref.optimal, (fn.__name__, fast.status, ref.status)
+            assert abs(fast.value - ref.value) <= PATH_ATOL, (fn.__name__, fast.value, ref.value)
+        dist = socp.distance_to_wrench_set(g)
+        if dist.value > 1e-6:
+            assert abs(support_function(g, dist.dual) + dist.value) <= 1e-7

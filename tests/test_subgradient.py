@@ -7,7 +7,9 @@ import pytest
 from hypothesis import given
 
 from graspq_verify import (
-    InvalidGraspError,
+    Grasp,
+    GraspBatch,
+    InvalidArgumentError,
     reject_unstable,
     sample_grasps,
     support_function,
@@ -20,7 +22,8 @@ from .strategies import pinch_grasps
 
 
 def algorithm_1(g, n_max: int, margin: float):
-    """The paper's Algorithm 1 transcribed line by line for one grasp (with the soundness margin)."""
+    """The paper's Algorithm 1 transcribed line by line for one grasp (with the soundness
+    margin)."""
     i, u, q = 0, np.zeros(6), np.inf
     witness = None
     while q >= -margin * np.linalg.norm(u) and i < n_max:
@@ -89,7 +92,8 @@ def test_determinism_under_a_seed() -> None:
 @pytest.mark.parametrize("method", ["paper", "minnorm"])
 @given(pinch_grasps(extra=1))
 def test_pinches_are_never_rejected(method: str, g) -> None:
-    """A pinch keeps the origin in ``S`` (``q >= 0``): no ``u`` has ``h_S(u) < 0``, and none may be reported."""
+    """A pinch keeps the origin in ``S`` (``q >= 0``): no ``u`` has ``h_S(u) < 0``, and none may be
+    reported."""
     assert not reject_unstable(g, method=method).unstable[0]
 
 
@@ -123,15 +127,16 @@ def test_result_fields() -> None:
     ],
 )
 def test_bad_arguments(kwargs, field) -> None:
-    with pytest.raises(InvalidGraspError, match=f"^{field}"):
+    with pytest.raises(InvalidArgumentError, match=f"^{field}"):
         reject_unstable(sample_grasps(2), **kwargs)
-    with pytest.raises(InvalidGraspError, match="^restarts"):
+    with pytest.raises(InvalidArgumentError, match="^restarts"):
         upper_bound(sample_grasps(2), restarts=0)
 
 
 @given(pinch_grasps(extra=1))
 def test_pinch_pairs_are_found_and_hold_the_origin(g) -> None:
-    """``pinch_pairs`` flags the pinch, and the pinch forces ``+-f`` along the line sum to the zero wrench."""
+    """``pinch_pairs`` flags the pinch, and the pinch forces ``+-f`` along the line sum to the zero
+    wrench."""
     from graspq_verify.grasp import as_batch
     from graspq_verify.subgradient import pinch_pairs
     from graspq_verify.wrench import grasp_matrix
@@ -158,10 +163,11 @@ def test_spreading_pinch_is_found() -> None:
 
 
 def test_minnorm_reaches_the_ceiling_on_strictly_unstable_grasps() -> None:
-    """Issue 3's coverage goal on 400 seeded grasps of D(2), mu = 1: of the grasps with ``q < -1e-6``
-    at least 99.5% are rejected.  Every grasp left unrejected has its ``q = -dist(0, S)`` computed
-    by the SOCP distance (an independent method); a miss is one with ``dist > 1e-6 + 1e-8``
-    (the solver's tolerance).  Rejected grasps all have a witness, so ``q <= q_upper < 0``."""
+    """Issue 3's coverage goal on 400 seeded grasps of D(2), mu = 1: of the grasps with
+    ``q < -1e-6`` at least 99.5% are rejected.  Every grasp left unrejected has its
+    ``q = -dist(0, S)`` computed by the SOCP distance (an independent method); a miss is one with
+    ``dist > 1e-6 + 1e-8`` (the solver's tolerance).  Rejected grasps all have a witness, so
+    ``q <= q_upper < 0``."""
     from graspq_verify import socp
 
     batch = sample_grasps(400, seed=44)
@@ -175,3 +181,89 @@ def test_minnorm_reaches_the_ceiling_on_strictly_unstable_grasps() -> None:
     strict_rejected = int(np.sum(result.q_upper[result.unstable] < -1e-6))
     assert strict_rejected > 250
     assert strict_rejected / (strict_rejected + misses) >= 0.995
+
+
+def test_witness_threshold_is_a_positive_margin_on_the_lipschitz_scale() -> None:
+    """``witness_threshold = REJECT_MARGIN (1 + mu)(1 + r) > 0`` with ``r = max_i |c_i - z|``
+    recomputed here (relative tolerance 1e-14): a witness needs ``h_S(u) < -threshold |u|``, so a
+    negative threshold would accept directions with ``h_S(u) >= 0``."""
+    from graspq_verify.subgradient import witness_threshold
+
+    batch = sample_grasps(20, mu=0.7, seed=131)
+    r = np.max(np.linalg.norm(batch.contacts, axis=-1), axis=-1)  # z = 0 in D(2)
+    expected = REJECT_MARGIN * (1.0 + 0.7) * (1.0 + r)
+    threshold = witness_threshold(batch)
+    assert np.all(threshold > 0)
+    np.testing.assert_allclose(threshold, expected, rtol=1e-14, atol=0.0)
+
+
+def test_pinch_supporting_direction_is_not_a_witness() -> None:
+    """examples/pinch_marginal.json has ``q = 0``: its closed-form supporting direction ``u`` has
+    ``|h_S(u)| <= 1e-15``, and the acceptance rule ``h < -t |u|`` (``t = witness_threshold > 0``)
+    rejects it, in the original and in whitened coordinates.  On synthetic support values the rule
+    accepts exactly ``h < -t |u|``: ``0``, ``+t/2`` and ``-t/2`` (times ``|u|``) are not witnesses,
+    ``-2 t`` is.  Neither search may report the pinch as unstable."""
+    from graspq_verify.subgradient import _Working, pinch_support, witness_threshold
+    from graspq_verify.whitening import whiten
+    from graspq_verify.wrench import contact_frames
+
+    g = Grasp.load("examples/pinch_marginal.json")
+    batch = g.as_batch()
+    pinch = pinch_support(batch)
+    u = pinch.direction
+    assert pinch.pinched[0] and abs(support_function(g, u[0])) <= 1e-15
+    frames = contact_frames(batch.offsets, batch.normals)
+    t = witness_threshold(batch)
+    work = _Working(frames, batch.mu, t, np.arange(1))
+    h, _ = work.support(u)
+    assert not work.witnesses(h, u)[0]
+    factors = np.array([0.0, 0.5, -0.5, -2.0])
+    many = _Working(
+        np.repeat(frames, 4, axis=0), np.repeat(batch.mu, 4), np.repeat(t, 4), np.arange(4)
+    )
+    np.testing.assert_array_equal(
+        many.witnesses(factors * t[0], np.repeat(u, 4, axis=0)), [False, False, False, True]
+    )
+    white, w = whiten(frames, batch.offsets)
+    u_white = np.linalg.solve(w.B[0], u[0])[None]  # B u' = u
+    scale = np.linalg.norm(w.B[0] @ u_white[0])
+    whitened = _Working(
+        np.repeat(white, 4, axis=0),
+        np.repeat(batch.mu, 4),
+        np.repeat(t, 4),
+        np.arange(4),
+        B=np.repeat(w.B, 4, axis=0),
+    )
+    h_white, _ = whitened.support(np.repeat(u_white, 4, axis=0))
+    assert abs(h_white[0]) <= 1e-15 and not whitened.witnesses(h_white[:1], u_white)[0]
+    np.testing.assert_array_equal(
+        whitened.witnesses(factors * t[0] * scale, np.repeat(u_white, 4, axis=0)),
+        [False, False, False, True],
+    )
+    for method in ("paper", "minnorm"):
+        assert not reject_unstable(g, method=method).unstable[0]
+
+
+def test_minnorm_holds_the_origin_of_stable_grasps() -> None:
+    """On stable grasps (``Q_8^- > 1e-3``, so ``q > 0``) that no pinch decides, the min-norm search
+    ends inside its radius within its budget: ``-INSIDE_TOL (1 + mu)(1 + r) <= q_lower <= 0`` (the
+    bound recomputed here, with ``1e-15`` relative slack) and ``iterations < max_iter``.  (With the
+    witness margin's sign flipped the inside radius is negative, no iterate ever reaches it, the
+    lower bound is lost and the whole budget is spent.)"""
+    from graspq_verify import quality_lower
+    from graspq_verify.subgradient import INSIDE_TOL, pinch_pairs
+
+    batch = sample_grasps(300, mu=1.0, seed=21)
+    stable = np.flatnonzero((quality_lower(batch, 8) > 1e-3) & ~pinch_pairs(batch))
+    assert stable.size >= 5
+    chosen = GraspBatch.from_grasps(
+        [batch[k] for k in stable] + [Grasp.load("examples/three_finger_stable.json")]
+    )
+    result = reject_unstable(chosen, max_iter=400)
+    r = np.max(np.linalg.norm(chosen.offsets, axis=-1), axis=-1)
+    radius = INSIDE_TOL * (1.0 + chosen.mu) * (1.0 + r)
+    assert not np.any(result.unstable)
+    assert np.all(np.isfinite(result.q_lower))
+    assert np.all(result.q_lower <= 0.0)
+    assert np.all(result.q_lower >= -radius * (1.0 + 1e-15))
+    assert np.all(result.iterations < 400)

@@ -21,8 +21,9 @@ def _whitened(g) -> tuple:
 
 @given(grasps(m=3), directions())
 def test_whitened_support_function_is_h_at_B_u(g: Grasp, u: np.ndarray) -> None:
-    """``h_{B^T S}(u') = h_S(B u')`` to round-off (``1e-12`` of the scale ``|B u'| (1 + mu)(1 + r)``),
-    and the whitened support point is ``B^T`` times the original one."""
+    """``h_{B^T S}(u') = h_S(B u')`` to round-off (``1e-12`` of the scale
+    ``|B u'| (1 + mu)(1 + r)``), and the whitened support point is ``B^T`` times the original
+    one."""
     batch, frames, white, w = _whitened(g)
     h_white, s_white = frame_support(white, batch.mu, u[None])
     bu = w.B[0] @ u
@@ -63,10 +64,11 @@ def test_point_scale_is_the_frobenius_norm_of_B_inverse_transpose() -> None:
 
 
 def test_whitening_loses_no_rejection_at_any_scale() -> None:
-    """Scaling every contact and ``z`` by ``s`` scales the torques of ``S`` (``S_s = diag(I, s I) S``),
-    so a witness exists at every scale; the rejection's margin is in the original units.  Over
-    ``s = 1e-20 .. 1e20`` (whitened between 1e-4 and 1e4) the search rejects at least as many of
-    300 seeded grasps as the search in the original coordinates (``B = I`` patched in)."""
+    """Scaling every contact and ``z`` by ``s`` scales the torques of ``S``
+    (``S_s = diag(I, s I) S``), so a witness exists at every scale; the rejection's margin is in the
+    original units.  Over ``s = 1e-20 .. 1e20`` (whitened between 1e-4 and 1e4) the search rejects
+    at least as many of 300 seeded grasps as the search in the original coordinates (``B = I``
+    patched in)."""
     import graspq_verify.subgradient as subgradient
     from graspq_verify.whitening import Whitening
 
@@ -89,8 +91,8 @@ def test_whitening_loses_no_rejection_at_any_scale() -> None:
 
 
 def test_degenerate_grasps_keep_the_identity() -> None:
-    """Coincident contacts (``J = 0``) and contacts far from ``z`` beside their spread keep ``B = I``;
-    the rejection then behaves as without whitening and its witnesses still re-check."""
+    """Coincident contacts (``J = 0``) and contacts far from ``z`` beside their spread keep
+    ``B = I``; the rejection then behaves as without whitening and its witnesses still re-check."""
     rng = np.random.default_rng(5)
     normals = rng.standard_normal((3, 3, 3))
     normals /= np.linalg.norm(normals, axis=-1, keepdims=True)
@@ -116,9 +118,9 @@ def test_degenerate_grasps_keep_the_identity() -> None:
 
 
 def test_whitening_shortens_the_search(monkeypatch) -> None:
-    """On 400 seeded grasps of D(2) (mu = 1), the whitened min-norm search rejects the same grasps as
-    the search in the original coordinates (``B = I``, patched in) and spends fewer evaluations of
-    ``h_S`` on them, on average."""
+    """On 400 seeded grasps of D(2) (mu = 1), the whitened min-norm search rejects the same grasps
+    as the search in the original coordinates (``B = I``, patched in) and spends fewer evaluations
+    of ``h_S`` on them, on average."""
     import graspq_verify.subgradient as subgradient
     from graspq_verify.whitening import Whitening
 
