@@ -1,14 +1,20 @@
 """Certificates for one grasp: the sign of ``q`` with evidence that re-checks without a solver.
 
-``certify(g)`` brackets ``q`` (``exact_bracket``), gathers the evidence, re-checks it with
-``check_certificate`` — closed forms and Qhull only — and only then issues a verdict:
+``certify(g)`` brackets ``q`` (``exact_bracket``), gathers the evidence, recomputes every number
+it will state from that evidence with the functions ``check_certificate`` uses — closed forms
+and Qhull only — and issues the verdict the bracket proves, whatever its width:
 
-* ``stable``: ``q >= q_lower > tol`` (inner points on the friction circles whose hull holds
-  ``B(0, q_lower)``; internal forces strictly inside the cones with ``G F = 0``);
+* ``stable``: ``q >= q_lower > tol`` (inner points on the friction circles, or the inscribed
+  ``l``-edge pyramids, whose hull holds ``B(0, q_lower)``; internal forces strictly inside the
+  cones with ``G F = 0``);
 * ``unstable``: ``q <= q_upper < -tol`` (a witness ``u`` with ``h_S(u) < 0``, Lemma 3.7);
 * ``marginal``: ``-tol <= q_lower <= q_upper <= tol`` (``Q`` is 0 to within ``tol``);
-* ``undecided``: a solver failed, the bracket is wider than ``tol``, or a check did not pass
-  (``reason`` says which).
+* ``undecided``: a solver failed, the bracket straddles ``tol`` or ``-tol``, or a check did not
+  pass (``reason`` says which).
+
+``width`` and ``converged`` say whether the bracket reached ``tol``.  A claim whose evidence
+does not re-check is dropped before the certificate is returned, so ``certify`` never returns
+a certificate that ``verify_certificate`` rejects.
 
 The certified radius is ``|q|`` bound over the Lipschitz constant (Theorem 3.6): every grasp
 ``g'`` with ``d(g, g') < radius`` keeps the sign of ``q(g)``.
@@ -535,9 +541,15 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
                 f"q >= {lower:.9g} is proven, but the force-closure SOCP gave "
                 f"{margin.extra['sign']} ({margin.status}), so force closure is not confirmed"
             )
-    if verdict == "unstable" and bracket.witness is None:
-        verdict = "undecided"
-        extra.append(f"q <= {upper:.9g} is proven, but no rejection witness was found")
+    if verdict == "unstable" and evidence["witness"] is None:
+        # the upper direction itself separates the origin from S when h_S(u) is below the
+        # rejection threshold (Lemma 3.7), e.g. a flat S that misses the origin
+        threshold = float(witness_threshold(g.as_batch())[0])
+        if upper < -threshold:
+            evidence["witness"] = evidence["upper_direction"]
+        else:
+            verdict = "undecided"
+            extra.append(f"q <= {upper:.9g} is proven, but no rejection witness was found")
     cert = Certificate(
         verdict=verdict,
         q_lower=lower,

@@ -37,3 +37,20 @@ def _seed_global_rngs() -> None:
     """Seed the global RNGs so that any code path that uses them reproduces."""
     random.seed(0)
     np.random.seed(0)  # noqa: NPY002 -- seeding the legacy global RNG is the point here
+
+
+#: Test modules in the package's dependency order (data, then the closed forms, the three
+#: independent methods, the certified layer, then the integration tests): a bug in a lower layer
+#: fails its own module's tests first, within seconds under ``-x``, instead of surfacing late in
+#: an integration test.  Modules not listed run last, in pytest's order.
+MODULE_ORDER = (
+    "test_grasp", "test_sampling", "test_cones", "test_wrench", "test_bounds", "test_hull",
+    "test_subgradient", "test_whitening", "test_socp", "test_bracket", "test_certify",
+    "test_pipeline", "test_lemmas", "test_fuzz", "test_hostile", "test_errors", "test_cli",
+    "test_readme", "test_report",
+)  # fmt: skip
+
+
+def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
+    rank = {name: k for k, name in enumerate(MODULE_ORDER)}
+    items.sort(key=lambda item: rank.get(item.path.stem, len(rank)))  # stable within a module

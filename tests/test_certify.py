@@ -325,3 +325,21 @@ def test_a_failing_solver_never_yields_a_wrong_verdict(monkeypatch) -> None:
             assert verify_certificate(g, cert)
     finally:
         socp.reset_solvers()
+
+
+def test_an_upper_direction_below_the_threshold_is_the_witness(monkeypatch) -> None:
+    """A bracket that proves ``q <= h_S(u) < -tol`` but carries no rejection witness (planted by
+    removing it): ``h_S(u) < -threshold`` makes the upper direction itself the witness of Lemma
+    3.7, so the verdict is still ``unstable`` and the certificate re-checks."""
+    real = certify_module.exact_bracket
+    monkeypatch.setattr(
+        certify_module,
+        "exact_bracket",
+        lambda g, tol=1e-6: dataclasses.replace(real(g, tol), witness=None),
+    )
+    g = Grasp.load(EXAMPLES / "unstable_top.json")
+    cert = certify(g)
+    assert (
+        cert.verdict == "unstable" and cert.evidence["witness"] == cert.evidence["upper_direction"]
+    )
+    assert verify_certificate(g, cert)
