@@ -199,6 +199,18 @@ def test_supporting_facets_subtracts_the_slack_of_perturbed_facets(monkeypatch) 
     with pytest.raises(HullError, match="misses a point"):
         supporting_facets(points)
 
+    class Beyond:  # only the nearest facet moved out by d: no point sticks out, the slack is 0
+        def __init__(self, pts: np.ndarray, qhull_options: str | None = None) -> None:
+            eq = ConvexHull(pts, qhull_options=qhull_options).equations.copy()
+            eq[np.argmin(-eq[:, -1]), -1] -= d
+            self.equations = eq
+
+    monkeypatch.setattr(bracket_module, "ConvexHull", Beyond)
+    lam, normals = supporting_facets(points)
+    # a facet reported beyond every point is capped at max_j <p_j, v_k>: min_k lambda_k <= radius
+    assert np.all(lam <= np.max(points @ normals.T, axis=0) + 1e-14)
+    assert float(np.min(lam)) <= radius + 1e-14
+
 
 def _independent_facet_distances(points: np.ndarray) -> tuple:
     """Unit facet normals ``v_k`` of ``conv(points)`` by scipy's Qhull (default options, then
