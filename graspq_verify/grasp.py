@@ -46,6 +46,27 @@ def _positive_mu(mu: npt.ArrayLike, shape: tuple[int, ...]) -> np.ndarray:
     return arr
 
 
+#: Largest wrench scale ``(1 + mu)(1 + r)`` accepted, ``r`` the contacts' largest distance from
+#: the centre of mass: Theorem 3.6's Lipschitz constant, which bounds every wrench's length and
+#: ``|h_S(u)| / |u|``.  Beyond it, squared wrench lengths overflow double precision (a
+#: support function of ``inf``), so such grasps are refused.
+MAX_WRENCH_SCALE = 1e150
+
+
+def _check_wrench_scale(offsets: np.ndarray, mu: np.ndarray) -> None:
+    r = np.sqrt(np.max(np.einsum("...ij,...ij->...i", offsets, offsets), axis=-1))
+    scale = (1.0 + mu) * (1.0 + r)
+    if np.any(scale > MAX_WRENCH_SCALE):
+        k = int(np.argmax(scale)) if scale.ndim else 0
+        worst_mu, worst_r = float(np.ravel(mu * np.ones_like(r))[k]), float(np.ravel(r)[k])
+        raise InvalidGraspError(
+            "mu",
+            f"(1 + mu)(1 + r) = {float(np.max(scale)):.3g} (mu = {worst_mu:.3g}, contacts up to "
+            f"r = {worst_r:.3g} from the centre of mass) is beyond {MAX_WRENCH_SCALE:g}: wrench "
+            "lengths would overflow when squared",
+        )
+
+
 def _read_mapping(source: str | Path | dict[str, Any]) -> dict[str, Any]:
     if isinstance(source, dict):
         data = source
@@ -103,6 +124,7 @@ class Grasp:
         if z.shape != (3,):
             raise InvalidGraspError("center_of_mass", f"must have shape (3,), got {z.shape}")
         m = _positive_mu(mu, ())
+        _check_wrench_scale(c - z, m)
         object.__setattr__(self, "contacts", c)
         object.__setattr__(self, "normals", _unit_normals(n))
         object.__setattr__(self, "mu", float(m))
@@ -214,6 +236,7 @@ class GraspBatch:
                 "center_of_mass", f"must have shape (3,) or ({n_grasps}, 3), got {z.shape}"
             )
         m = _positive_mu(mu, (n_grasps,))
+        _check_wrench_scale(c - z[:, None, :], m)
         object.__setattr__(self, "contacts", c)
         object.__setattr__(self, "normals", _unit_normals(n))
         object.__setattr__(self, "mu", np.broadcast_to(m, (n_grasps,)).copy())

@@ -428,3 +428,23 @@ def test_friction_far_beyond_physics_gives_certificates_that_recheck(mu: float) 
             assert cert.quality_lower[8] == 0.0
         if np.isfinite(cert.q_upper):
             assert cert.quality_lower[8] <= cert.Q_upper * (1 + 1e-9) + 1e-9
+
+
+def test_wrench_scales_that_would_overflow_are_refused() -> None:
+    """``(1 + mu)(1 + r)`` (the Lipschitz constant, which bounds every wrench's length) beyond
+    1e150 is refused with an error naming ``mu``: squared wrench lengths would overflow and
+    ``h_S`` come out as infinity.  Just below the bound, ``h_S`` is finite and computed without
+    any floating-point overflow (warnings raised as errors), for one grasp and for a batch."""
+    contacts = [[1e100, 0, 0], [0, 1, 0], [0, 0, 1]]
+    with pytest.raises(gv.InvalidGraspError, match=r"^mu: \(1 \+ mu\)\(1 \+ r\)"):
+        Grasp(contacts, np.eye(3), 1.01e50)
+    with pytest.raises(gv.InvalidGraspError, match="^mu"):
+        GraspBatch(np.array([contacts] * 2), np.array([np.eye(3)] * 2), np.array([1.0, 1e60]))
+    g = Grasp(contacts, np.eye(3), 0.98e50)
+    with np.errstate(over="raise", invalid="raise"):
+        h = gv.support_function(g, np.ones(6) / np.sqrt(6))
+        hb = gv.support_function(
+            GraspBatch(g.contacts[None], g.normals[None], g.mu), np.ones((1, 6))
+        )
+    assert np.isfinite(h) and 1e148 < h <= gv.lipschitz_constant(gv.contact_radius(g), g.mu)
+    assert np.isfinite(hb).all()
