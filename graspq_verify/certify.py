@@ -434,16 +434,13 @@ def _bounds(g: Grasp, bracket: Bracket, values: dict[int, float]) -> tuple[float
     found = _lower_evidence(g, jsonable(evidence))
     if found is not None:
         lower = found[1]
-    if not bracket.converged:
-        for l in sorted(EDGES, key=lambda e: -values[e] if np.isfinite(values[e]) else np.inf):
-            if not values[l] > max(lower, 0.0):
-                break
-            value = lower_from_points(polytope_wrenches(g, l)[0])
-            if value > lower:
-                lower = value
-                evidence.update(inner_contact=None, inner_angle=None, lower_forces=None)
-                evidence["lower_edges"] = l
-            break
+    best = max((l for l in EDGES if np.isfinite(values[l])), key=values.__getitem__, default=None)
+    if not bracket.converged and best is not None and values[best] > max(lower, 0.0):
+        value = lower_from_points(polytope_wrenches(g, best)[0])
+        if value > lower:
+            lower = value
+            evidence.update(inner_contact=None, inner_angle=None, lower_forces=None)
+            evidence["lower_edges"] = best
     if not np.isfinite(lower):
         evidence.update(inner_contact=None, inner_angle=None, lower_forces=None, lower_edges=None)
     if not np.isfinite(upper):
