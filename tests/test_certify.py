@@ -343,3 +343,18 @@ def test_an_upper_direction_below_the_threshold_is_the_witness(monkeypatch) -> N
         cert.verdict == "unstable" and cert.evidence["witness"] == cert.evidence["upper_direction"]
     )
     assert verify_certificate(g, cert)
+
+
+def test_cli_says_the_verdict_and_whether_the_bracket_reached_tol(capsys) -> None:
+    """``certify`` on the symmetric example: exit 0 (stable), the text says the width and that the
+    tolerance was not reached; the JSON carries ``width`` and ``converged`` and re-checks."""
+    path = str(EXAMPLES / "three_finger_symmetric.json")
+    assert main(["certify", path]) == 0
+    out = capsys.readouterr().out
+    assert out.startswith("verdict: stable") and "tolerance 1e-06 not reached" in out
+    assert main(["certify", path, "--json"]) == 0
+    data = json.loads(capsys.readouterr().out)
+    assert data["verdict"] == "stable" and data["converged"] is False and data["width"] > 1e-6
+    assert verify_certificate(Grasp.load(path), Certificate.from_json(json.dumps(data)))
+    assert main(["certify", str(EXAMPLES / "three_finger_stable.json")]) == 0
+    assert "tolerance 1e-06 reached" in capsys.readouterr().out
