@@ -18,23 +18,40 @@ def rotation_to_normal(normals: np.ndarray) -> np.ndarray:
 
     With ``k = e3 x n = (-n_y, n_x, 0)`` and ``c = n_z``, Rodrigues' formula reads
     ``R = I + [k]_x + [k]_x^2 / (1 + c)``.  Near the south pole ``1 / (1 + c)`` is evaluated
-    as ``(1 - c) / (n_x^2 + n_y^2)``, which keeps full precision; at ``n = -e3`` exactly the
-    paper's choice ``diag(1, -1, -1)`` is returned.
+    as ``(1 - c) / (n_x^2 + n_y^2)``, which keeps full precision, and within 1e-75 of the pole
+    (where ``n_x^2 + n_y^2`` underflows) through the unit direction of ``(n_x, n_y)``; at
+    ``n = -e3`` exactly the paper's choice ``diag(1, -1, -1)`` is returned.
     """
     return rotation_of_unit(validate.vectors("normals", normals, unit=True))
 
 
 def rotation_of_unit(n: np.ndarray) -> np.ndarray:
     """``rotation_to_normal`` for normals already checked to be finite unit vectors (a grasp's)."""
-    x, y, c = n[..., 0], n[..., 1], n[..., 2]
+    x, y, c = (np.asarray(n[..., k]) for k in range(3))
     s2 = x * x + y * y
-    pole = (c < 0) & (s2 == 0.0)
-    with np.errstate(divide="ignore", invalid="ignore"):
+    pole = (c < 0) & (x == 0.0) & (y == 0.0)  # exactly -e3 (s2 itself may underflow to 0)
+    with np.errstate(all="ignore"):  # the entries near the pole are replaced below
         f = np.where(c >= 0, 1.0 / (1.0 + np.maximum(c, 0.0)), (1.0 - c) / np.where(pole, 1.0, s2))
+        fxx, fxy, fyy, fs2 = (np.asarray(v) for v in (f * x * x, f * x * y, f * y * y, f * s2))
+    # Within 1e-75 of the south pole s2 loses precision, underflows or makes f overflow: there
+    # ``f x x = (1 - c) xh^2`` etc. with the unit direction ``(xh, yh)`` of ``(x, y)``
+    # (the same values in exact arithmetic; elsewhere the original expressions are kept).
+    near = (c < 0) & (s2 < 1e-150) & ~pole
+    if np.any(near):
+        big = np.maximum(np.abs(x[near]), np.abs(y[near]))  # subnormals: scale to 1 first
+        xs, ys = x[near] / big, y[near] / big
+        rho = np.hypot(xs, ys)
+        xh, yh, one_c = xs / rho, ys / rho, 1.0 - c[near]
+        fxx[near], fxy[near], fyy[near], fs2[near] = (
+            one_c * xh * xh,
+            one_c * xh * yh,
+            one_c * yh * yh,
+            one_c,
+        )
     rot = np.empty(n.shape[:-1] + (3, 3))
-    rot[..., 0, 0], rot[..., 0, 1], rot[..., 0, 2] = 1.0 - f * x * x, -f * x * y, x
-    rot[..., 1, 0], rot[..., 1, 1], rot[..., 1, 2] = -f * x * y, 1.0 - f * y * y, y
-    rot[..., 2, 0], rot[..., 2, 1], rot[..., 2, 2] = -x, -y, 1.0 - f * s2
+    rot[..., 0, 0], rot[..., 0, 1], rot[..., 0, 2] = 1.0 - fxx, -fxy, x
+    rot[..., 1, 0], rot[..., 1, 1], rot[..., 1, 2] = -fxy, 1.0 - fyy, y
+    rot[..., 2, 0], rot[..., 2, 1], rot[..., 2, 2] = -x, -y, 1.0 - fs2
     south = np.diag([1.0, -1.0, -1.0])
     rot[pole] = south
     return rot

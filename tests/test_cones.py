@@ -5,10 +5,13 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from hypothesis import given
+from hypothesis import strategies as st
 
 from graspq_verify import (
+    Grasp,
     InvalidArgumentError,
     friction_edges,
+    quality_lower,
     rotation_to_normal,
 )
 
@@ -35,6 +38,38 @@ def test_rotation_at_the_poles() -> None:
     np.testing.assert_array_equal(
         rotation_to_normal(np.array([0.0, 0.0, -1.0])), np.diag([1.0, -1.0, -1.0])
     )
+
+
+@given(
+    st.floats(0.0, 2.0 * np.pi),
+    st.floats(5e-324, 1e-60, allow_subnormal=True),
+)
+def test_rotation_next_to_the_south_pole(phi: float, eps: float) -> None:
+    """Within 1e-60 of ``-e3`` (down to the smallest subnormal, where ``n_x^2 + n_y^2``
+    underflows), ``R(n)`` is finite, orthogonal, takes ``e3`` to ``n`` and equals the limit along
+    its direction: the half turn ``2 a a^T - I`` about ``a``, the unit ``e3 x n`` (to 1e-12).
+    Found by the thorough profile: a normal ``(3.6e-157, 0, -1)`` made the edges NaN and Qhull's
+    rank test raise ``LinAlgError``."""
+    n = np.array([eps * np.cos(phi), eps * np.sin(phi), -1.0])
+    R = rotation_to_normal(n)
+    assert np.all(np.isfinite(R))
+    np.testing.assert_allclose(R @ R.T, np.eye(3), atol=1e-12)
+    np.testing.assert_allclose(R[:, 2], n, atol=1e-12)
+    if n[0] or n[1]:  # the direction survives rounding (subnormals: scaled to 1 first)
+        a = np.array([-n[1], n[0], 0.0]) / max(abs(n[0]), abs(n[1]))
+        a /= np.linalg.norm(a)
+        np.testing.assert_allclose(R, 2.0 * np.outer(a, a) - np.eye(3), atol=1e-12)
+
+
+def test_classical_value_next_to_the_south_pole() -> None:
+    """The grasp the thorough profile found (14 contacts at the origin but one at 3.6e-162, all
+    normals e1 but one at ``(3.6e-157, 0, -1)``, mu = 0.001): ``Q_l^-`` is a number (0: every
+    contact sits at the same point, no torque can be resisted), not a ``LinAlgError``."""
+    contacts = np.zeros((14, 3))
+    contacts[11, 0] = 3.64724349e-162
+    normals = np.tile([1.0, 0.0, 0.0], (14, 1))
+    normals[11] = [3.64724349e-157, 0.0, -1.0]
+    assert quality_lower(Grasp(contacts, normals, 0.001), 8) == 0.0
 
 
 @given(unit_vectors())
