@@ -18,7 +18,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .errors import InvalidArgumentError, InvalidGraspError
-from .validate import number
+from .validate import MAX_MAGNITUDE, number
 
 #: Normals whose length is within this of 1 are normalised; others are rejected.
 UNIT_TOLERANCE = 1e-6
@@ -54,7 +54,15 @@ MAX_WRENCH_SCALE = 1e150
 
 
 def _check_wrench_scale(offsets: np.ndarray, mu: np.ndarray) -> None:
+    """Contacts within ``MAX_MAGNITUDE`` of the centre of mass (``r`` is an argument of the
+    bounds, which accept no more) and a wrench scale up to ``MAX_WRENCH_SCALE``."""
     r = np.sqrt(np.max(np.einsum("...ij,...ij->...i", offsets, offsets), axis=-1))
+    if np.any(r > MAX_MAGNITUDE):
+        raise InvalidGraspError(
+            "contacts",
+            f"a contact lies {float(np.max(r)):.17g} from the centre of mass, beyond "
+            f"{MAX_MAGNITUDE:g}",
+        )
     scale = (1.0 + mu) * (1.0 + r)
     if np.any(scale > MAX_WRENCH_SCALE):
         k = int(np.argmax(scale)) if scale.ndim else 0

@@ -290,7 +290,11 @@ finite_or_not = st.floats(allow_nan=True, allow_infinity=True, width=64)
 
 
 # found by fresh draws (issue 13): a friction coefficient of 1e8, whose bracket's lower end came
-# from an earlier inner polytope than the one given as evidence; and contacts at 1e71 and 1e74
+# from an earlier inner polytope than the one given as evidence; contacts at 1e71 and 1e74; and
+# (thorough profile, seed 13) a contact at distance 1.0000000000000001e100 from the centre of
+# mass, whose coordinates pass the 1e100 limit but whose contact radius made the rejection's own
+# call of lipschitz_constant raise "r: has a value beyond 1e+100"
+@example(data=([[0.0, 7.071067811865476e99, 7.071067811865476e99]], [[0.0, 0.0, 1.0]], 1.0))
 @example(data=([[0, 0, 0], [0, 1, 0], [0, 0, 1]], [[0, 0, 1], [0, 0, 1], [0, 1, 0]], 111477310.0))
 @example(
     data=([[0, 0, 0], [0, 0, 1.66e71], [0, 4.0e74, 0]], [[0, 0, 1], [0, 0, 1], [0, 1, 0]], 3591.0)
@@ -431,10 +435,14 @@ def test_friction_far_beyond_physics_gives_certificates_that_recheck(mu: float) 
 
 
 def test_wrench_scales_that_would_overflow_are_refused() -> None:
-    """``(1 + mu)(1 + r)`` (the Lipschitz constant, which bounds every wrench's length) beyond
-    1e150 is refused with an error naming ``mu``: squared wrench lengths would overflow and
+    """A contact farther than 1e100 from the centre of mass is refused naming ``contacts`` (the
+    bounds take ``r`` up to 1e100), and ``(1 + mu)(1 + r)`` (the Lipschitz constant, which bounds
+    every wrench's length) beyond 1e150 naming ``mu``: squared wrench lengths would overflow and
     ``h_S`` come out as infinity.  Just below the bound, ``h_S`` is finite and computed without
     any floating-point overflow (warnings raised as errors), for one grasp and for a batch."""
+    far = [[0.0, 7.071067811865476e99, 7.071067811865476e99]]  # coordinates below 1e100, |c| not
+    with pytest.raises(gv.InvalidGraspError, match="^contacts: a contact lies 1.00000000000000"):
+        Grasp(far, [[0.0, 0.0, 1.0]], 1.0)
     contacts = [[1e100, 0, 0], [0, 1, 0], [0, 0, 1]]
     with pytest.raises(gv.InvalidGraspError, match=r"^mu: \(1 \+ mu\)\(1 \+ r\)"):
         Grasp(contacts, np.eye(3), 1.01e50)
