@@ -252,15 +252,23 @@ def test_bracket_lower_bounds_are_below_their_own_facets() -> None:
     batch = GraspBatch.from_grasps(
         list(sample_grasps(140, mu=1.0, seed=170)) + list(inward_batch(20, mu=0.8, seed=171))
     )
+    assert _brackets_below_their_own_facets(batch, range(len(batch))) >= 15
+
+
+def _brackets_below_their_own_facets(batch: GraspBatch, which, **options) -> int:
+    """Check ``lower <= upper``, ``upper = h_S(direction)`` (1e-12) and, for ``lower > 0``, the
+    bounds by the evidence's own facets on the grasps ``which``; returns how many had
+    ``lower > 0``."""
     positive = 0
-    for k, g in enumerate(batch):
-        b = exact_bracket(g)
+    for k in which:
+        g = batch[k]
+        b = exact_bracket(g, **options)
         assert b.lower <= b.upper, k
         assert abs(support_function(g, b.direction) - b.upper) <= 1e-12, k
         if b.lower > 0:
             positive += 1
             _assert_lower_below_own_facets(g, b, k)
-    assert positive >= 15
+    return positive
 
 
 def test_early_round_lower_bounds_are_below_their_own_facets() -> None:
@@ -275,16 +283,7 @@ def test_early_round_lower_bounds_are_below_their_own_facets() -> None:
         list(sample_grasps(400, mu=1.0, seed=170)) + list(inward_batch(40, mu=0.8, seed=171))
     )
     open_ = np.flatnonzero(~reject_unstable(batch, max_iter=20).unstable)
-    positive = 0
-    for k in open_:
-        g = batch[k]
-        b = exact_bracket(g, max_rounds=2)
-        assert b.lower <= b.upper, k
-        assert abs(support_function(g, b.direction) - b.upper) <= 1e-12, k
-        if b.lower > 0:
-            positive += 1
-            _assert_lower_below_own_facets(g, b, k)
-    assert positive >= 50
+    assert _brackets_below_their_own_facets(batch, open_, max_rounds=2) >= 50
 
 
 def test_pinch_at_tiny_scales_keeps_its_bracket_ordered() -> None:
