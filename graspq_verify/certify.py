@@ -212,19 +212,35 @@ def _array(value: Any, shape: tuple[int, ...]) -> np.ndarray | None:
     return arr
 
 
+def unit_direction(u: np.ndarray) -> np.ndarray | None:
+    """``u / |u|``, scaled by its largest entry first so that ``|u|`` neither overflows (entries
+    beyond 1e154) nor loses precision in subnormals (below 1e-154); None for a zero vector."""
+    big = float(np.max(np.abs(u)))
+    if not (np.isfinite(big) and big > 0):
+        return None
+    v = u / big
+    return v / np.linalg.norm(v)
+
+
 def upper_from_direction(g: Grasp, u: np.ndarray) -> float:
-    """``h_S(u / |u|)``: an upper bound on ``q = min_{|u|=1} h_S(u)`` (Theorem 3.6, Lemma 3.5)."""
-    return float(support_function(g, u / np.linalg.norm(u)))
+    """``h_S(u / |u|)``: an upper bound on ``q = min_{|u|=1} h_S(u)`` (Theorem 3.6, Lemma 3.5);
+    ``inf`` (no bound) for a zero direction."""
+    v = unit_direction(u)
+    return np.inf if v is None else float(support_function(g, v))
 
 
 def lower_from_points(points: np.ndarray) -> float:
-    """``min_k lambda_k`` of ``conv(points)``, every facet checked to support it (``-inf`` when
-    flat or when Qhull fails): a lower bound on ``q`` whenever the points lie in ``S``."""
+    """``min_k lambda_k`` of ``conv(points)``, every facet checked to support it: a lower bound
+    on ``q`` when the points lie in ``S`` and ``min_k lambda_k > 0`` (the origin inside, so the
+    ball ``B(0, min_k lambda_k)`` is too); otherwise ``-inf`` (no bound: with the origin outside
+    ``P`` the facet distances say nothing about ``dist(0, P)``), also when flat or Qhull fails."""
     try:
         facets = supporting_facets(points)
     except HullError:
         return -np.inf
-    return -np.inf if facets is None else float(np.min(facets[0]))
+    if facets is None or not float(np.min(facets[0])) > 0:
+        return -np.inf
+    return float(np.min(facets[0]))
 
 
 def inner_points(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
@@ -235,14 +251,19 @@ def inner_points(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndarray
 
 
 def lower_from_forces(g: Grasp, F: np.ndarray) -> float:
-    """``-|G F|`` for forces in the cones with ``sum <F_i, n_i> = 1`` (``G F`` is a point of
-    ``S``, so ``q >= -|G F|``); ``-inf`` when the forces are not in the cones to round-off."""
+    """``-(|G F| + sum_i e_i (1 + |c_i - z|)) / s`` for forces with normal parts ``f_i >= 0``,
+    ``s = sum_i f_i > 0``, and tangential excess ``e_i = max(0, |F_t,i| - mu f_i)`` over the cones:
+    shrinking each tangential part into its cone moves ``F_i`` by ``e_i`` and ``G F`` by at most
+    ``e_i (1 + |c_i - z|)``, giving forces ``F'`` in the cones, and ``G F' / s`` is a point of
+    ``S``, so ``q >= -|G F'| / s`` (docs/theory.md, section 2).  ``-inf`` when no ``f_i > 0``."""
     fn = np.sum(F * g.normals, axis=1)
-    ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
-    in_cones = np.all(fn >= 0) and np.all(ft <= g.mu * fn * (1.0 + CHECK_ATOL) + 1e-300)
-    if not (in_cones and abs(np.sum(fn) - 1.0) <= CHECK_ATOL):
+    total = float(np.sum(fn))
+    if not (np.all(fn >= 0) and total > 0):
         return -np.inf
-    return 0.0 - float(np.linalg.norm(grasp_matrix(g) @ F.ravel()))  # no -0.0
+    ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
+    excess = np.maximum(ft - g.mu * fn, 0.0)
+    moved = float(np.sum(excess * (1.0 + np.linalg.norm(g.offsets, axis=1))))
+    return 0.0 - (float(np.linalg.norm(grasp_matrix(g) @ F.ravel())) + moved) / total  # no -0.0
 
 
 def _lower_evidence(g: Grasp, evidence: dict[str, Any]) -> tuple[str, float] | None:
@@ -269,11 +290,13 @@ def _lower_evidence(g: Grasp, evidence: dict[str, Any]) -> tuple[str, float] | N
 
 
 def _check_witness(g: Grasp, cert: Certificate) -> bool:
+    """``h_S(u) < -threshold |u|`` (Lemma 3.7), evaluated at the unit ``u / |u|`` (both sides are
+    positively homogeneous; a tiny ``u`` would otherwise underflow to a frictionless ``h_S``)."""
     u = _array(cert.evidence.get("witness"), (6,))
-    if u is None:
+    v = None if u is None else unit_direction(u)
+    if v is None:
         return False
-    threshold = witness_threshold(g.as_batch())[0] * np.linalg.norm(u)
-    return bool(support_function(g, u) < -threshold)
+    return bool(support_function(g, v) < -witness_threshold(g.as_batch())[0])
 
 
 def _check_internal_forces(g: Grasp, cert: Certificate) -> bool:
@@ -283,8 +306,10 @@ def _check_internal_forces(g: Grasp, cert: Certificate) -> bool:
     ``F_i`` is farther than that from its cone's boundary, ``F*`` is strictly inside the cones.
     """
     F = _array(cert.evidence.get("internal_forces"), (g.m, 3))
-    if F is None:
+    big = 0.0 if F is None else float(np.max(np.abs(F)))
+    if F is None or not big > 0:
         return False
+    F = F / big  # the test is positively homogeneous; tiny forces would underflow when squared
     G = grasp_matrix(g)
     sigma = np.linalg.svd(G, compute_uv=False)
     if sigma.size < 6 or sigma[5] <= 1e-12 * sigma[0]:
@@ -340,10 +365,22 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
     if not checks["same grasp"]:
         return checks
     try:
+        # the bounds the evidence proves, recomputed; the verdict is judged on these, so that
+        # the round-off slack allowed on the stored numbers can never flip a sign
+        upper, lower = np.inf, -np.inf
+        if np.isfinite(cert.q_upper):
+            u = _array(cert.evidence.get("upper_direction"), (6,))
+            upper = np.inf if u is None else upper_from_direction(g, u)
+            checks["upper bound: h_S(direction) <= q_upper"] = bool(
+                upper <= cert.q_upper + _slack(cert.q_upper)
+            )
+        if np.isfinite(cert.q_lower):
+            found = _lower_evidence(g, cert.evidence)
+            name, lower = found if found else ("lower bound: evidence given", -np.inf)
+            checks[name] = bool(lower >= cert.q_lower - _slack(cert.q_lower))
         checks["verdict follows from the bracket"] = bool(
             cert.verdict in VERDICTS
-            and cert.verdict
-            in (verdict_for(cert.q_lower, cert.q_upper, cert.tolerance), "undecided")
+            and cert.verdict in (verdict_for(lower, max(upper, lower), cert.tolerance), "undecided")
             and cert.Q_lower == max(0.0, cert.q_lower)
             and cert.Q_upper == max(0.0, cert.q_upper)
             and cert.q_lower <= cert.q_upper
@@ -363,17 +400,8 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
             and abs(cert.certified_radius - radius) <= _slack(radius)
         )
         checks["Q_l^- and Err(r, l) recomputed"] = _classical_values(g, cert)
-        if np.isfinite(cert.q_upper):
-            u = _array(cert.evidence.get("upper_direction"), (6,))
-            checks["upper bound: h_S(direction) <= q_upper"] = bool(
-                u is not None and upper_from_direction(g, u) <= cert.q_upper + _slack(cert.q_upper)
-            )
         if cert.verdict == "unstable":
             checks["witness: h_S(u) < 0 (Lemma 3.7)"] = _check_witness(g, cert)
-        if np.isfinite(cert.q_lower):
-            found = _lower_evidence(g, cert.evidence)
-            name, value = found if found else ("lower bound: evidence given", -np.inf)
-            checks[name] = bool(value >= cert.q_lower - _slack(cert.q_lower))
         if cert.verdict == "stable":
             checks["force closure: internal forces inside the cones"] = _check_internal_forces(
                 g, cert

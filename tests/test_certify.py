@@ -21,11 +21,14 @@ from graspq_verify import (
     check_certificate,
     exact_bracket,
     grasp_distance,
+    grasp_matrix,
     socp,
+    support_function,
     verify_certificate,
 )
 from graspq_verify.certify import verdict_for
 from graspq_verify.cli import main
+from graspq_verify.jsonable import jsonable
 
 from .fakes import failing_solver
 
@@ -358,3 +361,116 @@ def test_cli_says_the_verdict_and_whether_the_bracket_reached_tol(capsys) -> Non
     assert verify_certificate(Grasp.load(path), Certificate.from_json(json.dumps(data)))
     assert main(["certify", str(EXAMPLES / "three_finger_stable.json")]) == 0
     assert "tolerance 1e-06 reached" in capsys.readouterr().out
+
+
+# --- forgeries found by an adversarial review (issue 13): each would have verified before --------
+
+
+def _forged(cert: Certificate, **changes) -> Certificate:
+    data = json.loads(cert.to_json())
+    evidence = changes.pop("evidence", {})
+    data.update(changes)
+    data["evidence"].update(evidence)
+    return Certificate.from_json(json.dumps(jsonable(data)))
+
+
+def test_points_whose_hull_misses_the_origin_prove_no_lower_bound(certified) -> None:
+    """``min_k lambda_k`` bounds ``q`` only when it is positive (the origin inside the polytope):
+    the inscribed 4-edge polytope of the unstable example has ``min_k lambda_k = -0.438`` while
+    ``q = -0.557``, so a certificate claiming ``q >= -0.438`` from it must not verify."""
+    g, cert = certified["unstable_top"]
+    assert certify_module.lower_from_points(certify_module.polytope_wrenches(g, 4)[0]) == -np.inf
+    forged = _forged(
+        cert, q_lower=-0.4383, width=cert.q_upper + 0.4383, evidence={"lower_edges": 4}
+    )
+    assert cert.q_lower < -0.557 and not verify_certificate(g, forged)
+
+
+def test_tiny_witnesses_and_internal_forces_are_judged_at_unit_scale(certified) -> None:
+    """A witness ``1e-170 (a, 0)`` with ``<n_i, a> < 0`` for every contact, on the stable example
+    (``q = 0.273``): its squared entries underflow, so ``|u| = 0`` and ``h_S`` loses its friction
+    term; judged at ``u / |u|`` (``h_S > 0``) it is no witness, and the certificate claiming
+    ``Q_l^- = 0`` because of it must not verify.  Internal forces ``1e-170 (n_i + 3 t_i)``, far
+    outside the cones (``mu = 0.5``), must not pass as force closure."""
+    g, cert = certified["three_finger_stable"]
+    a = np.linalg.solve(g.normals, -np.ones(3))  # <n_i, a> = -1: separates without friction
+    a = a / np.max(np.abs(a))
+    assert np.all(g.normals @ a < 0)
+    u = np.concatenate([a, np.zeros(3)]) * 1e-170
+    forged = _forged(cert, quality_lower={4: 0.0, 8: 0.0, 20: 0.0}, evidence={"witness": u})
+    assert support_function(g, certify_module.unit_direction(u)) > 0
+    assert not verify_certificate(g, forged)
+    tangents = np.cross(g.normals, np.roll(g.normals, 1, axis=0))
+    tangents /= np.linalg.norm(tangents, axis=1, keepdims=True)
+    outside = 1e-170 * (g.normals + 3.0 * tangents)
+    assert not verify_certificate(g, _forged(cert, evidence={"internal_forces": outside}))
+
+
+def test_huge_and_subnormal_directions_give_their_unit_direction_bound(certified) -> None:
+    """``upper_from_direction`` is ``h_S`` at the unit direction whatever the entries' size:
+    ``1e200 e_1`` (its norm overflows: ``u / |u| = 0`` and ``h_S = 0`` before) and ``1e-165 u``
+    give ``h_S(u / |u|)`` to 1e-15; a certificate claiming ``q <= 0`` by ``1e200 e_1`` for the
+    stable example does not verify."""
+    g, cert = certified["three_finger_stable"]
+    e1 = np.eye(6)[0]
+    assert certify_module.upper_from_direction(g, 1e200 * e1) == support_function(g, e1)
+    u = np.asarray(cert.evidence["upper_direction"])
+    assert abs(certify_module.upper_from_direction(g, 1e-165 * u) - cert.q_upper) <= 1e-15
+    forged = _forged(
+        cert,
+        verdict="marginal",
+        q_lower=0.0,
+        q_upper=0.0,
+        Q_lower=0.0,
+        Q_upper=0.0,
+        width=0.0,
+        certified_radius=0.0,
+        evidence={
+            "upper_direction": 1e200 * e1,
+            "inner_contact": None,
+            "inner_angle": None,
+            "lower_forces": cert.evidence["lower_forces"],
+        },
+    )
+    assert not verify_certificate(g, forged)
+
+
+def test_forces_outside_the_cones_pay_for_their_excess() -> None:
+    """``lower_from_forces`` moves each force into its cone at the cost ``e_i (1 + |c_i - z|)``:
+    the bound is ``-(|G F| + sum_i e_i (1 + r_i)) / sum_i f_i``.  A pinch at reach 1e9 whose line
+    lies just outside both cones (``tan = 1 + 0.9e-12``) has ``G F = 0`` but ``q < 0``: the bound
+    it proves is below ``-e (1 + 1e9)``, not 0, and at most the upper bound ``h_S(-e_tz)``."""
+    t = 1.0 + 0.9e-12
+    n1 = np.array([-1.0, 0.0, t]) / np.hypot(1.0, t)
+    n2 = np.array([1.0, 0.0, t]) / np.hypot(1.0, t)
+    g = Grasp([[1e9, 0, 0], [-1e9, 0, 0], [0, 1e9, 0]], [n1, n2, [0.0, -1.0, 0.0]], 1.0)
+    F = np.array([[-0.5, 0, 0], [0.5, 0, 0], [0, 0, 0]]) / (2.0 * np.dot([-0.5, 0, 0], n1))
+    fn = np.sum(F * g.normals, axis=1)
+    excess = np.maximum(np.linalg.norm(F - fn[:, None] * g.normals, axis=1) - g.mu * fn, 0.0)
+    assert np.linalg.norm(grasp_matrix(g) @ F.ravel()) == 0.0 and np.all(excess[:2] > 0)
+    assert abs(np.sum(fn) - 1.0) <= 1e-15
+    bound = certify_module.lower_from_forces(g, F)
+    assert bound <= -np.sum(excess * (1.0 + 1e9)) / np.sum(fn) < 0
+    assert bound <= support_function(g, -np.eye(6)[5])
+
+
+def test_round_off_slack_cannot_flip_a_verdict() -> None:
+    """The stored numbers may differ from the recomputed ones by ``1e-12`` relative, but the
+    verdict is judged on the recomputed ones: a pinch (``q = 0``) with a stated tolerance of
+    ``1e-13`` and ``q_lower = 9e-13`` above what its forces prove is not ``stable`` (the verdict
+    check itself fails, whatever the force-closure check says)."""
+    g = Grasp.load(EXAMPLES / "pinch_marginal.json")
+    cert = certify(g)
+    forged = _forged(
+        cert,
+        verdict="stable",
+        tolerance=1e-13,
+        q_lower=9e-13,
+        Q_lower=9e-13,
+        q_upper=1e-3,
+        Q_upper=1e-3,
+        width=1e-3 - 9e-13,
+        converged=False,
+    )
+    assert check_certificate(g, forged)["verdict follows from the bracket"] is False
+    assert not verify_certificate(g, forged)
