@@ -419,12 +419,21 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
     return checks
 
 
-def verify_certificate(g: Grasp, cert: Certificate) -> bool:
-    """True when every check of ``check_certificate`` passes (closed forms and Qhull, no solver)."""
+def verify_certificate(g: Grasp, cert: Certificate, tol: float | None = None) -> bool:
+    """True when every check of ``check_certificate`` passes (closed forms and Qhull, no solver).
+
+    A verdict holds at the certificate's own ``tolerance`` (``marginal`` says ``|q| <= tolerance``),
+    which whoever issued it chose; with ``tol``, a certificate issued at a larger tolerance is
+    refused too, so that a ``marginal`` at ``tolerance = 1e9`` cannot pass for one at 1e-6.
+    """
     if not isinstance(g, Grasp) or not isinstance(cert, Certificate):
         raise InvalidArgumentError(
             "certificate", "verify_certificate takes a Grasp and a Certificate"
         )
+    if tol is not None:
+        tol = float(validate.number("tol", tol, positive=True))
+        if cert.tolerance > tol:
+            return False
     return all(check_certificate(g, cert).values())
 
 

@@ -474,3 +474,15 @@ def test_round_off_slack_cannot_flip_a_verdict() -> None:
     )
     assert check_certificate(g, forged)["verdict follows from the bracket"] is False
     assert not verify_certificate(g, forged)
+
+
+def test_a_requested_tolerance_refuses_certificates_issued_at_a_larger_one(certified) -> None:
+    """``marginal`` at a stated tolerance of 1e9 is literally true for the unstable example
+    (``|q| = 0.557 <= 1e9``) and verifies as such; ``verify_certificate(..., tol=1e-6)`` refuses
+    it, and still accepts the honest certificate issued at 1e-6."""
+    g, cert = certified["unstable_top"]
+    loose = _forged(cert, verdict="marginal", tolerance=1e9, converged=True, certified_radius=0.0)
+    assert verify_certificate(g, loose) and not verify_certificate(g, loose, tol=1e-6)
+    assert verify_certificate(g, cert, tol=1e-6)
+    with pytest.raises(InvalidArgumentError, match="^tol"):
+        verify_certificate(g, cert, tol=-1.0)
