@@ -27,10 +27,11 @@ from .errors import HullError, InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
 from .hull import scaled_equations, wrench_scaling
 from .subgradient import pinch_support, reject_unstable
+from .tolerances import tol
 from .wrench import circle_wrenches, contact_frames, frame_support, grasp_matrix, support_function
 
 #: Default width of the bracket.
-TOLERANCE = 1e-6
+TOLERANCE = tol.bracket
 #: Friction-circle points per contact in the first inner polytope.
 INITIAL_ANGLES = 4
 #: Cutting-plane rounds (Qhull builds) before the bracket gives up.

@@ -38,6 +38,7 @@ from .grasp import Grasp
 from .hull import polytope_wrenches, quality_lower
 from .jsonable import jsonable
 from .subgradient import witness_threshold
+from .tolerances import tol
 from .wrench import circle_wrenches, contact_frames, grasp_matrix, support_function
 
 VERDICTS = ("stable", "unstable", "marginal", "undecided")
@@ -47,9 +48,9 @@ EDGES = (4, 8, 20)
 #: Slack allowed when a check re-evaluates a stored number: round-off of the closed forms,
 #: relative to the number's size (``_slack``) and never below this.  ``certify`` stores the
 #: very numbers the checks recompute, so on the machine that issued it the slack is unused.
-CHECK_ATOL = 1e-12
+CHECK_ATOL = tol.check
 #: Stored ``Q_l^-`` values must match Qhull's recomputation to this.
-HULL_ATOL = 1e-9
+HULL_ATOL = tol.hull_check
 
 
 @dataclass

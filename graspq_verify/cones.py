@@ -89,20 +89,24 @@ def friction_edges(
 ) -> np.ndarray:
     """Edges ``f_ij = R(n_i)(rho cos(2 pi j / l), rho sin(2 pi j / l), 1)`` of the l-gon discs.
 
-    ``normals`` has shape ``(n, m, 3)`` and ``mu`` shape ``(n,)``; the result has shape
-    ``(n, m, l, 3)``.  ``rho = mu`` gives the inscribed polygon ``D_l(n) ⊂ D(n)`` on the circle
-    ``C(n)``; ``circumscribed=True`` uses ``rho = mu / cos(pi / l)``, a polygon containing ``D(n)``.
+    ``normals`` has shape ``(n, m, 3)`` and ``mu`` shape ``(n,)`` (or ``(n, m)``, per contact); the
+    result has shape ``(n, m, l, 3)``.  ``rho = mu`` gives the inscribed polygon
+    ``D_l(n) ⊂ D(n)`` on the circle ``C(n)``; ``circumscribed=True`` uses
+    ``rho = mu / cos(pi / l)``, a polygon containing ``D(n)``.
     """
     edges = check_edges(edges)
     rot = rotation_to_normal(normals)  # (n, m, 3, 3)
     if rot.ndim != 4:
         raise InvalidGraspError("normals", f"must have shape (n, m, 3), got {np.shape(normals)}")
     rho = validate.number("mu", mu, positive=True)
-    if rho.shape != rot.shape[:1]:
-        raise InvalidGraspError("mu", f"must have shape ({rot.shape[0]},), got {rho.shape}")
+    if rho.shape not in (rot.shape[:1], rot.shape[:2]):
+        raise InvalidGraspError(
+            "mu", f"must have shape ({rot.shape[0]},) or {rot.shape[:2]}, got {rho.shape}"
+        )
     if circumscribed:
         rho = rho / np.cos(np.pi / edges)
     phi = edge_angles(edges)
     t1, t2, nz = rot[..., :, 0], rot[..., :, 1], rot[..., :, 2]  # columns: R e1, R e2, R e3 = n
     radial = np.cos(phi)[:, None] * t1[..., None, :] + np.sin(phi)[:, None] * t2[..., None, :]
-    return nz[..., None, :] + rho[:, None, None, None] * radial
+    scale = rho[:, None, None, None] if rho.ndim == 1 else rho[:, :, None, None]
+    return nz[..., None, :] + scale * radial

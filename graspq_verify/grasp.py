@@ -1,9 +1,20 @@
-"""Grasp data: contacts, inward unit normals, centre of mass and friction coefficient.
+"""Grasp data: contacts, inward unit normals, centre of mass, friction and torsion.
 
 A grasp ``g = (c_1..c_m, n_1..n_m, z, mu)`` as in Eq. (1) of the paper.  ``Grasp`` holds one
 grasp with ``(m, 3)`` arrays; ``GraspBatch`` holds ``n`` grasps of ``m`` contacts each with
 ``(n, m, 3)`` arrays.  Both validate on construction and load/save JSON (batches also NPZ)
-with the keys ``contacts``, ``normals``, ``mu``, ``center_of_mass``.
+with the keys ``contacts``, ``normals``, ``mu``, ``center_of_mass`` and ``torsion``.
+
+The physics of the contacts lives here; the measuring choices (metric, torque scale) are
+arguments of the quality functions (``model.py``):
+
+- ``mu`` is one friction coefficient for the grasp or one per contact (``(m,)``; for a batch
+  ``(n,)`` per grasp or ``(n, m)`` per contact);
+- ``torsion`` ``gamma_i >= 0`` (same shapes, default 0) makes contact ``i`` a soft finger: it
+  transmits a moment ``tau`` about ``n_i`` with ``|f_t|^2 / mu_i^2 + tau^2 / gamma_i^2 <= f_n^2``.
+  ``gamma_i = 0`` is the hard point contact of the paper.
+
+``contact_mu`` and ``contact_torsion`` give both per contact, whatever was stored.
 """
 
 from __future__ import annotations
@@ -18,12 +29,13 @@ import numpy as np
 import numpy.typing as npt
 
 from .errors import InvalidArgumentError, InvalidGraspError
+from .tolerances import tol
 from .validate import MAX_MAGNITUDE, number
 
 #: Normals whose length is within this of 1 are normalised; others are rejected.
-UNIT_TOLERANCE = 1e-6
+UNIT_TOLERANCE = tol.unit
 
-KEYS = ("contacts", "normals", "mu", "center_of_mass")
+KEYS = ("contacts", "normals", "mu", "center_of_mass", "torsion")
 
 
 def _unit_normals(normals: np.ndarray) -> np.ndarray:
@@ -37,13 +49,37 @@ def _unit_normals(normals: np.ndarray) -> np.ndarray:
     return normals / norms[..., None]
 
 
-def _positive_mu(mu: npt.ArrayLike, shape: tuple[int, ...]) -> np.ndarray:
-    arr = number("mu", mu)
-    if arr.shape not in ((), shape):
-        raise InvalidGraspError("mu", f"must be a number or have shape {shape}, got {arr.shape}")
+def _per_contact(
+    field: str, value: npt.ArrayLike, shapes: tuple[tuple[int, ...], ...]
+) -> np.ndarray:
+    """A number or an array of one of ``shapes`` (per grasp, per contact)."""
+    arr = number(field, value)
+    if arr.shape not in ((),) + shapes:
+        expected = " or ".join(str(s) for s in shapes)
+        raise InvalidGraspError(
+            field, f"must be a number or have shape {expected}, got {arr.shape}"
+        )
+    return arr
+
+
+def _positive_mu(mu: npt.ArrayLike, *shapes: tuple[int, ...]) -> np.ndarray:
+    arr = _per_contact("mu", mu, shapes)
     if np.any(arr <= 0):
         raise InvalidGraspError("mu", "friction coefficient must be > 0")
     return arr
+
+
+def _torsion(torsion: npt.ArrayLike, *shapes: tuple[int, ...]) -> np.ndarray:
+    arr = _per_contact("torsion", torsion, shapes)
+    if np.any(arr < 0):
+        raise InvalidGraspError("torsion", "torsional friction must be >= 0")
+    return arr
+
+
+def _largest_per_grasp(values: np.ndarray, batch: bool) -> np.ndarray:
+    """The largest value per grasp of a per-grasp or per-contact array."""
+    per_contact = values.ndim == (2 if batch else 1)
+    return values.max(axis=-1) if per_contact else values
 
 
 #: Largest wrench scale ``(1 + mu)(1 + r)`` accepted, ``r`` the contacts' largest distance from
@@ -53,9 +89,13 @@ def _positive_mu(mu: npt.ArrayLike, shape: tuple[int, ...]) -> np.ndarray:
 MAX_WRENCH_SCALE = 1e150
 
 
-def _check_wrench_scale(offsets: np.ndarray, mu: np.ndarray) -> None:
+def _check_wrench_scale(offsets: np.ndarray, mu: np.ndarray, torsion: np.ndarray) -> None:
     """Contacts within ``MAX_MAGNITUDE`` of the centre of mass (``r`` is an argument of the
-    bounds, which accept no more) and a wrench scale up to ``MAX_WRENCH_SCALE``."""
+    bounds, which accept no more) and a wrench scale up to ``MAX_WRENCH_SCALE``.
+
+    ``mu`` and ``torsion`` are the largest per grasp; with torsion the scale is
+    ``(1 + mu)(1 + r) + gamma`` (the soft finger's moment adds ``gamma`` to a wrench's length).
+    """
     r = np.sqrt(np.max(np.einsum("...ij,...ij->...i", offsets, offsets), axis=-1))
     if np.any(r > MAX_MAGNITUDE):
         raise InvalidGraspError(
@@ -64,6 +104,8 @@ def _check_wrench_scale(offsets: np.ndarray, mu: np.ndarray) -> None:
             f"{MAX_MAGNITUDE:g}",
         )
     scale = (1.0 + mu) * (1.0 + r)
+    if np.any(torsion > 0):
+        scale = scale + torsion
     if np.any(scale > MAX_WRENCH_SCALE):
         k = int(np.argmax(scale)) if scale.ndim else 0
         worst_mu, worst_r = float(np.ravel(mu * np.ones_like(r))[k]), float(np.ravel(r)[k])
@@ -102,21 +144,40 @@ def _read_mapping(source: str | Path | dict[str, Any]) -> dict[str, Any]:
     return data
 
 
+def _stored(arr: np.ndarray) -> float | np.ndarray:
+    """A float for a number, a read-only array otherwise."""
+    if arr.ndim == 0:
+        return float(arr)
+    arr = arr.copy()
+    arr.setflags(write=False)
+    return arr
+
+
+def _listed(value: float | np.ndarray) -> float | list[Any]:
+    return value.tolist() if isinstance(value, np.ndarray) else value
+
+
 @dataclass(frozen=True, init=False)
 class Grasp:
-    """One grasp with ``m >= 1`` contacts (arrays of shape ``(m, 3)``)."""
+    """One grasp with ``m >= 1`` contacts (arrays of shape ``(m, 3)``).
+
+    ``mu`` and ``torsion`` are numbers or one value per contact (``(m,)``); they are kept as
+    given (a float or a read-only array) and ``contact_mu`` / ``contact_torsion`` give ``(m,)``.
+    """
 
     contacts: np.ndarray
     normals: np.ndarray
-    mu: float
+    mu: float | np.ndarray
     center_of_mass: np.ndarray
+    torsion: float | np.ndarray
 
     def __init__(
         self,
         contacts: npt.ArrayLike,
         normals: npt.ArrayLike,
-        mu: float,
+        mu: npt.ArrayLike,
         center_of_mass: npt.ArrayLike = (0.0, 0.0, 0.0),
+        torsion: npt.ArrayLike = 0.0,
     ) -> None:
         c = number("contacts", contacts)
         if c.ndim != 2 or c.shape[1] != 3 or c.shape[0] < 1:
@@ -131,12 +192,16 @@ class Grasp:
         z = number("center_of_mass", center_of_mass)
         if z.shape != (3,):
             raise InvalidGraspError("center_of_mass", f"must have shape (3,), got {z.shape}")
-        m = _positive_mu(mu, ())
-        _check_wrench_scale(c - z, m)
+        m = _positive_mu(mu, c.shape[:1])
+        t = _torsion(torsion, c.shape[:1])
+        _check_wrench_scale(
+            c - z, _largest_per_grasp(m, batch=False), _largest_per_grasp(t, batch=False)
+        )
         object.__setattr__(self, "contacts", c)
         object.__setattr__(self, "normals", _unit_normals(n))
-        object.__setattr__(self, "mu", float(m))
+        object.__setattr__(self, "mu", _stored(m))
         object.__setattr__(self, "center_of_mass", z)
+        object.__setattr__(self, "torsion", _stored(t))
         for arr in (self.contacts, self.normals, self.center_of_mass):
             arr.setflags(write=False)
 
@@ -150,15 +215,39 @@ class Grasp:
         """Contact positions relative to the centre of mass, ``c_i - z``, shape ``(m, 3)``."""
         return self.contacts - self.center_of_mass
 
+    @property
+    def contact_mu(self) -> np.ndarray:
+        """The friction coefficient of each contact, shape ``(m,)``."""
+        return np.broadcast_to(np.asarray(self.mu, dtype=float), (self.m,))
+
+    @property
+    def contact_torsion(self) -> np.ndarray:
+        """The torsional friction ``gamma_i`` of each contact, shape ``(m,)`` (0: hard contact)."""
+        return np.broadcast_to(np.asarray(self.torsion, dtype=float), (self.m,))
+
+    @property
+    def has_torsion(self) -> bool:
+        """Whether some contact is a soft finger (``gamma_i > 0``)."""
+        return bool(np.any(np.asarray(self.torsion) > 0))
+
     def as_batch(self) -> GraspBatch:
         """This grasp as a batch of one (its arrays are valid already: no second check)."""
         return GraspBatch._trusted(
-            self.contacts[None], self.normals[None], np.array([self.mu]), self.center_of_mass[None]
+            self.contacts[None],
+            self.normals[None],
+            np.asarray(self.mu, dtype=float)[None].copy(),
+            self.center_of_mass[None],
+            np.asarray(self.torsion, dtype=float)[None].copy(),
         )
 
     @classmethod
     def _trusted(
-        cls, contacts: np.ndarray, normals: np.ndarray, mu: float, center_of_mass: np.ndarray
+        cls,
+        contacts: np.ndarray,
+        normals: np.ndarray,
+        mu: float | np.ndarray,
+        center_of_mass: np.ndarray,
+        torsion: float | np.ndarray = 0.0,
     ) -> Grasp:
         """A grasp from arrays taken out of a validated grasp or batch (read-only views)."""
         g = object.__new__(cls)
@@ -169,16 +258,20 @@ class Grasp:
         ):
             value.setflags(write=False)
             object.__setattr__(g, name, value)
-        object.__setattr__(g, "mu", float(mu))
+        object.__setattr__(g, "mu", _stored(np.asarray(mu, dtype=float)))
+        object.__setattr__(g, "torsion", _stored(np.asarray(torsion, dtype=float)))
         return g
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        data: dict[str, Any] = {
             "contacts": self.contacts.tolist(),
             "normals": self.normals.tolist(),
-            "mu": self.mu,
+            "mu": _listed(self.mu),
             "center_of_mass": self.center_of_mass.tolist(),
         }
+        if self.has_torsion:
+            data["torsion"] = _listed(self.torsion)
+        return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> Grasp:
@@ -188,6 +281,7 @@ class Grasp:
             data["normals"],
             data["mu"],
             data.get("center_of_mass", (0.0, 0.0, 0.0)),
+            data.get("torsion", 0.0),
         )
 
     def to_json(self) -> str:
@@ -207,14 +301,16 @@ class Grasp:
 class GraspBatch:
     """``n >= 1`` grasps of ``m >= 1`` contacts each: arrays of shape ``(n, m, 3)``.
 
-    ``mu`` is a number or one value per grasp; it is stored as an ``(n,)`` array, and
-    ``center_of_mass`` as ``(n, 3)``.
+    ``mu`` and ``torsion`` are numbers, one value per grasp (stored as ``(n,)``) or one per
+    contact (stored as ``(n, m)``); ``center_of_mass`` is stored as ``(n, 3)``.
+    ``contact_mu`` and ``contact_torsion`` give ``(n, m)`` either way.
     """
 
     contacts: np.ndarray
     normals: np.ndarray
     mu: np.ndarray
     center_of_mass: np.ndarray
+    torsion: np.ndarray
 
     def __init__(
         self,
@@ -222,6 +318,7 @@ class GraspBatch:
         normals: npt.ArrayLike,
         mu: npt.ArrayLike,
         center_of_mass: npt.ArrayLike = (0.0, 0.0, 0.0),
+        torsion: npt.ArrayLike = 0.0,
     ) -> None:
         c = number("contacts", contacts)
         if c.ndim != 3 or c.shape[2] != 3 or c.shape[1] < 1:
@@ -243,13 +340,21 @@ class GraspBatch:
             raise InvalidGraspError(
                 "center_of_mass", f"must have shape (3,) or ({n_grasps}, 3), got {z.shape}"
             )
-        m = _positive_mu(mu, (n_grasps,))
-        _check_wrench_scale(c - z[:, None, :], m)
+        m = _positive_mu(mu, (n_grasps,), c.shape[:2])
+        t = _torsion(torsion, (n_grasps,), c.shape[:2])
+        _check_wrench_scale(
+            c - z[:, None, :], _largest_per_grasp(m, batch=True), _largest_per_grasp(t, batch=True)
+        )
         object.__setattr__(self, "contacts", c)
         object.__setattr__(self, "normals", _unit_normals(n))
-        object.__setattr__(self, "mu", np.broadcast_to(m, (n_grasps,)).copy())
+        object.__setattr__(
+            self, "mu", m.copy() if m.ndim == 2 else np.broadcast_to(m, (n_grasps,)).copy()
+        )
         object.__setattr__(self, "center_of_mass", z)
-        for arr in (self.contacts, self.normals, self.mu, self.center_of_mass):
+        object.__setattr__(
+            self, "torsion", t.copy() if t.ndim == 2 else np.broadcast_to(t, (n_grasps,)).copy()
+        )
+        for arr in (self.contacts, self.normals, self.mu, self.center_of_mass, self.torsion):
             arr.setflags(write=False)
 
     def __len__(self) -> int:
@@ -271,7 +376,11 @@ class GraspBatch:
                 "index", f"{index} is out of range for a batch of {len(self)}"
             )
         return Grasp._trusted(
-            self.contacts[index], self.normals[index], self.mu[index], self.center_of_mass[index]
+            self.contacts[index],
+            self.normals[index],
+            self.mu[index],
+            self.center_of_mass[index],
+            self.torsion[index],
         )
 
     def __iter__(self) -> Iterator[Grasp]:
@@ -287,10 +396,30 @@ class GraspBatch:
         """``c_i - z`` for every grasp, shape ``(n, m, 3)``."""
         return self.contacts - self.center_of_mass[:, None, :]
 
+    @property
+    def contact_mu(self) -> np.ndarray:
+        """The friction coefficient of every contact, shape ``(n, m)``."""
+        mu = self.mu if self.mu.ndim == 2 else self.mu[:, None]
+        return np.broadcast_to(mu, self.contacts.shape[:2])
+
+    @property
+    def contact_torsion(self) -> np.ndarray:
+        """The torsional friction of every contact, shape ``(n, m)`` (0: hard contacts)."""
+        t = self.torsion if self.torsion.ndim == 2 else self.torsion[:, None]
+        return np.broadcast_to(t, self.contacts.shape[:2])
+
+    @property
+    def has_torsion(self) -> bool:
+        """Whether some contact of some grasp is a soft finger (``gamma_i > 0``)."""
+        return bool(np.any(self.torsion > 0))
+
     def subset(self, index: Any) -> GraspBatch:
         """The grasps selected by a mask, an index array or a slice (at least one)."""
         try:
-            parts = [a[index] for a in (self.contacts, self.normals, self.mu, self.center_of_mass)]
+            parts = [
+                a[index]
+                for a in (self.contacts, self.normals, self.mu, self.center_of_mass, self.torsion)
+            ]
         except (IndexError, TypeError, ValueError) as exc:
             raise InvalidArgumentError(
                 "index", f"cannot select grasps with {index!r} ({exc})"
@@ -303,15 +432,23 @@ class GraspBatch:
 
     @classmethod
     def _trusted(
-        cls, contacts: np.ndarray, normals: np.ndarray, mu: np.ndarray, center_of_mass: np.ndarray
+        cls,
+        contacts: np.ndarray,
+        normals: np.ndarray,
+        mu: np.ndarray,
+        center_of_mass: np.ndarray,
+        torsion: np.ndarray | None = None,
     ) -> GraspBatch:
         """A batch from arrays taken out of validated grasps (no second check)."""
         b = object.__new__(cls)
+        if torsion is None:
+            torsion = np.zeros(len(contacts))
         for name, value in (
             ("contacts", contacts),
             ("normals", normals),
             ("mu", mu),
             ("center_of_mass", center_of_mass),
+            ("torsion", torsion),
         ):
             value.setflags(write=False)
             object.__setattr__(b, name, value)
@@ -325,20 +462,30 @@ class GraspBatch:
             raise InvalidGraspError(
                 "contacts", "every grasp of a batch needs the same number of contacts"
             )
+
+        def stacked(values: list[float | np.ndarray], per_contact: list[np.ndarray]) -> np.ndarray:
+            if all(not isinstance(v, np.ndarray) for v in values):
+                return np.array(values, dtype=float)
+            return np.stack(per_contact)
+
         return cls(
             np.stack([g.contacts for g in grasps]),
             np.stack([g.normals for g in grasps]),
-            np.array([g.mu for g in grasps]),
+            stacked([g.mu for g in grasps], [g.contact_mu for g in grasps]),
             np.stack([g.center_of_mass for g in grasps]),
+            stacked([g.torsion for g in grasps], [g.contact_torsion for g in grasps]),
         )
 
     def to_dict(self) -> dict[str, Any]:
-        return {
+        data: dict[str, Any] = {
             "contacts": self.contacts.tolist(),
             "normals": self.normals.tolist(),
             "mu": self.mu.tolist(),
             "center_of_mass": self.center_of_mass.tolist(),
         }
+        if self.has_torsion:
+            data["torsion"] = self.torsion.tolist()
+        return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> GraspBatch:
@@ -348,19 +495,22 @@ class GraspBatch:
             data["normals"],
             data["mu"],
             data.get("center_of_mass", (0.0, 0.0, 0.0)),
+            data.get("torsion", 0.0),
         )
 
     def save(self, path: str | Path) -> None:
-        """Write the batch as ``.npz`` (by extension) or JSON."""
+        """Write the batch as ``.npz`` (by extension) or JSON (``torsion`` only when nonzero)."""
         path = Path(path)
         if path.suffix == ".npz":
-            np.savez(
-                path,
-                contacts=self.contacts,
-                normals=self.normals,
-                mu=self.mu,
-                center_of_mass=self.center_of_mass,
-            )
+            arrays = {
+                "contacts": self.contacts,
+                "normals": self.normals,
+                "mu": self.mu,
+                "center_of_mass": self.center_of_mass,
+            }
+            if self.has_torsion:
+                arrays["torsion"] = self.torsion
+            np.savez(path, **arrays)  # type: ignore[arg-type]
         else:
             path.write_text(json.dumps(self.to_dict()) + "\n")
 

@@ -29,16 +29,17 @@ from . import validate
 from .cones import check_edges, friction_edges
 from .errors import HullError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
+from .tolerances import tol
 from .wrench import wrenches
 
 #: Affine rank: singular values of the centred wrench points below this fraction of the
 #: largest count as zero.  A set that flat has an inscribed radius of at most its smallest
 #: singular value (``<= RANK_TOLERANCE * s_max``), so calling it ``Q = 0`` errs by no more.
-RANK_TOLERANCE = 1e-9
+RANK_TOLERANCE = tol.rank
 #: Facet distances within this fraction of the largest wrench norm (as Qhull sees it, after
 #: ``wrench_scaling``: ``roundoff_scale``) are Qhull round-off
 #: (a pinch with ``q = 0`` otherwise comes out as ``+-1e-16``) and are reported as 0.
-ROUNDOFF = 1e-12
+ROUNDOFF = tol.roundoff
 #: Option sets tried in turn; scipy's default for 6-D input is "Qx" (and "Qt" always).
 QHULL_OPTIONS: Sequence[str | None] = (None, "Qx Q12", "Qx Q12 C-0", "QJ")
 

@@ -43,6 +43,7 @@ from . import validate, wrench
 from .cones import rotation_to_normal
 from .errors import InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
+from .tolerances import tol
 from .wrench import grasp_matrix
 
 if TYPE_CHECKING:
@@ -72,11 +73,11 @@ RETRY_SETTINGS = ({"max_iter": 200}, {"max_iter": 400, "equilibrate_enable": Fal
 #: Membership: a wrench is taken to lie in the set when its SOCP distance is at most this.
 #: A zero distance sits at the apex of the distance cone, where Clarabel at 1e-9 tolerances
 #: returns up to ~1e-8 (7.5e-9 measured on the vertices of S_5^- of 22 grasps).
-MEMBERSHIP_TOL = 1e-7
+MEMBERSHIP_TOL = tol.membership
 #: Force-closure margins within this of zero do not decide the sign of ``q``.
-MARGIN_TOL = 1e-8
+MARGIN_TOL = tol.margin
 #: ``rank G`` counts singular values above this fraction of the largest.
-RANK_TOL = 1e-10
+RANK_TOL = tol.grasp_rank
 PATHS = ("fast", "cvxpy")
 #: The two solution paths of every program (``PATHS``).
 SolverPath = Literal["fast", "cvxpy"]

@@ -29,15 +29,16 @@ from .bounds import contact_radius, lipschitz_constant
 from .cones import friction_edges
 from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, GraspBatch, as_batch
+from .tolerances import tol
 from .whitening import whiten
 from .wrench import contact_frames, frame_support, wrenches
 
 #: A witness must satisfy ``h_S(u) < -REJECT_MARGIN * |u| * (1 + mu)(1 + r)``: far above the
 #: round-off of the closed form (~1e-15 of that scale), far below any ``q`` of interest.
-REJECT_MARGIN = 1e-10
+REJECT_MARGIN = tol.reject_margin
 #: The min-norm search stops, undecided, at a point ``x`` of ``S`` with ``|x|`` below this
 #: fraction of the scale ``(1 + mu)(1 + r)``: then ``q >= -|x|`` (near zero, or above it).
-INSIDE_TOL = 1e-9
+INSIDE_TOL = tol.inside
 METHODS = ("paper", "minnorm")
 #: The rejection methods of ``reject_unstable`` (``METHODS``).
 RejectionMethod = Literal["paper", "minnorm"]

@@ -13,7 +13,9 @@ import numpy as np
 from .errors import InvalidArgumentError, InvalidGraspError
 
 #: Fields that belong to a grasp: errors in them are ``InvalidGraspError``.
-GRASP_FIELDS = frozenset({"contacts", "normals", "mu", "center_of_mass", "grasp", "file"})
+GRASP_FIELDS = frozenset(
+    {"contacts", "normals", "mu", "torsion", "center_of_mass", "grasp", "file"}
+)
 
 
 def error(field: str, message: str) -> InvalidArgumentError:

@@ -29,8 +29,10 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from .tolerances import tol
+
 #: Relative ridge added to ``J`` before its Cholesky factor is taken (collinear contacts).
-RIDGE = 1e-9
+RIDGE = tol.ridge
 #: Whitening is skipped when the contacts' centroid is farther than this many times their
 #: spread from the centre of mass (torques about the centroid would cancel to round-off).
 FAR = 1e6
