@@ -2,17 +2,20 @@
 
 ``q > 0`` is the inscribed radius of a convex body, not a convex program, so it is bracketed:
 
-* below by the inscribed radius of an inner polytope whose vertices lie exactly on the
-  friction circles (``P ⊂ S``, so ``q >= inradius(P)`` when the origin is inside ``P``);
-* above by ``h_S(v)`` at the unit normal ``v`` of ``P``'s facet nearest the origin (any unit
-  direction bounds ``q = min h_S`` from above, Theorem 3.6);
+* below by the inscribed radius of an inner polytope whose vertices lie exactly in ``S``
+  (``P ⊂ S``, so ``q >= inradius(P)`` when the origin is inside ``P``): points on the friction
+  circles, on a soft finger's ellipsoid, or (Linf) sums of such points of distinct contacts;
+* above by the model's support value ``h(v)`` at the unit normal ``v`` of ``P``'s facet nearest
+  the origin (any unit direction bounds ``q = min h`` from above, Theorem 3.6);
 
-and refined by cutting planes (as in Zheng 2013): each contact's support point in direction
-``v`` (closed form, Lemma 3.5) is added to ``P``, which cuts that facet away.
+and refined by cutting planes (as in Zheng 2013): the support point of ``S`` in direction ``v``
+(closed form, Lemma 3.5 and ``model.py``; for L1 each contact's, for Linf their sum) is added to
+``P``, which cuts that facet away.  The Linf body needs no Minkowski sum: only support points.
 
 ``q < 0`` (a grasp rejected with a witness, Lemma 3.7) is the negative distance ``-dist(0, S)``,
 a convex program: its primal forces, pushed exactly into the cones, give a point ``x`` of
-``S`` and ``q >= -|x|``; its dual direction ``u`` gives ``q <= h_S(u)``.
+``S`` and ``q >= -|x|``; its dual direction ``u`` gives ``q <= h(u)``.  The signed Linf value is
+the L1 one there (``model.py``), so that side is the L1 bracket for both metrics.
 """
 
 from __future__ import annotations
@@ -20,15 +23,23 @@ from __future__ import annotations
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
-from . import socp, validate
+from . import qhull, socp, validate
 from .errors import HullError, InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
-from .hull import scaled_equations, wrench_scaling
+from .model import (
+    DEFAULT,
+    Frames,
+    Metric,
+    Model,
+    evidence_points,
+    frames_of,
+    model_of,
+    support_atoms,
+    wrench_matrix,
+)
 from .subgradient import pinch_support, reject_unstable
 from .tolerances import tol
-from .wrench import circle_wrenches, contact_frames, frame_support, grasp_matrix, support_function
 
 #: Default width of the bracket.
 TOLERANCE = tol.bracket
@@ -47,7 +58,7 @@ QUICK_REJECT = 20
 #: of the furthest points first) and a 1e-12 centrum pre-merge.  The later ones finish the
 #: refined point sets on which the first two stop with ``QH6271`` ("wide merge" at a
 #: dupridge), about 1 grasp in 1000 at mu = 1.
-INNER_OPTIONS = (None, "Qx C-0", "C-0", "Qs", "Qx Q14", "Q9", "Qx C-1e-12")
+INNER_OPTIONS = qhull.EXACT_OPTIONS
 #: Facets near the nearest one that each round cuts (all of a symmetric family at once).
 FACETS_PER_ROUND = 1
 
@@ -59,12 +70,15 @@ class Bracket:
 
     Evidence for a later check without any solver:
 
-    * ``direction``: a unit ``u`` with ``h_S(u) = upper`` (the upper bound);
-    * ``inner_contact``, ``inner_angle``: the inner polytope's vertices
-      ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` (the lower bound when ``lower > 0``);
-    * ``forces``: contact forces in the cones with ``sum <F_i, n_i> = 1`` whose wrench ``x``
-      gives ``lower = -|x|`` (the lower bound when ``lower <= 0``);
-    * ``witness``: a direction with ``h_S < 0`` when the grasp was rejected (``q < 0``).
+    * ``direction``: a unit ``u`` with ``h(u) = upper`` (the upper bound);
+    * ``inner_contact``, ``inner_angle`` (and, with soft fingers, ``inner_elevation``; for Linf
+      ``inner_group``): the inner polytope's vertices (``model.evidence_points``; hard contacts:
+      ``w_i(n_i + mu (cos a t1_i + sin a t2_i))``), the lower bound when ``lower > 0``;
+    * ``forces`` (and ``moments`` of soft fingers): contact forces in the cones with
+      ``sum <F_i, n_i> = 1`` whose wrench ``x`` gives ``lower = -|x|`` (when ``lower <= 0``);
+    * ``witness``: a direction with every ``h_i < 0`` when the grasp was rejected (``q < 0``).
+
+    ``model`` is the metric and torque scale it was computed under.
     """
 
     lower: float
@@ -79,6 +93,10 @@ class Bracket:
     witness: np.ndarray | None = None
     rounds: int = 0
     solver_status: tuple[str, ...] = field(default_factory=tuple)
+    inner_elevation: np.ndarray | None = None
+    inner_group: np.ndarray | None = None
+    moments: np.ndarray | None = None
+    model: Model = DEFAULT
 
     @property
     def width(self) -> float:
@@ -86,31 +104,67 @@ class Bracket:
 
 
 def into_cones(g: Grasp, forces: np.ndarray) -> np.ndarray:
-    """Contact forces moved exactly into the friction cones and rescaled to ``sum <F_i, n_i> = 1``.
+    """Contact forces moved exactly into the cones, ``sum <F_i, n_i> = 1`` (``into_cone_set``
+    without moments)."""
+    return into_cone_set(g, forces, None)[0]
 
-    A solver's forces satisfy the cones only to its tolerance; shrinking each tangential part to
-    ``mu <F_i, n_i>`` (and a negative normal part to zero) makes ``G F`` a point of ``S`` itself.
+
+def into_cone_set(
+    g: Grasp, forces: np.ndarray, moments: np.ndarray | None = None
+) -> tuple[np.ndarray, np.ndarray | None]:
+    """Contact forces (and soft fingers' moments) moved exactly into the cones and rescaled to
+    ``sum <F_i, n_i> = 1``.
+
+    A solver's forces satisfy the cones only to its tolerance; shrinking each tangential part
+    (with the moment, for a soft finger) onto the cone (and a negative normal part to zero)
+    makes ``G F`` a point of the L1 set itself.  Hard contacts' moments are set to zero.
     """
     F = np.asarray(forces, dtype=float).reshape(g.m, 3)
+    mu = g.contact_mu
     fn = np.maximum(np.sum(F * g.normals, axis=1), 0.0)
     ft = F - np.sum(F * g.normals, axis=1)[:, None] * g.normals
     norm_t = np.linalg.norm(ft, axis=1)
-    scale = np.where(norm_t > g.mu * fn, g.mu * fn / np.where(norm_t > 0, norm_t, 1.0), 1.0)
+    tau = None
+    if moments is None or not g.has_torsion:
+        scale = np.where(norm_t > mu * fn, mu * fn / np.where(norm_t > 0, norm_t, 1.0), 1.0)
+    else:
+        gamma = g.contact_torsion
+        tau = np.where(gamma > 0, np.asarray(moments, dtype=float).reshape(g.m), 0.0)
+        ratio = np.where(gamma > 0, tau / np.where(gamma > 0, gamma, 1.0), 0.0)
+        ellipse = np.hypot(norm_t / mu, ratio)  # the cone needs ellipse <= f_n
+        scale = np.where(ellipse > fn, fn / np.where(ellipse > 0, ellipse, 1.0), 1.0)
+        tau = scale * tau
     F = fn[:, None] * g.normals + scale[:, None] * ft
     total = np.sum(fn)
     if not total > 0:
         raise ValueError("forces with no normal component")
-    return F / total
+    return F / total, None if tau is None else tau / total
+
+
+def _wrench(g: Grasp, model: Model, forces: np.ndarray, moments: np.ndarray | None) -> np.ndarray:
+    """``G F`` (with the soft fingers' moment columns) under the model."""
+    G, soft = wrench_matrix(g.as_batch(), model)
+    x = forces.ravel()
+    if len(soft):
+        x = np.concatenate([x, np.zeros(len(soft)) if moments is None else moments[soft]])
+    return np.asarray(G[0] @ x)
 
 
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
 
-def _negative_bracket(g: Grasp, witness: np.ndarray, tol: float) -> Bracket:
-    """``q < 0``: the SOCP distance ``dist(0, S)``, checked through the closed form."""
-    res = socp.distance_to_wrench_set(g)
-    h_witness = float(support_function(g, _unit(witness)))
+def _support(g: Grasp, frames: Frames, u: np.ndarray) -> float:
+    """The model's signed support value at one direction ``u`` (``model.Frames.support``)."""
+    return float(frames.support(np.asarray(u, dtype=float)[None])[0][0])
+
+
+def _negative_bracket(
+    g: Grasp, frames: Frames, model: Model, witness: np.ndarray, tol: float
+) -> Bracket:
+    """``q < 0``: the SOCP distance ``dist(0, S_1)``, checked through the closed form."""
+    res = socp.distance_to_wrench_set(g, metric="L1", torque_scale=model.torque_scale)
+    h_witness = _support(g, frames, _unit(witness))
     if not res.optimal:
         return Bracket(
             -np.inf,
@@ -121,13 +175,14 @@ def _negative_bracket(g: Grasp, witness: np.ndarray, tol: float) -> Bracket:
             direction=_unit(witness),
             witness=witness,
             solver_status=res.attempts,
+            model=model,
         )
     assert res.forces is not None  # an optimal solve has forces
-    forces = into_cones(g, res.forces)
-    lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
+    forces, moments = into_cone_set(g, res.forces, res.extra.get("moments"))
+    lower = -float(np.linalg.norm(_wrench(g, model, forces, moments)))
     direction, upper = _unit(witness), h_witness
     if res.dual is not None:
-        h_dual = float(support_function(g, res.dual))
+        h_dual = _support(g, frames, res.dual)
         if h_dual < upper:
             direction, upper = res.dual, h_dual
     converged = upper - lower <= tol
@@ -142,15 +197,17 @@ def _negative_bracket(g: Grasp, witness: np.ndarray, tol: float) -> Bracket:
         forces=forces,
         witness=witness,
         solver_status=res.attempts,
+        moments=moments,
+        model=model,
     )
 
 
-def _flat_upper(g: Grasp, points: np.ndarray) -> tuple[float, np.ndarray]:
+def _flat_upper(g: Grasp, frames: Frames, points: np.ndarray) -> tuple[float, np.ndarray]:
     """A flat ``S`` (affine rank < 6) lies in a hyperplane; its normal ``u`` gives
-    ``q <= min h_S(+-u)``."""
+    ``q <= min h(+-u)``."""
     _, _, vt = np.linalg.svd(points, full_matrices=True)
     u = vt[-1]
-    hp, hm = float(support_function(g, u)), float(support_function(g, -u))
+    hp, hm = _support(g, frames, u), _support(g, frames, -u)
     return (hp, u) if hp <= hm else (hm, -u)
 
 
@@ -167,34 +224,9 @@ def _initial_angles(m: int, k: int) -> tuple[np.ndarray, np.ndarray]:
 
 
 def supporting_facets(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
-    """Facet distances ``lambda_k`` and unit normals of ``conv(points)``, checked to support it.
-
-    Only option sets that keep facets exact, or merge within 1e-12, are used (``INNER_OPTIONS``):
-    never the wide merges of ``Q12`` or the joggle of ``QJ``.  Every facet is then checked to be a
-    supporting hyperplane: the largest ``<p_j, v_k> - lambda_k`` over all points and facets is
-    subtracted from the distances (a facet that cuts into the points), and each distance is at
-    most ``max_j <p_j, v_k>`` (a facet reported beyond every point), so that ``min_k lambda_k``
-    stays a lower bound of the inscribed radius as long as Qhull lists every facet.  Returns
-    None for a flat point set; raises ``HullError`` if Qhull fails or a facet is off by more
-    than ``1e-9`` of the points' scale.
-    """
-    diag = wrench_scaling(points)
-    for opts in INNER_OPTIONS:
-        try:
-            eq = ConvexHull(points * diag, qhull_options=opts).equations
-        except QhullError as exc:
-            if "QH6154" in str(exc):
-                return None
-            continue
-        normals, lam = scaled_equations(eq, diag)
-        support = np.max(points @ normals.T, axis=0)  # h_P(v_k)
-        slack = float(np.max(support - lam))
-        if slack > 1e-9 * (1.0 + float(np.max(np.linalg.norm(points, axis=1)))):
-            raise HullError(
-                f"a Qhull facet misses a point by {slack:.3g}: the hull is not reliable"
-            )
-        return np.minimum(lam - max(slack, 0.0), support), normals
-    raise HullError("Qhull failed on the inner polytope under every exact option set")
+    """Facet distances and unit normals of ``conv(points)``, checked to support it
+    (``qhull.supporting``: exact option sets only; None for flat points)."""
+    return qhull.supporting(points)
 
 
 class _InnerHull:
@@ -237,27 +269,105 @@ class _InnerHull:
         return self.lam[order], self.normals[order]
 
 
-def _first_polytope(
-    g: Grasp, frames: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, _InnerHull | None, HullError | None]:
-    """The first inner polytope: ``INITIAL_ANGLES`` circle points per contact (or the Qhull
-    error)."""
+@dataclass
+class _Atoms:
+    """The inner polytope's evidence: atoms ``(contact, angle, elevation)`` and, for Linf, the
+    group (point) of each atom (``model.evidence_points``)."""
+
+    contact: np.ndarray
+    angle: np.ndarray
+    elevation: np.ndarray | None
+    group: np.ndarray | None
+
+    def prefix(self, points: int) -> _Atoms:
+        """The atoms of the first ``points`` evidence points."""
+        if self.group is None:
+            cut = points
+        else:
+            cut = int(np.searchsorted(self.group, points))  # groups are numbered in order
+        return _Atoms(
+            self.contact[:cut],
+            self.angle[:cut],
+            None if self.elevation is None else self.elevation[:cut],
+            None if self.group is None else self.group[:cut],
+        )
+
+    def extend(self, other: _Atoms) -> _Atoms:
+        group = None
+        if self.group is not None and other.group is not None:
+            group = np.concatenate([self.group, other.group + int(self.group.max()) + 1])
+        return _Atoms(
+            np.concatenate([self.contact, other.contact]),
+            np.concatenate([self.angle, other.angle]),
+            _joined(self.elevation, other.elevation),
+            group,
+        )
+
+
+def _joined(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
+    return None if a is None or b is None else np.concatenate([a, b])
+
+
+def _first_polytope(g: Grasp, frames: Frames) -> tuple[_Atoms, _InnerHull | None, HullError | None]:
+    """The first inner polytope: ``INITIAL_ANGLES`` circle points per contact and, for soft
+    fingers, the two pure moments (poles of the ball); or the Qhull error."""
     contact, angle = _initial_angles(g.m, INITIAL_ANGLES)
+    elevation, group = None, None
+    if g.has_torsion:
+        elevation = np.full(len(contact), np.pi / 2)
+        soft = np.flatnonzero(g.contact_torsion > 0)
+        contact = np.concatenate([contact, np.repeat(soft, 2)])
+        angle = np.concatenate([angle, np.zeros(2 * len(soft))])
+        elevation = np.concatenate([elevation, np.tile([0.0, np.pi], len(soft))])
+    if frames.metric == "Linf":
+        group = np.arange(len(contact))
+    atoms = _Atoms(contact, angle, elevation, group)
     try:
-        return contact, angle, _InnerHull(circle_wrenches(frames, g.mu, contact, angle)), None
+        points = evidence_points(frames, contact, angle, elevation, group)
+        return atoms, _InnerHull(points), None
     except HullError as exc:
-        return contact, angle, None, exc
+        return atoms, None, exc
 
 
-def _circle_support(
-    frames: np.ndarray, mu: float, normals: np.ndarray
-) -> tuple[np.ndarray, np.ndarray]:
-    """``h_S`` at unit ``normals`` ``(k, 6)`` (``frame_support``: Lemma 3.5 in the contact
-    frames) and each contact's support angle on its circle: ``(k,)`` and ``(k, m)``."""
-    k = len(normals)
-    h, _ = frame_support(np.broadcast_to(frames, (k,) + frames.shape), np.full(k, mu), normals)
-    y = np.einsum("mkj,fj->fmk", frames, normals)  # (k, m, 3): <Z_ik, v_f>
-    return h, np.arctan2(y[..., 2], y[..., 1])
+def _new_points(
+    g: Grasp, frames: Frames, normals: np.ndarray, radii: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, _Atoms]:
+    """The support value at each unit normal (upper bounds on ``q``) and the support points that
+    cut their facet, with their atoms: L1, each contact's support point; Linf, the sum over the
+    contacts with ``h_i > 0`` (the support point of ``S_inf``)."""
+    h, per, angle, elevation = support_atoms(frames, normals)
+    k, m = per.shape
+    contact = np.broadcast_to(np.arange(m), (k, m))
+    soft = g.has_torsion
+    if frames.metric == "L1":
+        atoms = _Atoms(contact.ravel(), angle.ravel(), elevation.ravel() if soft else None, None)
+        new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, None)
+        cuts = np.einsum("fmj,fj->fm", new.reshape(k, m, 6), normals) > radii[:, None] + 1e-12
+        cuts = cuts.ravel()
+        atoms = _Atoms(
+            atoms.contact[cuts],
+            atoms.angle[cuts],
+            None if atoms.elevation is None else atoms.elevation[cuts],
+            None,
+        )
+        return h, new[cuts], atoms
+    on = per > 0
+    group = np.broadcast_to(np.arange(k)[:, None], (k, m))[on]
+    atoms = _Atoms(contact[on], angle[on], elevation[on] if soft else None, group)
+    if len(group) == 0:
+        return h, np.zeros((0, 6)), atoms
+    new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, atoms.group)
+    present = np.unique(group)
+    cuts = np.einsum("fj,fj->f", new, normals[present]) > radii[present] + 1e-12
+    keep = np.isin(group, present[cuts])
+    renumber = np.cumsum(np.isin(np.arange(k), present[cuts])) - 1
+    atoms = _Atoms(
+        atoms.contact[keep],
+        atoms.angle[keep],
+        None if atoms.elevation is None else atoms.elevation[keep],
+        renumber[group[keep]],
+    )
+    return h, new[cuts], atoms
 
 
 def _stalled(gaps: list[float], max_rounds: int, tol: float) -> str:
@@ -290,64 +400,61 @@ def _cutting_plane(
     tol: float,
     floor: float,
     max_rounds: int,
-    frames: np.ndarray,
-    first: tuple[np.ndarray, np.ndarray, _InnerHull | None, HullError | None],
+    frames: Frames,
+    first: tuple[_Atoms, _InnerHull | None, HullError | None],
+    model: Model = DEFAULT,
 ) -> Bracket:
-    """Cutting planes on an inner polytope of circle points (``q`` near or above zero).
+    """Cutting planes on an inner polytope of exact points of ``S`` (``q`` near or above zero).
 
     ``first`` is ``_first_polytope``'s result; ``floor`` a lower bound on ``q`` known beforehand,
     used only up to 0: a positive lower bound is always the inscribed radius of the polytope
     whose points are returned as evidence (the best one seen, not necessarily the last: a
     rebuilt hull's facet slack can lower its radius by round-off), so that it re-checks.
     """
-    contact, angle, inner, error = first
+    atoms, inner, error = first
     upper, direction = np.inf, None
     lower, rounds = min(floor, 0.0), 0
-    if inner is None:
-        return Bracket(lower, upper, False, str(error), "cutting-plane", None, contact, angle)
-    if inner.flat:
-        upper, direction = _flat_upper(g, inner.points)
-        converged = upper - lower <= tol
-        reason = "" if converged else "flat wrench set"
-        return Bracket(lower, upper, converged, reason, "flat", direction, contact, angle)
-    gaps: list[float] = []
-    evidence = len(contact)  # points of the polytope that gave ``lower`` (a prefix of ``contact``)
 
-    def bracket(converged: bool, reason: str, rounds: int) -> Bracket:
+    def bracket(converged: bool, reason: str, method: str, rounds: int, kept: _Atoms) -> Bracket:
         return Bracket(
             lower,
             upper,
             converged,
             reason,
-            "cutting-plane",
+            method,
             direction,
-            contact[:evidence],
-            angle[:evidence],
+            kept.contact,
+            kept.angle,
             rounds=rounds,
+            inner_elevation=kept.elevation,
+            inner_group=kept.group,
+            model=model,
         )
 
+    if inner is None:
+        return bracket(False, str(error), "cutting-plane", 0, atoms)
+    if inner.flat:
+        upper, direction = _flat_upper(g, frames, inner.points)
+        converged = upper - lower <= tol
+        return bracket(converged, "" if converged else "flat wrench set", "flat", 0, atoms)
+    gaps: list[float] = []
+    evidence = len(inner.points)  # points of the polytope that gave ``lower`` (a prefix)
+    n_points = len(inner.points)
     for rounds in range(1, max_rounds + 1):
         gap = upper - lower if np.isfinite(upper - lower) else np.inf
         radii, normals = inner.nearest_facets(min(0.5 * gap, 1.0), FACETS_PER_ROUND)
-        h, new_angle = _circle_support(frames, g.mu, normals)  # h: upper bounds on q
+        h, new, new_atoms = _new_points(g, frames, normals, radii)  # h: upper bounds on q
         best = int(np.argmin(h))
         if h[best] < upper:
             upper, direction = float(h[best]), normals[best]
         if float(radii[0]) > lower:
-            lower, evidence = float(radii[0]), len(contact)
+            lower, evidence = float(radii[0]), n_points
         if upper - lower <= tol:
-            return bracket(True, "", rounds)
+            return bracket(True, "", "cutting-plane", rounds, atoms.prefix(evidence))
         gaps.append(upper - lower)
         stalled = _stalled(gaps, max_rounds, tol)
         if stalled:
-            return bracket(False, stalled, rounds)
-        # each contact's support point in each facet's normal; only those beyond their facet cut it
-        new_contact = np.broadcast_to(np.arange(g.m), new_angle.shape)
-        new = circle_wrenches(frames, g.mu, new_contact.ravel(), new_angle.ravel())
-        new = new.reshape(len(normals), g.m, 6)
-        cuts = (np.einsum("fmj,fj->fm", new, normals) > radii[:, None] + 1e-12).ravel()
-        new = new.reshape(-1, 6)[cuts]
-        new_contact, new_angle = new_contact.ravel()[cuts], new_angle.ravel()[cuts]
+            return bracket(False, stalled, "cutting-plane", rounds, atoms.prefix(evidence))
         # keep the points that are new: not within 1e-12 of a point already there or of an
         # earlier new one (each is compared only with the earlier ones)
         known = np.concatenate([inner.points, new])
@@ -360,15 +467,42 @@ def _cutting_plane(
             inner.add(new[fresh])
         except HullError as exc:
             # the evidence stays the polytope whose checked facets gave ``lower``
-            return bracket(False, str(exc), rounds)
-        contact = np.concatenate([contact, new_contact[fresh]])
-        angle = np.concatenate([angle, new_angle[fresh]])
+            return bracket(False, str(exc), "cutting-plane", rounds, atoms.prefix(evidence))
+        atoms = atoms.extend(_select(new_atoms, fresh))
+        n_points = len(inner.points)
     return bracket(
-        False, f"{rounds} cutting-plane rounds left a gap of {upper - lower:.3g}", rounds
+        False,
+        f"{rounds} cutting-plane rounds left a gap of {upper - lower:.3g}",
+        "cutting-plane",
+        rounds,
+        atoms.prefix(evidence),
     )
 
 
-def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS) -> Bracket:
+def _select(atoms: _Atoms, fresh: np.ndarray) -> _Atoms:
+    """The atoms of the evidence points kept (``fresh``, one flag per point)."""
+    if atoms.group is None:
+        keep = fresh
+        group = None
+    else:
+        keep = fresh[atoms.group]
+        group = (np.cumsum(fresh) - 1)[atoms.group[keep]]
+    return _Atoms(
+        atoms.contact[keep],
+        atoms.angle[keep],
+        None if atoms.elevation is None else atoms.elevation[keep],
+        group,
+    )
+
+
+def exact_bracket(
+    g: Grasp,
+    tol: float = TOLERANCE,
+    max_rounds: int = MAX_ROUNDS,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> Bracket:
     """``lower <= q <= upper``, ``upper - lower <= tol`` unless ``converged`` is False (``reason``).
 
     A grasp that the min-norm rejection proves unstable is bracketed by the SOCP distance;
@@ -378,6 +512,7 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
     While the inner polytope does not hold the origin,
     the min-norm method's point of ``S`` near the origin bounds ``q`` from below; in the end
     such a lower bound is taken from the SOCP distance's forces, which a check can re-verify.
+    ``metric`` and ``torque_scale`` choose the model (``model.py``); ``q`` is its signed value.
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
@@ -386,32 +521,42 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
         raise InvalidArgumentError("tol", f"must be one number, got shape {tol_arr.shape}")
     tol = float(tol_arr)
     max_rounds = validate.integer("max_rounds", max_rounds)
+    model = model_of(metric, torque_scale)
+    return _bracket(g, tol, max_rounds, model)
+
+
+def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
+    frames = frames_of(g.as_batch(), model)
     # Most unstable grasps are rejected within a few Gilbert steps; a grasp that is not may be
     # stable, and then the first inner polytope (P ⊂ S) usually holds the origin: q > 0, no pinch,
     # no search.
-    rejection = reject_unstable(g, max_iter=QUICK_REJECT)
+    rejection = reject_unstable(
+        g, max_iter=QUICK_REJECT, metric=model.metric, torque_scale=model.torque_scale
+    )
     if rejection.unstable[0]:
-        return _negative_bracket(g, rejection.witness[0], tol)
-    frames = contact_frames(g.offsets[None], g.normals[None])[0]  # (m, 3, 6)
+        return _negative_bracket(g, frames, model, rejection.witness[0], tol)
     first = _first_polytope(g, frames)
+    inner = first[1]
     if (
-        first[2] is not None
-        and not first[2].flat
-        and first[2].lam is not None
-        and float(np.min(first[2].lam)) > 0
+        inner is not None
+        and not inner.flat
+        and inner.lam is not None
+        and float(np.min(inner.lam)) > 0
     ):
-        return _cutting_plane(g, tol, -np.inf, max_rounds, frames, first)
-    rejection = reject_unstable(g, max_iter=1000)
+        return _cutting_plane(g, tol, -np.inf, max_rounds, frames, first, model)
+    rejection = reject_unstable(
+        g, max_iter=1000, metric=model.metric, torque_scale=model.torque_scale
+    )
     if rejection.unstable[0]:
-        return _negative_bracket(g, rejection.witness[0], tol)
-    pinch = pinch_support(g.as_batch())
+        return _negative_bracket(g, frames, model, rejection.witness[0], tol)
+    pinch = pinch_support(g.as_batch(), metric=model.metric, torque_scale=model.torque_scale)
     if pinch.pinched[0] and pinch.h[0] <= 0.5 * tol:
         # q = 0 in closed form: the pinch forces balance (q >= -|G F| ~ 0) and u supports S at 0
         forces = pinch.forces[0]
-        lower = 0.0 - float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))  # no -0.0
-        # h_S(u) >= <u, G F> >= lower in exact arithmetic; at tiny scales round-off can put the
-        # computed h_S(u) (e.g. -3e-203) below the computed lower end: the bracket stays ordered
-        upper = max(float(support_function(g, pinch.direction[0])), lower)
+        lower = 0.0 - float(np.linalg.norm(_wrench(g, model, forces, None)))  # no -0.0
+        # h(u) >= <u, G F> >= lower in exact arithmetic; at tiny scales round-off can put the
+        # computed h(u) (e.g. -3e-203) below the computed lower end: the bracket stays ordered
+        upper = max(_support(g, frames, pinch.direction[0]), lower)
         converged = upper - lower <= tol
         return Bracket(
             lower,
@@ -421,13 +566,14 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
             "pinch",
             direction=pinch.direction[0],
             forces=forces,
+            model=model,
         )
     floor = float(rejection.q_lower[0]) if np.isfinite(rejection.q_lower[0]) else -np.inf
-    result = _cutting_plane(g, tol, floor, max_rounds, frames, first)
+    result = _cutting_plane(g, tol, floor, max_rounds, frames, first, model)
     if result.lower > 0:
         return result
     # The lower bound is not the inner polytope's: replace it by a re-checkable one.
-    res = socp.distance_to_wrench_set(g)
+    res = socp.distance_to_wrench_set(g, metric="L1", torque_scale=model.torque_scale)
     if not res.optimal:
         return Bracket(
             -np.inf,
@@ -440,10 +586,13 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
             result.inner_angle,
             rounds=result.rounds,
             solver_status=res.attempts,
+            inner_elevation=result.inner_elevation,
+            inner_group=result.inner_group,
+            model=model,
         )
     assert res.forces is not None  # an optimal solve has forces
-    forces = into_cones(g, res.forces)
-    lower = -float(np.linalg.norm(grasp_matrix(g) @ forces.ravel()))
+    forces, moments = into_cone_set(g, res.forces, res.extra.get("moments"))
+    lower = -float(np.linalg.norm(_wrench(g, model, forces, moments)))
     converged = result.upper - lower <= tol
     reason = (
         ""
@@ -462,4 +611,8 @@ def exact_bracket(g: Grasp, tol: float = TOLERANCE, max_rounds: int = MAX_ROUNDS
         forces,
         rounds=result.rounds,
         solver_status=res.attempts,
+        inner_elevation=result.inner_elevation,
+        inner_group=result.inner_group,
+        moments=moments,
+        model=model,
     )

@@ -18,6 +18,10 @@ a certificate that ``verify_certificate`` rejects.
 
 The certified radius is ``|q|`` bound over the Lipschitz constant (Theorem 3.6): every grasp
 ``g'`` with ``d(g, g') < radius`` keeps the sign of ``q(g)``.
+
+Every contact model is certified the same way (``model.py``): the certificate records the
+``metric`` and ``torque_scale`` (``Certificate.model``; the grasp records ``mu`` per contact and
+``torsion``), and the checks recompute everything under them.
 """
 
 from __future__ import annotations
@@ -31,15 +35,28 @@ from typing import Any, Literal
 import numpy as np
 
 from . import socp, validate
-from .bounds import contact_radius, error_bound, lipschitz_constant
+from .bounds import contact_radius
 from .bracket import TOLERANCE, Bracket, exact_bracket, supporting_facets
 from .errors import CertificateError, HullError, InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
-from .hull import polytope_wrenches, quality_lower
+from .hull import hull_quality, polytope_wrenches
 from .jsonable import jsonable
+from .model import (
+    DEFAULT,
+    Metric,
+    Model,
+    error_bounds,
+    evidence_points,
+    frames_of,
+    lipschitz_constants,
+    minkowski_points,
+    model_of,
+    polytope_size,
+    unit_points,
+    wrench_matrix,
+)
 from .subgradient import witness_threshold
 from .tolerances import tol
-from .wrench import circle_wrenches, contact_frames, grasp_matrix, support_function
 
 VERDICTS = ("stable", "unstable", "marginal", "undecided")
 #: A certificate's verdict (``VERDICTS``).
@@ -51,6 +68,11 @@ EDGES = (4, 8, 20)
 CHECK_ATOL = tol.check
 #: Stored ``Q_l^-`` values must match Qhull's recomputation to this.
 HULL_ATOL = tol.hull_check
+#: With soft fingers or Linf, ``Q_l^-`` is stated for an edge count only when Qhull gets at most
+#: this many points per grasp (a soft finger at l = 20 samples 182 points: 3 of them take Qhull
+#: 15 s; the Linf Minkowski sums grow like ``(N + 1)^m``: 729 points, 0.4 s at l = 8); otherwise
+#: it is NaN, no claim.
+CLASSICAL_POINTS = {"L1": 300, "Linf": 1000}
 
 
 @dataclass
@@ -67,7 +89,10 @@ class Certificate:
     whose facets hold ``B(0, q_lower)``), ``lower_edges`` (an edge count ``l``: the inscribed
     ``l``-edge pyramids' polytope ``S_l^- ⊂ S`` holds it, Lemma 3.1) or ``lower_forces`` (forces
     in the cones with ``sum <F_i, n_i> = 1`` and ``q_lower = -|G F|``); and ``internal_forces``
-    (``G F ~ 0`` strictly inside the cones: force closure, for ``stable``).
+    (``G F ~ 0`` strictly inside the cones: force closure, for ``stable``).  With soft fingers
+    the points also have ``inner_elevation`` and the forces ``lower_moments`` /
+    ``internal_moments``; for Linf the points are sums of atoms grouped by ``inner_group``.
+    ``model`` is the metric and torque scale everything was computed under.
     """
 
     verdict: Verdict
@@ -88,6 +113,17 @@ class Certificate:
     evidence: dict[str, Any]
     grasp: dict[str, Any]
     versions: dict[str, str] = field(default_factory=dict)
+    model: dict[str, Any] = field(default_factory=DEFAULT.to_dict)
+
+    @property
+    def contact_model(self) -> Model:
+        """The ``Model`` the certificate was issued under (``InvalidArgumentError`` if bad)."""
+        data = self.model
+        if not isinstance(data, dict) or set(data) != {"metric", "torque_scale"}:
+            raise InvalidArgumentError("model", "must map metric and torque_scale")
+        if isinstance(data["torque_scale"], bool):
+            raise InvalidArgumentError("torque_scale", "must be a number")
+        return Model(data["metric"], data["torque_scale"])
 
     def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(jsonable(asdict(self)), indent=indent)
@@ -105,7 +141,7 @@ class Certificate:
         if not isinstance(data, dict):
             raise InvalidArgumentError("certificate", "must be a JSON object")
         names = set(cls.__dataclass_fields__)
-        missing = names - set(data) - {"versions", "width", "converged"}
+        missing = names - set(data) - {"versions", "width", "converged", "model"}
         if missing:
             raise InvalidArgumentError("certificate", f"missing keys: {', '.join(sorted(missing))}")
         data = {k: v for k, v in data.items() if k in names}
@@ -135,6 +171,7 @@ class Certificate:
             ("evidence", dict),
             ("grasp", dict),
             ("versions", dict),
+            ("model", dict),
         ):
             if key in data and not isinstance(data[key], kind):
                 raise InvalidArgumentError(
@@ -144,7 +181,9 @@ class Certificate:
             raise InvalidArgumentError(
                 "verdict", f"must be one of {VERDICTS}, got {data['verdict']!r}"
             )
-        return cls(**data)
+        cert = cls(**data)
+        cert.contact_model  # noqa: B018 -- validates the model (metric, torque_scale)
+        return cert
 
 
 def _json_number(field: str, value: Any, none: float | None = None) -> float:
@@ -223,11 +262,13 @@ def unit_direction(u: np.ndarray) -> np.ndarray | None:
     return v / np.linalg.norm(v)
 
 
-def upper_from_direction(g: Grasp, u: np.ndarray) -> float:
-    """``h_S(u / |u|)``: an upper bound on ``q = min_{|u|=1} h_S(u)`` (Theorem 3.6, Lemma 3.5);
-    ``inf`` (no bound) for a zero direction."""
+def upper_from_direction(g: Grasp, u: np.ndarray, model: Model = DEFAULT) -> float:
+    """``h(u / |u|)``: an upper bound on ``q = min_{|u|=1} h(u)`` (Theorem 3.6, Lemma 3.5), ``h``
+    the model's signed support value; ``inf`` (no bound) for a zero direction."""
     v = unit_direction(u)
-    return np.inf if v is None else float(support_function(g, v))
+    if v is None:
+        return np.inf
+    return float(frames_of(g.as_batch(), model).support(v[None])[0][0])
 
 
 def lower_from_points(points: np.ndarray) -> float:
@@ -244,81 +285,159 @@ def lower_from_points(points: np.ndarray) -> float:
     return float(np.min(facets[0]))
 
 
-def inner_points(g: Grasp, contact: np.ndarray, angle: np.ndarray) -> np.ndarray:
-    """The friction-circle points ``w_i(n_i + mu (cos a t1_i + sin a t2_i))`` (exactly in ``S``)."""
-    return circle_wrenches(
-        contact_frames(g.offsets[None], g.normals[None])[0], g.mu, contact, angle
-    )
+def inner_points(
+    g: Grasp,
+    contact: np.ndarray,
+    angle: np.ndarray,
+    elevation: np.ndarray | None = None,
+    group: np.ndarray | None = None,
+    model: Model = DEFAULT,
+) -> np.ndarray:
+    """Exact points of ``S`` (``model.evidence_points``): hard contacts' circle points
+    ``w_i(n_i + mu (cos a t1_i + sin a t2_i))``, soft fingers' ellipsoid points, Linf sums."""
+    frames = frames_of(g.as_batch(), model)
+    return evidence_points(frames, contact, angle, elevation, group)
 
 
-def lower_from_forces(g: Grasp, F: np.ndarray) -> float:
-    """``-(|G F| + sum_i e_i (1 + |c_i - z|)) / s`` for forces with normal parts ``f_i >= 0``,
-    ``s = sum_i f_i > 0``, and tangential excess ``e_i = max(0, |F_t,i| - mu f_i)`` over the cones:
-    shrinking each tangential part into its cone moves ``F_i`` by ``e_i`` and ``G F`` by at most
-    ``e_i (1 + |c_i - z|)``, giving forces ``F'`` in the cones, and ``G F' / s`` is a point of
-    ``S``, so ``q >= -|G F'| / s`` (docs/theory.md, section 2).  ``-inf`` when no ``f_i > 0``."""
+def lower_from_forces(
+    g: Grasp, F: np.ndarray, model: Model = DEFAULT, moments: np.ndarray | None = None
+) -> float:
+    """``-(|G F| + sum_i e_i) / s`` for forces with normal parts ``f_i >= 0``,
+    ``s = sum_i f_i > 0``, and ``e_i`` what moving ``F_i`` (and a soft finger's moment ``tau_i``)
+    into its cone moves the wrench: ``G F' / s`` is then a point of the L1 set, so
+    ``q >= -|G F'| / s`` (docs/theory.md, section 2; the signed Linf value is the L1 one when
+    ``<= 0``).  Hard contacts:
+    ``e_i = max(0, |F_t,i| - mu_i f_i)(1 + lambda r_i)``; soft: with ``E_i = |(F_t,i / mu_i,
+    tau_i / gamma_i)| > f_i`` the pair is scaled by ``f_i / E_i``, so
+    ``e_i = (1 - f_i / E_i)(|F_t,i| (1 + lambda r_i) + lambda |tau_i|)``.  A moment at a hard
+    contact is charged in full (``lambda |tau_i|``).  ``-inf`` when no ``f_i > 0``."""
     fn = np.sum(F * g.normals, axis=1)
     total = float(np.sum(fn))
     if not (np.all(fn >= 0) and total > 0):
         return -np.inf
+    lam = model.torque_scale
     ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
-    excess = np.maximum(ft - g.mu * fn, 0.0)
-    moved = float(np.sum(excess * (1.0 + np.linalg.norm(g.offsets, axis=1))))
-    return 0.0 - (float(np.linalg.norm(grasp_matrix(g) @ F.ravel())) + moved) / total  # no -0.0
+    mu = g.contact_mu
+    arm = np.linalg.norm(g.offsets, axis=1)
+    lever = 1.0 + (arm if lam == 1.0 else lam * arm)
+    tau = np.zeros(g.m) if moments is None else np.asarray(moments, dtype=float).reshape(g.m)
+    gamma = g.contact_torsion
+    soft = gamma > 0
+    excess = np.maximum(ft - mu * fn, 0.0) * lever
+    if np.any(soft) or np.any(tau != 0):
+        ratio = np.where(soft, tau / np.where(soft, gamma, 1.0), 0.0)
+        ellipse = np.hypot(ft / mu, ratio)
+        shrink = np.where(ellipse > fn, 1.0 - fn / np.where(ellipse > 0, ellipse, 1.0), 0.0)
+        soft_excess = shrink * (ft * lever + lam * np.abs(tau))
+        excess = np.where(soft, soft_excess, excess + lam * np.abs(tau))
+    moved = float(np.sum(excess))
+    G, cols = wrench_matrix(g.as_batch(), model)
+    x = np.concatenate([F.ravel(), tau[cols]]) if len(cols) else F.ravel()
+    return 0.0 - (float(np.linalg.norm(G[0] @ x)) + moved) / total  # no -0.0
 
 
-def _lower_evidence(g: Grasp, evidence: dict[str, Any]) -> tuple[str, float] | None:
+def _optional(evidence: dict[str, Any], key: str, shape: tuple[int, ...]) -> np.ndarray | None:
+    """An optional evidence array: absent or null is None, anything else must have ``shape``."""
+    return _array(evidence.get(key), shape)
+
+
+def _lower_evidence(
+    g: Grasp, evidence: dict[str, Any], model: Model = DEFAULT
+) -> tuple[str, float] | None:
     """The lower-bound evidence of a certificate, by name, and the bound it proves (or None)."""
     if evidence.get("lower_edges") is not None:
         edges = evidence["lower_edges"]
         if isinstance(edges, bool) or not isinstance(edges, int) or edges not in EDGES:
             raise ValueError(f"lower_edges must be one of {EDGES}, got {edges!r}")
         name = f"lower bound: the inscribed {edges}-edge pyramids hold B(0, q_lower)"
-        return name, lower_from_points(polytope_wrenches(g, edges)[0])
+        return name, lower_from_points(classical_points(g, edges, model))
     if evidence.get("inner_contact") is not None:
         contact = np.asarray(evidence["inner_contact"], dtype=int)
         angle = _array(evidence.get("inner_angle"), contact.shape)
-        name = "lower bound: circle points hold B(0, q_lower)"
+        name = "lower bound: exact points of S hold B(0, q_lower)"
         if contact.ndim != 1 or contact.size < 7 or np.any((contact < 0) | (contact >= g.m)):
             return name, -np.inf
         if angle is None:  # "inner_angle": null is unreadable evidence
             raise TypeError("inner_angle is null")
-        return name, lower_from_points(inner_points(g, contact, angle))
+        elevation = _optional(evidence, "inner_elevation", contact.shape)
+        group = evidence.get("inner_group")
+        groups = None if group is None else np.asarray(group, dtype=int)
+        if (elevation is None) == g.has_torsion or (groups is None) == (model.metric == "Linf"):
+            raise ValueError("inner_elevation goes with soft fingers, inner_group with Linf")
+        points = inner_points(g, contact, angle, elevation, groups, model)
+        if len(points) < 7:
+            return name, -np.inf
+        return name, lower_from_points(points)
     F = _array(evidence.get("lower_forces"), (g.m, 3))
     if F is not None:
-        return "lower bound: forces in the cones, q >= -|G F|", lower_from_forces(g, F)
+        moments = _optional(evidence, "lower_moments", (g.m,))
+        name = "lower bound: forces in the cones, q >= -|G F|"
+        return name, lower_from_forces(g, F, model, moments)
     return None
 
 
-def _check_witness(g: Grasp, cert: Certificate) -> bool:
-    """``h_S(u) < -threshold |u|`` (Lemma 3.7), evaluated at the unit ``u / |u|`` (both sides are
-    positively homogeneous; a tiny ``u`` would otherwise underflow to a frictionless ``h_S``)."""
+def classical_points(g: Grasp, edges: int, model: Model = DEFAULT) -> np.ndarray:
+    """The inscribed discretisation's points: the ``m l`` edge wrenches (L1) or their Linf
+    Minkowski sums (``model.minkowski_points``)."""
+    points = polytope_wrenches(g, edges, metric=model.metric, torque_scale=model.torque_scale)[0]
+    if model.metric == "L1":
+        return points
+    return minkowski_points(points.reshape(g.m, -1, 6))
+
+
+def _check_witness(g: Grasp, cert: Certificate, model: Model = DEFAULT) -> bool:
+    """``max_i h_i(u) < -threshold |u|`` (Lemma 3.7), evaluated at the unit ``u / |u|`` (both sides
+    are positively homogeneous; a tiny ``u`` would otherwise underflow to a frictionless ``h``).
+    Every ``h_i < 0`` proves ``q_1 < 0``, hence ``Q = 0`` under either metric."""
     u = _array(cert.evidence.get("witness"), (6,))
     v = None if u is None else unit_direction(u)
     if v is None:
         return False
-    return bool(support_function(g, v) < -witness_threshold(g.as_batch())[0])
+    batch = g.as_batch()
+    h = frames_of(batch, model).contact_support(v[None]).max()
+    threshold = witness_threshold(batch, metric="L1", torque_scale=model.torque_scale)[0]
+    return bool(h < -threshold)
 
 
-def _check_internal_forces(g: Grasp, cert: Certificate) -> bool:
-    """Force closure: ``rank G = 6`` and cone margins larger than ``|G F| / sigma_min`` can undo.
+def _check_internal_forces(g: Grasp, cert: Certificate, model: Model = DEFAULT) -> bool:
+    """Force closure: the model's grasp matrix has rank 6 and cone margins larger than
+    ``|G x| / sigma_min`` can undo.
 
-    ``F* = F - G^+ (G F)`` has ``G F* = 0`` and ``|F* - F| <= |G F| / sigma_min(G)``; if every
-    ``F_i`` is farther than that from its cone's boundary, ``F*`` is strictly inside the cones.
+    ``x* = x - G^+ (G x)`` has ``G x* = 0`` and ``|x* - x| <= |G x| / sigma_min(G)``; if every
+    contact's ``x_i`` (force, and a soft finger's moment) is farther than that from its cone's
+    boundary, ``x*`` is strictly inside the cones.  Hard: the distance to the circular cone,
+    ``(mu f_n - |F_t|) / sqrt(1 + mu^2)``.  Soft: in the coordinates ``(f_n, F_t / mu, tau /
+    gamma)`` the cone is the standard one, whose boundary is ``(f_n - E) / sqrt(2)`` away
+    (``E = |(F_t / mu, tau / gamma)|``), and those coordinates stretch distances by at most
+    ``max(1, 1 / mu, 1 / gamma)``.
     """
     F = _array(cert.evidence.get("internal_forces"), (g.m, 3))
+    tau = _optional(cert.evidence, "internal_moments", (g.m,))
     big = 0.0 if F is None else float(np.max(np.abs(F)))
+    if tau is not None:
+        big = max(big, float(np.max(np.abs(tau))))
     if F is None or not big > 0:
         return False
     F = F / big  # the test is positively homogeneous; tiny forces would underflow when squared
-    G = grasp_matrix(g)
+    tau = np.zeros(g.m) if tau is None else tau / big
+    G, cols = wrench_matrix(g.as_batch(), model)
+    G = G[0]
     sigma = np.linalg.svd(G, compute_uv=False)
     if sigma.size < 6 or sigma[5] <= 1e-12 * sigma[0]:
         return False
+    mu, gamma = g.contact_mu, g.contact_torsion
+    soft = gamma > 0
+    if np.any(tau[~soft] != 0):
+        return False
     fn = np.sum(F * g.normals, axis=1)
     ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
-    margin = (g.mu * fn - ft) / np.sqrt(1.0 + g.mu**2)  # distance to the cone's boundary
-    return bool(np.min(margin) > np.linalg.norm(G @ F.ravel()) / sigma[5])
+    margin = (mu * fn - ft) / np.sqrt(1.0 + mu**2)  # distance to the cone's boundary
+    if np.any(soft):
+        ellipse = np.hypot(ft / mu, np.where(soft, tau / np.where(soft, gamma, 1.0), 0.0))
+        stretch = np.maximum(1.0, np.maximum(1.0 / mu, 1.0 / np.where(soft, gamma, 1.0)))
+        margin = np.where(soft, (fn - ellipse) / (np.sqrt(2.0) * stretch), margin)
+    x = np.concatenate([F.ravel(), tau[cols]]) if len(cols) else F.ravel()
+    return bool(np.min(margin) > np.linalg.norm(G @ x) / sigma[5])
 
 
 def _same_grasp(g: Grasp, cert: Certificate) -> bool:
@@ -331,28 +450,55 @@ def _same_grasp(g: Grasp, cert: Certificate) -> bool:
         stored.m == g.m
         and np.array_equal(stored.contacts, g.contacts)
         and np.allclose(stored.normals, g.normals, rtol=0.0, atol=1e-14)
-        and stored.mu == g.mu
+        and np.array_equal(stored.contact_mu, g.contact_mu)
+        and np.array_equal(stored.contact_torsion, g.contact_torsion)
         and np.array_equal(stored.center_of_mass, g.center_of_mass)
     )
 
 
-def _classical_values(g: Grasp, cert: Certificate) -> bool:
+def classical_edges(g: Grasp, model: Model = DEFAULT) -> tuple[int, ...]:
+    """The edge counts of ``EDGES`` whose ``Q_l^-`` a certificate states: all of them for hard
+    contacts under L1 (``m l`` points), else those whose Qhull input has at most
+    ``CLASSICAL_POINTS`` points (``model.polytope_size``)."""
+    if model.metric == "L1" and not g.has_torsion:
+        return EDGES
+    per_contact = {l: len(unit_points(l, g.has_torsion)) for l in EDGES}
+    return tuple(
+        l
+        for l in EDGES
+        if polytope_size(g.m, per_contact[l], model.metric) <= CLASSICAL_POINTS[model.metric]
+    )
+
+
+def _classical_values(g: Grasp, cert: Certificate, model: Model = DEFAULT) -> bool:
     """``Q_l^-`` (unless NaN: no claim) and ``Err(r, l)`` recomputed."""
     if set(cert.quality_lower) != set(EDGES) or set(cert.error_bound) != set(EDGES):
         return False
-    r = contact_radius(g)
-    if any(abs(cert.error_bound[l] - float(error_bound(r, l, g.mu))) > CHECK_ATOL for l in EDGES):
+    batch = g.as_batch()
+    if any(
+        abs(cert.error_bound[l] - float(error_bounds(batch, model, l)[0])) > CHECK_ATOL
+        for l in EDGES
+    ):
         return False
     # a witness (q < 0: the origin is outside S ⊇ S_l^-) proves Q_l^- = 0 without Qhull
-    proven_zero = cert.evidence.get("witness") is not None and _check_witness(g, cert)
+    proven_zero = cert.evidence.get("witness") is not None and _check_witness(g, cert, model)
+    stated = classical_edges(g, model)
     for l in EDGES:
         claimed = cert.quality_lower[l]
         if np.isnan(claimed):
             continue
-        value = 0.0 if proven_zero else float(quality_lower(g, l))
+        if l not in stated and not proven_zero:
+            return False
+        value = 0.0 if proven_zero else _quality_lower(g, l, model)
         if not abs(claimed - value) <= HULL_ATOL:
             return False
     return True
+
+
+def _quality_lower(g: Grasp, edges: int, model: Model) -> float:
+    return float(
+        hull_quality(g, edges, metric=model.metric, torque_scale=model.torque_scale).value[0]
+    )
 
 
 def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
@@ -366,17 +512,22 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
     if not checks["same grasp"]:
         return checks
     try:
+        model = cert.contact_model
+    except InvalidArgumentError:
+        checks["model readable"] = False
+        return checks
+    try:
         # the bounds the evidence proves, recomputed; the verdict is judged on these, so that
         # the round-off slack allowed on the stored numbers can never flip a sign
         upper, lower = np.inf, -np.inf
         if np.isfinite(cert.q_upper):
             u = _array(cert.evidence.get("upper_direction"), (6,))
-            upper = np.inf if u is None else upper_from_direction(g, u)
+            upper = np.inf if u is None else upper_from_direction(g, u, model)
             checks["upper bound: h_S(direction) <= q_upper"] = bool(
                 upper <= cert.q_upper + _slack(cert.q_upper)
             )
         if np.isfinite(cert.q_lower):
-            found = _lower_evidence(g, cert.evidence)
+            found = _lower_evidence(g, cert.evidence, model)
             name, lower = found if found else ("lower bound: evidence given", -np.inf)
             checks[name] = bool(lower >= cert.q_lower - _slack(cert.q_lower))
         checks["verdict follows from the bracket"] = bool(
@@ -394,18 +545,18 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
         checks["contact radius recomputed"] = bool(
             abs(cert.contact_radius - contact_radius(g)) <= CHECK_ATOL
         )
-        L = float(lipschitz_constant(contact_radius(g), g.mu))
+        L = float(lipschitz_constants(g.as_batch(), model)[0])
         radius = _radius(cert.verdict, cert.q_lower, cert.q_upper, L)
         checks["Lipschitz radius (Theorem 3.6)"] = bool(
             abs(cert.lipschitz_constant - L) <= CHECK_ATOL * L
             and abs(cert.certified_radius - radius) <= _slack(radius)
         )
-        checks["Q_l^- and Err(r, l) recomputed"] = _classical_values(g, cert)
+        checks["Q_l^- and Err(r, l) recomputed"] = _classical_values(g, cert, model)
         if cert.verdict == "unstable":
-            checks["witness: h_S(u) < 0 (Lemma 3.7)"] = _check_witness(g, cert)
+            checks["witness: h_S(u) < 0 (Lemma 3.7)"] = _check_witness(g, cert, model)
         if cert.verdict == "stable":
             checks["force closure: internal forces inside the cones"] = _check_internal_forces(
-                g, cert
+                g, cert, model
             )
     except (
         ValueError,
@@ -441,7 +592,9 @@ def verify_certificate(g: Grasp, cert: Certificate, tol: float | None = None) ->
 # --- issuing ---------------------------------------------------------------------------------
 
 
-def _bounds(g: Grasp, bracket: Bracket, values: dict[int, float]) -> tuple[float, float, dict]:
+def _bounds(
+    g: Grasp, bracket: Bracket, values: dict[int, float], model: Model
+) -> tuple[float, float, dict]:
     """``q_lower``, ``q_upper`` and their evidence: the numbers the checks recompute from it.
 
     The bracket's own numbers are recomputed from its evidence (a bound is only as good as the
@@ -452,35 +605,37 @@ def _bounds(g: Grasp, bracket: Bracket, values: dict[int, float]) -> tuple[float
     evidence: dict[str, Any] = {
         "upper_direction": bracket.direction,
         "witness": bracket.witness,
-        "inner_contact": None,
-        "inner_angle": None,
-        "lower_edges": None,
-        "lower_forces": None,
+        **dict.fromkeys(LOWER_KEYS),
         "internal_forces": None,
     }
+    if g.has_torsion:
+        evidence["internal_moments"] = None
     upper = np.inf
     if bracket.direction is not None and np.isfinite(bracket.upper):
-        upper = upper_from_direction(g, np.asarray(bracket.direction))
+        upper = upper_from_direction(g, np.asarray(bracket.direction), model)
     lower = -np.inf
     if bracket.lower > 0 and bracket.inner_contact is not None:
         evidence["inner_contact"], evidence["inner_angle"] = (
             bracket.inner_contact,
             bracket.inner_angle,
         )
+        evidence["inner_elevation"] = bracket.inner_elevation
+        evidence["inner_group"] = bracket.inner_group
     elif bracket.forces is not None and np.isfinite(bracket.lower):
         evidence["lower_forces"] = bracket.forces
-    found = _lower_evidence(g, jsonable(evidence))
+        evidence["lower_moments"] = bracket.moments
+    found = _lower_evidence(g, _plain(evidence), model)
     if found is not None:
         lower = found[1]
     best = max((l for l in EDGES if np.isfinite(values[l])), key=values.__getitem__, default=None)
     if not bracket.converged and best is not None and values[best] > max(lower, 0.0):
-        value = lower_from_points(polytope_wrenches(g, best)[0])
+        value = lower_from_points(classical_points(g, best, model))
         if value > lower:
             lower = value
-            evidence.update(inner_contact=None, inner_angle=None, lower_forces=None)
+            evidence.update(dict.fromkeys(LOWER_KEYS))
             evidence["lower_edges"] = best
     if not np.isfinite(lower):
-        evidence.update(inner_contact=None, inner_angle=None, lower_forces=None, lower_edges=None)
+        evidence.update(dict.fromkeys(LOWER_KEYS))
     if not np.isfinite(upper):
         evidence["upper_direction"] = None
     # every upper bound h_S(u) is at least any lower bound (a ball or a point of S); equal
@@ -488,13 +643,36 @@ def _bounds(g: Grasp, bracket: Bracket, values: dict[int, float]) -> tuple[float
     return lower, max(upper, lower), evidence
 
 
+#: The evidence keys of a lower bound (one kind at a time).
+LOWER_KEYS = (
+    "inner_contact",
+    "inner_angle",
+    "inner_elevation",
+    "inner_group",
+    "lower_edges",
+    "lower_forces",
+    "lower_moments",
+)
+
+
+def _plain(evidence: dict[str, Any]) -> dict[str, Any]:
+    """The evidence as stored (``jsonable``), without the keys a default model does not use, so
+    that certificates of the paper's model read as before."""
+    out = jsonable(evidence)
+    for key in ("inner_elevation", "inner_group", "lower_moments", "internal_moments"):
+        if key in out and out[key] is None:
+            del out[key]
+    return dict(out)
+
+
 def _weakened(cert: Certificate, failed: list[str]) -> None:
     """Drop every claim whose check failed, so that what remains re-checks (``undecided``)."""
     cert.verdict = "undecided"
     if any(name.startswith("lower bound") for name in failed):
         cert.q_lower = -np.inf
-        for key in ("inner_contact", "inner_angle", "lower_edges", "lower_forces"):
-            cert.evidence[key] = None
+        for key in LOWER_KEYS:
+            if key in cert.evidence:
+                cert.evidence[key] = None
     if any(name.startswith("upper bound") for name in failed):
         cert.q_upper, cert.evidence["upper_direction"] = np.inf, None
     if any(name.startswith("Q_l^-") for name in failed):
@@ -508,11 +686,19 @@ def _weakened(cert: Certificate, failed: list[str]) -> None:
     )
 
 
+def _witness_value(g: Grasp, u: Any, model: Model) -> float:
+    """``max_i h_i(u / |u|)``: below ``-threshold`` a direction is a rejection witness."""
+    v = unit_direction(np.asarray(u, dtype=float))
+    if v is None:
+        return np.inf
+    return float(frames_of(g.as_batch(), model).contact_support(v[None]).max())
+
+
 def _reasons(
     g: Grasp, verdict: str, lower: float, upper: float, bracket: Bracket, tol: float
 ) -> list[str]:
     reasons: list[str] = []
-    if g.m <= 2:
+    if g.m == 1 or (g.m == 2 and not g.has_torsion):
         axis = "any axis through the contact" if g.m == 1 else "the line through the contacts"
         reasons.append(
             f"{g.m} contact{'s' if g.m > 1 else ''}: no torque about {axis} can be resisted, "
@@ -543,33 +729,48 @@ def _reasons(
     return reasons
 
 
-def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
+def certify(
+    g: Grasp,
+    tol: float = TOLERANCE,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> Certificate:
     """Bracket ``q`` to ``tol``, gather the evidence, re-check it, and issue a verdict.
 
     The verdict says what is proven, whether or not the bracket closed to ``tol`` (module doc,
     ``verdict_for``).  The certificate returned always re-checks (``verify_certificate``): a
-    claim whose evidence does not is dropped and the verdict is then ``undecided``.
+    claim whose evidence does not is dropped and the verdict is then ``undecided``.  ``metric``
+    and ``torque_scale`` choose the model (``model.py``); the certificate records them.
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
-    bracket = exact_bracket(g, tol)
+    model = model_of(metric, torque_scale)
+    bracket = exact_bracket(g, tol, metric=model.metric, torque_scale=model.torque_scale)
     r = contact_radius(g)
-    L = float(lipschitz_constant(r, g.mu))
+    batch = g.as_batch()
+    L = float(lipschitz_constants(batch, model)[0])
     extra: list[str] = []
     # a witness (h_S(u) < 0) proves Q_l^- = 0 for every l: no Qhull call needed
+    stated = classical_edges(g, model)
     try:
         values = {
-            l: 0.0 if bracket.witness is not None else float(quality_lower(g, l)) for l in EDGES
+            l: 0.0
+            if bracket.witness is not None
+            else (_quality_lower(g, l, model) if l in stated else float("nan"))
+            for l in EDGES
         }
     except HullError as exc:
         values = {l: float("nan") for l in EDGES}
         extra.append(f"Qhull failed on Q_l^- ({str(exc).splitlines()[0][:120]})")
-    lower, upper, evidence = _bounds(g, bracket, values)
+    lower, upper, evidence = _bounds(g, bracket, values, model)
     verdict = verdict_for(lower, upper, tol)
     if verdict == "stable":
-        margin = socp.force_closure_margin(g)
+        margin = socp.force_closure_margin(g, metric=model.metric, torque_scale=model.torque_scale)
         if margin.extra["sign"] == "positive":
             evidence["internal_forces"] = margin.forces
+            if g.has_torsion:
+                evidence["internal_moments"] = margin.extra.get("moments")
         else:
             verdict = "undecided"
             extra.append(
@@ -579,9 +780,10 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
     if verdict == "unstable" and evidence["witness"] is None:
         # the upper direction itself separates the origin from S when h_S(u) is below the
         # rejection threshold (Lemma 3.7), e.g. a flat S that misses the origin
-        threshold = float(witness_threshold(g.as_batch())[0])
-        if upper < -threshold:
-            evidence["witness"] = evidence["upper_direction"]
+        threshold = float(witness_threshold(batch, metric="L1", torque_scale=model.torque_scale)[0])
+        direction = evidence["upper_direction"]
+        if direction is not None and _witness_value(g, direction, model) < -threshold:
+            evidence["witness"] = direction
         else:
             verdict = "undecided"
             extra.append(f"q <= {upper:.9g} is proven, but no rejection witness was found")
@@ -595,15 +797,16 @@ def certify(g: Grasp, tol: float = TOLERANCE) -> Certificate:
         width=upper - lower,
         converged=bool(upper - lower <= tol),
         quality_lower=values,
-        error_bound={l: float(error_bound(r, l, g.mu)) for l in EDGES},
+        error_bound={l: float(error_bounds(batch, model, l)[0]) for l in EDGES},
         lipschitz_constant=L,
         contact_radius=float(r),
         certified_radius=_radius(verdict, lower, upper, L),
         reason="; ".join(x for x in _reasons(g, verdict, lower, upper, bracket, tol) + extra if x),
         method=bracket.method + ("+edges" if evidence["lower_edges"] else ""),
-        evidence=jsonable(evidence),
+        evidence=_plain(evidence),
         grasp=g.to_dict(),
         versions=_versions(),
+        model=model.to_dict(),
     )
     checks = check_certificate(g, cert)
     if not all(checks.values()):

@@ -17,20 +17,40 @@ and never reaches the caller.
 from __future__ import annotations
 
 import os
-from collections.abc import Sequence
 from concurrent.futures import ThreadPoolExecutor
 from dataclasses import dataclass
 from typing import Callable, TypeVar, overload
 
 import numpy as np
-from scipy.spatial import ConvexHull, QhullError
 
-from . import validate
-from .cones import check_edges, friction_edges
-from .errors import HullError
+from . import qhull, validate
+from .cones import check_edges
+from .errors import InvalidArgumentError, InvalidGraspError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
+from .model import (
+    Metric,
+    check_scale,
+    contact_points,
+    minkowski_points,
+    model_of,
+    polytope_size,
+    split_by_kind,
+)
+from .qhull import roundoff_scale, scaled_equations, wrench_scaling
 from .tolerances import tol
-from .wrench import wrenches
+
+__all__ = [
+    "HullResult",
+    "facet_margins",
+    "hull_quality",
+    "polytope_wrenches",
+    "quality_lower",
+    "quality_outer",
+    "roundoff_scale",
+    "scaled_equations",
+    "thread_map",
+    "wrench_scaling",
+]
 
 #: Affine rank: singular values of the centred wrench points below this fraction of the
 #: largest count as zero.  A set that flat has an inscribed radius of at most its smallest
@@ -40,8 +60,13 @@ RANK_TOLERANCE = tol.rank
 #: ``wrench_scaling``: ``roundoff_scale``) are Qhull round-off
 #: (a pinch with ``q = 0`` otherwise comes out as ``+-1e-16``) and are reported as 0.
 ROUNDOFF = tol.roundoff
-#: Option sets tried in turn; scipy's default for 6-D input is "Qx" (and "Qt" always).
-QHULL_OPTIONS: Sequence[str | None] = (None, "Qx Q12", "Qx Q12 C-0", "QJ")
+#: The Qhull retry policy (``qhull.OPTIONS``).
+QHULL_OPTIONS = qhull.OPTIONS
+#: Most Minkowski-sum points per grasp for the naive Linf hull, ``(N + 1)^m``: Qhull's time in
+#: 6-D grows fast with them (3 hard contacts, l = 8: 729 points, 0.4 s; 4 contacts: 6561
+#: points, 6 s; 3 soft fingers, l = 8: 19683 points, 18 s).  Beyond it ``exact_bracket`` gives
+#: ``Q_inf`` to 1e-6 from support points alone.
+MAX_LINF_POINTS = 20_000
 
 T = TypeVar("T")
 
@@ -52,7 +77,8 @@ class HullResult:
 
     ``rank`` is the affine rank of the wrench points; ``method`` is ``"qhull"`` (default
     options), ``"qhull:<options>"`` after a retry, or ``"flat"`` (rank < 6: no Qhull call in
-    6-D, ``Q = 0``).
+    6-D, ``Q = 0``).  For Linf, ``rank`` and a ``"flat"`` method are those of the L1 polytope,
+    which decides whether the Linf one is full-dimensional around the origin.
     """
 
     value: np.ndarray
@@ -60,80 +86,49 @@ class HullResult:
     method: np.ndarray
 
 
-def polytope_wrenches(g: AnyGrasp, edges: int, circumscribed: bool = False) -> np.ndarray:
-    """The vertices ``w_i(f_ij)`` of ``S_l^-`` (or of the outer ``S_l^+``), ``(n, m * l, 6)``."""
+def polytope_wrenches(
+    g: AnyGrasp,
+    edges: int,
+    circumscribed: bool = False,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> np.ndarray:
+    """The discretised contact wrench sets as one point array per grasp, ``(n, m * N, 6)``.
+
+    The vertices ``w_i(f_ij)`` of ``S_l^-`` (or of the outer ``S_l^+``) for hard contacts;
+    ``model.contact_points`` for soft fingers (``N`` points per contact).  For Linf these are the
+    sets ``P_i`` whose ``conv({0} ∪ P_i)`` are summed (``model.minkowski_points``).  A batch
+    mixing grasps with and without torsion has two point counts: pass its parts
+    (``model.split_by_kind``).
+    """
     batch = as_batch(g)
-    f = friction_edges(batch.normals, batch.mu, edges, circumscribed)  # (n, m, l, 3)
-    w = wrenches(batch.offsets, f)
+    mod = model_of(metric, torque_scale)
+    check_scale(batch, mod)
+    soft = split_by_kind(batch)
+    if np.any(soft) and not np.all(soft):
+        raise InvalidGraspError(
+            "torsion",
+            "grasps with and without torsion have different point counts; pass each kind "
+            "separately (model.split_by_kind)",
+        )
+    w = contact_points(batch, mod, edges, circumscribed)  # (n, m, N, 6)
     return w.reshape(len(batch), -1, 6)
-
-
-def wrench_scaling(points: np.ndarray) -> np.ndarray:
-    """Diagonal ``D`` (``(..., 6)``) that brings torques to the scale of forces for Qhull.
-
-    With contacts at ``1e9`` (or ``1e-9``) the torque coordinates dwarf (or vanish beside) the
-    forces and Qhull loses the small directions.  The hull of ``P D`` is the image of the hull
-    of ``P``, so facets computed there and mapped back (``scaled_equations``) are the same
-    hyperplanes.  Scaling is applied only when the ratio leaves ``[1e-3, 1e3]``, so ordinary
-    input goes to Qhull unchanged.
-    """
-    force = np.linalg.norm(points[..., :3], axis=-1).max(axis=-1)
-    torque = np.linalg.norm(points[..., 3:], axis=-1).max(axis=-1)
-    with np.errstate(divide="ignore", invalid="ignore"):
-        ratio = np.where(force > 0, torque / force, 1.0)
-    ratio = np.where((ratio > 1e3) | ((ratio < 1e-3) & (ratio > 0)), ratio, 1.0)
-    diag = np.ones(np.shape(ratio) + (6,))
-    diag[..., 3:] = 1.0 / ratio[..., None]
-    return diag
-
-
-def roundoff_scale(points: np.ndarray, diag: np.ndarray | None = None) -> np.ndarray:
-    """The largest norm of the wrench points as Qhull sees them (after ``wrench_scaling``).
-
-    One value per grasp.  Facet distances within ``ROUNDOFF`` times this are round-off.  Measured
-    before scaling, the rule would erase real margins of grasps with contacts at ``1e12`` (torques
-    of that size).
-    """
-    diag = wrench_scaling(points) if diag is None else diag
-    return np.linalg.norm(points * diag[..., None, :], axis=-1).max(axis=-1)
-
-
-def scaled_equations(equations: np.ndarray, diag: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-    """Facets ``n'.x' + o' <= 0`` of ``conv(P D)`` as unit normals and distances for ``conv(P)``.
-
-    Returns ``(normals, lambda)``: the facets ``normals . x <= lambda`` of ``conv(P)``.
-    """
-    normals = equations[:, :-1] * diag
-    length = np.linalg.norm(normals, axis=1)
-    return normals / length[:, None], -equations[:, -1] / length
 
 
 def _min_facet_distance(
     points: np.ndarray, origin: np.ndarray, diag: np.ndarray | None = None
 ) -> tuple[float | None, str]:
-    """``min_k lambda_k`` of ``conv(points)`` seen from ``origin``, retrying Qhull options.
+    """``min_k lambda_k`` of ``conv(points)`` seen from ``origin`` (``qhull.facets``: every option
+    set of the retry policy).
 
-    ``diag`` (6-D wrench points only) runs Qhull on ``points * diag`` (``wrench_scaling``).
     Returns ``(value, method)``, or ``(None, "flat")`` when Qhull finds the input flat.
     """
-    errors = []
-    for opts in QHULL_OPTIONS:
-        try:
-            hull = ConvexHull(points if diag is None else points * diag, qhull_options=opts)
-        except QhullError as exc:
-            message = str(exc)
-            if "QH6154" in message:  # initial simplex is flat
-                return None, "flat"
-            errors.append(f"{opts or 'default'}: {message.splitlines()[0] if message else 'error'}")
-            continue
-        eq = hull.equations
-        if diag is None:
-            lam = -(eq[:, :-1] @ origin + eq[:, -1])
-        else:
-            normals, offsets = scaled_equations(eq, diag)
-            lam = offsets - normals @ origin
-        return float(lam.min()), "qhull" if opts is None else f"qhull:{opts}"
-    raise HullError("Qhull failed under every option set: " + "; ".join(errors))
+    found = qhull.facets(points, diag)
+    if found is None:
+        return None, "flat"
+    lam = found.offsets - found.normals @ origin
+    return float(lam.min()), found.method
 
 
 def _flat_signed_distance(points: np.ndarray, rank: int) -> float:
@@ -191,10 +186,62 @@ def hull_quality(
     circumscribed: bool = False,
     workers: int | None = None,
     progress: Callable[[int], object] | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
 ) -> HullResult:
-    """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, rank and method."""
+    """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, rank and method.
+
+    L1: Qhull on the union of the contacts' points.  Linf: the L1 polytope decides first (its
+    margin is ``> 0`` exactly when the Linf polytope's is: both contain the origin in their
+    interior iff the points' cone is all of R^6); where it is, Qhull on the
+    ``(N + 1)^m`` Minkowski-sum points (``MAX_LINF_POINTS``).  Signed Linf values are the L1
+    ones where those are ``<= 0`` (``model.py``: the signed extension).
+    """
     edges = check_edges(edges)
-    return facet_margins(polytope_wrenches(g, edges, circumscribed), signed, workers, progress)
+    batch = as_batch(g)
+    mod = model_of(metric, torque_scale)
+    check_scale(batch, mod)
+    soft = split_by_kind(batch)
+    n = len(batch)
+    value, rank = np.zeros(n), np.zeros(n, dtype=int)
+    method = np.empty(n, dtype=object)
+    groups = [np.flatnonzero(~soft), np.flatnonzero(soft)]
+    for idx in groups:
+        if len(idx) == 0:
+            continue
+        part = batch if len(idx) == n else batch.subset(idx)
+        points = contact_points(part, mod, edges, circumscribed)  # (k, m, N, 6)
+        union = points.reshape(len(part), -1, 6)
+        res = facet_margins(union, signed or mod.metric == "Linf", workers, progress)
+        value[idx], rank[idx], method[idx] = res.value, res.rank, res.method
+        if mod.metric == "Linf":
+            value[idx] = _linf_margins(points, res.value, signed, workers)
+    return HullResult(value, rank, method)
+
+
+def _linf_margins(
+    points: np.ndarray, l1: np.ndarray, signed: bool, workers: int | None
+) -> np.ndarray:
+    """Linf facet margins where the L1 ones (signed, round-off rule applied) are positive."""
+    size = polytope_size(points.shape[1], points.shape[2], "Linf")
+    closed = np.flatnonzero(l1 > 0)
+    if len(closed) and size > MAX_LINF_POINTS:
+        raise InvalidArgumentError(
+            "edges",
+            f"the naive Linf hull needs (N + 1)^m = {size} points per grasp (N = "
+            f"{points.shape[2]} per contact, m = {points.shape[1]}), beyond {MAX_LINF_POINTS}; "
+            "use fewer edges, or exact_bracket / certify (support points only)",
+        )
+    out = l1.copy() if signed else np.maximum(l1, 0.0)
+
+    def one(k: int) -> float:
+        sums = minkowski_points(points[closed[k]])
+        return float(facet_margins(sums[None], signed=True, workers=1).value[0])
+
+    values = thread_map(one, len(closed), workers)
+    out[closed] = np.maximum(np.array(values, dtype=float), l1[closed]) if len(closed) else 0.0
+    return out
 
 
 def facet_margins(
@@ -241,49 +288,88 @@ def _scalar_or_array(g: AnyGrasp, values: np.ndarray) -> float | np.ndarray:
 
 @overload
 def quality_lower(
-    g: Grasp, edges: int = 8, signed: bool = False, workers: int | None = None
+    g: Grasp,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
 ) -> float: ...
 
 
 @overload
 def quality_lower(
-    g: GraspBatch, edges: int = 8, signed: bool = False, workers: int | None = None
+    g: GraspBatch,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
 ) -> np.ndarray: ...
 
 
 def quality_lower(
-    g: AnyGrasp, edges: int = 8, signed: bool = False, workers: int | None = None
+    g: AnyGrasp,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
 ) -> float | np.ndarray:
-    """``Q_l^-(g) = max(0, min_k lambda_k)`` over the inscribed l-edge cones (Section II, Eq. 3).
+    """``Q_l^-(g) = max(0, min_k lambda_k)`` over the inscribed discretisation (Section II, Eq. 3).
 
     ``signed=True`` returns ``min_k lambda_k`` (negative when the origin is outside
-    ``S_l^-``; not a bound on ``q`` then).  Batches are evaluated on a thread pool.
+    ``S_l^-``; not a bound on ``q`` then).  ``metric`` and ``torque_scale`` choose the model
+    (``model.py``; soft fingers and per-contact ``mu`` come from the grasp).  Batches are
+    evaluated on a thread pool.
     """
-    return _scalar_or_array(
-        g, hull_quality(g, edges, validate.flag("signed", signed), False, workers).value
-    )
+    flag = validate.flag("signed", signed)
+    result = hull_quality(g, edges, flag, False, workers, metric=metric, torque_scale=torque_scale)
+    return _scalar_or_array(g, result.value)
 
 
 @overload
 def quality_outer(
-    g: Grasp, edges: int = 8, signed: bool = False, workers: int | None = None
+    g: Grasp,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
 ) -> float: ...
 
 
 @overload
 def quality_outer(
-    g: GraspBatch, edges: int = 8, signed: bool = False, workers: int | None = None
+    g: GraspBatch,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
 ) -> np.ndarray: ...
 
 
 def quality_outer(
-    g: AnyGrasp, edges: int = 8, signed: bool = False, workers: int | None = None
+    g: AnyGrasp,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
 ) -> float | np.ndarray:
-    """``Q_l^+ >= Q`` from the circumscribed cones (``mu / cos(pi / l)``), by the same Qhull code.
+    """``Q_l^+ >= Q`` from the circumscribed discretisation (``mu / cos(pi / l)``; a soft
+    finger's samples scaled by ``1 / unit_inradius``), by the same Qhull code.
 
     ``S(g) ⊆ S_l^+(g)``, so the inscribed radius can only grow; the signed value is ``>= q``
     (outside, every facet margin is at least ``-dist(0, S_l^+) >= -dist(0, S)``).
     """
-    return _scalar_or_array(
-        g, hull_quality(g, edges, validate.flag("signed", signed), True, workers).value
-    )
+    flag = validate.flag("signed", signed)
+    result = hull_quality(g, edges, flag, True, workers, metric=metric, torque_scale=torque_scale)
+    return _scalar_or_array(g, result.value)

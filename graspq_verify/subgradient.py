@@ -11,33 +11,51 @@ min-norm-point rejection method that reaches the ceiling.
 * ``upper_bound(batch)`` — Algorithm 2 as printed: ``M`` random restarts on ``S^5``, ``N``
   steps of ``1 / (4 sqrt(i))``, ``q^+ = min h_S(u) >= q``.
 
+Every function takes the measuring choices ``metric`` and ``torque_scale`` (``model.py``) and
+evaluates the grasps through the model's ``Frames``, so per-contact friction, soft fingers and
+torque scales all work; the defaults are the paper's model, on which every number is the one
+the hard-contact formulas give.  Rejection asks the L1 question for both metrics: a witness
+``u`` with ``max_i h_i(u) < 0`` proves ``q_1 < 0`` and, for ``"Linf"``, that the origin lies on
+the boundary of ``S_inf`` (``Q_inf = 0``; the signed Linf value at ``u / |u|`` is then
+``max_i h_i(u / |u|)``).  Algorithm 2 minimises the model's signed support value
+(``Frames.support``), of which every unit ``u`` gives an upper bound on the signed ``q``.
+
 Every grasp is processed in parallel numpy arrays; a grasp leaves the working set when it
 is decided.  A rejection is only reported with a witness ``u`` that re-checks:
-``h_S(u) < -margin``, where the margin (``REJECT_MARGIN`` times the scale of ``h_S``) keeps
-round-off from ever rejecting a grasp with ``q = 0`` (a pinch).
+``max_i h_i(u) < -margin``, where the margin (``REJECT_MARGIN`` times the model's wrench scale)
+keeps round-off from ever rejecting a grasp with ``q = 0`` (a pinch).
 """
 
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Literal
+from typing import Any, Literal
 
 import numpy as np
 
 from . import validate
-from .bounds import contact_radius, lipschitz_constant
-from .cones import friction_edges
 from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, GraspBatch, as_batch
+from .model import (
+    Frames,
+    Model,
+    arms,
+    check_scale,
+    contact_points,
+    frames_of,
+    model_of,
+    split_by_kind,
+    wrench_scale,
+)
 from .tolerances import tol
-from .whitening import whiten
-from .wrench import contact_frames, frame_support, wrenches
+from .whitening import Whitening, whiten
 
-#: A witness must satisfy ``h_S(u) < -REJECT_MARGIN * |u| * (1 + mu)(1 + r)``: far above the
+#: A witness must satisfy ``max_i h_i(u) < -REJECT_MARGIN * |u| * L``, ``L`` the model's wrench
+#: scale (``model.wrench_scale``; ``(1 + mu)(1 + r)`` for the paper's model): far above the
 #: round-off of the closed form (~1e-15 of that scale), far below any ``q`` of interest.
 REJECT_MARGIN = tol.reject_margin
 #: The min-norm search stops, undecided, at a point ``x`` of ``S`` with ``|x|`` below this
-#: fraction of the scale ``(1 + mu)(1 + r)``: then ``q >= -|x|`` (near zero, or above it).
+#: fraction of the wrench scale: then ``q >= -|x|`` (near zero, or above it).
 INSIDE_TOL = tol.inside
 METHODS = ("paper", "minnorm")
 #: The rejection methods of ``reject_unstable`` (``METHODS``).
@@ -45,7 +63,7 @@ RejectionMethod = Literal["paper", "minnorm"]
 
 
 def _inside_radius(threshold: np.ndarray) -> np.ndarray:
-    """``INSIDE_TOL (1 + mu)(1 + r)``, from the threshold ``REJECT_MARGIN (1 + mu)(1 + r)``."""
+    """``INSIDE_TOL L``, from the threshold ``REJECT_MARGIN L`` (``L`` the wrench scale)."""
     return INSIDE_TOL / REJECT_MARGIN * threshold
 
 
@@ -82,13 +100,41 @@ class UpperBoundResult:
     witness: np.ndarray
 
 
-def witness_threshold(batch: GraspBatch) -> np.ndarray:
-    """``REJECT_MARGIN (1 + mu)(1 + r)`` per grasp: a witness needs ``h_S(u) < -threshold |u|``.
+def witness_threshold(batch: GraspBatch, metric: Any = "L1", torque_scale: Any = 1.0) -> np.ndarray:
+    """``REJECT_MARGIN L`` per grasp: a witness needs ``max_i h_i(u) < -threshold |u|``.
 
-    ``(1 + mu)(1 + r)`` (Theorem 3.6's Lipschitz constant) bounds ``|h_S(u)| / |u|``, so the
-    margin is relative to the size of the numbers the closed form adds up.
+    ``L = model.wrench_scale`` (``max_i (1 + mu_i)(1 + lambda r_i) + gamma_i lambda``; the
+    defaults give ``(1 + mu)(1 + r)``, Theorem 3.6's Lipschitz constant) bounds
+    ``|h_i(u)| / |u|``, so the margin is relative to the size of the numbers the closed form adds
+    up.  ``metric`` may also be a ``Model``; the threshold does not depend on the metric.
     """
-    return REJECT_MARGIN * lipschitz_constant(contact_radius(batch), batch.mu)
+    return REJECT_MARGIN * wrench_scale(batch, model_of(metric, torque_scale))
+
+
+def _rejection_model(model: Model) -> Model:
+    """The model whose set the rejection searches: the same torque scale, metric ``"L1"``.
+
+    For ``"Linf"`` a witness with every ``h_i(u) < 0`` proves ``q_1 < 0``, hence ``h_inf(u) = 0``:
+    the origin is on the boundary of ``S_inf`` (``Q_inf = 0``), and the signed Linf value at
+    ``u / |u|`` is ``max_i h_i(u / |u|)``.  So Linf rejection is the L1 question, asked on the L1
+    set ``S`` explicitly: the min-norm oracle needs support points of ``S`` (those of ``S_inf``,
+    sums over contacts, are not points of ``S``), and the L1 value is the one a witness must make
+    negative.
+    """
+    return model if model.metric == "L1" else model_of("L1", model.torque_scale)
+
+
+def _hard_frames(rows: np.ndarray, mu: np.ndarray) -> Frames:
+    """``Frames`` of hard contacts with one ``mu`` per grasp, from bare rows ``(k, m, 3, 6)``."""
+    shape = rows.shape[:2]
+    mu_rows = np.broadcast_to(np.asarray(mu, dtype=float).reshape(-1, 1), shape)
+    return Frames(rows, mu_rows, np.zeros(shape), None, "L1")
+
+
+def _whitened(frames: Frames, rows: np.ndarray, w: Whitening) -> Frames:
+    """``frames`` in whitened direction coordinates: rows ``Z_i B`` (given), twists ``T3_i B``."""
+    twist = None if frames.twist is None else w.rows(frames.twist)
+    return Frames(rows, frames.mu, frames.torsion, twist, frames.metric)
 
 
 def _norms(x: np.ndarray) -> np.ndarray:
@@ -107,28 +153,32 @@ class _Outcome:
 
 
 class _Working:
-    """The grasps still undecided: indices, frames, friction and thresholds.
+    """The grasps still undecided: indices, the model's frames and thresholds.
 
     The arrays are compressed as grasps leave.  ``threshold``: a witness of ``S`` needs
     ``h_S(u) < -threshold |u|``.  With whitened frames (``B`` given, for the whole batch:
     ``whitening.py``) a unit direction ``u'`` of these frames is the direction ``B u'`` of ``S``, so
     the test is ``h < -threshold |B u'|``.  ``inside``: an iterate with ``|x|`` below it proves
     ``q >= -point_scale |x|`` (``point_scale`` bounds the stretch from these frames' points to
-    points of ``S``; 1 unless whitened).
+    points of ``S``; 1 unless whitened).  ``frames`` are ``model.Frames`` (metric ``"L1"``: the
+    set searched), or bare hard-contact rows ``(k, m, 3, 6)`` with one ``mu`` per grasp.
     """
 
     def __init__(
         self,
-        frames: np.ndarray,
-        mu: np.ndarray,
+        frames: Frames | np.ndarray,
+        mu: np.ndarray | None,
         threshold: np.ndarray,
         idx: np.ndarray,
         inside: np.ndarray | None = None,
         point_scale: np.ndarray | None = None,
         B: np.ndarray | None = None,
     ) -> None:
+        if not isinstance(frames, Frames):
+            assert mu is not None  # bare rows come with their friction
+            frames = _hard_frames(frames, mu)
         self.idx, self.B = idx, B
-        self.frames, self.mu, self.threshold = frames[idx], mu[idx], threshold[idx]
+        self.frames, self.threshold = frames.take(idx), threshold[idx]
         self.inside = (_inside_radius(threshold) if inside is None else inside)[idx]
         self.point_scale = np.ones(idx.size) if point_scale is None else point_scale[idx]
 
@@ -144,17 +194,17 @@ class _Working:
         return neg
 
     def keep(self, mask: np.ndarray) -> None:
-        self.idx, self.frames = self.idx[mask], self.frames[mask]
-        self.mu, self.threshold = self.mu[mask], self.threshold[mask]
+        self.idx, self.frames = self.idx[mask], self.frames.take(mask)
+        self.threshold = self.threshold[mask]
         self.inside, self.point_scale = self.inside[mask], self.point_scale[mask]
 
     def support(self, u: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``h_S(u)`` and a support point of ``S(g)`` on a friction circle (Lemma 3.5)."""
-        return frame_support(self.frames, self.mu, u, centre=False)
+        """``h_S(u)`` and a support point of ``S(g)``, on the boundary of a ``W_i`` (Lemma 3.5)."""
+        return self.frames.support(u, centre=False)
 
     def start(self) -> np.ndarray:
-        """A point of ``S``: the mean of the disc centres' wrenches."""
-        return self.frames[:, :, 0, :].mean(axis=1)
+        """A point of ``S``: the mean of the disc (or ball) centres' wrenches ``e_i``."""
+        return self.frames.rows[:, :, 0, :].mean(axis=1)
 
 
 class _PolytopeWorking(_Working):
@@ -188,7 +238,7 @@ def _paper_phase(work: _Working, max_iter: int, out: _Outcome) -> None:
     for i in range(max_iter):
         if work.idx.size == 0:
             break
-        h, s = frame_support(work.frames, work.mu, u, centre=True)
+        h, s = work.frames.support(u, centre=True)
         out.iterations[work.idx] += 1
         neg = h < -work.threshold * _norms(u)
         if np.any(neg):
@@ -274,14 +324,16 @@ def _minor_cycles(gram: np.ndarray, corral: np.ndarray, weight: np.ndarray) -> N
 class Pinch:
     """Pinches in closed form, per grasp of a batch.
 
-    ``pinched``: two contacts pinch (see ``pinch_pairs``), so ``0 in S`` and ``q >= 0``.
-    ``direction``: for a pinched grasp, the unit ``u = +-(r_i x d, d)`` (``d`` along the pinch
-    line, ``r_i = c_i - z``), the only candidate supporting direction at the origin: it has
-    ``v_i = v_j = 0``.  ``h`` is ``h_S(u)``: ``h <= 0`` (to round-off) means the origin is on the
-    boundary of ``S`` — ``q = 0`` exactly and ``Q_l^- = 0`` for every ``l`` — while ``h > 0`` for
-    both signs means the pinch sits inside a force-closure grasp.  ``forces`` are the pinch
-    forces ``(m, 3)`` per grasp, scaled to ``sum <F_i, n_i> = 1``, with ``G F = 0``.  ``nan``
-    where not pinched.
+    ``pinched``: two hard contacts pinch (see ``pinch_pairs``), so ``0 in S`` and ``q >= 0``.
+    ``direction``: for a pinched grasp, the unit ``u = +-(a_i x d, d)`` (``d`` along the pinch
+    line, ``a_i = lambda (c_i - z)`` the moment arm under the torque scale), the only candidate
+    supporting direction at the origin: it has ``v_i = v_j = 0``.  ``h`` is the model's (signed)
+    support value at ``u`` (``h_S(u)`` for L1): ``h <= 0`` (to round-off) means the origin is on
+    the boundary of ``S`` (of ``S_inf`` too) — ``q = 0`` exactly and ``Q_l^- = 0`` for every
+    ``l`` — while ``h > 0`` for both signs means the pinch sits inside a force-closure grasp; in
+    any case ``0 <= q <= h``.  ``forces`` are the pinch forces ``(m, 3)`` per grasp, scaled to
+    ``sum <F_i, n_i> = 1`` (so also ``<F_i, n_i> <= 1`` each), with ``G F = 0`` under every torque
+    scale.  ``nan`` where not pinched.
     """
 
     pinched: np.ndarray
@@ -291,42 +343,54 @@ class Pinch:
 
 
 def pinch_pairs(batch: GraspBatch) -> np.ndarray:
-    """For each grasp, whether two of its contacts pinch: the line joining them lies in both cones.
+    """For each grasp, whether two of its hard contacts pinch: the joining line lies in both cones.
 
     Then ``f = +-(c_j - c_i)`` (squeezing or spreading) is in ``K_i``, ``-f`` in ``K_j``, and
-    their wrenches cancel (the torques ``(c_i - z) x f + (c_j - z) x (-f) = (c_i - c_j) x f``
-    vanish), so the origin is in ``S`` and ``q >= 0``: no witness can exist.  The cone test keeps
-    a ``1e-12`` margin.
+    their wrenches cancel (the torques ``lambda ((c_i - z) x f + (c_j - z) x (-f)) = lambda
+    (c_i - c_j) x f`` vanish for every torque scale ``lambda``), so the origin is in ``S`` and
+    ``q >= 0``: no witness can exist.  The cone test keeps a ``1e-12`` margin and uses each
+    contact's own ``mu_i``.  Only pairs of hard contacts (torsion 0) count: a pinch's use is
+    ``q = 0`` exactly (``pinch_support``), and with a soft finger in the pair the origin is
+    interior (a supporting ``u`` would need ``v_i = v_j = 0`` and ``<n_i, b> = 0``, so ``u = 0``).
     """
     return pinch_support(batch, directions=False).pinched
 
 
-def pinch_support(batch: GraspBatch, directions: bool = True) -> Pinch:
-    """Closed-form pinch test and, for pinched grasps, the supporting direction at the origin."""
-    c, n, r = batch.contacts, batch.normals, batch.offsets
+def pinch_support(
+    batch: GraspBatch, directions: bool = True, metric: Any = "L1", torque_scale: Any = 1.0
+) -> Pinch:
+    """Closed-form pinch test and, for pinched grasps, the supporting direction at the origin.
+
+    Which pairs pinch does not depend on the model; the direction ``u`` uses the model's moment
+    arms and ``h`` its support value (``metric``, ``torque_scale``: ``model.model_of``).
+    """
+    model = model_of(metric, torque_scale)
+    check_scale(batch, model)
+    c, n = batch.contacts, batch.normals
     size = len(batch)
     found = np.zeros(size, dtype=bool)
     direction = np.full((size, 6), np.nan)
     forces = np.full((size, batch.m, 3), np.nan)
     best = np.full(size, np.inf)
-    cos_cone = 1.0 / np.sqrt(1.0 + batch.mu**2)
-    frames = contact_frames(batch.offsets, batch.normals) if directions else None
+    cos_cone = 1.0 / np.sqrt(1.0 + batch.contact_mu**2)  # (n, m)
+    hard = batch.contact_torsion == 0.0
+    frames = frames_of(batch, model) if directions else None
+    arm = arms(batch, model) if directions else None
     for i in range(batch.m):
         for j in range(i + 1, batch.m):
             d = c[:, j] - c[:, i]
             length = np.sqrt(np.einsum("ij,ij->i", d, d))
             d = d / np.where(length > 0, length, 1.0)[:, None]
             along_i, along_j = np.einsum("ij,ij->i", d, n[:, i]), np.einsum("ij,ij->i", d, n[:, j])
-            squeeze = (along_i >= cos_cone + 1e-12) & (
-                -along_j >= cos_cone + 1e-12
-            )  # f = +d at c_i
-            spread = (-along_i >= cos_cone + 1e-12) & (along_j >= cos_cone + 1e-12)  # f = -d at c_i
-            here = (squeeze | spread) & (length > 0)
+            cos_i, cos_j = cos_cone[:, i] + 1e-12, cos_cone[:, j] + 1e-12
+            squeeze = (along_i >= cos_i) & (-along_j >= cos_j)  # f = +d at c_i
+            spread = (-along_i >= cos_i) & (along_j >= cos_j)  # f = -d at c_i
+            here = (squeeze | spread) & (length > 0) & hard[:, i] & hard[:, j]
             found |= here
             if not directions or not np.any(here):
                 continue
-            assert frames is not None  # computed above when ``directions``
-            u = np.concatenate([np.cross(r[:, i], d), d], axis=1)
+            assert frames is not None and arm is not None  # computed above when ``directions``
+            u = np.concatenate([np.cross(arm[:, i], d), d], axis=1)
             u /= _norms(u)[:, None]
             push = np.where(squeeze, 1.0, -1.0)[:, None] * d  # the force at c_i
             pair = np.zeros((size, batch.m, 3))
@@ -335,7 +399,7 @@ def pinch_support(batch: GraspBatch, directions: bool = True) -> Pinch:
                 :, None, None
             ]
             for sign in (1.0, -1.0):
-                h, _ = frame_support(frames, batch.mu, sign * u, centre=False)
+                h, _ = frames.support(sign * u, centre=False)
                 better = here & (h < best)
                 best[better] = h[better]
                 direction[better] = sign * u[better]
@@ -438,7 +502,11 @@ def _minnorm_phase(work: _Working, max_iter: int, out: _Outcome, gilbert_iter: i
 
 
 def reject_unstable(
-    g: AnyGrasp, max_iter: int = 400, method: RejectionMethod = "minnorm"
+    g: AnyGrasp,
+    max_iter: int = 400,
+    method: RejectionMethod = "minnorm",
+    metric: Any = "L1",
+    torque_scale: Any = 1.0,
 ) -> RejectionResult:
     """Reject grasps with ``q < 0`` by a witness ``u``, ``|u| <= 1``, ``h_S(u) < 0`` (Lemma 3.7).
 
@@ -447,28 +515,39 @@ def reject_unstable(
     ``max_iter`` evaluations of ``h_S`` per grasp, in whitened direction coordinates
     (``whitening.py``).  A grasp with ``q >= 0`` (in particular one with ``Q_l^- > 0``) is never
     rejected.
+
+    ``metric`` and ``torque_scale`` choose the model (``model.model_of``); the grasp brings
+    per-contact ``mu`` and ``torsion``.  Every witness re-checks as ``max_i h_i(u) <
+    -REJECT_MARGIN |u| L`` (``L = model.wrench_scale``).  For ``"Linf"`` the question is the
+    same (``_rejection_model``): such a ``u`` proves ``Q_inf = 0``, and ``q_upper = max_i
+    h_i(u / |u|) < 0`` bounds the signed Linf ``q`` (equal to ``q_1`` there).
     """
     if method not in METHODS:
         raise InvalidArgumentError("method", f"must be one of {METHODS}, got {method!r}")
     max_iter = validate.integer("max_iter", max_iter)
+    model = model_of(metric, torque_scale)
     batch = as_batch(g)
+    check_scale(batch, model)
     n = len(batch)
     out = _Outcome(
         np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan)
     )
-    frames = contact_frames(batch.offsets, batch.normals)
-    threshold = witness_threshold(batch)
+    frames = frames_of(batch, _rejection_model(model))  # the L1 set S, for both metrics
+    threshold = witness_threshold(batch, model)
     if method == "paper":
-        _paper_phase(_Working(frames, batch.mu, threshold, np.arange(n)), int(max_iter), out)
+        _paper_phase(_Working(frames, None, threshold, np.arange(n)), int(max_iter), out)
     else:
-        pinched = pinch_pairs(batch)  # q >= 0 in closed form: nothing to search
+        # q >= 0 in closed form: nothing to search (two hard contacts; any torque scale)
+        pinched = pinch_pairs(batch)
         out.q_lower[pinched] = 0.0
         # the search runs on S' = B^T S (whitening.py): h_S'(u') = h_S(B u'), so a unit u' with
-        # h_S' < -threshold |B u'| gives the witness B u' / |B u'| of S
-        white, w = whiten(frames, batch.offsets)
+        # h_S' < -threshold |B u'| gives the witness B u' / |B u'| of S.  B is built from the
+        # model's moment arms (it whitens the rows of the hard-contact frames at those arms);
+        # soft fingers' twist rows are carried along by the same B (any invertible B is sound)
+        rows_white, w = whiten(frames.rows, arms(batch, model))
         work = _Working(
-            white,
-            batch.mu,
+            _whitened(frames, rows_white, w),
+            None,
             threshold,
             np.flatnonzero(~pinched),
             inside=_inside_radius(threshold) / w.point_scale,
@@ -485,7 +564,7 @@ def reject_unstable(
     rows = np.flatnonzero(out.unstable)
     if rows.size:
         u = out.witness[rows]
-        h, _ = frame_support(frames[rows], batch.mu[rows], u, centre=False)
+        h, _ = frames.take(rows).support(u, centre=False)  # max_i h_i(u): metric L1
         ok = h < -threshold[rows] * np.linalg.norm(u, axis=1)
         out.unstable[rows[~ok]] = False
         q_upper[rows[ok]] = h[ok] / np.linalg.norm(u[ok], axis=1)
@@ -493,28 +572,38 @@ def reject_unstable(
 
 
 def upper_bound(
-    g: AnyGrasp, restarts: int = 5, iters: int = 1000, seed: int = 0
+    g: AnyGrasp,
+    restarts: int = 5,
+    iters: int = 1000,
+    seed: int = 0,
+    metric: Any = "L1",
+    torque_scale: Any = 1.0,
 ) -> UpperBoundResult:
     """Algorithm 2: ``q^+ = min h_S(u) >= q`` over ``M = restarts`` subgradient runs on ``S^5``.
 
     Each run starts at a uniform random ``u`` on ``S^5`` (``numpy.random.default_rng(seed)``)
     and takes ``N = iters`` steps ``u <- (u - s / (4 sqrt(i) |s|)) / |.|``.  The restarts of
     all grasps run side by side.  ``Q^+ = max(0, q^+)``.
+
+    ``h`` is the model's signed support value (``Frames.support``: ``h_S`` for ``"L1"``; for
+    ``"Linf"`` ``h_inf``, or ``max_i h_i`` where every ``h_i < 0``) and ``s`` its support point;
+    the signed ``q`` is the minimum of ``h`` on the sphere, so every ``u`` tried bounds it.
     """
     restarts, iters = validate.integer("restarts", restarts), validate.integer("iters", iters)
     seed = validate.integer("seed", seed, least=0)
+    model = model_of(metric, torque_scale)
     batch = as_batch(g)
+    check_scale(batch, model)
     n, restarts, iters = len(batch), int(restarts), int(iters)
     rng = np.random.default_rng(seed)
     u = rng.standard_normal((n, restarts, 6))
     u /= np.linalg.norm(u, axis=-1, keepdims=True)
-    frames = np.repeat(contact_frames(batch.offsets, batch.normals), restarts, axis=0)
-    mu = np.repeat(batch.mu, restarts)
+    frames = frames_of(batch, model).repeat(restarts)
     u = u.reshape(n * restarts, 6)
     best: np.ndarray = np.full(n * restarts, np.inf)
     best_u = u.copy()
     for i in range(1, iters + 1):
-        h, s = frame_support(frames, mu, u, centre=True)
+        h, s = frames.support(u, centre=True)
         better = h < best
         best[better] = h[better]
         best_u[better] = u[better]
@@ -528,25 +617,44 @@ def upper_bound(
     return UpperBoundResult(q_upper, np.maximum(q_upper, 0.0), best_u[rows, j])
 
 
-def reject_polytope(g: AnyGrasp, edges: int, max_iter: int = 400) -> RejectionResult:
+def reject_polytope(
+    g: AnyGrasp, edges: int, max_iter: int = 400, metric: Any = "L1", torque_scale: Any = 1.0
+) -> RejectionResult:
     """Prove that ``S_l^-(g)`` misses the origin, by ``max_ij <u, w_ij> < 0``: then ``Q_l^- = 0``.
 
-    The min-norm machinery of ``reject_unstable`` run on the ``m * l`` edge wrenches (the support
-    point of a polytope is its best vertex).  Beyond the circular cones, this also decides the
-    grasps with ``q >= 0`` but ``Q_l^- = 0`` (linearisation loss, pinches).  ``q_upper`` holds
-    ``max_ij <u, w_ij> / |u|`` (an upper bound on ``Q_l^-``'s signed value), ``q_lower`` where
-    the iterate came within tolerance of the origin (``S_l^-`` then holds it, or nearly).
+    The min-norm machinery of ``reject_unstable`` run on the inscribed discretisation's wrenches
+    (``model.contact_points``: the ``m * l`` edge wrenches for hard contacts; the support point
+    of a polytope is its best vertex).  Beyond the circular cones, this also decides the grasps
+    with ``q >= 0`` but ``Q_l^- = 0`` (linearisation loss, pinches).  ``q_upper`` holds
+    ``max_ij <u, w_ij> / |u|``, an upper bound on ``min_{|u|=1} h_{S_l^-}(u) = -dist(0, S_l^-)``
+    (Qhull's signed ``min_k lambda_k`` is at least that and may lie above ``q_upper``: a facet's
+    violation at the origin can be less than the distance), ``q_lower`` where the iterate came
+    within tolerance of the origin (``S_l^-`` then holds it, or nearly).  For ``"Linf"`` the
+    question is the L1 one on the same points: a witness puts the origin on the boundary of the
+    Minkowski polytope, so its ``Q_l^-`` is 0 as well.  A batch mixing grasps with and without a
+    soft finger is run in two parts (``model.split_by_kind``: their point sets differ in size).
     """
     batch = as_batch(g)
     max_iter = validate.integer("max_iter", max_iter)
+    model = model_of(metric, torque_scale)
+    check_scale(batch, model)
     n = len(batch)
+    soft = split_by_kind(batch)
+    if np.any(soft) and not np.all(soft):  # sampled apart: their point sets differ in size
+        parts = [np.flatnonzero(~soft), np.flatnonzero(soft)]
+        done = [reject_polytope(batch.subset(idx), edges, max_iter, model) for idx in parts]
+        fields: dict[str, Any] = {}
+        for name in ("unstable", "witness", "q_upper", "q_lower", "iterations"):
+            first = getattr(done[0], name)
+            fields[name] = np.empty((n,) + first.shape[1:], dtype=first.dtype)
+            for idx, res in zip(parts, done):
+                fields[name][idx] = getattr(res, name)
+        return RejectionResult(method="polytope", **fields)
     out = _Outcome(
         np.zeros(n, dtype=bool), np.zeros((n, 6)), np.zeros(n, dtype=int), np.full(n, np.nan)
     )
-    vertices = wrenches(batch.offsets, friction_edges(batch.normals, batch.mu, edges)).reshape(
-        n, -1, 6
-    )
-    threshold = witness_threshold(batch)
+    vertices = contact_points(batch, model, edges).reshape(n, -1, 6)
+    threshold = witness_threshold(batch, model)
     _minnorm_phase(_PolytopeWorking(vertices, threshold, np.arange(n)), max_iter, out)
     q_upper = np.full(n, np.nan)
     rows = np.flatnonzero(out.unstable)

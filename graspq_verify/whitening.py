@@ -19,6 +19,16 @@ In these coordinates the disc centres' wrenches are balanced, and Gilbert's firs
 ``-mean_i c_i'`` is the least-squares direction whose contact velocities all point against the
 normals.  On the paper's U' this halves the min-norm steps (``benchmarks/rejection.py``).
 
+Contact models (``model.py``).  The identity ``h_{S'}(u') = h_S(B u')`` holds for every set and
+every invertible ``B``, so whitening is sound under any model; only its conditioning depends on
+the choice.  ``subgradient`` passes the model's moment arms ``lambda r_i`` as the offsets: the
+frame rows ``(t, lambda r_i x t)`` are the hard-contact rows at the contacts ``z + lambda r_i``,
+which ``B`` whitens exactly as above (a torque scale is a change of the contacts' scale, which
+``test_whitening_loses_no_rejection_at_any_scale`` covers).  A soft finger's twist row
+``T3_i = (0, lambda n_i)`` is mapped by the same ``B`` (``Whitening.rows``) but is not part of
+``M`` (no more than the weights ``mu_i`` are): ``B`` stays the hard-contact whitening of the
+arms, sound for the soft ball and measured to shorten the search on it as well.
+
 Nothing here is trusted: every witness found in whitened coordinates is mapped back and
 re-checked in the original ones.
 """
@@ -58,6 +68,12 @@ class Whitening:
         That is ``B u'`` for each grasp's ``B``.
         """
         return np.einsum("kij,kj->ki", self.B[rows], u)
+
+    def rows(self, rows: np.ndarray) -> np.ndarray:
+        """Rows of linear functionals ``<row, u>`` (``(n, ..., 6)``, all grasps) in whitened
+        coordinates: ``row B``, since ``<row, B u'> = <row B, u'>`` (e.g. a soft finger's twist)."""
+        n = len(rows)
+        return np.matmul(rows.reshape(n, -1, 6), self.B).reshape(rows.shape)
 
 
 def _cross_times(p: np.ndarray, a: np.ndarray) -> np.ndarray:

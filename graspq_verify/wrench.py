@@ -161,21 +161,42 @@ def _directions(g: AnyGrasp, u: npt.ArrayLike) -> tuple[GraspBatch, np.ndarray, 
 
 
 @overload
-def support_function(g: GraspBatch, u: npt.ArrayLike) -> np.ndarray: ...
+def support_function(
+    g: GraspBatch, u: npt.ArrayLike, *, metric: str = "L1", torque_scale: float = 1.0
+) -> np.ndarray: ...
 
 
 @overload
-def support_function(g: Grasp, u: npt.ArrayLike) -> float | np.ndarray: ...
+def support_function(
+    g: Grasp, u: npt.ArrayLike, *, metric: str = "L1", torque_scale: float = 1.0
+) -> float | np.ndarray: ...
 
 
-def support_function(g: AnyGrasp, u: npt.ArrayLike) -> float | np.ndarray:
+def support_function(
+    g: AnyGrasp, u: npt.ArrayLike, *, metric: str = "L1", torque_scale: float = 1.0
+) -> float | np.ndarray:
     """``h_S(u) = max_i <n_i, v_i> + mu ||n_i x v_i||`` (Lemma 3.5), for a grasp or a batch.
 
     One grasp: ``u`` of shape ``(6,)`` gives a float, ``(k, 6)`` an array ``(k,)``.  A batch of
     ``n``: ``u`` of shape ``(n, 6)`` gives ``(n,)``, ``(n, k, 6)`` gives ``(n, k)``.
+
+    Other models (``model.py``: per-contact ``mu``, soft fingers, ``torque_scale``, ``metric``)
+    give ``h_i = <n_i, v> + sqrt(mu_i^2 |n_i x v|^2 + gamma_i^2 lambda^2 <n_i, b>^2)`` with
+    ``v = a + lambda b x (c_i - z)``, aggregated as ``max_i h_i`` (L1) or ``sum_i max(0, h_i)``
+    (Linf, the support function of ``S_inf``; 0 where every ``h_i <= 0``).
     """
+    from .model import check_scale, frames_of, model_of
+
     batch, dirs, shape = _directions(g, u)
-    h = contact_support(batch.offsets, batch.normals, batch.mu, dirs).max(axis=-1)
+    model = model_of(metric, torque_scale)
+    if model.is_default and batch.mu.ndim == 1 and not batch.has_torsion:
+        h = contact_support(batch.offsets, batch.normals, batch.mu, dirs).max(axis=-1)
+    else:
+        check_scale(batch, model)
+        n, k = dirs.shape[:2]
+        per = frames_of(batch, model).repeat(k).contact_support(dirs.reshape(n * k, 6))
+        h = per.max(axis=-1) if model.metric == "L1" else np.maximum(per, 0.0).sum(axis=-1)
+        h = h.reshape(n, k)
     out = h.reshape(shape)
     return float(out) if out.ndim == 0 else out
 

@@ -149,7 +149,7 @@ def test_a_stalled_bracket_stops_early_and_says_why() -> None:
 
 def test_supporting_facets_subtracts_the_slack_of_perturbed_facets(monkeypatch) -> None:
     """``supporting_facets`` with a Qhull whose offsets are off by round-off-sized amounts (a fake
-    ``ConvexHull`` in ``graspq_verify.bracket`` returning the real facets with the nearest one moved
+    ``ConvexHull`` in ``graspq_verify.qhull`` returning the real facets with the nearest one moved
     out by ``d / 2`` and the farthest moved in by ``d``, ``d = 1e-10``, below the ``1e-9`` rejection
     scale): every returned distance is at most the true distance of its hyperplane,
     ``lambda_k <= max_j <p_j, v_k> + 1e-14`` recomputed from the points, and ``min_k lambda_k`` at
@@ -161,7 +161,7 @@ def test_supporting_facets_subtracts_the_slack_of_perturbed_facets(monkeypatch) 
 
     from scipy.spatial import ConvexHull
 
-    import graspq_verify.bracket as bracket_module
+    import graspq_verify.qhull as qhull_module
     from graspq_verify.bracket import supporting_facets
     from graspq_verify.errors import HullError
     from graspq_verify.hull import wrench_scaling
@@ -188,14 +188,14 @@ def test_supporting_facets_subtracts_the_slack_of_perturbed_facets(monkeypatch) 
         return Perturbed
 
     d = 1e-10
-    monkeypatch.setattr(bracket_module, "ConvexHull", perturbed(d))
+    monkeypatch.setattr(qhull_module, "ConvexHull", perturbed(d))
     lam, normals = supporting_facets(points)
     true = np.max(points @ normals.T, axis=0)  # the distance of each returned hyperplane
     assert np.all(lam <= true + 1e-14), float(np.max(lam - true))
     assert float(np.min(lam)) <= radius + 1e-14
     reported = -perturbed(d)(points).equations[:, -1]
     np.testing.assert_allclose(lam, reported - d, rtol=0, atol=1e-14)
-    monkeypatch.setattr(bracket_module, "ConvexHull", perturbed(5e-6))
+    monkeypatch.setattr(qhull_module, "ConvexHull", perturbed(5e-6))
     with pytest.raises(HullError, match="misses a point"):
         supporting_facets(points)
 
@@ -205,7 +205,7 @@ def test_supporting_facets_subtracts_the_slack_of_perturbed_facets(monkeypatch) 
             eq[np.argmin(-eq[:, -1]), -1] -= d
             self.equations = eq
 
-    monkeypatch.setattr(bracket_module, "ConvexHull", Beyond)
+    monkeypatch.setattr(qhull_module, "ConvexHull", Beyond)
     lam, normals = supporting_facets(points)
     # a facet reported beyond every point is capped at max_j <p_j, v_k>: min_k lambda_k <= radius
     assert np.all(lam <= np.max(points @ normals.T, axis=0) + 1e-14)

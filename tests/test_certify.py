@@ -213,8 +213,8 @@ def _circle_points_bracket_is_wrong(monkeypatch) -> None:
     """Make ``certify`` receive a bracket whose lower end its evidence does not prove."""
     real = certify_module.exact_bracket
 
-    def inflated(g, tol=1e-6):
-        b = real(g, tol)
+    def inflated(g, tol=1e-6, **model):
+        b = real(g, tol, **model)
         return dataclasses.replace(b, lower=b.lower + 0.01, upper=b.upper + 0.01)
 
     monkeypatch.setattr(certify_module, "exact_bracket", inflated)
@@ -240,9 +240,9 @@ def test_failed_evidence_leaves_an_undecided_certificate_that_rechecks(monkeypat
     real = certify_module._lower_evidence
     calls = {"n": 0}
 
-    def failing_once(g, evidence):  # right when certify gathers it, wrong when checked
+    def failing_once(g, evidence, model):  # right when certify gathers it, wrong when checked
         calls["n"] += 1
-        found = real(g, evidence)
+        found = real(g, evidence, model)
         return (found[0], -np.inf) if found and calls["n"] > 1 else found
 
     monkeypatch.setattr(certify_module, "_lower_evidence", failing_once)
@@ -338,7 +338,7 @@ def test_an_upper_direction_below_the_threshold_is_the_witness(monkeypatch) -> N
     monkeypatch.setattr(
         certify_module,
         "exact_bracket",
-        lambda g, tol=1e-6: dataclasses.replace(real(g, tol), witness=None),
+        lambda g, tol=1e-6, **model: dataclasses.replace(real(g, tol, **model), witness=None),
     )
     g = Grasp.load(EXAMPLES / "unstable_top.json")
     cert = certify(g)

@@ -20,6 +20,7 @@ from hypothesis import strategies as st
 import graspq_verify as gv
 from graspq_verify import Certificate, Grasp, GraspBatch, InvalidArgumentError, socp
 from graspq_verify.cli import main
+from graspq_verify.errors import HullError
 from graspq_verify.pipeline import evaluate
 
 from .strategies import examples
@@ -333,19 +334,27 @@ def test_arbitrary_floats_either_fail_cleanly_or_give_consistent_answers(data) -
         assert not (cert.verdict == "unstable" and q8 > 0)
 
 
-def _broken_qhull(points, qhull_options=None):
-    import scipy.spatial
+def _break_qhull(monkeypatch, exact: bool) -> None:
+    """Qhull failing under every option (injected) for one kind of caller of the one wrapper:
+    the classical ``Q_l^-`` (``exact=False``) or the exact inner polytopes (``exact=True``)."""
+    import importlib
 
-    raise scipy.spatial.QhullError("QH6271 qhull topology error (injected)")
+    qhull = importlib.import_module("graspq_verify.qhull")
+    real = qhull.facets
+
+    def broken(points, diag=None, exact=False, target=exact):
+        if exact == target:
+            raise HullError("Qhull failed under every option set: QH6271 (injected)")
+        return real(points, diag, exact)
+
+    monkeypatch.setattr(qhull, "facets", broken)
 
 
 def test_qhull_failing_on_the_classical_values_leaves_them_unclaimed(monkeypatch) -> None:
     """Qhull failing under every option (injected) on ``Q_l^-`` only: the values are NaN (no
     claim) and the reason says so; the verdict still follows from the bracket, whose inner
     polytope and forces do not need them, and the certificate re-checks (with Qhull restored)."""
-    import importlib
-
-    monkeypatch.setattr(importlib.import_module("graspq_verify.hull"), "ConvexHull", _broken_qhull)
+    _break_qhull(monkeypatch, exact=False)
     cert = gv.certify(G3)
     assert cert.verdict == "stable" and "Qhull failed on Q_l^-" in cert.reason
     assert all(np.isnan(v) for v in cert.quality_lower.values())
@@ -356,11 +365,7 @@ def test_qhull_failing_on_the_classical_values_leaves_them_unclaimed(monkeypatch
 def test_qhull_failing_on_the_inner_polytope_gives_undecided_never_a_verdict(monkeypatch) -> None:
     """Qhull failing under every option (injected) in the bracket's inner polytope: no lower
     bound is proven, so the certificate is ``undecided`` with the reason, never stable."""
-    import importlib
-
-    monkeypatch.setattr(
-        importlib.import_module("graspq_verify.bracket"), "ConvexHull", _broken_qhull
-    )
+    _break_qhull(monkeypatch, exact=True)
     cert = gv.certify(G3)
     assert cert.verdict == "undecided" and cert.certified_radius == 0.0
     assert "Qhull" in cert.reason and cert.q_lower <= 0
@@ -368,9 +373,7 @@ def test_qhull_failing_on_the_inner_polytope_gives_undecided_never_a_verdict(mon
 
 
 def test_cli_reports_qhull_failure_on_one_line(monkeypatch, capsys) -> None:
-    import graspq_verify.hull as hull_module
-
-    monkeypatch.setattr(hull_module, "ConvexHull", _broken_qhull)
+    _break_qhull(monkeypatch, exact=False)
     assert main(["quality", str(EXAMPLES / "three_finger_stable.json")]) == 1
     err = capsys.readouterr().err.strip()
     assert err.startswith("graspq-verify: Qhull failed") and len(err.splitlines()) == 1

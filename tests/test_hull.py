@@ -14,7 +14,7 @@ from graspq_verify import (
     quality_outer,
     sample_grasps,
 )
-from graspq_verify import hull as hull_module
+from graspq_verify import qhull as qhull_module
 
 from . import reference
 
@@ -73,7 +73,7 @@ def _refuse_calls(*args, **kwargs):
 def test_low_rank_wrench_sets_give_zero_without_qhull(monkeypatch, contacts, normals) -> None:
     """One or two contacts span at most 5 dimensions of wrench space: no interior, ``Q_l^- = 0``."""
     g = Grasp(contacts, normals, 0.8)
-    monkeypatch.setattr(hull_module, "ConvexHull", _refuse_calls)
+    monkeypatch.setattr(qhull_module, "ConvexHull", _refuse_calls)
     result = hull_quality(g, 8)
     assert result.value[0] == 0.0
     assert result.rank[0] < 6
@@ -104,16 +104,16 @@ def test_qhull_errors_are_retried_and_never_leak(monkeypatch) -> None:
             raise scipy.spatial.QhullError("QH6271 qhull topology error (qh_check_dupridge)")
         return real(points, qhull_options=qhull_options)
 
-    monkeypatch.setattr(hull_module, "ConvexHull", flaky)
+    monkeypatch.setattr(qhull_module, "ConvexHull", flaky)
     result = hull_quality(g, 8)
-    assert calls[:2] == [None, "Qx Q12"]
-    assert result.method[0] == "qhull:Qx Q12"
+    assert calls[:2] == [None, "Qx C-0"]  # qhull.OPTIONS: exact option sets come first
+    assert result.method[0] == "qhull:Qx C-0"
     assert result.value[0] == pytest.approx(expected, abs=1e-12)
 
     def broken(points, qhull_options=None):
         raise scipy.spatial.QhullError("QH6271 qhull topology error")
 
-    monkeypatch.setattr(hull_module, "ConvexHull", broken)
+    monkeypatch.setattr(qhull_module, "ConvexHull", broken)
     with pytest.raises(HullError, match="every option set"):
         quality_lower(g, 8)
 
@@ -124,7 +124,7 @@ def test_qhull_flat_report_counts_as_flat(monkeypatch) -> None:
     def flat(points, qhull_options=None):
         raise scipy.spatial.QhullError("QH6154 Qhull precision error: initial simplex is flat")
 
-    monkeypatch.setattr(hull_module, "ConvexHull", flat)
+    monkeypatch.setattr(qhull_module, "ConvexHull", flat)
     result = hull_quality(g, 8)
     assert result.value[0] == 0.0 and result.method[0] == "flat"
 

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 import pytest
 from hypothesis import given
@@ -16,7 +18,7 @@ from graspq_verify import (
     support_subgradient,
     upper_bound,
 )
-from graspq_verify.subgradient import REJECT_MARGIN
+from graspq_verify.subgradient import REJECT_MARGIN, reject_polytope, witness_threshold
 
 from .strategies import pinch_grasps
 
@@ -267,3 +269,239 @@ def test_minnorm_holds_the_origin_of_stable_grasps() -> None:
     assert np.all(result.q_lower <= 0.0)
     assert np.all(result.q_lower >= -radius * (1.0 + 1e-15))
     assert np.all(result.iterations < 400)
+
+
+# --- contact models: per-contact mu, soft fingers, torque scales, both metrics --------------------
+
+
+def _model_batch(n: int, seed: int, soft: bool) -> GraspBatch:
+    """``n`` grasps of D(2) with per-contact ``mu ~ U(0.3, 1.2)``, a centre of mass off the origin
+    and, when ``soft``, torsion ``U(0.05, 0.5)`` on the first contact and on about 70% of the
+    others (every grasp has a soft finger; some mix soft and hard contacts)."""
+    base = sample_grasps(n, 3, 2.0, 1.0, seed=seed)
+    rng = np.random.default_rng(seed + 1)
+    mu = rng.uniform(0.3, 1.2, (n, 3))
+    z = rng.uniform(-0.2, 0.2, (n, 3))
+    torsion: float | np.ndarray = 0.0
+    if soft:
+        t = rng.uniform(0.05, 0.5, (n, 3))
+        t[:, 1:] *= rng.random((n, 2)) < 0.7
+        torsion = t
+    return GraspBatch(base.contacts + z[:, None, :], base.normals, mu, z, torsion)
+
+
+def _qhull_lower(batch: GraspBatch, metric: str, torque_scale: float, edges: int) -> np.ndarray:
+    """``Q_l^-`` per grasp by scipy's Qhull on ``model.contact_points`` (Linf: their Minkowski
+    generators): ``max(0, min_k -offset_k)``; a set Qhull finds flat has ``Q_l^- = 0``."""
+    from scipy.spatial import ConvexHull, QhullError
+
+    from graspq_verify.model import contact_points, minkowski_points, model_of
+
+    points = contact_points(batch, model_of(metric, torque_scale), edges)
+    out = np.zeros(len(batch))
+    for k in range(len(batch)):
+        p = points[k].reshape(-1, 6) if metric == "L1" else minkowski_points(points[k])
+        try:
+            hull = ConvexHull(p)
+        except QhullError:
+            continue
+        out[k] = max(0.0, float(np.min(-hull.equations[:, -1])))
+    return out
+
+
+@pytest.mark.parametrize("soft", [False, True])
+def test_models_witnesses_recheck_and_no_stable_grasp_is_rejected(soft: bool) -> None:
+    """For per-contact ``mu`` (with soft fingers or not) under torque scales 0.3 and 3, both
+    metrics and both methods: every witness re-checks with the closed form
+    (``Frames.contact_support``): ``max_i h_i(u) < -REJECT_MARGIN |u| L``, ``L =
+    model.wrench_scale``, and ``q_upper`` is ``max_i h_i(u / |u|)``, which for Linf is the signed
+    value ``Frames.support`` gives.  Linf rejects exactly what L1 rejects (the same question).  No
+    grasp with ``Q_8^- > 1e-9`` (Qhull on the model's inscribed points; its sign does not depend
+    on the torque scale, the points being mapped by ``diag(I, lambda I)``) is rejected.
+    Algorithm 2's ``q_upper`` is at least the min-norm lower bound ``q_lower`` wherever that is
+    known, and at least ``Q_l^-`` (L1's or Linf's own, a lower bound on ``q``; Linf on ``l = 6``
+    edges, ``l = 4`` with soft fingers, so that the Minkowski generators stay few) on the five
+    most stable grasps."""
+    from graspq_verify.model import frames_of, model_of, wrench_scale
+
+    batch = _model_batch(120, 60 + int(soft), soft)
+    q8 = _qhull_lower(batch, "L1", 1.0, 8)
+    stable = q8 > 1e-9
+    assert 5 <= stable.sum() < len(batch) - 60
+    first = np.argsort(-q8)[:5]  # the most stable: Linf's coarse l = 4 keeps them stable
+    for torque_scale, metric in itertools.product((0.3, 3.0), ("L1", "Linf")):
+        model = model_of(metric, torque_scale)
+        frames = frames_of(batch, model)
+        scale = wrench_scale(batch, model)
+        np.testing.assert_array_equal(
+            witness_threshold(batch, metric, torque_scale), REJECT_MARGIN * scale
+        )
+        results = {
+            method: reject_unstable(batch, method=method, metric=metric, torque_scale=torque_scale)
+            for method in ("paper", "minnorm")
+        }
+        for method, result in results.items():
+            rows = np.flatnonzero(result.unstable)
+            assert rows.size > 40
+            assert not np.any(result.unstable & stable), (metric, method)
+            u = result.witness[rows]
+            norm = np.linalg.norm(u, axis=1)
+            h = frames.take(rows).contact_support(u).max(axis=1)
+            assert np.all(h < -REJECT_MARGIN * norm * scale[rows])
+            np.testing.assert_array_equal(result.q_upper[rows], h / norm)
+            signed, _ = frames.take(rows).support(u / norm[:, None])  # h(u / |u|), to round-off
+            assert np.all(np.abs(result.q_upper[rows] - signed) <= 1e-14 * scale[rows])
+        if metric == "Linf":
+            l1 = reject_unstable(batch, metric="L1", torque_scale=torque_scale)
+            np.testing.assert_array_equal(results["minnorm"].unstable, l1.unstable)
+            np.testing.assert_array_equal(results["minnorm"].witness, l1.witness)
+        bound = upper_bound(
+            batch, restarts=3, iters=150, seed=5, metric=metric, torque_scale=torque_scale
+        )
+        h_at, _ = frames.support(bound.witness)
+        np.testing.assert_array_equal(h_at, bound.q_upper)
+        q_lower = results["minnorm"].q_lower
+        known = np.isfinite(q_lower)
+        assert known.sum() >= stable.sum()
+        assert np.all(bound.q_upper[known] >= q_lower[known])
+        edges = 8 if metric == "L1" else 4 if soft else 6  # Linf: 7^3 generators either way
+        lower = _qhull_lower(batch.subset(first), metric, torque_scale, edges)
+        assert np.all(lower > 0)
+        assert np.all(bound.q_upper[first] >= lower), (torque_scale, metric)
+
+
+def test_soft_antipodal_pair_is_not_a_pinch_and_the_hard_one_is() -> None:
+    """Contacts ``(+-1, 0, 0)``, inward normals ``(-+1, 0, 0)``, ``mu = 0.5``: hard, they pinch
+    (``q = 0``: the closed-form direction has ``h <= 1e-15``, Qhull finds the points flat) for every
+    torque scale; with torsion 0.2 they are force closure (``Q_l^- > 0.05``: ``l = 8`` for L1, 4
+    for Linf), never flagged a pinch, never rejected, and Algorithm 2's bound is at least
+    ``Q_l^-``, for both metrics."""
+    from graspq_verify.subgradient import pinch_pairs, pinch_support
+
+    contacts, normals = [[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]]
+    hard = Grasp(contacts, normals, 0.5)
+    soft = Grasp(contacts, normals, 0.5, torsion=0.2)
+    assert pinch_pairs(hard.as_batch())[0] and not pinch_pairs(soft.as_batch())[0]
+    for metric in ("L1", "Linf"):
+        for torque_scale in (0.3, 1.0, 3.0):
+            kw = dict(metric=metric, torque_scale=torque_scale)
+            pinch = pinch_support(hard.as_batch(), **kw)
+            assert pinch.pinched[0] and abs(pinch.h[0]) <= 1e-15
+            assert not pinch_support(soft.as_batch(), **kw).pinched[0]
+            assert _qhull_lower(hard.as_batch(), metric, torque_scale, 8)[0] == 0.0
+            lower = _qhull_lower(soft.as_batch(), metric, torque_scale, 8 if metric == "L1" else 4)[
+                0
+            ]
+            assert lower > 0.05
+            for method in ("paper", "minnorm"):
+                assert not reject_unstable(hard, method=method, **kw).unstable[0]
+                assert not reject_unstable(soft, method=method, **kw).unstable[0]
+            assert reject_unstable(hard, **kw).q_lower[0] == 0.0  # the pinch shortcut
+            assert upper_bound(soft, restarts=3, iters=200, **kw).q_upper[0] >= lower
+
+
+def test_pinch_direction_uses_the_scaled_moment_arms() -> None:
+    """A hard pinch off the centre of mass (``z = (0, 0.5, 0.2)``): under torque scale
+    ``lambda`` the supporting direction is ``(lambda r_i x d, d)`` normalised, with
+    ``|h| <= 1e-15``; the unscaled ``(r_i x d, d)`` is not supporting there (``h > 0.1`` for
+    both signs, since the origin is in ``S``)."""
+    from graspq_verify.model import frames_of, model_of
+    from graspq_verify.subgradient import pinch_support
+
+    g = Grasp([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5, center_of_mass=[0, 0.5, 0.2])
+    d = np.array([-1.0, 0.0, 0.0])
+    for lam in (0.3, 3.0):
+        pinch = pinch_support(g.as_batch(), torque_scale=lam)
+        u = np.concatenate([np.cross(lam * g.offsets[0], d), d])
+        assert abs(pinch.h[0]) <= 1e-15
+        np.testing.assert_allclose(np.abs(pinch.direction[0]), np.abs(u / np.linalg.norm(u)))
+        plain = np.concatenate([np.cross(g.offsets[0], d), d])
+        plain /= np.linalg.norm(plain)
+        frames = frames_of(g.as_batch(), model_of("L1", lam))
+        assert np.all(frames.repeat(2).support(np.stack([plain, -plain]))[0] > 0.1)
+
+
+@pytest.mark.parametrize("torque_scale", [0.3, 3.0])
+def test_torque_scale_is_moving_the_contacts(torque_scale: float) -> None:
+    """``torque_scale = s`` is the unscaled model on the contacts ``z + s (c_i - z)`` (and, for a
+    soft finger, the torsion ``s gamma_i``, since its moment row is ``(0, s n_i)``): the same
+    grasps are rejected, by both methods, and Algorithm 2's bounds agree to ``1e-9``."""
+    for soft in (False, True):
+        batch = _model_batch(300, 70, soft)
+        z = batch.center_of_mass[:, None, :]
+        moved = GraspBatch(
+            z + torque_scale * batch.offsets,
+            batch.normals,
+            batch.mu,
+            batch.center_of_mass,
+            torque_scale * batch.torsion,
+        )
+        for method in ("paper", "minnorm"):
+            scaled = reject_unstable(batch, method=method, torque_scale=torque_scale)
+            assert scaled.unstable.sum() > 100
+            np.testing.assert_array_equal(
+                scaled.unstable, reject_unstable(moved, method=method).unstable
+            )
+        a = upper_bound(batch.subset(np.arange(40)), 2, 30, torque_scale=torque_scale)
+        b = upper_bound(moved.subset(np.arange(40)), 2, 30)
+        np.testing.assert_allclose(a.q_upper, b.q_upper, rtol=1e-9, atol=1e-12)
+
+
+def test_reject_polytope_under_models() -> None:
+    """On a batch mixing grasps with and without soft fingers (run in two parts), under torque
+    scale 3 and both metrics: every separating witness re-checks on the model's inscribed points
+    (``max_ij <u, w_ij> < -REJECT_MARGIN |u| L``) and no grasp with ``Q_8^- > 1e-9`` is separated;
+    the result equals the two parts run alone."""
+    from graspq_verify.model import contact_points, model_of, wrench_scale
+
+    hard, soft = _model_batch(60, 80, False), _model_batch(60, 81, True)
+    mixed = GraspBatch(
+        np.concatenate([hard.contacts, soft.contacts]),
+        np.concatenate([hard.normals, soft.normals]),
+        np.concatenate([hard.mu, soft.mu]),
+        np.concatenate([hard.center_of_mass, soft.center_of_mass]),
+        np.concatenate([np.zeros((60, 3)), soft.torsion]),
+    )
+    hard, soft = mixed.subset(np.arange(60)), mixed.subset(np.arange(60, 120))  # same normals
+    stable = [_qhull_lower(b, "L1", 3.0, 8) > 1e-9 for b in (hard, soft)]
+    for metric in ("L1", "Linf"):
+        model = model_of(metric, 3.0)
+        result = reject_polytope(mixed, 8, metric=metric, torque_scale=3.0)
+        parts = [reject_polytope(b, 8, metric=metric, torque_scale=3.0) for b in (hard, soft)]
+        for name in ("unstable", "witness", "q_upper", "iterations"):
+            joined = np.concatenate([getattr(p, name) for p in parts])
+            np.testing.assert_array_equal(getattr(result, name), joined)
+        for part, b in zip(parts, (hard, soft)):
+            rows = np.flatnonzero(part.unstable)
+            assert rows.size > 20
+            vertices = contact_points(b, model, 8).reshape(len(b), -1, 6)[rows]
+            u = part.witness[rows]
+            h = np.max(np.einsum("nkj,nj->nk", vertices, u), axis=1)
+            assert np.all(
+                h < -REJECT_MARGIN * np.linalg.norm(u, axis=1) * wrench_scale(b, model)[rows]
+            )
+            assert not np.any(part.unstable & stable[b is soft])
+
+
+@pytest.mark.parametrize(
+    "kwargs, field",
+    [
+        (dict(metric="L2"), "metric"),
+        (dict(torque_scale=0.0), "torque_scale"),
+        (dict(torque_scale=np.nan), "torque_scale"),
+    ],
+)
+def test_bad_model_arguments(kwargs, field) -> None:
+    batch = sample_grasps(2)
+    for call in (reject_unstable, upper_bound, lambda b, **kw: reject_polytope(b, 8, **kw)):
+        with pytest.raises(InvalidArgumentError, match=f"^{field}"):
+            call(batch, **kwargs)
+
+
+def test_torque_scale_that_overflows_is_refused() -> None:
+    """A torque scale that pushes the wrench scale beyond ``MAX_WRENCH_SCALE`` names
+    ``torque_scale``."""
+    g = Grasp([[1e99, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5)
+    for call in (reject_unstable, upper_bound):
+        with pytest.raises(InvalidArgumentError, match="^torque_scale"):
+            call(g, torque_scale=1e60)

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from hypothesis import assume, given
 
 from graspq_verify import Grasp, GraspBatch, reject_unstable, sample_grasps
@@ -136,3 +137,40 @@ def test_whitening_shortens_the_search(monkeypatch) -> None:
     assert np.array_equal(whitened.unstable, plain.unstable)
     rows = whitened.unstable
     assert whitened.iterations[rows].mean() < plain.iterations[rows].mean()
+
+
+@pytest.mark.parametrize("torque_scale", [0.3, 3.0])
+def test_whitening_carries_the_models_frames(torque_scale: float) -> None:
+    """Under a contact model (per-contact ``mu``, soft fingers on some contacts, torque scale 0.3
+    or 3), ``B`` is built from the model's moment arms and the twist rows are mapped by the same
+    ``B`` (``Whitening.rows``): ``h_{B^T S}(u') = h_S(B u')`` for both metrics to ``1e-12`` of
+    ``|B u'| L`` (``L = model.wrench_scale``), the support points are ``B^T`` times the original
+    ones, and the frame rows are whitened as for hard contacts at ``z + lambda (c_i - z)``."""
+    from graspq_verify.model import arms, frames_of, model_of, wrench_scale
+    from graspq_verify.subgradient import _whitened as whitened_frames
+
+    base = sample_grasps(200, seed=17)
+    rng = np.random.default_rng(17)
+    torsion = rng.uniform(0.05, 0.5, (200, 3)) * (rng.random((200, 3)) < 0.6)
+    batch = GraspBatch(
+        base.contacts, base.normals, rng.uniform(0.3, 1.2, (200, 3)), torsion=torsion
+    )
+    moved = GraspBatch(torque_scale * base.contacts, base.normals, 1.0)
+    _, _, white_moved, w_moved = _whitened(moved)
+    u = rng.standard_normal((200, 6))
+    u /= np.linalg.norm(u, axis=1, keepdims=True)
+    for metric in ("L1", "Linf"):
+        model = model_of(metric, torque_scale)
+        frames = frames_of(batch, model)
+        rows, w = whiten(frames.rows, arms(batch, model))
+        np.testing.assert_array_equal(w.B, w_moved.B)
+        np.testing.assert_allclose(rows, white_moved, rtol=0.0, atol=1e-12)
+        white = whitened_frames(frames, rows, w)
+        h_white, s_white = white.support(u)
+        bu = np.einsum("kij,kj->ki", w.B, u)
+        h, s = frames.support(bu)
+        scale = np.linalg.norm(bu, axis=1) * wrench_scale(batch, model)
+        assert np.all(np.abs(h_white - h) <= 1e-12 * scale)
+        expected = np.einsum("kji,kj->ki", w.B, s)  # B^T s
+        size = np.abs(s).max(axis=1) * np.abs(w.B).max(axis=(1, 2))
+        assert np.all(np.abs(s_white - expected).max(axis=1) <= 1e-12 * (1.0 + size))
