@@ -61,6 +61,10 @@ QUICK_REJECT = 20
 INNER_OPTIONS = qhull.EXACT_OPTIONS
 #: Facets near the nearest one that each round cuts (all of a symmetric family at once).
 FACETS_PER_ROUND = 1
+#: The same for soft fingers and Linf (``_facets_per_round``): 12 stable grasps of D(2) closed
+#: to 1e-6 in 20-60 rounds cutting one facet a round (Linf soft: 5 of 12), 13-53 cutting three
+#: (11 of 12); more facets a round cost more in Qhull rebuilds than they save.
+FACETS_PER_ROUND_MODELS = 3
 
 
 @dataclass(frozen=True)
@@ -442,7 +446,7 @@ def _cutting_plane(
     n_points = len(inner.points)
     for rounds in range(1, max_rounds + 1):
         gap = upper - lower if np.isfinite(upper - lower) else np.inf
-        radii, normals = inner.nearest_facets(min(0.5 * gap, 1.0), FACETS_PER_ROUND)
+        radii, normals = inner.nearest_facets(min(0.5 * gap, 1.0), _facets_per_round(g, frames))
         h, new, new_atoms = _new_points(g, frames, normals, radii)  # h: upper bounds on q
         best = int(np.argmin(h))
         if h[best] < upper:
@@ -616,3 +620,11 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
         moments=moments,
         model=model,
     )
+
+
+def _facets_per_round(g: Grasp, frames: Frames) -> int:
+    """``FACETS_PER_ROUND`` for hard contacts under L1; ``FACETS_PER_ROUND_MODELS`` for soft
+    fingers and Linf, whose bodies have wide flat or symmetric faces near the origin."""
+    if frames.metric == "L1" and not g.has_torsion:
+        return FACETS_PER_ROUND
+    return FACETS_PER_ROUND_MODELS

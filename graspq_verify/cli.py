@@ -15,11 +15,12 @@ from typing import Any, NoReturn
 import numpy as np
 
 from . import __version__
-from .bounds import contact_radius, error_bound, lipschitz_constant
+from .bounds import contact_radius
 from .certify import certify, check_certificate
 from .errors import GraspqError, HullError, InvalidArgumentError
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality
+from .model import METRICS, Model, error_bounds, lipschitz_constants
 
 EXIT_OK, EXIT_NOT_STABLE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -35,8 +36,30 @@ def _load_batch(args: argparse.Namespace) -> GraspBatch:
     """The batch named on the command line, with ``--mu`` applied."""
     batch = GraspBatch.load(args.file)
     if args.mu is not None:
-        batch = GraspBatch(batch.contacts, batch.normals, args.mu, batch.center_of_mass)
+        batch = GraspBatch(
+            batch.contacts, batch.normals, args.mu, batch.center_of_mass, batch.torsion
+        )
     return batch
+
+
+def _model_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--metric",
+        default="L1",
+        help=f"wrench-space metric: {' or '.join(METRICS)} (default L1: sum of normal forces <= "
+        "1; Linf: each normal force <= 1)",
+    )
+    parser.add_argument(
+        "--torque-scale",
+        type=float,
+        default=1.0,
+        help="multiply torques by this lambda > 0 (default 1: torques in the contacts' units)",
+    )
+
+
+def _model(args: argparse.Namespace) -> Model:
+    """The model of ``--metric`` and ``--torque-scale`` (the library checks both)."""
+    return Model(args.metric, args.torque_scale)
 
 
 def _batch_options(parser: argparse.ArgumentParser, file_help: str) -> None:
@@ -45,21 +68,27 @@ def _batch_options(parser: argparse.ArgumentParser, file_help: str) -> None:
         "--edges", type=int, default=8, help="edges per friction cone, l >= 3 (default 8)"
     )
     parser.add_argument("--mu", type=float, default=None, help="override the friction coefficient")
+    _model_options(parser)
 
 
 def _quality(args: argparse.Namespace) -> int:
     batch = _load_batch(args)
-    lower = hull_quality(batch, args.edges)
-    outer = hull_quality(batch, args.edges, circumscribed=True)
+    model = _model(args)
+    metric, scale = model.metric, model.torque_scale
+    lower = hull_quality(batch, args.edges, metric=metric, torque_scale=scale)
+    outer = hull_quality(batch, args.edges, circumscribed=True, metric=metric, torque_scale=scale)
     r = contact_radius(batch)
+    err, lip = error_bounds(batch, model, args.edges), lipschitz_constants(batch, model)
     rows = [
         {
             "Q_lower": float(lower.value[i]),
             "Q_outer": float(outer.value[i]),
-            "error_bound": float(error_bound(r[i], args.edges, batch.mu[i])),
-            "lipschitz_constant": float(lipschitz_constant(r[i], batch.mu[i])),
+            "error_bound": float(err[i]),
+            "lipschitz_constant": float(lip[i]),
             "radius": float(r[i]),
-            "mu": float(batch.mu[i]),
+            "mu": batch.mu[i].tolist(),
+            **({} if not batch.has_torsion else {"torsion": batch.torsion[i].tolist()}),
+            **({} if model.is_default else model.to_dict()),
             "edges": args.edges,
             "wrench_rank": int(lower.rank[i]),
             "method": str(lower.method[i]),
@@ -93,7 +122,9 @@ def _quality(args: argparse.Namespace) -> int:
 
 def _certify(args: argparse.Namespace) -> int:
     g = Grasp.load(args.file)
-    cert = certify(g, tol=args.tol)  # the library checks tol (a positive finite number)
+    model = _model(args)
+    # the library checks tol (a positive finite number)
+    cert = certify(g, tol=args.tol, metric=model.metric, torque_scale=model.torque_scale)
     checks = check_certificate(g, cert)
     if args.json:
         print(cert.to_json())
@@ -142,8 +173,14 @@ def _evaluate(args: argparse.Namespace) -> int:
             file=sys.stderr,
             leave=False,
         )
+    model = _model(args)
     result = evaluate(
-        batch, args.edges, certified=args.certified, progress=None if bar is None else bar.update
+        batch,
+        args.edges,
+        certified=args.certified,
+        progress=None if bar is None else bar.update,
+        metric=model.metric,
+        torque_scale=model.torque_scale,
     )
     if bar is not None:
         bar.close()
@@ -302,6 +339,7 @@ def build_parser() -> argparse.ArgumentParser:
     c.add_argument("file", help="grasp JSON with keys contacts, normals, mu, center_of_mass")
     c.add_argument("--tol", type=float, default=1e-6, help="width of the q bracket (default 1e-6)")
     c.add_argument("--json", action="store_true", help="print the certificate as JSON")
+    _model_options(c)
     c.set_defaults(run=_certify)
     e = sub.add_parser(
         "evaluate",

@@ -29,8 +29,9 @@ from . import validate
 from .bracket import exact_bracket
 from .cones import check_edges
 from .errors import InvalidArgumentError
-from .grasp import AnyGrasp, as_batch
-from .hull import ROUNDOFF, facet_margins, polytope_wrenches, roundoff_scale
+from .grasp import AnyGrasp, GraspBatch, as_batch
+from .hull import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches, roundoff_scale
+from .model import Metric, Model, check_scale, contact_points, model_of, split_by_kind
 from .subgradient import pinch_support, reject_polytope, reject_unstable
 
 METHODS = ("pipeline", "naive")
@@ -66,13 +67,19 @@ def evaluate(
     max_iter: int = 400,
     workers: int | None = None,
     progress: Callable[[int], object] | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
 ) -> Evaluation:
     """``Q_l^-`` for every grasp of a batch, equal to the naive value; see the module doc.
 
     ``method="naive"`` runs Qhull on every grasp (the baseline).  ``certified=True`` adds the
     certified bracket on ``q`` for every grasp (``exact_bracket``, one grasp at a time).
     ``progress``, if given, is called with the number of grasps each stage finishes (``n`` in
-    all, ``2 n`` with ``certified``), e.g. ``tqdm.update``.
+    all, ``2 n`` with ``certified``), e.g. ``tqdm.update``.  ``metric`` and ``torque_scale``
+    choose the model (``model.py``); every stage runs under it (Linf: the rejections decide the
+    L1 question, which settles ``Q_inf = 0`` too; Qhull then builds the Minkowski sums only for
+    the survivors, ``hull.MAX_LINF_POINTS``).
     """
     if method not in METHODS:
         raise InvalidArgumentError("method", f"must be one of {METHODS}, got {method!r}")
@@ -81,25 +88,53 @@ def evaluate(
     max_iter, workers = validate.integer("max_iter", max_iter), validate.workers(workers)
     certified = validate.flag("certified", certified)
     n = len(batch)
-    points = polytope_wrenches(batch, edges)  # one Qhull input for both methods
+    model = model_of(metric, torque_scale)
+    check_scale(batch, model)
+    # the paper's model keeps its one Qhull input for both methods; other models go through
+    # hull_quality, which builds each grasp's points the same way for any subset
+    paper = model.is_default and batch.mu.ndim == 1 and not batch.has_torsion
+    points = polytope_wrenches(batch, edges) if paper else None
+
+    def qhull_values(idx: np.ndarray | None) -> np.ndarray:
+        if points is not None:
+            part = points if idx is None else points[idx]
+            return facet_margins(part, workers=workers, progress=progress).value
+        sub = batch if idx is None else batch.subset(idx)
+        return hull_quality(
+            sub,
+            edges,
+            workers=workers,
+            progress=progress,
+            metric=model.metric,
+            torque_scale=model.torque_scale,
+        ).value
+
     values = np.zeros(n)
     decided = np.full(n, "qhull", dtype=object)
     timings: dict[str, float] = {}
     start = time.perf_counter()
     if method == "naive":
-        values = facet_margins(points, workers=workers, progress=progress).value
+        values = qhull_values(None)
         timings["qhull"] = time.perf_counter() - start
     else:
         tick = progress if progress is not None else (lambda k: None)
-        rejected = reject_unstable(batch, max_iter=max_iter).unstable
+        rejected = reject_unstable(
+            batch, max_iter=max_iter, metric=model.metric, torque_scale=model.torque_scale
+        ).unstable
         decided[rejected] = "witness"
         tick(int(rejected.sum()))
         timings["witness"] = time.perf_counter() - start
         rest = np.flatnonzero(~rejected)
         mark = time.perf_counter()
         if rest.size:
-            pinch = pinch_support(batch.subset(rest))
-            scale = roundoff_scale(points[rest])
+            pinch = pinch_support(
+                batch.subset(rest), metric=model.metric, torque_scale=model.torque_scale
+            )
+            scale = roundoff_scale(
+                points[rest]
+                if points is not None
+                else _union_points(batch.subset(rest), model, edges)
+            )
             flat = pinch.pinched & (pinch.h <= 0.1 * ROUNDOFF * scale)
             decided[rest[flat]] = "pinch"
             tick(int(flat.sum()))
@@ -107,14 +142,20 @@ def evaluate(
         timings["pinch"] = time.perf_counter() - mark
         mark = time.perf_counter()
         if rest.size:
-            separated = reject_polytope(batch.subset(rest), edges, max_iter=max_iter).unstable
+            separated = reject_polytope(
+                batch.subset(rest),
+                edges,
+                max_iter,
+                metric=model.metric,
+                torque_scale=model.torque_scale,
+            ).unstable
             decided[rest[separated]] = "polytope"
             tick(int(separated.sum()))
             rest = rest[~separated]
         timings["polytope"] = time.perf_counter() - mark
         mark = time.perf_counter()
         if rest.size:
-            values[rest] = facet_margins(points[rest], workers=workers, progress=progress).value
+            values[rest] = qhull_values(rest)
         timings["qhull"] = time.perf_counter() - mark
     lower: np.ndarray | None = None
     upper: np.ndarray | None = None
@@ -123,7 +164,7 @@ def evaluate(
         mark = time.perf_counter()
         lower, upper, converged = np.empty(n), np.empty(n), np.zeros(n, dtype=bool)
         for k in range(n):
-            b = exact_bracket(batch[k])
+            b = exact_bracket(batch[k], metric=model.metric, torque_scale=model.torque_scale)
             lower[k], upper[k], converged[k] = b.lower, b.upper, b.converged
             if progress is not None:
                 progress(1)
@@ -131,3 +172,21 @@ def evaluate(
     timings["total"] = time.perf_counter() - start
     counts = {name: int(np.sum(decided == name)) for name in DECIDED_BY if np.any(decided == name)}
     return Evaluation(values, decided, timings, int(edges), lower, upper, converged, counts)
+
+
+def _union_points(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:
+    """Each grasp's inscribed points as one array for the round-off scale: ``(n, N, 6)``, the
+    largest point count of the batch's kinds (the scale is a maximum norm, so a kind's points
+    are padded with copies of its first)."""
+    soft = split_by_kind(batch)
+    parts = [
+        (idx, contact_points(batch.subset(idx), model, edges).reshape(len(idx), -1, 6))
+        for idx in (np.flatnonzero(~soft), np.flatnonzero(soft))
+        if len(idx)
+    ]
+    size = max(p.shape[1] for _, p in parts)
+    out = np.empty((len(batch), size, 6))
+    for idx, p in parts:
+        out[idx, : p.shape[1]] = p
+        out[idx, p.shape[1] :] = p[:, :1]
+    return out

@@ -61,9 +61,9 @@ import numpy.typing as npt
 import scipy.sparse as sp
 
 from . import model as contact_model
-from . import validate, wrench
+from . import qhull, validate, wrench
 from .cones import rotation_to_normal
-from .errors import InvalidArgumentError, InvalidGraspError
+from .errors import HullError, InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
 from .model import Model
 from .tolerances import tol
@@ -912,8 +912,6 @@ def contains_ball(
     member and the radius is ``>= r``, None when a membership or the hull could not be
     decided.  Linf: ``S_inf`` and ``Q_inf >= r``.
     """
-    from scipy.spatial import ConvexHull, QhullError
-
     g = _check(g, path)
     model = _model(metric, torque_scale)
     pts = validate.number("points", points)
@@ -956,19 +954,22 @@ def contains_ball(
             )
         members[k] = res.extra["contained"]
     try:
-        hull = ConvexHull(pts)
-    except QhullError as exc:
-        first = str(exc).splitlines()[0] if str(exc) else "Qhull error"
+        found = qhull.supporting(pts)  # the one Qhull wrapper: exact options, checked facets
+    except HullError as exc:
+        found, failure = None, str(exc).splitlines()[0] if str(exc) else "Qhull error"
+    else:
+        failure = "flat point set" if found is None else ""
+    if found is None:
         return SocpResult(
             None,
-            f"qhull: {first}",
+            f"qhull: {failure}",
             False,
             None,
             None,
             path,
             {"contained": None, "members": members},
         )
-    radius = float(np.min(-hull.equations[:, -1]))
+    radius = float(np.min(found[0]))
     contained = bool(np.all(members) and radius >= r)
     return SocpResult(
         radius,
