@@ -2,7 +2,8 @@
 
 Re-verifies Pokorny & Kragic, "Classical Grasp Quality Evaluation: New Algorithms and Theory".
 The public API is ``__all__``: the grasp data, the classical values, the paper's algorithms,
-the batch pipeline (``evaluate``), the certified layer and the errors (all ``GraspqError``).
+the batch pipeline (``evaluate``), the certified layer, the contact models (``Model``) and the
+errors (all ``GraspqError``).
 """
 
 from __future__ import annotations
@@ -21,6 +22,7 @@ from .errors import (
 )
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality, quality_lower, quality_outer
+from .model import METRICS, Model, error_bounds, lipschitz_constants
 from .pipeline import Evaluation, evaluate
 from .sampling import sample_grasps
 from .subgradient import RejectionResult, UpperBoundResult, reject_unstable, upper_bound
@@ -52,6 +54,10 @@ __all__ = [
     "rotation_to_normal",
     "error_bound",
     "lipschitz_constant",
+    "Model",
+    "METRICS",
+    "error_bounds",
+    "lipschitz_constants",
     "grasp_distance",
     "contact_radius",
     "exact_bracket",
