@@ -39,13 +39,12 @@ def sample_grasps(n: int, m: int = 3, r: float = 2.0, mu: float = 1.0, seed: int
 def perturb(g: Grasp, step: float, rng: np.random.Generator) -> Grasp:
     """A grasp near ``g``: contacts moved by ``step`` times a Gaussian, normals tilted likewise.
 
-    The tilted normals are normalised again.
+    The tilted normals are normalised again; friction and torsion are kept.
     """
     normals = g.normals + step * rng.standard_normal(g.normals.shape)
     normals /= np.linalg.norm(normals, axis=1, keepdims=True)
-    return Grasp(
-        g.contacts + step * rng.standard_normal(g.contacts.shape), normals, g.mu, g.center_of_mass
-    )
+    contacts = g.contacts + step * rng.standard_normal(g.contacts.shape)
+    return Grasp(contacts, normals, g.mu, g.center_of_mass, g.torsion)
 
 
 def fig3_grasp(eps: float, theta: float, mu: float = 1.0) -> Grasp:
