@@ -23,7 +23,7 @@ from ..errors import InvalidArgumentError
 from ..jsonable import jsonable
 from ..pipeline import DECIDED_BY
 from . import experiments as ex
-from .claims import Claim, all_claims, cross_check
+from .claims import MODEL_CLAIMS, MODEL_PART, Claim, all_claims, cross_check
 from .compare import PAPER, comparisons, rejection_breakdown, speedups, stable_breakdown
 from .figures import draw_all, error_series
 from .profiles import PROFILES, ProfileName
@@ -175,6 +175,9 @@ def measure(
     data["lipschitz"] = stage(
         "Theorem 3.6", 0, lambda t: ex.lipschitz(store, p, seed, data["exact"])
     )
+    data["models"] = stage(
+        "contact models", p.models * len(ex.MODEL_CASES), lambda t: ex.models(store, p, seed, t)
+    )
     data["reused_pieces"] = store.reused
     return data
 
@@ -205,6 +208,7 @@ def build_report(
         "comparisons": comparisons(data),
         "breakdown": stable_breakdown(data),
         "rejection_breakdown": rejection_breakdown(data),
+        "model_timing": model_timing(data["models"]),
     }
     result["figures"] = [{"file": f, "caption": c} for f, c in draw_all(data, out)]
     result["environment"] = environment(
@@ -239,6 +243,28 @@ def _slim(data: dict[str, Any]) -> dict[str, Any]:
     return slim
 
 
+def model_timing(models: dict[str, Any]) -> list[dict[str, Any]]:
+    """Seconds per grasp of ``evaluate`` and ``exact_bracket`` per timed model, same grasps."""
+    n = int(models["n"])
+    rows = []
+    for name in models["timing_models"]:
+        row = models["cases"][name]
+        rows.append(
+            {
+                "model": name,
+                "grasps": n,
+                "force closure": int(np.sum(np.asarray(row["lower"], dtype=float) > 0)),
+                "evaluate s/grasp": row["evaluate_s"] / n,
+                "exact_bracket s/grasp": float(np.sum(row["bracket_s"])) / n,
+            }
+        )
+    first = rows[0] if rows else {}
+    for r in rows:
+        for key in ("evaluate", "exact_bracket"):
+            r[f"{key} / {first['model']}"] = r[f"{key} s/grasp"] / first[f"{key} s/grasp"]
+    return rows
+
+
 def _worst(claim: Claim) -> float:
     return min((c["worst_slack"] for c in claim["checks"]), default=float("nan"))
 
@@ -247,6 +273,8 @@ def document(result: dict[str, Any]) -> list[Block]:
     """The report's blocks (see ``render``), from the checked results only."""
     env, claims, comps = result["environment"], result["claims"], result["comparisons"]
     passed = sum(c["passed"] for c in claims)
+    paper = [c for c in claims if c["claim"] not in MODEL_CLAIMS]
+    beyond = [c for c in claims if c["claim"] in MODEL_CLAIMS]
     fractions = [
         r for r in comps if r["kind"] in ("fraction", "value") and not r["verdict"].startswith("(")
     ]
@@ -257,8 +285,10 @@ def document(result: dict[str, Any]) -> list[Block]:
             "p",
             f"Profile {env['profile']}, seed {env['seed']}, finished {env['finished']} in "
             f"{env['wall_seconds']:.0f} s on {env['cores']} cores ({env['cpu']}). "
-            f"{passed} of {len(claims)} claims pass; {agree} of {len(fractions)} published figures "
-            "agree with ours within their sampling error.",
+            f"{passed} of {len(claims)} claims pass ({sum(c['passed'] for c in paper)} of the "
+            f"paper's {len(paper)}, {sum(c['passed'] for c in beyond)} of {len(beyond)} on the "
+            f"other contact models); {agree} of {len(fractions)} published figures agree with "
+            "ours within their sampling error.",
         ),
         ("h2", "Claims"),
         (
@@ -275,13 +305,9 @@ def document(result: dict[str, Any]) -> list[Block]:
             ],
         ),
     ]
-    for c in claims:
-        blocks += [
-            ("h3", f"{c['claim']} — {'passed' if c['passed'] else 'FAILED'}"),
-            ("p", "Statement: " + c["statement"]),
-            ("p", "How it was tested: " + c["method"]),
-            ("table", ["inequality", "n", "worst_slack", "tolerance", "passed"], c["checks"]),
-        ]
+    blocks += [block for c in paper for block in claim_section(c)]
+    if beyond:
+        blocks += model_section(beyond, result)
     blocks += [
         ("h2", "Published figures beside ours"),
         (
@@ -313,6 +339,51 @@ def document(result: dict[str, Any]) -> list[Block]:
     blocks += [
         ("h2", "Environment"),
         ("table", ["item", "value"], [{"item": k, "value": v} for k, v in env.items()]),
+    ]
+    return blocks
+
+
+def claim_section(c: Claim) -> list[Block]:
+    """One claim: its statement, how it was tested, and its checks."""
+    return [
+        ("h3", f"{c['claim']} — {'passed' if c['passed'] else 'FAILED'}"),
+        ("p", "Statement: " + c["statement"]),
+        ("p", "How it was tested: " + c["method"]),
+        ("table", ["inequality", "n", "worst_slack", "tolerance", "passed"], c["checks"]),
+    ]
+
+
+def model_section(claims: list[Claim], result: dict[str, Any]) -> list[Block]:
+    """The part beyond the paper: the contact models' claims, then their timings."""
+    models = result["data"]["models"]
+    timing = result.get("model_timing") or model_timing(models)
+    blocks: list[Block] = [
+        ("h2", MODEL_PART),
+        (
+            "p",
+            "The paper's model is hard point contacts with one mu, the L1 metric and torques in "
+            "the contacts' units. The library's other models (graspq_verify/model.py: "
+            "per-contact friction, soft fingers, a torque scale lambda, the Linf metric) come "
+            "with their own error bound and Lipschitz constant; they are checked here like the "
+            f"paper's claims, on {models['n']} fresh grasps of D(2) (the report's seed), each "
+            "under every model. These claims are in the table above and in the pass/fail "
+            "count.",
+        ),
+    ]
+    blocks += [block for c in claims for block in claim_section(c)]
+    columns = list(timing[0]) if timing else []
+    blocks += [
+        ("h3", "Time per grasp under each model"),
+        (
+            "p",
+            f"The same {models['n']} grasps, measured in this run: the pipeline (evaluate, "
+            f"l = {models['timing_edges']}, all grasps at once on the thread pool) and the "
+            "certified bracket (exact_bracket, one grasp at a time, closed to 1e-6); the last "
+            f"two columns are ratios to {timing[0]['model'] if timing else '-'} (the machine is "
+            "shared: compare ratios, not seconds). Stable grasps cost most; force closure counts "
+            "the grasps whose certified lower bound is positive.",
+        ),
+        ("table", columns, timing),
     ]
     return blocks
 

@@ -13,8 +13,10 @@ from typing import Any, TypedDict
 import numpy as np
 import numpy.typing as npt
 
+from .. import model as contact_model
 from ..bounds import error_bound
 from ..certify import HULL_ATOL
+from .experiments import model_batch
 
 
 class Check(TypedDict):
@@ -395,8 +397,8 @@ def lemma_3_7(data: Mapping[str, Any]) -> Claim:
     )
 
 
-def all_claims(data: Mapping[str, Any]) -> list[Claim]:
-    """The report's claims in the paper's order."""
+def paper_claims(data: Mapping[str, Any]) -> list[Claim]:
+    """The paper's claims in its order."""
     return [
         lemma_3_1(data),
         lemma_3_2(data),
@@ -406,6 +408,267 @@ def all_claims(data: Mapping[str, Any]) -> list[Claim]:
         theorem_3_6(data),
         lemma_3_7(data),
     ]
+
+
+# --- beyond the paper: contact models and metrics -------------------------------------------------
+
+#: The title of the report's part on the other contact models, and the names of its claims.
+MODEL_PART = "Beyond the paper: contact models and metrics"
+MODEL_CLAIMS = ("Error bound per model", "Lipschitz constant per model", "Relations between models")
+
+
+def _case_model(case: Mapping[str, Any]) -> contact_model.Model:
+    return contact_model.Model(case["metric"], float(case["torque_scale"]))
+
+
+def _brackets(row: Mapping[str, Any], near: bool = False) -> tuple[np.ndarray, np.ndarray]:
+    key = "_near" if near else ""
+    return (
+        np.asarray(row["lower" + key], dtype=float),
+        np.asarray(row["upper" + key], dtype=float),
+    )
+
+
+def _max(values: npt.ArrayLike) -> float:
+    values = np.asarray(values, dtype=float)
+    return float(values.max()) if values.size else float("nan")
+
+
+def _batches(d: Mapping[str, Any]) -> dict[str, Any]:
+    """The stored grasps under each model case's physics."""
+    contacts = np.asarray(d["contacts"], dtype=float)
+    normals = np.asarray(d["normals"], dtype=float)
+    return {name: model_batch(contacts, normals, case) for name, case in d["spec"].items()}
+
+
+def error_shares(data: Mapping[str, Any]) -> dict[str, float]:
+    """Per model, the largest ``(Q_upper - Q_l^-) / Err`` over its grasps and ``l``: how much of
+    the bound the measurements use (a bound tighter by a factor above this would fail)."""
+    d = data["models"]
+    batches = _batches(d)
+    shares = {}
+    for name, case in d["spec"].items():
+        q_up = np.maximum(_brackets(d["cases"][name])[1], 0.0)
+        ratios = []
+        for l in case["edges"]:
+            err = contact_model.error_bounds(batches[name], _case_model(case), int(l))
+            gap = q_up - np.asarray(d["cases"][name]["q_lower"][str(l)], dtype=float)
+            ratios.append(_max(gap / err))
+        shares[name] = max(ratios)
+    return shares
+
+
+def error_bound_per_model(data: Mapping[str, Any]) -> Claim:
+    """Lemma 3.2's analogue for every model: ``0 <= Q - Q_l^- <= Err`` (``model.error_bounds``)."""
+    d = data["models"]
+    n = int(d["n"])
+    batches = _batches(d)
+    checks: list[Check] = []
+    inscribed: list[float] = []
+    count = 0
+    for name, case in d["spec"].items():
+        row = d["cases"][name]
+        q_up = np.maximum(_brackets(row)[1], 0.0)
+        edges = [int(l) for l in case["edges"]]
+        slack = []
+        for l in edges:
+            q_l = np.asarray(row["q_lower"][str(l)], dtype=float)
+            err = contact_model.error_bounds(batches[name], _case_model(case), l)
+            slack.append(_min(err - (q_up - q_l)))
+            inscribed.append(_min(q_up - q_l))
+        count += n * len(edges)
+        checks.append(
+            check(
+                f"{name}: Q - Q_l^- <= Err, l in {edges}: max(0, certified upper on q) - Q_l^- "
+                "<= Err",
+                _min(slack),
+                n * len(edges),
+                HULL_ATOL,
+            )
+        )
+    checks.append(
+        check(
+            "every model: Q_l^- <= Q: Q_l^- <= max(0, certified upper on q), every l",
+            _min(inscribed),
+            count,
+            HULL_ATOL,
+        )
+    )
+    shares = error_shares(data)
+    worst = max(shares, key=lambda k: shares[k])
+    return _claim(
+        MODEL_CLAIMS[0],
+        "For every contact model, 0 <= Q(g) - Q_l^-(g) <= Err(g, l) = max_i (1 - rho_i)(mu_i "
+        "(1 + lambda r_i) + gamma_i lambda) (L1; Linf: the sum over i), r_i = ||c_i - z||, "
+        "rho_i the inradius of contact i's samples (cos(pi / l) in a grasp of hard contacts, "
+        "the sampled ball's in a grasp with soft fingers; model.error_bounds).",
+        f"{n} grasps of D(2) under each model ("
+        + "; ".join(_case_text(k, c) for k, c in d["spec"].items())
+        + "): Qhull Q_l^- against the upper end of the certified bracket on the model's q "
+        "(exact_bracket, closed to 1e-6), so Q - Q_l^- <= Q_upper - Q_l^- <= Err is checked, "
+        f"which is stricter than the claim. The largest measured Q_upper - Q_l^- is "
+        f"{100 * shares[worst]:.0f}% of Err ({worst}); per model: "
+        + ", ".join(f"{k} {100 * v:.0f}%" for k, v in shares.items())
+        + ". So the check catches a bound wrong by more than that factor, not one a little too "
+        "tight.",
+        checks,
+    )
+
+
+def _case_text(name: str, case: Mapping[str, Any]) -> str:
+    edges = ", ".join(str(l) for l in case["edges"])
+    mu = np.atleast_1d(np.asarray(case["mu"], dtype=float))
+    mu_text = f"{mu[0]:g}" if mu.size == 1 else "(" + ", ".join(f"{x:g}" for x in mu) + ")"
+    return (
+        f"{name}: metric {case['metric']}, mu {mu_text}, gamma {case['torsion']:g}, "
+        f"lambda {case['torque_scale']:g}, l = {edges}"
+    )
+
+
+def lipschitz_shares(data: Mapping[str, Any]) -> dict[str, float]:
+    """Per model, the largest ``max(up - lo', up' - lo) / (L d)`` over the pairs."""
+    d = data["models"]
+    batches = _batches(d)
+    dist = np.asarray(d["distance"], dtype=float)
+    out = {}
+    for name, case in d["spec"].items():
+        gap = _pair_gaps(d["cases"][name])
+        lip = contact_model.lipschitz_constants(batches[name], _case_model(case))
+        out[name] = _max(gap / (lip * dist))
+    return out
+
+
+def _pair_gaps(row: Mapping[str, Any]) -> np.ndarray:
+    """``max(up - lo', up' - lo) >= |q - q'|`` per pair (``q ∈ [lo, up]``, ``q' ∈ [lo', up']``)."""
+    lo, up = _brackets(row)
+    lo2, up2 = _brackets(row, near=True)
+    return np.asarray(np.maximum(up - lo2, up2 - lo))
+
+
+def lipschitz_per_model(data: Mapping[str, Any]) -> Claim:
+    """Theorem 3.6's analogue for every model (``model.lipschitz_constants``)."""
+    d = data["models"]
+    n = int(d["n"])
+    batches = _batches(d)
+    dist = np.asarray(d["distance"], dtype=float)
+    checks: list[Check] = []
+    converged = 0
+    for name, case in d["spec"].items():
+        row = d["cases"][name]
+        lip = contact_model.lipschitz_constants(batches[name], _case_model(case))
+        converged += int(
+            np.sum(np.asarray(row["converged"], bool) & np.asarray(row["converged_near"], bool))
+        )
+        checks.append(
+            check(
+                f"{name}: |q(g) - q(g')| <= L d(g, g'): max(up - lo', up' - lo) <= L d",
+                _min(lip * dist - _pair_gaps(row)),
+                n,
+                HULL_ATOL,
+            )
+        )
+    shares = lipschitz_shares(data)
+    worst = max(shares, key=lambda k: shares[k])
+    steps = ", ".join(f"{s:g}" for s in d["steps"])
+    return _claim(
+        MODEL_CLAIMS[1],
+        "For every contact model, the signed q is Lipschitz: |q(g) - q(g')| <= L d(g, g') with "
+        "L = max_i max((1 + mu_i)(1 + lambda r_i) + gamma_i lambda, (1 + mu_i) lambda), r_i the "
+        "contacts' distances of g (model.lipschitz_constants), d the paper's distance.",
+        f"Each of the {n} grasps against a perturbed neighbour (steps {steps}, cycled; the same "
+        "neighbour under every model), both bracketed by exact_bracket under the model, the "
+        f"grasp to 1e-6 and its neighbour to {d['neighbour_tol']:g} ({converged} of "
+        f"{n * len(d['spec'])} pairs closed on both sides). Since "
+        "q ∈ [lo, up] and q' ∈ [lo', up'], |q - q'| <= max(up - lo', up' - lo) = |mid - mid'| + "
+        "(w + w') / 2, and that upper bound is checked against L d (stricter than the claim). "
+        f"The largest measured bound on |q - q'| is {100 * shares[worst]:.1f}% of L d "
+        f"({worst}).",
+        checks,
+    )
+
+
+def relations_between_models(data: Mapping[str, Any]) -> Claim:
+    """``Q_1 <= Q_inf <= m Q_1``, ``q_soft >= q_hard``, force closure independent of the metric
+    and the torque scale, and the torque-scale identity of ``Q_l^-``."""
+    d = data["models"]
+    n = int(d["n"])
+    m = int(np.shape(d["contacts"])[1])
+    cases = d["cases"]
+    lo1, up1 = _brackets(cases["L1 hard"])
+    loi, upi = _brackets(cases["Linf hard"])
+    los, ups = _brackets(cases["L1 soft gamma = 0.3"])
+    same_physics = ("L1 hard", "L1 hard lambda = 0.3", "Linf hard")
+    lows = np.array([_brackets(cases[k])[0] for k in same_physics])
+    ups_ = np.array([_brackets(cases[k])[1] for k in same_physics])
+    contradictions = int(np.sum((lows > 0).any(axis=0) & (ups_ < 0).any(axis=0)))
+    identity = d["identity"]
+    diffs = [
+        np.abs(np.asarray(r["scaled"], float) - np.asarray(r["moved"], float))
+        for r in identity.values()
+    ]
+    lam = float(d["identity_scale"])
+    q1_lo, q1_up = np.maximum(lo1, 0.0), np.maximum(up1, 0.0)
+    qi_lo, qi_up = np.maximum(loi, 0.0), np.maximum(upi, 0.0)
+    checks = [
+        check(
+            "Q_1 <= Q_inf (hard contacts): max(0, upper on q_inf) - max(0, lower on q_1) >= 0",
+            _min(qi_up - q1_lo),
+            n,
+        ),
+        check(
+            f"Q_inf <= m Q_1, m = {m}: m max(0, upper on q_1) - max(0, lower on q_inf) >= 0",
+            _min(m * q1_up - qi_lo),
+            n,
+        ),
+        check(
+            "soft fingers hold more: q_soft >= q_hard (signed, gamma = 0.3 vs 0, L1): upper on "
+            "q_soft - lower on q_hard >= 0",
+            _min(ups - lo1),
+            n,
+        ),
+        _count(
+            "force closure does not depend on the metric or the torque scale: no grasp with a "
+            "bracket above 0 under one of " + ", ".join(same_physics) + " and below 0 under "
+            "another",
+            contradictions,
+            n,
+        ),
+        check(
+            f"torque scale lambda = {lam:g} is the unscaled model on contacts z + lambda (c - z) "
+            "(soft fingers: torsion lambda gamma): |signed Q_l^- difference| <= 1e-12 ("
+            + "; ".join(identity)
+            + ")",
+            1e-12 - max(_max(x) for x in diffs),
+            sum(x.size for x in diffs),
+        ),
+    ]
+    return _claim(
+        MODEL_CLAIMS[2],
+        "S_1 ⊆ S_inf ⊆ m conv({0} ∪ S_1) gives Q_1 <= Q_inf <= m Q_1; a soft finger's wrench "
+        "set contains the hard contact's, so q_soft >= q_hard; S_1 and S_inf span the same "
+        "cone and the torque scale is an invertible linear map of wrench space, so force "
+        "closure depends on neither; and scaling torques by lambda is moving the contacts to "
+        "z + lambda (c - z) (soft fingers: with torsion lambda gamma).",
+        f"The certified brackets of the first two claims' {n} grasps: a relation check fails "
+        "only if the brackets prove the relation false, and the brackets are closed to 1e-6, "
+        "so no violation larger than that can hide; the identity compares signed Qhull values "
+        "(quality_lower with torque_scale against the moved contacts) at the l listed.",
+        checks,
+    )
+
+
+def model_claims(data: Mapping[str, Any]) -> list[Claim]:
+    """The claims of the part beyond the paper (``MODEL_CLAIMS``)."""
+    return [
+        error_bound_per_model(data),
+        lipschitz_per_model(data),
+        relations_between_models(data),
+    ]
+
+
+def all_claims(data: Mapping[str, Any]) -> list[Claim]:
+    """The report's claims: the paper's in its order, then the part on contact models."""
+    return paper_claims(data) + model_claims(data)
 
 
 def cross_check(data: Mapping[str, Any]) -> list[dict[str, Any]]:

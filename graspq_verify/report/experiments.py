@@ -478,3 +478,142 @@ def lipschitz(
         return {"pairs": rows, "translation": translation, "forward": forward}
 
     return store.piece("lipschitz", run)
+
+
+# --- beyond the paper: contact models and metrics -------------------------------------------------
+
+#: The contact models of the report's last part: grasp physics (``mu``, ``torsion``) and the
+#: measuring choices (``metric``, ``torque_scale``), with the ``l`` at which ``Q_l^-`` is checked
+#: against the model's error bound (Linf only at ``l = 4``: its Minkowski sums grow as
+#: ``(l + 1)^m``).
+MODEL_CASES: dict[str, dict[str, Any]] = {
+    "L1 hard": {"mu": 1.0, "torsion": 0.0, "metric": "L1", "torque_scale": 1.0, "edges": [4, 8]},
+    "L1 soft gamma = 0.3": {
+        "mu": 1.0,
+        "torsion": 0.3,
+        "metric": "L1",
+        "torque_scale": 1.0,
+        "edges": [4, 8],
+    },
+    "L1 hard lambda = 0.3": {
+        "mu": 1.0,
+        "torsion": 0.0,
+        "metric": "L1",
+        "torque_scale": 0.3,
+        "edges": [4, 8],
+    },
+    "Linf hard": {"mu": 1.0, "torsion": 0.0, "metric": "Linf", "torque_scale": 1.0, "edges": [4]},
+    "L1 hard mu = (0.5, 1, 1.5)": {
+        "mu": [0.5, 1.0, 1.5],
+        "torsion": 0.0,
+        "metric": "L1",
+        "torque_scale": 1.0,
+        "edges": [4, 8],
+    },
+}
+#: The models timed side by side (evaluate at ``MODEL_TIMING_EDGES`` and exact_bracket).
+MODEL_TIMING = ("L1 hard", "L1 soft gamma = 0.3", "Linf hard")
+MODEL_TIMING_EDGES = 8
+#: Steps of the perturbed neighbours (cycled over the grasps), as for Theorem 3.6.
+MODEL_STEPS = (1e-3, 1e-2, 1e-1)
+#: The neighbours' brackets close to this (the base grasps' to exact_bracket's 1e-6): their width
+#: enters the checked bound on ``|q - q'|``, against ``L d`` of 1e-2 and more at these steps.
+NEIGHBOUR_TOL = 1e-4
+#: The torque scale of the identity ``Q_l^-(g; lambda) = Q_l^-(contacts z + lambda (c - z))``.
+IDENTITY_SCALE = 0.3
+
+
+def model_batch(
+    contacts: np.ndarray, normals: np.ndarray, case: dict[str, Any], torsion_factor: float = 1.0
+) -> GraspBatch:
+    """The grasps ``(contacts, normals)`` (centre of mass 0) with the physics of ``case``."""
+    n, m = np.shape(contacts)[:2]
+    mu = np.broadcast_to(np.asarray(case["mu"], dtype=float), (n, m))
+    return GraspBatch(contacts, normals, mu, torsion=torsion_factor * float(case["torsion"]))
+
+
+def models(store: Store, profile: Profile, seed: int, tick: Tick = None) -> dict[str, Any]:
+    """The contact-model part: ``profile.models`` grasps of D(2), each under every model case.
+
+    Per case: certified brackets on the model's signed ``q`` of each grasp and of a perturbed
+    neighbour (the same neighbour for every case), ``Q_l^-`` (Qhull) at the case's ``l``; for
+    the timed models the pipeline's seconds on the whole batch; and the torque-scale identity
+    (signed ``Q_l^-`` with ``torque_scale`` against the contacts moved towards ``z``).  The
+    bounds themselves (``model.error_bounds``, ``model.lipschitz_constants``) are left to the
+    claims, which recompute them from the stored grasps.
+    """
+    base = sample_grasps(profile.models, seed=seed + 41)
+
+    def chunk(a: int, b: int) -> dict[str, Any]:
+        contacts, normals = base.contacts[a:b], base.normals[a:b]
+        near_c, near_n, distance = [], [], []
+        for k in range(a, b):
+            rng = np.random.default_rng([seed, 41, k])
+            h = perturb(base[k], MODEL_STEPS[k % len(MODEL_STEPS)], rng)
+            near_c.append(h.contacts)
+            near_n.append(h.normals)
+            distance.append(grasp_distance(base[k], h))
+        near = (np.array(near_c), np.array(near_n))
+        cases: dict[str, Any] = {}
+        for name, case in MODEL_CASES.items():
+            kw = {"metric": case["metric"], "torque_scale": case["torque_scale"]}
+            batch, neighbours = model_batch(contacts, normals, case), model_batch(*near, case)
+            keys = ("lower", "upper", "converged", "lower_near", "upper_near", "converged_near")
+            row: dict[str, Any] = {k: [] for k in keys + ("bracket_s",)}
+            for g, h in zip(batch, neighbours):
+                br, s = _seconds(partial(exact_bracket, g, **kw))
+                br_near = exact_bracket(h, NEIGHBOUR_TOL, **kw)
+                for key, b_ in (("", br), ("_near", br_near)):
+                    row["lower" + key].append(b_.lower)
+                    row["upper" + key].append(b_.upper)
+                    row["converged" + key].append(b_.converged)
+                row["bracket_s"].append(s)
+                if tick is not None:
+                    tick(1)
+            row["q_lower"] = {str(l): quality_lower(batch, l, **kw) for l in case["edges"]}
+            if name in MODEL_TIMING:
+                evaluate(batch[:1], MODEL_TIMING_EDGES, **kw)  # warm-up (caches, thread pool)
+                _, s = _seconds(partial(evaluate, batch, MODEL_TIMING_EDGES, **kw))
+                row["evaluate_s"] = s
+            cases[name] = row
+        moved_contacts = IDENTITY_SCALE * contacts  # z + lambda (c - z), z = 0
+        identity: dict[str, Any] = {}
+        for name, l, factor in (
+            ("L1 hard", 4, 1.0),
+            ("L1 hard", 8, 1.0),
+            ("L1 soft gamma = 0.3", 4, IDENTITY_SCALE),
+            ("L1 soft gamma = 0.3", 8, IDENTITY_SCALE),
+            ("Linf hard", 4, 1.0),
+        ):
+            case = MODEL_CASES[name]
+            metric = case["metric"]
+            scaled = quality_lower(
+                model_batch(contacts, normals, case),
+                l,
+                signed=True,
+                metric=metric,
+                torque_scale=IDENTITY_SCALE,
+            )
+            on_moved = quality_lower(
+                model_batch(moved_contacts, normals, case, factor), l, signed=True, metric=metric
+            )
+            identity[f"{name}, l = {l}"] = {"scaled": scaled, "moved": on_moved}
+        return {
+            "n": b - a,
+            "contacts": contacts,
+            "normals": normals,
+            "distance": distance,
+            "cases": cases,
+            "identity": identity,
+        }
+
+    out = store.chunks("models", profile.models, profile.chunk, chunk)
+    out["spec"] = MODEL_CASES
+    out.update(
+        steps=list(MODEL_STEPS),
+        neighbour_tol=NEIGHBOUR_TOL,
+        timing_models=list(MODEL_TIMING),
+        timing_edges=MODEL_TIMING_EDGES,
+        identity_scale=IDENTITY_SCALE,
+    )
+    return out

@@ -34,6 +34,8 @@ class Profile:
     variants: int  # grasps per sampling variant (the breakdown of the mu = 1 stable fraction)
     pairs: int  # nearby pairs for Theorem 3.6
     directions: int  # directions for Lemma 3.5
+    models: int  # grasps of D(2) for the contact-model part (each under every model, with a
+    # perturbed neighbour: two certified brackets per model)
     chunk: int  # grasps per saved chunk
 
     def __post_init__(self) -> None:
@@ -63,6 +65,7 @@ PROFILES: dict[str, Profile] = {
         variants=40,
         pairs=4,
         directions=40,
+        models=6,
         chunk=6,
     ),
     "quick": Profile(
@@ -82,6 +85,7 @@ PROFILES: dict[str, Profile] = {
         variants=400,
         pairs=30,
         directions=400,
+        models=40,
         chunk=50000,
     ),
     "full": Profile(
@@ -101,6 +105,7 @@ PROFILES: dict[str, Profile] = {
         variants=20000,
         pairs=1000,
         directions=10000,
+        models=1000,
         chunk=10000,
     ),
 }
