@@ -316,18 +316,23 @@ def _first_polytope(g: Grasp, frames: Frames) -> tuple[_Atoms, _InnerHull | None
     """The first inner polytope: ``INITIAL_ANGLES`` circle points per contact and, for soft
     fingers, the two pure moments (poles of the ball); or the Qhull error."""
     contact, angle = _initial_angles(g.m, INITIAL_ANGLES)
-    elevation, group = None, None
+    elevation = None
     if g.has_torsion:
         elevation = np.full(len(contact), np.pi / 2)
         soft = np.flatnonzero(g.contact_torsion > 0)
         contact = np.concatenate([contact, np.repeat(soft, 2)])
         angle = np.concatenate([angle, np.zeros(2 * len(soft))])
         elevation = np.concatenate([elevation, np.tile([0.0, np.pi], len(soft))])
-    if frames.metric == "Linf":  # atoms alone: sums of two per point cost more in Qhull
-        group = np.arange(len(contact))  # than they save in rounds (measured: 2.7x slower)
-    atoms = _Atoms(contact, angle, elevation, group)
+    atoms = _Atoms(contact, angle, elevation, None)
+    if frames.metric == "Linf":
+        # the atoms, and S_inf's support points at +-e_k: its extent along every axis (the atoms
+        # alone span only the L1 set, up to m times smaller: 20-round stalls were seen)
+        atoms.group = np.arange(len(contact))
+        axes = np.concatenate([np.eye(6), -np.eye(6)])
+        _, _, extent = _new_points(g, frames, axes, np.full(12, -np.inf))
+        atoms = atoms.extend(extent)
     try:
-        points = evidence_points(frames, contact, angle, elevation, group)
+        points = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, atoms.group)
         return atoms, _InnerHull(points), None
     except HullError as exc:
         return atoms, None, exc

@@ -45,6 +45,7 @@ from .model import (
     DEFAULT,
     Metric,
     Model,
+    check_metric,
     error_bounds,
     evidence_points,
     frames_of,
@@ -54,6 +55,7 @@ from .model import (
     polytope_size,
     unit_points,
     wrench_matrix,
+    wrench_scale,
 )
 from .subgradient import witness_threshold
 from .tolerances import tol
@@ -121,9 +123,13 @@ class Certificate:
         data = self.model
         if not isinstance(data, dict) or set(data) != {"metric", "torque_scale"}:
             raise InvalidArgumentError("model", "must map metric and torque_scale")
-        if isinstance(data["torque_scale"], bool):
+        if isinstance(data["torque_scale"], bool) or not isinstance(
+            data["torque_scale"], (int, float)
+        ):
             raise InvalidArgumentError("torque_scale", "must be a number")
-        return Model(data["metric"], data["torque_scale"])
+        if not isinstance(data["metric"], str):
+            raise InvalidArgumentError("metric", "must be a string")
+        return Model(check_metric(data["metric"]), data["torque_scale"])
 
     def to_json(self, indent: int | None = 2) -> str:
         return json.dumps(jsonable(asdict(self)), indent=indent)
@@ -238,6 +244,16 @@ def _radius(verdict: str, q_lower: float, q_upper: float, L: float) -> float:
 # stores exactly that number and ``check_certificate`` recomputes it with the same function.
 
 
+def float_bound(g: Grasp, model: Model = DEFAULT) -> float:
+    """``B = tol.float_units m eps W``: a bound on the floating-point error of the closed forms
+    for this grasp (``W = model.wrench_scale``).  The bounds a certificate states carry ``2 B`` of
+    margin (a support value plus ``2 B``, a facet distance or a point's norm minus ``2 B``), and a
+    check accepts a stated bound that is at most ``B`` tighter than its recomputation: sound as
+    long as each evaluation errs by less than ``B`` (docs/theory.md, section 6)."""
+    scale = float(wrench_scale(g.as_batch(), model)[0])
+    return tol.float_units * g.m * float(np.finfo(float).eps) * scale
+
+
 def _slack(value: float) -> float:
     """Round-off allowed when a stored number is recomputed: ``CHECK_ATOL`` relative to its size."""
     return CHECK_ATOL * max(1.0, abs(value)) if np.isfinite(value) else 0.0
@@ -263,26 +279,30 @@ def unit_direction(u: np.ndarray) -> np.ndarray | None:
 
 
 def upper_from_direction(g: Grasp, u: np.ndarray, model: Model = DEFAULT) -> float:
-    """``h(u / |u|)``: an upper bound on ``q = min_{|u|=1} h(u)`` (Theorem 3.6, Lemma 3.5), ``h``
-    the model's signed support value; ``inf`` (no bound) for a zero direction."""
+    """``h(u / |u|) + 2 B``: an upper bound on ``q = min_{|u|=1} h(u)`` (Theorem 3.6, Lemma 3.5),
+    ``h`` the model's signed support value and ``B`` its round-off (``float_bound``); ``inf`` (no
+    bound) for a zero direction."""
     v = unit_direction(u)
     if v is None:
         return np.inf
-    return float(frames_of(g.as_batch(), model).support(v[None])[0][0])
+    h = float(frames_of(g.as_batch(), model).support(v[None])[0][0])
+    return h + 2.0 * float_bound(g, model)
 
 
-def lower_from_points(points: np.ndarray) -> float:
-    """``min_k lambda_k`` of ``conv(points)``, every facet checked to support it: a lower bound
-    on ``q`` when the points lie in ``S`` and ``min_k lambda_k > 0`` (the origin inside, so the
-    ball ``B(0, min_k lambda_k)`` is too); otherwise ``-inf`` (no bound: with the origin outside
-    ``P`` the facet distances say nothing about ``dist(0, P)``), also when flat or Qhull fails."""
+def lower_from_points(points: np.ndarray, margin: float = 0.0) -> float:
+    """``min_k lambda_k - margin`` of ``conv(points)``, every facet checked to support it: a lower
+    bound on ``q`` when the points lie in ``S`` to within ``margin / 2`` (their round-off: the
+    exact points' hull holds every ball the computed one holds, shrunk by that) and
+    ``min_k lambda_k > margin`` (the origin inside); otherwise ``-inf`` (no bound: with the origin
+    outside ``P`` the facet distances say nothing about ``dist(0, P)``), also when flat or Qhull
+    fails.  Certificates pass ``margin = 2 B`` (``float_bound``)."""
     try:
         facets = supporting_facets(points)
     except HullError:
         return -np.inf
-    if facets is None or not float(np.min(facets[0])) > 0:
+    if facets is None or not float(np.min(facets[0])) > margin:
         return -np.inf
-    return float(np.min(facets[0]))
+    return float(np.min(facets[0])) - margin
 
 
 def inner_points(
@@ -310,7 +330,8 @@ def lower_from_forces(
     ``e_i = max(0, |F_t,i| - mu_i f_i)(1 + lambda r_i)``; soft: with ``E_i = |(F_t,i / mu_i,
     tau_i / gamma_i)| > f_i`` the pair is scaled by ``f_i / E_i``, so
     ``e_i = (1 - f_i / E_i)(|F_t,i| (1 + lambda r_i) + lambda |tau_i|)``.  A moment at a hard
-    contact is charged in full (``lambda |tau_i|``).  ``-inf`` when no ``f_i > 0``."""
+    contact is charged in full (``lambda |tau_i|``), and round-off ``2 B sum_i |(F_i, tau_i)|``
+    (``float_bound``) too.  ``-inf`` when no ``f_i > 0``."""
     fn = np.sum(F * g.normals, axis=1)
     total = float(np.sum(fn))
     if not (np.all(fn >= 0) and total > 0):
@@ -333,12 +354,27 @@ def lower_from_forces(
     moved = float(np.sum(excess))
     G, cols = wrench_matrix(g.as_batch(), model)
     x = np.concatenate([F.ravel(), tau[cols]]) if len(cols) else F.ravel()
-    return 0.0 - (float(np.linalg.norm(G[0] @ x)) + moved) / total  # no -0.0
+    # round-off: |G x| and the excess err by at most B per unit of sum_i |(F_i, tau_i)|; twice that
+    size = float(np.sum(np.linalg.norm(F, axis=1)) + np.sum(np.abs(tau)))
+    charge = 2.0 * float_bound(g, model) * size
+    return 0.0 - (float(np.linalg.norm(G[0] @ x)) + moved + charge) / total  # no -0.0
 
 
 def _optional(evidence: dict[str, Any], key: str, shape: tuple[int, ...]) -> np.ndarray | None:
     """An optional evidence array: absent or null is None, anything else must have ``shape``."""
     return _array(evidence.get(key), shape)
+
+
+def _indices(value: Any) -> np.ndarray:
+    """A list of integers from JSON (not floats, bools or strings that would be cast)."""
+    if not isinstance(value, (list, tuple, np.ndarray)):
+        raise TypeError("indices must be a list of integers")
+    arr = np.asarray(value)
+    if arr.dtype.kind not in "iu" and not (
+        arr.dtype.kind == "f" and np.all(np.isfinite(arr)) and np.all(arr == np.round(arr))
+    ):
+        raise ValueError("indices must be integers")
+    return arr.astype(np.int64)
 
 
 def _lower_evidence(
@@ -350,9 +386,12 @@ def _lower_evidence(
         if isinstance(edges, bool) or not isinstance(edges, int) or edges not in EDGES:
             raise ValueError(f"lower_edges must be one of {EDGES}, got {edges!r}")
         name = f"lower bound: the inscribed {edges}-edge pyramids hold B(0, q_lower)"
-        return name, lower_from_points(classical_points(g, edges, model))
+        if edges not in classical_edges(g, model):
+            raise ValueError(f"lower_edges {edges} is not stated for this grasp and model")
+        margin = 2.0 * float_bound(g, model)
+        return name, lower_from_points(classical_points(g, edges, model), margin)
     if evidence.get("inner_contact") is not None:
-        contact = np.asarray(evidence["inner_contact"], dtype=int)
+        contact = _indices(evidence["inner_contact"])
         angle = _array(evidence.get("inner_angle"), contact.shape)
         name = "lower bound: exact points of S hold B(0, q_lower)"
         if contact.ndim != 1 or contact.size < 7 or np.any((contact < 0) | (contact >= g.m)):
@@ -361,13 +400,13 @@ def _lower_evidence(
             raise TypeError("inner_angle is null")
         elevation = _optional(evidence, "inner_elevation", contact.shape)
         group = evidence.get("inner_group")
-        groups = None if group is None else np.asarray(group, dtype=int)
+        groups = None if group is None else _indices(group)
         if (elevation is None) == g.has_torsion or (groups is None) == (model.metric == "Linf"):
             raise ValueError("inner_elevation goes with soft fingers, inner_group with Linf")
         points = inner_points(g, contact, angle, elevation, groups, model)
         if len(points) < 7:
             return name, -np.inf
-        return name, lower_from_points(points)
+        return name, lower_from_points(points, 2.0 * float_bound(g, model))
     F = _array(evidence.get("lower_forces"), (g.m, 3))
     if F is not None:
         moments = _optional(evidence, "lower_moments", (g.m,))
@@ -423,7 +462,12 @@ def _check_internal_forces(g: Grasp, cert: Certificate, model: Model = DEFAULT) 
     G, cols = wrench_matrix(g.as_batch(), model)
     G = G[0]
     sigma = np.linalg.svd(G, compute_uv=False)
-    if sigma.size < 6 or sigma[5] <= 1e-12 * sigma[0]:
+    # round-off: G and the SVD err by a few ulps of |G|_F, |G x| by B per unit of sum |x_i|,
+    # each margin by a few ulps of (1 + mu_i)|x_i|; twice each is charged
+    eps = float(np.finfo(float).eps)
+    bound = float_bound(g, model)
+    sigma_low = sigma[5] - 2.0 * tol.float_units * g.m * eps * float(np.linalg.norm(G))
+    if sigma.size < 6 or sigma[5] <= 1e-12 * sigma[0] or not sigma_low > 0:
         return False
     mu, gamma = g.contact_mu, g.contact_torsion
     soft = gamma > 0
@@ -437,7 +481,10 @@ def _check_internal_forces(g: Grasp, cert: Certificate, model: Model = DEFAULT) 
         stretch = np.maximum(1.0, np.maximum(1.0 / mu, 1.0 / np.where(soft, gamma, 1.0)))
         margin = np.where(soft, (fn - ellipse) / (np.sqrt(2.0) * stretch), margin)
     x = np.concatenate([F.ravel(), tau[cols]]) if len(cols) else F.ravel()
-    return bool(np.min(margin) > np.linalg.norm(G @ x) / sigma[5])
+    size = np.linalg.norm(F, axis=1) + np.abs(tau)
+    margin = margin - 2.0 * tol.float_units * eps * (1.0 + mu) * size
+    residual = float(np.linalg.norm(G @ x)) + 2.0 * bound * float(np.sum(size))
+    return bool(np.min(margin) > residual / sigma_low)
 
 
 def _same_grasp(g: Grasp, cert: Certificate) -> bool:
@@ -524,12 +571,12 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
             u = _array(cert.evidence.get("upper_direction"), (6,))
             upper = np.inf if u is None else upper_from_direction(g, u, model)
             checks["upper bound: h_S(direction) <= q_upper"] = bool(
-                upper <= cert.q_upper + _slack(cert.q_upper)
+                upper - float_bound(g, model) <= cert.q_upper
             )
         if np.isfinite(cert.q_lower):
             found = _lower_evidence(g, cert.evidence, model)
             name, lower = found if found else ("lower bound: evidence given", -np.inf)
-            checks[name] = bool(lower >= cert.q_lower - _slack(cert.q_lower))
+            checks[name] = bool(lower + float_bound(g, model) >= cert.q_lower)
         checks["verdict follows from the bracket"] = bool(
             cert.verdict in VERDICTS
             and cert.verdict in (verdict_for(lower, max(upper, lower), cert.tolerance), "undecided")
@@ -629,7 +676,7 @@ def _bounds(
         lower = found[1]
     best = max((l for l in EDGES if np.isfinite(values[l])), key=values.__getitem__, default=None)
     if not bracket.converged and best is not None and values[best] > max(lower, 0.0):
-        value = lower_from_points(classical_points(g, best, model))
+        value = lower_from_points(classical_points(g, best, model), 2.0 * float_bound(g, model))
         if value > lower:
             lower = value
             evidence.update(dict.fromkeys(LOWER_KEYS))
@@ -746,7 +793,11 @@ def certify(
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     model = model_of(metric, torque_scale)
-    bracket = exact_bracket(g, tol, metric=model.metric, torque_scale=model.torque_scale)
+    # the stated bounds carry 2 B of round-off margin each (``float_bound``): the bracket aims
+    # that much inside ``tol`` so that the certificate's width still reaches it
+    reserve = 4.0 * float_bound(g, model)
+    aim = tol - reserve if reserve < 0.5 * tol else tol
+    bracket = exact_bracket(g, aim, metric=model.metric, torque_scale=model.torque_scale)
     r = contact_radius(g)
     batch = g.as_batch()
     L = float(lipschitz_constants(batch, model)[0])

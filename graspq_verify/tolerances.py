@@ -46,6 +46,13 @@ class Tolerances:
     check: float = 1e-12
     #: Stored ``Q_l^-`` values must match Qhull's recomputation to this (certify).
     hull_check: float = 1e-9
+    #: Round-off of the closed forms, in units of ``m eps W`` (``m`` contacts, ``eps`` the machine
+    #: epsilon, ``W`` the wrench scale, which bounds every wrench and ``|h(u)|`` for unit ``u``):
+    #: a bound on the floating-point error of a support value, an evidence point or ``|G F| /
+    #: sum |F_i|``.  Each takes well under 20 such units (a 6-term dot product of entries up to
+    #: ``W``, a square root, the rotation's few ulps); certificates keep twice this margin and
+    #: checks allow once (certify).
+    float_units: float = 32.0
 
 
 #: The tolerances every module uses.

@@ -413,7 +413,10 @@ def test_huge_and_subnormal_directions_give_their_unit_direction_bound(certified
     stable example does not verify."""
     g, cert = certified["three_finger_stable"]
     e1 = np.eye(6)[0]
-    assert certify_module.upper_from_direction(g, 1e200 * e1) == support_function(g, e1)
+    margin = 2.0 * certify_module.float_bound(g)  # the stated bound's round-off margin
+    assert certify_module.upper_from_direction(g, 1e200 * e1) == pytest.approx(
+        support_function(g, e1) + margin, abs=1e-15
+    )
     u = np.asarray(cert.evidence["upper_direction"])
     assert abs(certify_module.upper_from_direction(g, 1e-165 * u) - cert.q_upper) <= 1e-15
     forged = _forged(
@@ -486,3 +489,85 @@ def test_a_requested_tolerance_refuses_certificates_issued_at_a_larger_one(certi
     assert verify_certificate(g, cert, tol=1e-6)
     with pytest.raises(InvalidArgumentError, match="^tol"):
         verify_certificate(g, cert, tol=-1.0)
+
+
+# --- round-off cannot be forged into a claim (an adversarial review of issue 14) ----------------
+
+
+def _pinwheel(P: float, D: float, mu: float) -> Grasp:
+    """Four hard contacts in the plane z = 0 turning about e_z: every ``h_i(0, e_z) = mu P - D``
+    exactly (no square root), which round-off can show as 0 at reach ~1e11."""
+    c = np.array([[P, -D, 0], [-P, D, 0], [D, P, 0], [-D, -P, 0]], dtype=float)
+    n = np.array([[-1, 0, 0], [1, 0, 0], [0, -1, 0], [0, 1, 0]], dtype=float)
+    return Grasp(c, n, mu)
+
+
+def test_round_off_at_large_reach_cannot_forge_a_marginal_verdict() -> None:
+    """At reach 2e11 (the paper's model) ``fl(mu P) = D`` although ``mu P - D = -1.5e-5`` exactly
+    (``Fraction`` arithmetic): the closed form shows ``h_S(0, e_z) = 0`` and forces
+    ``(-P, D, 0), ...`` balance to exactly 0 in floating point.  A certificate claiming
+    ``marginal`` (``q`` in ``[0, 0]``) from that evidence is refused: stated bounds carry the
+    round-off margin ``2 B`` (``float_bound``), and ``B`` is far above the 1e-12 slack that let it
+    through before."""
+    from fractions import Fraction
+
+    P, mu, D = 199613645627.8675, 0.8290031447562416, 165480339961.76016
+    assert Fraction(mu) * Fraction(P) - Fraction(D) < Fraction(-1, 10**5)  # q < -1e-5, exactly
+    g = _pinwheel(P, D, mu)
+    cert = certify(g)
+    assert cert.verdict != "marginal" and verify_certificate(g, cert)
+    forces = 2.0**-37 * np.array([[-P, D, 0], [P, -D, 0], [-D, -P, 0], [D, P, 0]])
+    forged = _forged(
+        cert,
+        verdict="marginal",
+        q_lower=0.0,
+        q_upper=0.0,
+        Q_lower=0.0,
+        Q_upper=0.0,
+        width=0.0,
+        converged=True,
+        certified_radius=0.0,
+        quality_lower={l: float("nan") for l in cert.quality_lower},
+        evidence={
+            **{k: None for k in cert.evidence},
+            "upper_direction": [0, 0, 0, 0, 0, 1.0],
+            "lower_forces": forces.tolist(),
+        },
+    )
+    assert not verify_certificate(g, forged)
+    assert certify_module.float_bound(g) > 1e-6  # the margin says why no marginal is possible
+
+
+def test_a_stated_bound_cannot_pass_its_proof_at_tiny_torque_scales() -> None:
+    """At a tiny torque scale ``q`` is tiny (``2.9e-7`` at ``1e-6``; the review used ``1e-10``,
+    where the former absolute slack of 1e-12 let a stated ``q_upper`` sit below the proven lower
+    bound and a stated ``q_lower`` 16% above its proof).  Now a stated bound may be tighter than
+    its recomputation by ``B`` at most (a few ulps of the wrench scale): a stated ``q_upper``
+    10% of the width below ``q_lower``, and a ``q_lower`` 16% above its proof, are refused."""
+    g = Grasp.load(EXAMPLES / "three_finger_stable.json")
+    cert = certify(g, 1e-13, torque_scale=1e-6)
+    assert cert.verdict == "stable" and verify_certificate(g, cert)
+    width = cert.q_upper - cert.q_lower
+    low = _forged(cert, q_upper=cert.q_lower - 0.1 * width, Q_upper=cert.q_lower - 0.1 * width)
+    assert not verify_certificate(g, low)
+    high = cert.q_lower + 0.16 * cert.q_lower
+    up = max(cert.q_upper, high)
+    assert not verify_certificate(
+        g, _forged(cert, q_lower=high, Q_lower=high, q_upper=up, Q_upper=up, width=up - high)
+    )
+
+
+def test_evidence_indices_must_be_integers_and_edges_must_be_stated() -> None:
+    """Inner-point contacts or Linf groups given as non-integers (``0.5`` was truncated to 0), and
+    ``lower_edges`` for an edge count whose Qhull input the certificate does not state (Linf at
+    ``l = 20``: 9261 Minkowski points, 6 million for soft fingers), are refused, not evaluated."""
+    g = Grasp.load(EXAMPLES / "three_finger_stable.json")
+    cert = certify(g, metric="Linf")
+    assert cert.verdict == "stable" and cert.evidence.get("inner_group") is not None
+    group = [k + 0.5 for k in cert.evidence["inner_group"]]
+    assert not verify_certificate(g, _forged(cert, evidence={"inner_group": group}))
+    contact = [k + 0.25 for k in cert.evidence["inner_contact"]]
+    assert not verify_certificate(g, _forged(cert, evidence={"inner_contact": contact}))
+    keys = ("inner_contact", "inner_angle", "inner_group")
+    edges = {"lower_edges": 20, **{k: None for k in keys}}
+    assert not verify_certificate(g, _forged(cert, evidence=edges))
