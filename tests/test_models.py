@@ -689,7 +689,8 @@ def test_certified_stable_radius(torsion: float) -> None:
 def test_torque_scale_is_a_change_of_contacts(g, metric, lam, u) -> None:
     """The model with torque scale ``lam`` equals the unscaled one on contacts
     ``z + lam (c_i - z)`` with torsion ``lam gamma_i`` (hard contacts: the contacts alone), to
-    ``1e-12 s``: support values and points, ``contact_points``, ``error_bounds`` (same
+    ``1e-12 s``: support values (each model's support point attains the other's value),
+    ``contact_points``, ``error_bounds`` (same
     ``Err``; the Lipschitz constants differ, ``d`` being measured in other units)."""
     scaled = Grasp(
         g.center_of_mass + lam * g.offsets,
@@ -703,7 +704,10 @@ def test_torque_scale_is_a_change_of_contacts(g, metric, lam, u) -> None:
     value, point = _model_support(g, model, u)
     value_1, point_1 = _model_support(scaled, unit, u)
     assert np.max(np.abs(value - value_1)) <= tol
-    assert np.max(np.abs(point - point_1)) <= tol
+    # each support point attains the other model's value (the points themselves may differ where
+    # the maximiser is not unique: a contact at z with u along its tangent plane)
+    assert np.max(np.abs(np.einsum("kj,kj->k", point, u) - value_1)) <= tol
+    assert np.max(np.abs(np.einsum("kj,kj->k", point_1, u) - value)) <= tol
     pts, pts_1 = (contact_points(x.as_batch(), mdl, 5) for x, mdl in ((g, model), (scaled, unit)))
     assert np.max(np.abs(pts - pts_1)) <= tol
     err, err_1 = (
