@@ -46,7 +46,8 @@ def _seed_global_rngs() -> None:
 MODULE_ORDER = (
     "test_grasp", "test_sampling", "test_cones", "test_wrench", "test_bounds", "test_hull",
     "test_subgradient", "test_whitening", "test_socp", "test_bracket", "test_certify",
-    "test_pipeline", "test_lemmas", "test_models", "test_model_layers", "test_fuzz", "test_hostile",
+    "test_pipeline", "test_lemmas", "test_models", "test_model_layers",
+    "test_model_evidence", "test_fuzz", "test_hostile",
     "test_errors", "test_cli", "test_readme", "test_report",
 )  # fmt: skip
 
