@@ -506,6 +506,19 @@ def error_bounds(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:
 # --- the exact convex formulation ---------------------------------------------------------------
 
 
+def grasp_matrix_of(offsets: np.ndarray) -> np.ndarray:
+    """``G`` from contact offsets ``c_i - z`` of shape ``(..., m, 3)``: ``(..., 6, 3m)``."""
+    r = np.asarray(offsets, dtype=float)
+    m = r.shape[-2]
+    G = np.zeros(r.shape[:-2] + (6, m, 3))
+    eye = np.arange(3)
+    G[..., eye, :, eye] = 1.0  # force rows: F_i itself
+    G[..., 3, :, 1], G[..., 3, :, 2] = -r[..., 2], r[..., 1]  # torque rows: [r_i]_x F_i
+    G[..., 4, :, 0], G[..., 4, :, 2] = r[..., 2], -r[..., 0]
+    G[..., 5, :, 0], G[..., 5, :, 1] = -r[..., 1], r[..., 0]
+    return G.reshape(r.shape[:-2] + (6, 3 * m))
+
+
 def wrench_matrix(batch: GraspBatch, model: Model = DEFAULT) -> tuple[np.ndarray, np.ndarray]:
     """The grasp matrix under the model: ``(n, 6, 3m + s)`` and the soft contacts' indices.
 
@@ -514,8 +527,6 @@ def wrench_matrix(batch: GraspBatch, model: Model = DEFAULT) -> tuple[np.ndarray
     ``tau_i`` to ``(0, lambda tau_i n_i)``.  The cones are
     ``|F_i - <F_i, n_i> n_i|^2 / mu_i^2 + tau_i^2 / gamma_i^2 <= <F_i, n_i>^2``.
     """
-    from .wrench import grasp_matrix_of
-
     G = grasp_matrix_of(arms(batch, model))
     soft = np.flatnonzero(np.any(batch.contact_torsion > 0, axis=0))
     if len(soft) == 0:

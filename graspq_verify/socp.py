@@ -61,7 +61,7 @@ import numpy.typing as npt
 import scipy.sparse as sp
 
 from . import model as contact_model
-from . import qhull, validate, wrench
+from . import qhull, validate
 from .cones import rotation_to_normal
 from .errors import HullError, InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
@@ -191,7 +191,7 @@ class _Setup:
             lam = model.torque_scale
             if lam != 1.0:
                 contact_model.check_scale(g.as_batch(), model)
-            self.G = wrench.grasp_matrix_of(g.offsets if lam == 1.0 else lam * g.offsets)
+            self.G = contact_model.grasp_matrix_of(g.offsets if lam == 1.0 else lam * g.offsets)
             self.soft = np.zeros(0, dtype=np.intp)
         self.n_x = 3 * g.m + len(self.soft)  # forces, then one moment per soft contact
 

@@ -18,9 +18,9 @@ import numpy as np
 import numpy.typing as npt
 
 from . import validate
-from .cones import rotation_of_unit
 from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
+from .model import frame_rows, grasp_matrix_of
 
 
 def wrenches(offsets: np.ndarray, forces: np.ndarray) -> np.ndarray:
@@ -30,19 +30,6 @@ def wrenches(offsets: np.ndarray, forces: np.ndarray) -> np.ndarray:
     """
     torques = np.cross(offsets[..., None, :], forces)
     return np.concatenate([forces, torques], axis=-1)
-
-
-def grasp_matrix_of(offsets: np.ndarray) -> np.ndarray:
-    """``G`` from contact offsets ``c_i - z`` of shape ``(..., m, 3)``: ``(..., 6, 3m)``."""
-    r = np.asarray(offsets, dtype=float)
-    m = r.shape[-2]
-    G = np.zeros(r.shape[:-2] + (6, m, 3))
-    eye = np.arange(3)
-    G[..., eye, :, eye] = 1.0  # force rows: F_i itself
-    G[..., 3, :, 1], G[..., 3, :, 2] = -r[..., 2], r[..., 1]  # torque rows: [r_i]_x F_i
-    G[..., 4, :, 0], G[..., 4, :, 2] = r[..., 2], -r[..., 0]
-    G[..., 5, :, 0], G[..., 5, :, 1] = -r[..., 1], r[..., 0]
-    return G.reshape(r.shape[:-2] + (6, 3 * m))
 
 
 def grasp_matrix(g: AnyGrasp) -> np.ndarray:
@@ -71,26 +58,11 @@ def contact_support(
 def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Rows ``(n_i, r_i x n_i)``, ``(t1_i, r_i x t1_i)``, ``(t2_i, r_i x t2_i)`` per contact.
 
-    The result has shape ``(n, m, 3, 6)``.  With ``t1, t2 = R(n_i) e1, R(n_i) e2`` and
-    ``y = Z_i u`` these give Lemma 3.5 as ``h_i(u) = y_0 + mu sqrt(y_1^2 + y_2^2)``, since
-    ``<x, v_i> = <w_i(x), u>``: the three rows are the wrenches of ``n_i``, ``t1_i`` and
-    ``t2_i``.  Precomputing them turns every evaluation of ``h_S`` into one batched
-    matrix-vector product.  ``normals`` are a grasp's (checked unit vectors when the ``Grasp``
-    or ``GraspBatch`` was made).
+    The result has shape ``(n, m, 3, 6)``: ``model.frame_rows`` with the offsets as moment arms
+    (the paper's model).  With ``t1, t2 = R(n_i) e1, R(n_i) e2`` and ``y = Z_i u`` these give
+    Lemma 3.5 as ``h_i(u) = y_0 + mu sqrt(y_1^2 + y_2^2)``, since ``<x, v_i> = <w_i(x), u>``.
     """
-    rot = rotation_of_unit(normals)  # (n, m, 3, 3); a grasp's normals are checked already
-    frames = np.empty(normals.shape[:-1] + (3, 6))
-    frames[..., 0, :3], frames[..., 1, :3], frames[..., 2, :3] = (
-        rot[..., :, 2],
-        rot[..., :, 0],
-        rot[..., :, 1],
-    )
-    axes = frames[..., :3]
-    r = offsets[..., None, :]
-    frames[..., 3] = r[..., 1] * axes[..., 2] - r[..., 2] * axes[..., 1]
-    frames[..., 4] = r[..., 2] * axes[..., 0] - r[..., 0] * axes[..., 2]
-    frames[..., 5] = r[..., 0] * axes[..., 1] - r[..., 1] * axes[..., 0]
-    return frames
+    return frame_rows(offsets, normals)
 
 
 def frame_support(
