@@ -45,7 +45,7 @@ import numpy as np
 from . import validate
 from .cones import check_edges, friction_edges, rotation_of_unit
 from .errors import InvalidArgumentError, InvalidGraspError
-from .grasp import GraspBatch
+from .grasp import MAX_WRENCH_SCALE, GraspBatch
 
 #: The metrics: ``"L1"`` (sum of normal forces at most 1) and ``"Linf"`` (each at most 1).
 Metric = Literal["L1", "Linf"]
@@ -121,8 +121,6 @@ def arms(batch: GraspBatch, model: Model) -> np.ndarray:
 
 def check_scale(batch: GraspBatch, model: Model) -> None:
     """Refuse a torque scale that makes the wrench scale overflow (``grasp.MAX_WRENCH_SCALE``)."""
-    from .grasp import MAX_WRENCH_SCALE
-
     if model.torque_scale == 1.0:
         return
     scale = float(np.max(wrench_scale(batch, model)))
@@ -380,8 +378,8 @@ def unit_inradius(edges: int, soft: bool) -> float:
     return min(dist)
 
 
-def _soft_grasps(batch: GraspBatch) -> np.ndarray:
-    """Which grasps have a soft finger (their contacts are all sampled as balls)."""
+def split_by_kind(batch: GraspBatch) -> np.ndarray:
+    """Boolean mask of the grasps with a soft finger (their contacts are all sampled as balls)."""
     return np.asarray(np.any(batch.contact_torsion > 0, axis=1))
 
 
@@ -398,7 +396,7 @@ def contact_points(
     circumscribed.
     """
     arm = arms(batch, model)
-    soft = _soft_grasps(batch)
+    soft = split_by_kind(batch)
     if not np.any(soft):
         f = friction_edges(batch.normals, batch.mu, edges, circumscribed)  # (n, m, l, 3)
         torques = np.cross(arm[..., None, :], f)
@@ -420,11 +418,6 @@ def contact_points(
     moment = (batch.contact_torsion[..., None] * s[:, 2]) * model.torque_scale  # (n, m, N)
     torques = torques + moment[..., None] * batch.normals[..., None, :]
     return np.concatenate([f, torques], axis=-1)
-
-
-def split_by_kind(batch: GraspBatch) -> np.ndarray:
-    """Boolean mask of the grasps with a soft finger (sampled as balls for Qhull)."""
-    return _soft_grasps(batch)
 
 
 def minkowski_points(points: np.ndarray) -> np.ndarray:
@@ -495,7 +488,7 @@ def error_bounds(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:
     lam = model.torque_scale
     r = contact_radii(batch)
     lr = r if lam == 1.0 else lam * r
-    soft = _soft_grasps(batch)[:, None]
+    soft = split_by_kind(batch)[:, None]
     gap = np.where(soft, 1.0 - unit_inradius(edges, True), 1.0 - math.cos(math.pi / edges))
     per = batch.contact_mu * (1.0 + lr) * gap
     if batch.has_torsion:

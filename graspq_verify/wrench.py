@@ -20,7 +20,7 @@ import numpy.typing as npt
 from . import validate
 from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
-from .model import frame_rows, grasp_matrix_of
+from .model import Frames, frame_rows, grasp_matrix_of
 
 
 def wrenches(offsets: np.ndarray, forces: np.ndarray) -> np.ndarray:
@@ -77,22 +77,11 @@ def frame_support(
     tangential part vanishes, the subgradient is the disc centre's wrench when ``centre`` (the
     paper's choice), else the circle point ``n + mu t1``.  The frame is orthonormal, so the
     point lies on the circle to round-off even when ``v`` is nearly parallel to ``n``.
+    (``model.Frames.support`` of the paper's model: the same numbers, bit for bit.)
     """
-    y = np.einsum("nmkj,nj->nmk", frames, u)  # (k, m, 3)
-    tangential = np.sqrt(y[..., 1] * y[..., 1] + y[..., 2] * y[..., 2])
-    per_contact = y[..., 0] + mu[:, None] * tangential
-    best = np.argmax(per_contact, axis=1)
-    rows = np.arange(len(u))
-    h = per_contact[rows, best]
-    t, yb = tangential[rows, best], y[rows, best]
-    smooth = t > 1e-13 * (np.abs(yb[:, 0]) + t + 1e-300)
-    coef = np.empty_like(yb)  # the force n + mu t in the frame (n, t1, t2)
-    coef[:, 0] = 1.0
-    safe_mu = mu / np.where(smooth, t, 1.0)
-    coef[:, 1] = np.where(smooth, safe_mu * yb[:, 1], 0.0 if centre else mu)
-    coef[:, 2] = np.where(smooth, safe_mu * yb[:, 2], 0.0)
-    grad = np.einsum("nk,nkj->nj", coef, frames[rows, best])
-    return h, grad
+    k, m = frames.shape[:2]
+    paper = Frames(frames, np.broadcast_to(mu[:, None], (k, m)), np.zeros((k, m)), None, "L1")
+    return paper.support(u, centre)
 
 
 def circle_wrenches(

@@ -374,6 +374,12 @@ def _forged(cert: Certificate, **changes) -> Certificate:
     return Certificate.from_json(json.dumps(jsonable(data)))
 
 
+def _forged_marginal(cert: Certificate, **changes) -> Certificate:
+    """``cert`` claiming ``marginal`` with ``q`` in ``[0, 0]`` (and ``changes``)."""
+    zero = dict.fromkeys(("q_lower", "q_upper", "Q_lower", "Q_upper", "width"), 0.0)
+    return _forged(cert, verdict="marginal", certified_radius=0.0, **zero, **changes)
+
+
 def test_points_whose_hull_misses_the_origin_prove_no_lower_bound(certified) -> None:
     """``min_k lambda_k`` bounds ``q`` only when it is positive (the origin inside the polytope):
     the inscribed 4-edge polytope of the unstable example has ``min_k lambda_k = -0.438`` while
@@ -419,15 +425,8 @@ def test_huge_and_subnormal_directions_give_their_unit_direction_bound(certified
     )
     u = np.asarray(cert.evidence["upper_direction"])
     assert abs(certify_module.upper_from_direction(g, 1e-165 * u) - cert.q_upper) <= 1e-15
-    forged = _forged(
+    forged = _forged_marginal(
         cert,
-        verdict="marginal",
-        q_lower=0.0,
-        q_upper=0.0,
-        Q_lower=0.0,
-        Q_upper=0.0,
-        width=0.0,
-        certified_radius=0.0,
         evidence={
             "upper_direction": 1e200 * e1,
             "inner_contact": None,
@@ -517,16 +516,9 @@ def test_round_off_at_large_reach_cannot_forge_a_marginal_verdict() -> None:
     cert = certify(g)
     assert cert.verdict != "marginal" and verify_certificate(g, cert)
     forces = 2.0**-37 * np.array([[-P, D, 0], [P, -D, 0], [-D, -P, 0], [D, P, 0]])
-    forged = _forged(
+    forged = _forged_marginal(
         cert,
-        verdict="marginal",
-        q_lower=0.0,
-        q_upper=0.0,
-        Q_lower=0.0,
-        Q_upper=0.0,
-        width=0.0,
         converged=True,
-        certified_radius=0.0,
         quality_lower={l: float("nan") for l in cert.quality_lower},
         evidence={
             **{k: None for k in cert.evidence},

@@ -18,7 +18,6 @@ import graspq_verify as gv
 from graspq_verify import Certificate, Grasp, GraspBatch, socp
 from graspq_verify.cli import main
 from graspq_verify.errors import InvalidArgumentError, InvalidGraspError
-from graspq_verify.model import Model
 from graspq_verify.pipeline import evaluate
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
@@ -277,8 +276,8 @@ def test_cli_flags_carry_the_model(tmp_path, capsys) -> None:
 def test_peer_conventions_map_onto_the_api() -> None:
     """The README's conventions table, each row shown on a grasp:
 
-    * outward normals (Dex-Net): passing ``-n`` gives this project's inward normals — the
-      grasp with outward normals negated has the value of the inward one;
+    * outward normals (Dex-Net): taken as given they describe another grasp (pulling, not pushing:
+      a different value for the stable example); passing ``-n`` gives this project's value;
     * a torque scaling ``s`` (Dex-Net's ``torque_scaling``) equals contacts scaled by ``s``
       about ``z``, and GraspIt's torques divided by the largest radius ``r_max`` is
       ``torque_scale = 1 / r_max``;
@@ -287,9 +286,11 @@ def test_peer_conventions_map_onto_the_api() -> None:
     * a soft finger (GraspIt's friction ellipsoid, Dex-Net's torsion) is ``torsion > 0``.
     """
     g = Grasp.load(EXAMPLES / "three_finger_stable.json")
-    outward = -g.normals
-    inward_again = Grasp(g.contacts, -outward, g.mu, g.center_of_mass)
-    assert gv.quality_lower(inward_again, 8) == gv.quality_lower(g, 8)
+    outward = Grasp(g.contacts, -g.normals, g.mu, g.center_of_mass)  # a peer's normals, as given
+    misread = gv.quality_lower(outward, 8)  # outward normals read as inward: another grasp
+    assert abs(misread - gv.quality_lower(g, 8)) > 1e-3
+    inward = Grasp(outward.contacts, -outward.normals, g.mu, g.center_of_mass)  # the mapping
+    assert gv.quality_lower(inward, 8) == gv.quality_lower(g, 8)
     r_max = float(np.max(np.linalg.norm(g.offsets, axis=1)))
     assert gv.quality_lower(g, 8, torque_scale=1 / r_max) == pytest.approx(
         gv.quality_lower(_moved(g, 1 / r_max), 8), abs=1e-12
@@ -299,4 +300,4 @@ def test_peer_conventions_map_onto_the_api() -> None:
     assert gv.certify(bad).verdict == "unstable"
     soft = Grasp(g.contacts, g.normals, g.mu, g.center_of_mass, torsion=0.01)
     assert gv.quality_lower(soft, 8) >= gv.quality_lower(g, 8) - 1e-12
-    assert Model() == Model("L1", 1.0)
+    assert gv.certify(soft).model == {"metric": "L1", "torque_scale": 1.0}
