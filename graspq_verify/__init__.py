@@ -20,6 +20,7 @@ from .errors import (
     InvalidArgumentError,
     InvalidGraspError,
 )
+from .friction import MinFriction, min_friction, verify_min_friction
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality, quality_lower, quality_outer
 from .model import METRICS, Model, error_bounds, lipschitz_constants
@@ -67,6 +68,9 @@ __all__ = [
     "check_certificate",
     "verify_certificate",
     "sample_grasps",
+    "min_friction",
+    "MinFriction",
+    "verify_min_friction",
     "socp",
     "__version__",
 ]

@@ -452,6 +452,14 @@ def _check_internal_forces(g: Grasp, cert: Certificate, model: Model = DEFAULT) 
     """
     F = _array(cert.evidence.get("internal_forces"), (g.m, 3))
     tau = _optional(cert.evidence, "internal_moments", (g.m,))
+    return internal_forces_hold(g, F, tau, model)
+
+
+def internal_forces_hold(
+    g: Grasp, F: np.ndarray | None, tau: np.ndarray | None = None, model: Model = DEFAULT
+) -> bool:
+    """Force closure of ``g`` proven by internal forces ``F`` ``(m, 3)`` (and a soft finger's
+    moments ``tau`` ``(m,)``): the check of ``_check_internal_forces``, without a solver."""
     big = 0.0 if F is None else float(np.max(np.abs(F)))
     if tau is not None:
         big = max(big, float(np.max(np.abs(tau))))

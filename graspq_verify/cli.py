@@ -156,6 +156,33 @@ def _certify(args: argparse.Namespace) -> int:
     return EXIT_OK if cert.verdict == "stable" else EXIT_NOT_STABLE
 
 
+def _min_friction(args: argparse.Namespace) -> int:
+    from .friction import check_min_friction, min_friction
+
+    batch = GraspBatch.load(args.file)
+    grasps = [batch[k] for k in range(len(batch))]
+    results = [min_friction(g, tol=args.tol) for g in grasps]
+    if args.json:
+        items = [json.loads(r.to_json()) for r in results]
+        print(json.dumps(items[0] if len(items) == 1 else items, indent=2))
+    for k, (g, r) in enumerate(zip(grasps, results)):
+        if args.json:
+            break
+        checks = check_min_friction(g, r)
+        head = f"grasp {k}: " if len(results) > 1 else ""
+        if r.status == "infinite":
+            print(f"{head}minimum friction: inf ({r.reason})")
+        else:
+            print(
+                f"{head}minimum friction in [{r.lower:.9g}, {r.upper:.9g}]  "
+                f"(width {r.width:.2g}, tolerance {r.tolerance:g}, {r.status})"
+            )
+            if r.status != "bracketed":
+                print(f"  {r.reason}")
+        print(f"  checks without a solver: {sum(checks.values())}/{len(checks)} passed")
+    return EXIT_OK if all(r.status == "bracketed" for r in results) else EXIT_NOT_STABLE
+
+
 def _evaluate(args: argparse.Namespace) -> int:
     from .pipeline import evaluate
 
@@ -352,6 +379,19 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument("--out", default=None, help="write per-grasp results to .npz or .csv")
     e.add_argument("--json", action="store_true", help="machine-readable summary")
     e.set_defaults(run=_evaluate)
+    f = sub.add_parser(
+        "min-friction",
+        help="the certified minimum friction for force closure of a grasp (or each of a batch)",
+        description="Bracket the smallest mu (every contact's friction scaled together) at "
+        "which the grasp is force closure, to --tol, with a separating witness at the lower "
+        "end and internal forces at the upper end that re-check without a solver. Exit 0 when "
+        "every bracket closed, 1 when one is infinite (one contact, two hard ones) or "
+        "undecided, 2 bad input.",
+    )
+    f.add_argument("file", help="grasp JSON, or a batch .json/.npz")
+    f.add_argument("--tol", type=float, default=1e-6, help="width of the bracket (default 1e-6)")
+    f.add_argument("--json", action="store_true", help="print the result(s) as JSON")
+    f.set_defaults(run=_min_friction)
     b = sub.add_parser(
         "bench",
         help="run the benchmark suite and print its tables",

@@ -1,0 +1,251 @@
+"""The certified minimum friction (``friction.py``): brackets that contain the closed forms,
+ends re-checked independently by the SOCPs, evidence that cannot be forged."""
+
+from __future__ import annotations
+
+import copy
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from graspq_verify import Grasp, certify, sample_grasps, socp
+from graspq_verify.errors import InvalidArgumentError, InvalidGraspError
+from graspq_verify.friction import (
+    MinFriction,
+    check_min_friction,
+    contact_limits,
+    min_friction,
+    verify_min_friction,
+    with_friction,
+    witness_separates,
+)
+from graspq_verify.model import Model, frames_of
+
+from .strategies import examples
+
+TOL = 1e-6
+
+
+def _soft_pair(
+    theta1: float, theta2: float, torsion: float = 0.01, coplanar: bool = True
+) -> tuple[Grasp, float]:
+    """Two soft fingers at (+-1, 0, 0) whose inward normals make angles theta_i with the line
+    through them; in the xy-plane both (``coplanar``), or the second tilted in the xz-plane."""
+    n1 = np.array([np.cos(theta1), np.sin(theta1), 0.0])  # from (-1,0,0) towards +x
+    if coplanar:
+        n2 = np.array([-np.cos(theta2), -np.sin(theta2), 0.0])
+    else:
+        n2 = np.array([-np.cos(theta2), 0.0, np.sin(theta2)])
+    g = Grasp([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]], [n1, n2], mu=0.5, torsion=torsion)
+    return g, max(math.tan(theta1), math.tan(theta2))
+
+
+@settings(max_examples=examples(12), deadline=None)
+@given(
+    st.floats(0.05, 1.2),
+    st.floats(0.05, 1.2),
+    st.floats(0.001, 0.5),
+)
+def test_two_soft_fingers_bracket_the_larger_tangent(t1: float, t2: float, gamma: float) -> None:
+    """Normals coplanar with the line through two soft fingers: ``mu* = max_i tan(theta_i)``
+    exactly, whatever the torsion (docs/theory.md, "Minimum friction": an internal force's
+    tilt off the line is normal to that plane, so it only adds tangential force).  Checked:
+    ``lower <= max tan <= upper`` to 1e-9 of round-off, ``upper - lower <= tol``."""
+    g, expected = _soft_pair(t1, t2, gamma)
+    result = min_friction(g, TOL)
+    assert result.status == "bracketed", result.reason
+    assert result.lower - 1e-9 <= expected <= result.upper + 1e-9
+    assert result.width <= TOL
+    assert verify_min_friction(g, result)
+
+
+@settings(max_examples=examples(8), deadline=None)
+@given(st.floats(0.2, 1.2), st.floats(0.2, 1.2))
+def test_torsion_can_do_with_less_than_the_line_condition(t1: float, t2: float) -> None:
+    """Normals not coplanar with the line: the line strictly inside both cones is sufficient
+    (Nguyen: ``upper <= max tan + tol``) but not necessary, since torsional moments can
+    balance forces tilted towards the normals: with ``gamma = 0.5`` the bracket lies below
+    ``max tan`` by more than 1e-4 (a bound at the line condition would be too tight)."""
+    g, expected = _soft_pair(t1, t2, 0.5, coplanar=False)
+    result = min_friction(g, TOL)
+    assert result.status == "bracketed", result.reason
+    assert result.upper <= expected + TOL
+    assert result.upper < expected - 1e-4
+    assert verify_min_friction(g, result)
+
+
+def test_two_hard_contacts_need_infinite_friction() -> None:
+    """No friction closes two hard contacts (or one): ``inf`` with the reason, re-checked."""
+    g, _ = _soft_pair(0.3, 0.2, torsion=0.0)
+    result = min_friction(g)
+    assert result.status == "infinite" and result.lower == result.upper == math.inf
+    assert "two hard contacts" in result.reason
+    assert verify_min_friction(g, result)
+    one = Grasp([[1.0, 0.0, 0.0]], [[-1.0, 0.0, 0.0]], mu=0.5)
+    assert min_friction(one).status == "infinite"
+
+
+@pytest.fixture(scope="module")
+def d2_results() -> list[tuple[Grasp, MinFriction]]:
+    batch = sample_grasps(40, m=3, r=2.0, mu=1.0, seed=11)
+    return [(g, min_friction(g, TOL)) for g in batch]
+
+
+def test_brackets_close_and_re_check(d2_results: list[tuple[Grasp, MinFriction]]) -> None:
+    """On D(2) grasps every result re-checks, and nearly all close to ``tol`` (the rest are
+    ``undecided`` with the reason: never an unproven end)."""
+    closed = 0
+    for g, result in d2_results:
+        assert verify_min_friction(g, result, tol=TOL), check_min_friction(g, result)
+        assert 0.0 <= result.lower <= result.upper
+        if result.status == "bracketed":
+            closed += 1
+            assert result.upper - result.lower <= TOL
+        else:
+            assert result.reason
+    assert closed >= 0.9 * len(d2_results)
+
+
+def test_ends_agree_with_the_force_closure_socp(
+    d2_results: list[tuple[Grasp, MinFriction]],
+) -> None:
+    """Independently of the evidence: the force-closure SOCP margin is > 0 at ``upper + 2 tol``
+    and < 0 at ``lower - 2 tol`` (its sign is decided beyond ``MARGIN_TOL``)."""
+    for g, result in d2_results:
+        if result.status != "bracketed" or result.lower < 4 * TOL:
+            continue
+        lam = result.evidence["torque_scale"]
+        above = socp.force_closure_margin(
+            with_friction(g, result.upper + 2 * TOL), torque_scale=lam
+        )
+        below = socp.force_closure_margin(
+            with_friction(g, result.lower - 2 * TOL), torque_scale=lam
+        )
+        assert above.extra["sign"] == "positive", (result.lower, result.upper, above)
+        assert below.extra["sign"] in ("negative", "zero"), (result.lower, result.upper, below)
+
+
+def test_ends_agree_with_certified_quality(d2_results: list[tuple[Grasp, MinFriction]]) -> None:
+    """``q > 0`` (certified stable) at ``1.01 upper`` and ``q <= 0`` (not stable) at
+    ``0.99 lower``: the minimum friction is where the quality of Lemma 3.5 changes sign."""
+    for g, result in d2_results[:6]:
+        if result.status != "bracketed" or result.lower == 0.0:
+            continue
+        assert certify(with_friction(g, 1.01 * result.upper)).verdict == "stable"
+        assert certify(with_friction(g, 0.99 * result.lower)).verdict in ("unstable", "marginal")
+
+
+def test_pinch_axes_are_attained() -> None:
+    """The pinch-axis bound ``mu* >= min_{i != j,k} l_i`` (torque about the line through two
+    hard contacts, docs/theory.md "Minimum friction") is sound and attained: on some D(2) grasps
+    the bracket closes at it, with the axis as the witness (a tighter bound would fail here)."""
+    batch = sample_grasps(60, m=3, r=2.0, mu=1.0, seed=5)
+    attained = 0
+    for g in batch:
+        result = min_friction(g, TOL)
+        witness = result.evidence["witness"]
+        if result.status == "bracketed" and witness is not None and "through" in witness:
+            attained += 1
+            assert verify_min_friction(g, result)
+    assert attained >= 3
+
+
+def test_the_result_depends_on_the_shape_of_the_friction_only() -> None:
+    """Scaling every ``mu_i`` by ``c`` leaves ``s`` unchanged (``mu_i(s) = s mu_i / max mu``),
+    to within the bracket's width (the weights may differ by an ulp)."""
+    g = sample_grasps(3, m=3, r=1.0, mu=1.0, seed=2)[1]
+    shaped = Grasp(g.contacts, g.normals, mu=[0.2, 0.5, 1.0])
+    scaled = Grasp(g.contacts, g.normals, mu=[0.6, 1.5, 3.0])
+    a, b = min_friction(shaped), min_friction(scaled)
+    assert a.status == b.status == "bracketed"
+    assert a.lower <= b.upper and b.lower <= a.upper
+    assert a.weights == pytest.approx([0.2, 0.5, 1.0], abs=1e-15)
+
+
+def test_rigid_motions_keep_the_minimum_friction() -> None:
+    """``mu*`` is a property of the grasp's geometry: translating and rotating everything
+    (contacts, normals, centre of mass) moves the bracket by round-off only (within 2 tol)."""
+    g = sample_grasps(5, m=3, r=1.5, mu=1.0, seed=9)[3]
+    rng = np.random.default_rng(4)
+    q, _ = np.linalg.qr(rng.normal(size=(3, 3)))
+    shift = rng.normal(size=3)
+    moved = Grasp(g.contacts @ q.T + shift, g.normals @ q.T, g.mu, g.center_of_mass @ q.T + shift)
+    a, b = min_friction(g), min_friction(moved)
+    assert a.status == b.status == "bracketed"
+    assert abs(a.lower - b.lower) <= 2 * TOL and abs(a.upper - b.upper) <= 2 * TOL
+
+
+def _forge(result: MinFriction, **changes: object) -> MinFriction:
+    forged = copy.deepcopy(result)
+    for key, value in changes.items():
+        setattr(forged, key, value)
+    return forged
+
+
+def test_forged_results_are_refused(d2_results: list[tuple[Grasp, MinFriction]]) -> None:
+    """A tighter end than the evidence proves, a witness or forces moved, another grasp, a
+    false 'infinite': each is refused by the check (no solver)."""
+    g, result = next((g, r) for g, r in d2_results if r.status == "bracketed" and r.lower > 0.1)
+    assert verify_min_friction(g, result)
+    width = result.upper - result.lower
+    higher = _forge(result, lower=result.lower + 10 * width, upper=result.upper + 10 * width)
+    assert not verify_min_friction(g, higher)
+    lower_upper = _forge(result, upper=result.lower - 10 * width, lower=result.lower - 11 * width)
+    assert not verify_min_friction(g, lower_upper)
+    raised = _forge(result, lower=result.upper)  # lower end beyond its witness
+    raised.width, raised.converged = 0.0, True
+    assert not verify_min_friction(g, raised)
+    shifted = copy.deepcopy(result)
+    shifted.evidence["forces"] = (np.asarray(shifted.evidence["forces"]) * [1, -1, 1]).tolist()
+    assert not verify_min_friction(g, shifted)
+    other = Grasp(g.contacts + 0.01, g.normals, g.mu, g.center_of_mass)
+    assert not verify_min_friction(other, result)
+    fake = _forge(result, status="infinite", lower=math.inf, upper=math.inf, width=math.inf)
+    assert not verify_min_friction(g, fake)
+    assert not verify_min_friction(g, MinFriction.from_json(higher.to_json()))
+    assert verify_min_friction(g, MinFriction.from_json(result.to_json()))
+
+
+def test_witnesses_are_decided_exactly() -> None:
+    """The pinch axis separates exactly at its own limit (a floating-point ``u`` could not: the
+    two contacts on the axis have ``h_i = 0``), and not a hair above it."""
+    g = Grasp(
+        [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 1.0, 0.3]],
+        [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], np.array([0.0, -1.0, 0.2]) / np.hypot(1.0, 0.2)],
+        mu=1.0,
+    )
+    # the third contact's torque about the x axis through the first two: v = e_x x c_3
+    axis = {"anchor": 0, "through": 1}
+    v = np.cross([2.0, 0.0, 0.0], g.contacts[2] - g.contacts[0])
+    n = g.normals[2]
+    vn = v @ n
+    limit = abs(vn) / np.linalg.norm(v - vn * n)
+    sign_ok = witness_separates(g, axis, 0.999999 * limit, 1.0) or witness_separates(
+        g, {"anchor": 1, "through": 0}, 0.999999 * limit, 1.0
+    )
+    assert sign_ok
+    assert not witness_separates(g, axis, 1.000001 * limit, 1.0)
+    assert not witness_separates(g, {"anchor": 1, "through": 0}, 1.000001 * limit, 1.0)
+    # the same axis as a floating-point u = (0, e_x) (z = 0 lies on it): l_3 is the limit, but
+    # the exact check needs u's zeros at the two contacts, which this u has exactly only here
+    frames = frames_of(g.as_batch(), Model("L1", 1.0))
+    for sign in (1.0, -1.0):
+        u = sign * np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
+        limits = contact_limits(frames, np.ones(3), u)
+        if np.isfinite(limits[2]) and limits[2] > 0:
+            assert limits[2] == pytest.approx(limit, rel=1e-12)
+
+
+def test_bad_input() -> None:
+    g = sample_grasps(1, m=3, r=1.0, mu=1.0, seed=0)[0]
+    with pytest.raises(InvalidArgumentError, match="tol"):
+        min_friction(g, tol=-1.0)
+    with pytest.raises(InvalidArgumentError, match="mu_max"):
+        min_friction(g, mu_max=float("nan"))
+    with pytest.raises(InvalidGraspError, match="grasp"):
+        min_friction("not a grasp")  # type: ignore[arg-type]
+    with pytest.raises(InvalidArgumentError, match="min_friction"):
+        MinFriction.from_json("[1, 2]")
