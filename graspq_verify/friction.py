@@ -67,7 +67,8 @@ SEPARATION_TOL = 1e-11
 class MinFriction:
     """The minimum friction ``mu*`` of a grasp bracketed: ``lower <= mu* < upper``.
 
-    ``lower`` and ``upper`` are values of ``s`` (``mu_i = s weights_i``); ``status`` is
+    ``lower`` and ``upper`` are values of ``s`` (``mu_i = s weights_i``); ``upper = inf``
+    claims nothing (no force closure was found), ``lower = 0`` needs no evidence; ``status`` is
     ``bracketed`` (both ends proven and ``width <= tolerance``), ``infinite`` (no friction gives
     force closure: one contact or two hard ones; ``lower = upper = inf``) or ``undecided``
     (the bracket proven so far, wider than the tolerance, ``reason`` says why).  ``evidence``:
@@ -113,12 +114,17 @@ class MinFriction:
                 "min_friction", f"missing keys: {', '.join(sorted(missing))}"
             )
         data = {k: v for k, v in data.items() if k in names}
-        for key in ("lower", "upper", "width"):  # JSON has no infinity: null stands for it
+        for key in ("lower", "upper", "width", "tolerance"):  # JSON has no infinity: null is
             value = data[key]
-            if value is None:
+            if value is None and key != "tolerance":
                 data[key] = math.inf
             elif isinstance(value, bool) or not isinstance(value, (int, float)):
                 raise InvalidArgumentError(key, f"must be a number, got {value!r}")
+            else:
+                try:
+                    data[key] = float(value)
+                except OverflowError:
+                    raise InvalidArgumentError(key, f"out of range: {value!r}") from None
         if data["status"] not in STATUSES:
             raise InvalidArgumentError("status", f"must be one of {STATUSES}")
         for key, kind in (("evidence", dict), ("grasp", dict), ("weights", list)):
@@ -230,8 +236,9 @@ def witness_separates(g: Grasp, witness: dict[str, Any], s: float, torque_scale:
 
     Contact ``i`` pairs ``u = (a, b)`` with its force ``f`` as ``<v_i, f>``,
     ``v_i = a + lambda b x (c_i - z)``, and with a soft finger's moment ``tau`` as
-    ``lambda tau <b, n_i>``; over its cone (``|f_t| <= mu_i f_n``, ``|tau| <= gamma_i f_n``,
-    ``n_i`` normalised exactly) the largest value per unit ``f_n`` is ``h_i = <v_i, n^> +
+    ``lambda tau <b, n_i>``; over its cone (``|f_t|^2 / mu_i^2 + tau^2 / gamma_i^2 <= f_n^2``,
+    hard: ``tau = 0``, ``|f_t| <= mu_i f_n``; ``n^ = n_i / |n_i|`` exactly) the largest value
+    per unit ``f_n`` is ``h_i = <v_i, n^> +
     |(mu_i |v_t|, gamma_i lambda <b, n^>)|``, and ``h_i <= 0`` iff ``<v_i, n_i> <= 0`` and
     ``<v_i, n_i>^2 >= mu_i^2 (|v_i|^2 |n_i|^2 - <v_i, n_i>^2) + gamma_i^2 lambda^2 <b, n_i>^2``.
     With an ``anchor`` ``j`` only ``c_i - c_j`` enters (``v_i = lambda b x (c_i - c_j)``).
@@ -526,7 +533,13 @@ def _search(
             s = 0.5 * (lower + upper)
         if np.isfinite(zone_lo) and (ambiguous or zone_lo <= s <= zone_hi):
             below, above = zone_lo - lower, upper - zone_hi
-            s = lower + 0.5 * below if below >= above else zone_hi + 0.5 * above
+            if not np.isfinite(upper):  # no upper end yet: keep doubling past the zone
+                s = min(max(2.0 * zone_hi, zone_hi + tol), mu_max)
+            else:
+                s = lower + 0.5 * below if below >= above else zone_hi + 0.5 * above
+        if not (np.isfinite(s) and 0.0 < s <= mu_max) or (s == mu_max and ambiguous):
+            reasons.append(f"no trial friction left below mu_max = {mu_max:g}")
+            break
     return lower, witness, upper, forces, steps, reasons
 
 
@@ -593,8 +606,9 @@ def min_friction(g: Grasp, tol: float = TOLERANCE, *, mu_max: float = MU_MAX) ->
     if status == "bracketed":
         reasons.insert(
             0,
-            f"not force closure at mu = {lower:.9g} ("
-            + ("a witness u separates the origin" if witness else "no friction")
+            ("mu* >= 0" if lower == 0 else f"not force closure at mu = {lower:.9g}")
+            + " ("
+            + ("a witness u separates the origin" if witness else "mu* >= 0 needs no evidence")
             + f"), force closure at mu = {upper:.9g} (internal forces strictly inside the cones)",
         )
     return _result(g, lower, upper, tol, status, "; ".join(reasons), weights, evidence, steps)
@@ -618,13 +632,24 @@ def check_min_friction(g: Grasp, result: MinFriction) -> dict[str, bool]:
         checks["weights recomputed"] = bool(
             np.array_equal(np.asarray(result.weights, dtype=float), friction_weights(g))
         )
+        if not isinstance(result.evidence, dict):
+            raise TypeError("evidence must be a mapping")
+        tolerance = result.tolerance
+        if (
+            isinstance(tolerance, bool)
+            or not isinstance(tolerance, (int, float))
+            or not (math.isfinite(tolerance) and tolerance > 0)
+        ):
+            raise ValueError("tolerance must be a positive finite number")
         lam = result.evidence.get("torque_scale")
         if isinstance(lam, bool) or not isinstance(lam, (int, float)) or not lam > 0:
             raise ValueError("torque_scale must be a positive number")
         lower, upper = float(result.lower), float(result.upper)
         if result.status == "infinite":
             checks["no friction suffices (the number of contacts)"] = bool(
-                _structural(g) is not None and lower == upper == math.inf
+                _structural(g) is not None
+                and lower == upper == result.width == math.inf
+                and result.converged is False
             )
         else:
             checks["0 <= lower <= upper"] = bool(0.0 <= lower <= upper)
@@ -642,9 +667,20 @@ def check_min_friction(g: Grasp, result: MinFriction) -> dict[str, bool]:
             checks["width and status recomputed"] = bool(
                 result.width == width
                 and result.converged == bool(width <= result.tolerance)
-                and result.status == ("bracketed" if width <= result.tolerance else "undecided")
+                and result.status
+                == (
+                    "bracketed" if width <= result.tolerance and np.isfinite(upper) else "undecided"
+                )
             )
-    except (ValueError, TypeError, KeyError, InvalidArgumentError, IndexError) as exc:
+    except (
+        ValueError,
+        TypeError,
+        KeyError,
+        InvalidArgumentError,
+        IndexError,
+        OverflowError,
+        AttributeError,
+    ) as exc:
         checks[f"evidence readable ({type(exc).__name__})"] = False
     return checks
 

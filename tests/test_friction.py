@@ -249,3 +249,45 @@ def test_bad_input() -> None:
         min_friction("not a grasp")  # type: ignore[arg-type]
     with pytest.raises(InvalidArgumentError, match="min_friction"):
         MinFriction.from_json("[1, 2]")
+
+
+def _unit(v: list[float]) -> np.ndarray:
+    arr = np.asarray(v, dtype=float)
+    return arr / np.linalg.norm(arr)
+
+
+def test_nearly_collinear_contacts_end_undecided_or_bracketed() -> None:
+    """Found by review: four contacts collinear up to round-off, and a pinch with a third
+    contact 3e-7 from its line, once sent a trial friction to infinity.  Now each result
+    re-checks, with an upper end only where internal forces prove one."""
+    rng = np.random.default_rng(5)
+    c = np.outer(rng.normal(size=4), _unit(list(rng.normal(size=3))))
+    line = Grasp(c, [_unit(list(x)) for x in rng.normal(size=(4, 3))], 1.0)
+    near = Grasp(
+        [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 3e-7, -2e-7]],
+        [_unit([1, 0.05, -0.02]), _unit([-1, 0.1, 0.03]), _unit([0.3, -0.5, 0.8])],
+        1.0,
+    )
+    for g in (line, near):
+        result = min_friction(g)
+        assert verify_min_friction(g, result)
+        if result.status != "bracketed":
+            assert result.reason
+
+
+def test_statuses_need_finite_tolerances(d2_results: list[tuple[Grasp, MinFriction]]) -> None:
+    """Found by review: ``tolerance = inf`` made ``upper = inf`` look 'bracketed'; an
+    'infinite' result with a negative width passed.  Both are refused now."""
+    g, result = d2_results[0]
+    forged = _forge(result, tolerance=math.inf, upper=math.inf, width=math.inf, lower=0.0)
+    forged.status, forged.converged = "bracketed", True
+    assert not verify_min_friction(g, forged)
+    pair, _ = _soft_pair(0.3, 0.2, torsion=0.0)
+    honest = min_friction(pair)
+    assert verify_min_friction(pair, honest)
+    for bad in ({"width": -3.0}, {"converged": True}, {"tolerance": float("nan")}):
+        assert not verify_min_friction(pair, _forge(honest, **bad))
+    with pytest.raises(InvalidArgumentError, match="lower"):
+        MinFriction.from_json(
+            result.to_json().replace(f'"lower": {result.lower!r}', '"lower": 1' + "0" * 400)
+        )
