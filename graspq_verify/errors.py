@@ -3,7 +3,7 @@
 ``InvalidArgumentError`` (a ``ValueError``) names the offending argument in ``err.field`` and
 at the start of its message; ``InvalidGraspError`` is the kind for the grasp itself (contacts,
 normals, ``mu``, centre of mass, a grasp file).  The CLI prints either on one line and exits
-with code 2.
+with code 2.  ``MissingExtraError`` (an ``ImportError``) says which optional extra to install.
 """
 
 from __future__ import annotations
@@ -32,3 +32,19 @@ class HullError(GraspqError, RuntimeError):
 class CertificateError(GraspqError, RuntimeError):
     """``certify`` could not build a certificate that re-checks, even after dropping every claim
     whose evidence failed (never seen; raised rather than issuing one that does not)."""
+
+
+class MissingExtraError(GraspqError, ImportError):
+    """An optional dependency is not installed: names it and the extra that brings it.
+
+    ``err.extra`` is the extra (``"objects"``), ``err.name`` the missing module; the message ends
+    with the command that installs it, ``pip install "graspq-verify[objects]"``.
+    """
+
+    def __init__(self, extra: str, module: str) -> None:
+        self.extra = extra
+        super().__init__(
+            f"{module} is not installed; it comes with the {extra!r} extra: "
+            f'pip install "graspq-verify[{extra}]"',
+            name=module,
+        )

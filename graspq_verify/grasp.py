@@ -15,13 +15,19 @@ arguments of the quality functions (``model.py``):
   ``gamma_i = 0`` is the hard point contact of the paper.
 
 ``contact_mu`` and ``contact_torsion`` give both per contact, whatever was stored.
+
+Both also carry ``meta``, a dict of metadata (which object, which gripper pose, which finger)
+that no computation reads and equality ignores.  A grasp's values are plain JSON; a batch's
+entries are either per grasp (a numpy array whose first dimension is ``len(batch)``: ``subset``
+and ``batch[i]`` slice it) or shared (plain JSON).  Files carry ``"meta"`` only when it is
+non-empty, so files without it read and write exactly as before.
 """
 
 from __future__ import annotations
 
 import json
-from collections.abc import Iterator, Sequence
-from dataclasses import dataclass
+from collections.abc import Iterator, Mapping, Sequence
+from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, Union, overload
 
@@ -29,6 +35,7 @@ import numpy as np
 import numpy.typing as npt
 
 from .errors import InvalidArgumentError, InvalidGraspError
+from .jsonable import jsonable
 from .tolerances import tol
 from .validate import MAX_MAGNITUDE, number
 
@@ -157,12 +164,120 @@ def _listed(value: float | np.ndarray) -> float | list[Any]:
     return value.tolist() if isinstance(value, np.ndarray) else value
 
 
+#: The NPZ entry that holds a batch's shared metadata as one JSON string; per-grasp arrays are
+#: stored beside it as ``meta.<key>``.
+META_JSON = "meta.json"
+
+#: Kinds of numpy arrays a batch keeps as per-grasp metadata: they save to NPZ without pickling
+#: and convert to JSON (bool, signed and unsigned integers, floats, unicode strings).
+META_KINDS = "biufU"
+
+
+def _meta_mapping(meta: Any) -> Mapping[str, Any]:
+    if meta is None:
+        return {}
+    if not isinstance(meta, Mapping):
+        raise InvalidGraspError("meta", f"must be a dict, got {type(meta).__name__}")
+    for key in meta:
+        if not isinstance(key, str):
+            raise InvalidGraspError("meta", f"keys must be strings, got {key!r}")
+    return meta
+
+
+def _plain_meta(key: str, value: Any) -> Any:
+    """``value`` as plain JSON (numpy data converted, non-finite floats to None, as in files)."""
+    plain = jsonable(value)
+    try:
+        json.dumps(plain, allow_nan=False)
+    except (TypeError, ValueError) as exc:
+        raise InvalidGraspError(
+            "meta", f"entry {key!r} is not JSON-able ({type(exc).__name__}: {exc})"
+        ) from None
+    return plain
+
+
+def _grasp_meta(meta: Any) -> dict[str, Any]:
+    """A grasp's metadata: a copy with plain JSON values."""
+    return {key: _plain_meta(key, value) for key, value in _meta_mapping(meta).items()}
+
+
+def _batch_meta(meta: Any, n: int) -> dict[str, Any]:
+    """A batch's metadata: numpy arrays with ``n`` rows are per grasp (read-only copies),
+    everything else is shared (plain JSON)."""
+    out: dict[str, Any] = {}
+    for key, value in _meta_mapping(meta).items():
+        if isinstance(value, np.ndarray) and value.ndim >= 1 and value.shape[0] == n:
+            if value.dtype.kind not in META_KINDS:
+                raise InvalidGraspError(
+                    "meta",
+                    f"per-grasp entry {key!r} has dtype {value.dtype}; expected numbers, bools "
+                    "or strings",
+                )
+            if f"meta.{key}" == META_JSON:
+                raise InvalidGraspError(
+                    "meta", f"a per-grasp entry cannot be named {key!r} (reserved in NPZ files)"
+                )
+            out[key] = _stored(value)
+        else:
+            out[key] = _plain_meta(key, value)
+    return out
+
+
+def _meta_rows(meta: dict[str, Any], index: Any) -> dict[str, Any]:
+    """``meta`` with its per-grasp arrays sliced by ``index`` (shared entries kept)."""
+    return {k: _stored(v[index]) if isinstance(v, np.ndarray) else v for k, v in meta.items()}
+
+
+def _meta_row(meta: dict[str, Any], i: int | np.integer) -> dict[str, Any]:
+    """The metadata of grasp ``i``: its row of every per-grasp array as Python values."""
+    return {k: v[i].tolist() if isinstance(v, np.ndarray) else v for k, v in meta.items()}
+
+
+def _meta_to_file(meta: dict[str, Any]) -> dict[str, Any]:
+    """A batch's metadata for JSON: ``{"per_grasp": {..}, "shared": {..}}``, empty parts left
+    out."""
+    per_grasp = {k: jsonable(v) for k, v in meta.items() if isinstance(v, np.ndarray)}
+    shared = {k: v for k, v in meta.items() if not isinstance(v, np.ndarray)}
+    return {name: part for name, part in (("per_grasp", per_grasp), ("shared", shared)) if part}
+
+
+def _meta_from_file(data: Any, n: int) -> dict[str, Any]:
+    """The inverse of ``_meta_to_file``: per-grasp lists become arrays of ``n`` rows."""
+    if data is None:
+        return {}
+    if not isinstance(data, dict) or not set(data) <= {"per_grasp", "shared"}:
+        raise InvalidGraspError(
+            "meta", 'a batch\'s "meta" must be an object with keys "per_grasp" and "shared"'
+        )
+    shared, per_grasp = data.get("shared", {}), data.get("per_grasp", {})
+    if not isinstance(shared, dict) or not isinstance(per_grasp, dict):
+        raise InvalidGraspError("meta", '"per_grasp" and "shared" must be objects')
+    out = dict(shared)
+    for key, value in per_grasp.items():
+        try:
+            arr = np.asarray(value)
+            if arr.dtype.kind == "O":  # None for a non-finite float (as JSON writes it)
+                arr = np.asarray(value, dtype=float)
+        except (TypeError, ValueError):
+            raise InvalidGraspError(
+                "meta", f"per-grasp entry {key!r} is not a rectangular array"
+            ) from None
+        if arr.ndim == 0 or arr.shape[0] != n:
+            raise InvalidGraspError(
+                "meta", f"per-grasp entry {key!r} must have {n} rows, got shape {arr.shape}"
+            )
+        out[key] = arr
+    return out
+
+
 @dataclass(frozen=True, init=False)
 class Grasp:
     """One grasp with ``m >= 1`` contacts (arrays of shape ``(m, 3)``).
 
     ``mu`` and ``torsion`` are numbers or one value per contact (``(m,)``); they are kept as
     given (a float or a read-only array) and ``contact_mu`` / ``contact_torsion`` give ``(m,)``.
+    ``meta`` (keyword only) is a dict of JSON-able metadata, kept as a copy with numpy values
+    converted; no computation reads it and equality ignores it.
     """
 
     contacts: np.ndarray
@@ -170,6 +285,7 @@ class Grasp:
     mu: float | np.ndarray
     center_of_mass: np.ndarray
     torsion: float | np.ndarray
+    meta: dict[str, Any] = field(default_factory=dict, compare=False)
 
     def __init__(
         self,
@@ -178,6 +294,8 @@ class Grasp:
         mu: npt.ArrayLike,
         center_of_mass: npt.ArrayLike = (0.0, 0.0, 0.0),
         torsion: npt.ArrayLike = 0.0,
+        *,
+        meta: Mapping[str, Any] | None = None,
     ) -> None:
         c = number("contacts", contacts)
         if c.ndim != 2 or c.shape[1] != 3 or c.shape[0] < 1:
@@ -202,6 +320,7 @@ class Grasp:
         object.__setattr__(self, "mu", _stored(m))
         object.__setattr__(self, "center_of_mass", z)
         object.__setattr__(self, "torsion", _stored(t))
+        object.__setattr__(self, "meta", _grasp_meta(meta))
         for arr in (self.contacts, self.normals, self.center_of_mass):
             arr.setflags(write=False)
 
@@ -231,7 +350,8 @@ class Grasp:
         return bool(np.any(np.asarray(self.torsion) > 0))
 
     def as_batch(self) -> GraspBatch:
-        """This grasp as a batch of one (its arrays are valid already: no second check)."""
+        """This grasp as a batch of one (its arrays are valid already: no second check; its
+        ``meta`` is not carried over)."""
         return GraspBatch._trusted(
             self.contacts[None],
             self.normals[None],
@@ -248,8 +368,10 @@ class Grasp:
         mu: float | np.ndarray,
         center_of_mass: np.ndarray,
         torsion: float | np.ndarray = 0.0,
+        meta: dict[str, Any] | None = None,
     ) -> Grasp:
-        """A grasp from arrays taken out of a validated grasp or batch (read-only views)."""
+        """A grasp from arrays taken out of a validated grasp or batch (read-only views); ``meta``
+        is trusted as plain already."""
         g = object.__new__(cls)
         for name, value in (
             ("contacts", contacts),
@@ -260,6 +382,7 @@ class Grasp:
             object.__setattr__(g, name, value)
         object.__setattr__(g, "mu", _stored(np.asarray(mu, dtype=float)))
         object.__setattr__(g, "torsion", _stored(np.asarray(torsion, dtype=float)))
+        object.__setattr__(g, "meta", {} if meta is None else meta)
         return g
 
     def to_dict(self) -> dict[str, Any]:
@@ -271,6 +394,8 @@ class Grasp:
         }
         if self.has_torsion:
             data["torsion"] = _listed(self.torsion)
+        if self.meta:
+            data["meta"] = jsonable(self.meta)
         return data
 
     @classmethod
@@ -282,6 +407,7 @@ class Grasp:
             data["mu"],
             data.get("center_of_mass", (0.0, 0.0, 0.0)),
             data.get("torsion", 0.0),
+            meta=data.get("meta"),
         )
 
     def to_json(self) -> str:
@@ -304,6 +430,11 @@ class GraspBatch:
     ``mu`` and ``torsion`` are numbers, one value per grasp (stored as ``(n,)``) or one per
     contact (stored as ``(n, m)``); ``center_of_mass`` is stored as ``(n, 3)``.
     ``contact_mu`` and ``contact_torsion`` give ``(n, m)`` either way.
+
+    ``meta`` (keyword only) is a dict: an entry whose value is a numpy array with ``n`` rows is
+    per grasp (kept as a read-only copy; ``subset`` and ``batch[i]`` slice it), any other entry
+    is shared (plain JSON, numpy values converted).  No computation reads it and equality
+    ignores it.
     """
 
     contacts: np.ndarray
@@ -311,6 +442,7 @@ class GraspBatch:
     mu: np.ndarray
     center_of_mass: np.ndarray
     torsion: np.ndarray
+    meta: dict[str, Any] = field(default_factory=dict, compare=False)
 
     def __init__(
         self,
@@ -319,6 +451,8 @@ class GraspBatch:
         mu: npt.ArrayLike,
         center_of_mass: npt.ArrayLike = (0.0, 0.0, 0.0),
         torsion: npt.ArrayLike = 0.0,
+        *,
+        meta: Mapping[str, Any] | None = None,
     ) -> None:
         c = number("contacts", contacts)
         if c.ndim != 3 or c.shape[2] != 3 or c.shape[1] < 1:
@@ -354,6 +488,7 @@ class GraspBatch:
         object.__setattr__(
             self, "torsion", t.copy() if t.ndim == 2 else np.broadcast_to(t, (n_grasps,)).copy()
         )
+        object.__setattr__(self, "meta", _batch_meta(meta, n_grasps))
         for arr in (self.contacts, self.normals, self.mu, self.center_of_mass, self.torsion):
             arr.setflags(write=False)
 
@@ -381,6 +516,7 @@ class GraspBatch:
             self.mu[index],
             self.center_of_mass[index],
             self.torsion[index],
+            _meta_row(self.meta, index),
         )
 
     def __iter__(self) -> Iterator[Grasp]:
@@ -428,7 +564,10 @@ class GraspBatch:
             raise InvalidArgumentError(
                 "index", "must select at least one grasp (as a mask, index array or slice)"
             )
-        return GraspBatch._trusted(*parts)
+        contacts, normals, mu, center_of_mass, torsion = parts
+        return GraspBatch._trusted(
+            contacts, normals, mu, center_of_mass, torsion, meta=_meta_rows(self.meta, index)
+        )
 
     @classmethod
     def _trusted(
@@ -438,8 +577,10 @@ class GraspBatch:
         mu: np.ndarray,
         center_of_mass: np.ndarray,
         torsion: np.ndarray | None = None,
+        meta: dict[str, Any] | None = None,
     ) -> GraspBatch:
-        """A batch from arrays taken out of validated grasps (no second check)."""
+        """A batch from arrays taken out of validated grasps (no second check); ``meta`` is
+        trusted as checked already."""
         b = object.__new__(cls)
         if torsion is None:
             torsion = np.zeros(len(contacts))
@@ -452,10 +593,12 @@ class GraspBatch:
         ):
             value.setflags(write=False)
             object.__setattr__(b, name, value)
+        object.__setattr__(b, "meta", {} if meta is None else meta)
         return b
 
     @classmethod
     def from_grasps(cls, grasps: Sequence[Grasp]) -> GraspBatch:
+        """The batch of ``grasps`` (same number of contacts each); their ``meta`` is dropped."""
         if not grasps:
             raise InvalidGraspError("contacts", "the batch is empty")
         if len({g.m for g in grasps}) != 1:
@@ -485,21 +628,32 @@ class GraspBatch:
         }
         if self.has_torsion:
             data["torsion"] = self.torsion.tolist()
+        if self.meta:
+            data["meta"] = _meta_to_file(self.meta)
         return data
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> GraspBatch:
+        """A batch from ``to_dict``'s mapping (``meta`` as ``{"per_grasp": .., "shared": ..}``)."""
         data = _read_mapping(data)
+        meta = data.get("meta")
+        if meta is not None:
+            meta = _meta_from_file(meta, int(np.shape(data["contacts"])[0]))
         return cls(
             data["contacts"],
             data["normals"],
             data["mu"],
             data.get("center_of_mass", (0.0, 0.0, 0.0)),
             data.get("torsion", 0.0),
+            meta=meta,
         )
 
     def save(self, path: str | Path) -> None:
-        """Write the batch as ``.npz`` (by extension) or JSON (``torsion`` only when nonzero)."""
+        """Write the batch as ``.npz`` (by extension) or JSON (``torsion`` only when nonzero).
+
+        NPZ stores per-grasp metadata arrays as ``meta.<key>`` and the shared entries as one
+        JSON string ``meta.json``; JSON stores ``"meta": {"per_grasp": .., "shared": ..}``.
+        """
         path = Path(path)
         if path.suffix == ".npz":
             arrays = {
@@ -510,6 +664,12 @@ class GraspBatch:
             }
             if self.has_torsion:
                 arrays["torsion"] = self.torsion
+            shared = {k: v for k, v in self.meta.items() if not isinstance(v, np.ndarray)}
+            arrays.update(
+                {f"meta.{k}": v for k, v in self.meta.items() if isinstance(v, np.ndarray)}
+            )
+            if shared:
+                arrays[META_JSON] = np.array(json.dumps(shared))
             np.savez(path, **arrays)  # type: ignore[arg-type]
         else:
             path.write_text(json.dumps(self.to_dict()) + "\n")
@@ -528,6 +688,21 @@ class GraspBatch:
                 data = {key: npz[key] for key in npz.files}
         except (OSError, ValueError) as exc:
             raise InvalidGraspError("file", f"cannot read {path} as NPZ ({exc})") from None
+        per_grasp = {
+            key[len("meta.") :]: data.pop(key)
+            for key in list(data)
+            if key.startswith("meta.") and key != META_JSON
+        }
+        shared: Any = {}
+        if META_JSON in data:
+            try:
+                shared = json.loads(str(data.pop(META_JSON)))
+            except json.JSONDecodeError as exc:
+                raise InvalidGraspError(
+                    "meta", f"{path}: {META_JSON} is not valid JSON ({exc.msg})"
+                ) from None
+        if per_grasp or shared:
+            data["meta"] = {"per_grasp": per_grasp, "shared": shared}
         return cls.from_dict(data)
 
 

@@ -395,9 +395,12 @@ def pinch_support(
             push = np.where(squeeze, 1.0, -1.0)[:, None] * d  # the force at c_i
             pair = np.zeros((size, batch.m, 3))
             pair[:, i], pair[:, j] = push, -push
-            pair /= (np.einsum("ij,ij->i", push, n[:, i]) - np.einsum("ij,ij->i", push, n[:, j]))[
-                :, None, None
-            ]
+            # positive on the pinching rows (both cosines above the cones'); the others' 0/0
+            # never leaves the division (only ``here`` rows are kept)
+            with np.errstate(invalid="ignore", divide="ignore"):
+                pair /= (
+                    np.einsum("ij,ij->i", push, n[:, i]) - np.einsum("ij,ij->i", push, n[:, j])
+                )[:, None, None]
             for sign in (1.0, -1.0):
                 h, _ = frames.support(sign * u, centre=False)
                 better = here & (h < best)

@@ -291,3 +291,79 @@ def test_statuses_need_finite_tolerances(d2_results: list[tuple[Grasp, MinFricti
         MinFriction.from_json(
             result.to_json().replace(f'"lower": {result.lower!r}', '"lower": 1' + "0" * 400)
         )
+
+
+# --- on meshes (the objects extra) ------------------------------------------------------------
+
+
+def test_a_tilted_jaw_across_a_box_needs_the_tangent_of_its_tilt() -> None:
+    """Soft jaws closing along ``(cos phi, sin phi, 0)`` on the faces ``x = +-a`` of a box: both
+    inward normals are ``-+e_x``, coplanar with the closing line, so ``mu* = tan phi`` exactly
+    (docs/theory.md M5); along ``e_x`` (``phi = 0``) any friction will do: ``[0, tol/2]``."""
+    import trimesh
+
+    from graspq_verify.objects import load_object, parallel_jaw
+
+    box = load_object(trimesh.creation.box(extents=[0.08, 0.3, 0.3]))
+    for phi in (0.0, 0.1, 0.35, 0.6):
+        axis = [math.cos(phi), math.sin(phi), 0.0]
+        g = parallel_jaw(box, [0.0, 0.01, 0.02], axis, width=0.3, mu=0.5, torsion=0.002)
+        result = min_friction(g, TOL)
+        assert result.status == "bracketed", result.reason
+        assert result.lower - 1e-9 <= math.tan(phi) <= result.upper + 1e-9
+        assert verify_min_friction(g, result)
+
+
+def test_an_offset_jaw_across_a_cylinder() -> None:
+    """Jaws along ``e_x`` at height ``d`` across a cylinder of radius ``R`` (256 facets) touch
+    where the inward normal makes ``asin(d / R)`` with the line: ``mu* = d / sqrt(R^2 - d^2)``
+    up to the facets' angle (the hit facet's normal is within ``pi / 256`` of the radius)."""
+    import trimesh
+
+    from graspq_verify.objects import load_object, parallel_jaw
+
+    R = 0.05
+    cylinder = load_object(trimesh.creation.cylinder(radius=R, height=0.2, sections=256))
+    for d in (0.005, 0.02, 0.035):
+        g = parallel_jaw(cylinder, [0.0, d, 0.0], [1.0, 0.0, 0.0], width=0.2, torsion=0.002)
+        result = min_friction(g, TOL)
+        theta = math.asin(d / R)
+        slack = math.pi / 256 / math.cos(theta + math.pi / 256) ** 2  # d tan / d theta
+        assert result.status == "bracketed"
+        assert abs(result.upper - math.tan(theta)) <= slack
+
+
+def test_brackets_on_a_ycb_object_agree_with_the_socp() -> None:
+    """Every sampled grasp of one YCB object (soft jaws and 3-contact surface grasps): force
+    closure by the SOCP margin at ``upper + 2 tol`` (``s > MARGIN_TOL``), none at
+    ``lower - 2 tol`` (``s <= MARGIN_TOL``)."""
+    import warnings
+
+    from graspq_verify.objects import load_object, sample_antipodal, sample_surface_grasps
+
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore")
+        obj = load_object("ycb:006_mustard_bottle")
+    jaws = sample_antipodal(obj, 15, mu=0.5, seed=1, torsion=0.003)
+    surface = sample_surface_grasps(obj, 15, m=3, mu=0.5, seed=1)
+    checked = 0
+    for g in [*jaws, *surface]:
+        result = min_friction(g, TOL)
+        assert verify_min_friction(g, result)
+        if result.status != "bracketed":
+            continue
+        lam = result.evidence["torque_scale"]
+        above = socp.force_closure_margin(
+            with_friction(g, result.upper + 2 * TOL), torque_scale=lam
+        )
+        assert above.extra["sign"] == "positive"
+        if result.lower > 2 * TOL:
+            below = socp.force_closure_margin(
+                with_friction(g, result.lower - 2 * TOL), torque_scale=lam
+            )
+            # below a pinch axis' bound the margin is exactly 0 (the pinching pair balances with
+            # the third contact unloaded), which the SOCP reports within MARGIN_TOL as undecided
+            assert below.extra["sign"] != "positive"
+            assert below.value is None or below.value <= socp.MARGIN_TOL
+        checked += 1
+    assert checked >= 25

@@ -103,3 +103,83 @@ def test_batch_indexing_and_subset() -> None:
     sub = batch.subset(np.array([True, False, True, False, False, True]))
     assert len(sub) == 3
     assert len(GraspBatch.from_grasps(list(batch))) == 6
+
+
+def test_grasp_meta_is_plain_json_and_round_trips(tmp_path) -> None:
+    g = Grasp(
+        C, N, 0.7, meta={"object": "box", "center": np.array([0.5, 0.0, 1.0]), "k": np.int64(3)}
+    )
+    assert g.meta == {"object": "box", "center": [0.5, 0.0, 1.0], "k": 3}
+    assert type(g.meta["k"]) is int
+    path = tmp_path / "g.json"
+    g.save(path)
+    assert json.loads(path.read_text())["meta"] == g.meta
+    assert Grasp.load(path).meta == g.meta
+    assert Grasp(C, N, 0.7).meta == {}
+    assert "meta" not in Grasp(C, N, 0.7).to_dict()
+    assert g.as_batch().meta == {}  # internal constructors drop it
+
+
+@pytest.mark.parametrize("meta", ["object", {"a": {1, 2}}, {"a": object()}, {1: "x"}])
+def test_bad_meta_names_the_field(meta) -> None:
+    with pytest.raises(InvalidGraspError) as info:
+        Grasp(C, N, 0.7, meta=meta)
+    assert info.value.field == "meta"
+    with pytest.raises(InvalidGraspError) as info:
+        GraspBatch(np.array([C] * 2), np.array([N] * 2), 0.7, meta=meta)
+    assert info.value.field == "meta"
+
+
+def test_batch_meta_per_grasp_and_shared(tmp_path) -> None:
+    batch = sample_grasps(5, m=3, seed=2)
+    meta = {
+        "index": np.arange(5) * 10,
+        "pose": np.arange(15.0).reshape(5, 3),
+        "label": np.array(list("abcde")),
+        "object": "box",
+        "invalid": [{"index": 7, "reason": "misses"}],
+        "triple": np.array([1.0, 2.0, 3.0]),  # not 5 rows: shared, as a list
+    }
+    b = GraspBatch(batch.contacts, batch.normals, batch.mu, meta=meta)
+    assert b.meta["triple"] == [1.0, 2.0, 3.0] and b.meta["object"] == "box"
+    assert not b.meta["index"].flags.writeable
+    sub = b.subset(np.array([False, True, False, True, False]))
+    np.testing.assert_array_equal(sub.meta["index"], [10, 30])
+    np.testing.assert_array_equal(sub.meta["pose"], meta["pose"][[1, 3]])
+    assert sub.meta["object"] == "box" and sub.meta["invalid"] == meta["invalid"]
+    np.testing.assert_array_equal(b[1:3].meta["label"], ["b", "c"])
+    g = b[4]
+    assert g.meta["index"] == 40 and type(g.meta["index"]) is int
+    assert g.meta["pose"] == [12.0, 13.0, 14.0] and g.meta["label"] == "e"
+    assert g.meta["object"] == "box"
+    for suffix in (".npz", ".json"):
+        path = tmp_path / f"b{suffix}"
+        b.save(path)
+        back = GraspBatch.load(path)
+        assert set(back.meta) == set(b.meta)
+        for key in ("index", "pose", "label"):
+            np.testing.assert_array_equal(back.meta[key], b.meta[key])
+            assert back.meta[key].dtype.kind == b.meta[key].dtype.kind
+        for key in ("object", "invalid", "triple"):
+            assert back.meta[key] == b.meta[key]
+    with np.load(tmp_path / "b.npz") as npz:
+        assert {"meta.index", "meta.pose", "meta.label", "meta.json"} <= set(npz.files)
+        assert json.loads(str(npz["meta.json"]))["object"] == "box"
+    # a batch without meta writes exactly the keys it always did
+    batch.save(tmp_path / "plain.npz")
+    with np.load(tmp_path / "plain.npz") as npz:
+        assert set(npz.files) == {"contacts", "normals", "mu", "center_of_mass"}
+    assert "meta" not in batch.to_dict() and GraspBatch.load(tmp_path / "plain.npz").meta == {}
+
+
+def test_bad_batch_meta() -> None:
+    batch = sample_grasps(3, seed=0)
+    for meta in ({"x": np.array([object()] * 3)}, {"json": np.zeros(3)}):
+        with pytest.raises(InvalidGraspError) as info:
+            GraspBatch(batch.contacts, batch.normals, batch.mu, meta=meta)
+        assert info.value.field == "meta"
+    data = batch.to_dict()
+    data["meta"] = {"per_grasp": {"x": [1, 2]}}
+    with pytest.raises(InvalidGraspError, match="3 rows") as info:
+        GraspBatch.from_dict(data)
+    assert info.value.field == "meta"

@@ -1,0 +1,33 @@
+"""The errors and the warning of the objects layer (each error an ``InvalidArgumentError``,
+so the CLI prints it on one line and exits with code 2).
+
+- ``ObjectError`` (field ``"object"``): a missing, unreadable, empty or degenerate mesh, or a
+  YCB name that does not exist;
+- ``ContactError`` (field ``"finger i"``, ``"center"``, ``"axis"``, ``"width"``, ..): a gripper
+  pose that gives no grasp, e.g. a finger whose ray misses the object;
+- ``ObjectWarning`` (a ``UserWarning``): the object was loaded, but with a choice the user should
+  know about (the centre of mass of a mesh that is not watertight is its convex hull's), or a
+  sampler found fewer grasps than asked for.
+"""
+
+from __future__ import annotations
+
+from ..errors import InvalidArgumentError
+
+
+class ObjectError(InvalidArgumentError):
+    """A bad object (``err.field == "object"``): missing or unreadable file, empty or
+    degenerate mesh, NaN vertices, unknown YCB name."""
+
+    def __init__(self, message: str) -> None:
+        super().__init__("object", message)
+
+
+class ContactError(InvalidArgumentError):
+    """A gripper pose that gives no grasp; ``err.field`` names the finger (``"finger 1"``) or
+    the pose field (``"center"``, ``"axis"``, ``"width"``, ``"origins"``, ``"directions"``)."""
+
+
+class ObjectWarning(UserWarning):
+    """An object or sampler result that needs the user's attention (e.g. a mesh that is not
+    watertight, whose centre of mass is taken from its convex hull)."""

@@ -1,0 +1,330 @@
+"""The object a grasp holds: a triangle mesh, its centre of mass, its friction and its torque
+scales (``GraspObject``), loaded from a mesh file or the YCB set (``load_object``).
+
+The centre of mass follows trimesh's maintainer's advice: the mass properties (uniform density)
+when the mesh is watertight, otherwise those of its convex hull, which is closed whatever the
+mesh; an ``ObjectWarning`` says so.  Face normals are trimesh's (unit, outward for a
+consistently wound mesh); a watertight mesh whose signed volume is negative (wound inside out) is
+inverted on loading, with a warning.  trimesh is imported only when a function needs it.
+"""
+
+from __future__ import annotations
+
+import os
+import warnings
+from dataclasses import dataclass
+from functools import cached_property
+from pathlib import Path
+from typing import TYPE_CHECKING, Any, Literal, Union
+
+import numpy as np
+
+from .. import validate
+from ..errors import InvalidArgumentError
+from .errors import ObjectError, ObjectWarning
+from .optional import require
+from .raycast import Engine, RayHits, TriangleGrid, cast_with_grid, cast_with_trimesh
+from .ycb import PREFIX, resolve_ycb, ycb_names
+
+if TYPE_CHECKING:
+    import trimesh
+
+#: Where a ``GraspObject``'s centre of mass comes from.
+CenterSource = Literal["mass properties", "convex hull"]
+CENTER_SOURCES = ("mass properties", "convex hull")
+
+#: The torque-scale conventions ``GraspObject.torque_scale`` knows.
+TORQUE_CONVENTIONS = ("unit", "graspit", "dexnet")
+
+#: The default friction coefficient of an object.
+DEFAULT_MU = 0.5
+
+#: A mesh whose area is at most this times its bounding-box diagonal squared, or whose convex
+#: hull's volume is at most this times the diagonal cubed, is degenerate.
+DEGENERATE = 1e-12
+
+#: What ``load_object`` takes: an object, a mesh, a path or ``"ycb:<name>"``.
+ObjectSource = Union["GraspObject", "trimesh.Trimesh", str, "os.PathLike[str]"]
+
+
+@dataclass(frozen=True, eq=False)
+class GraspObject:
+    """A rigid object as a triangle mesh (``trimesh.Trimesh``, in the units of the grasps).
+
+    ``center_of_mass`` is ``(3,)``, from the mesh's mass properties or its convex hull's
+    (``center_of_mass_from``); ``watertight`` is trimesh's ``is_watertight``; ``mu`` is the
+    friction coefficient the grasp functions use by default; ``name`` and ``source`` say where
+    the mesh came from (e.g. ``"006_mustard_bottle"`` and ``"ycb:006_mustard_bottle"``).  The mesh
+    must not be modified afterwards: the ray-casting grid and the face arrays are cached.
+    """
+
+    mesh: trimesh.Trimesh
+    name: str
+    source: str
+    center_of_mass: np.ndarray
+    center_of_mass_from: CenterSource
+    watertight: bool
+    mu: float = DEFAULT_MU
+
+    def __post_init__(self) -> None:
+        z = validate.number("center_of_mass", self.center_of_mass)
+        if z.shape != (3,):
+            raise validate.error("center_of_mass", f"must have shape (3,), got {z.shape}")
+        z = z.copy()
+        z.setflags(write=False)
+        object.__setattr__(self, "center_of_mass", z)
+        mu = validate.number("mu", self.mu, positive=True)
+        if mu.ndim:
+            raise validate.error("mu", f"an object's friction is one number, got shape {mu.shape}")
+        object.__setattr__(self, "mu", float(mu))
+        if self.center_of_mass_from not in CENTER_SOURCES:
+            raise InvalidArgumentError(
+                "center_of_mass_from",
+                f"must be one of {CENTER_SOURCES}, got {self.center_of_mass_from!r}",
+            )
+
+    @cached_property
+    def triangles(self) -> np.ndarray:
+        """The faces' corners, ``(F, 3, 3)``."""
+        return _frozen(np.asarray(self.mesh.triangles, dtype=float))
+
+    @cached_property
+    def face_normals(self) -> np.ndarray:
+        """Unit outward face normals (trimesh's, right-hand rule), ``(F, 3)``."""
+        return _frozen(np.asarray(self.mesh.face_normals, dtype=float))
+
+    @cached_property
+    def face_areas(self) -> np.ndarray:
+        """The faces' areas, ``(F,)``."""
+        return _frozen(np.asarray(self.mesh.area_faces, dtype=float))
+
+    @cached_property
+    def extents(self) -> np.ndarray:
+        """The side lengths of the mesh's axis-aligned bounding box, ``(3,)``."""
+        return _frozen(np.ptp(self.triangles.reshape(-1, 3), axis=0))
+
+    @cached_property
+    def scale(self) -> float:
+        """The length of the bounding box's diagonal: the object's size, for tolerances."""
+        return float(np.linalg.norm(self.extents))
+
+    @cached_property
+    def max_radius(self) -> float:
+        """The largest distance of a vertex of a face from the centre of mass (GraspIt!'s
+        ``DynamicBody::computeDefaultMaxRadius``)."""
+        corners = self.triangles.reshape(-1, 3)
+        return float(np.max(np.linalg.norm(corners - self.center_of_mass, axis=1)))
+
+    @property
+    def torque_scales(self) -> dict[str, float]:
+        """The torque scale ``lambda`` of each convention, for ``torque_scale=`` of the quality
+        functions (the wrench is ``(f, lambda (c - z) x f)``):
+
+        - ``"unit"``: 1, the paper's convention (torques in the units of the contacts);
+        - ``"graspit"``: ``1 / max_radius``.  GraspIt! divides every contact torque by the
+          object's ``maxRadius`` (``Contact::wrenchFromFrictionEdge`` in ``contact.cpp``), the
+          largest distance of a vertex from the centre of gravity
+          (``DynamicBody::computeDefaultMaxRadius`` in ``body.cpp``): read in the GraspIt!
+          sources;
+        - ``"dexnet"``: ``1 / median(extents)``, the median side of the axis-aligned bounding
+          box.  Dex-Net's ``PointGraspMetrics3D.grasp_quality`` (``quality.py``) sets, when the
+          config gives no ``torque_scaling`` and the metric is ``ferrari_canny_L1``,
+          ``torque_scaling = 1 / np.median(mx)`` with ``mn, mx = obj.mesh.bounding_box()``: the
+          median coordinate of the box's *maximum corner*.  Dex-Net's meshes are re-centred on
+          their bounding box (and turned onto their principal axes) when imported, so there
+          ``mx`` is half the extents and its value is ``2 / median(extents)`` of the
+          principal-axis box; on a mesh that is not centred ``mx`` depends on where the origin
+          is.  This convention takes the origin-free ``1 / median(extents)`` (the README's
+          convention table); multiply by 2 for Dex-Net's literal number on a centred mesh.
+        """
+        return {
+            "unit": 1.0,
+            "graspit": 1.0 / self.max_radius,
+            "dexnet": 1.0 / float(np.median(self.extents)),
+        }
+
+    def torque_scale(self, convention: str) -> float:
+        """The torque scale of ``convention`` (``"unit"``, ``"graspit"``, ``"dexnet"``; see
+        ``torque_scales``); another name raises ``InvalidArgumentError`` naming
+        ``torque_scale``."""
+        scales = self.torque_scales
+        if convention not in scales:
+            raise InvalidArgumentError(
+                "torque_scale", f"must be one of {TORQUE_CONVENTIONS}, got {convention!r}"
+            )
+        return scales[convention]
+
+    @cached_property
+    def grid(self) -> TriangleGrid:
+        """The faces binned for ray casting (built on first use)."""
+        return TriangleGrid.build(self.triangles)
+
+    def cast(
+        self,
+        origins: np.ndarray,
+        directions: np.ndarray,
+        t_min: np.ndarray,
+        t_max: np.ndarray,
+        engine: Engine = "grid",
+    ) -> RayHits:
+        """Every hit of the rays ``origins + t directions`` (``(k, 3)``, unit directions) with
+        ``t_min <= t <= t_max`` (``(k,)``), sorted by ray and distance (``raycast.py``)."""
+        if engine == "trimesh":
+            return cast_with_trimesh(self.mesh, origins, directions, t_min, t_max)
+        return cast_with_grid(self.grid, origins, directions, t_min, t_max)
+
+    def sample_surface(self, n: int, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """``n`` points uniform on the surface (a face with probability proportional to its
+        area, then a uniform point of it) and their faces: ``(n, 3)``, ``(n,)``."""
+        cumulative = np.cumsum(self.face_areas)
+        faces = np.searchsorted(cumulative, rng.random(n) * cumulative[-1], side="right")
+        faces = np.minimum(faces, len(cumulative) - 1)
+        r1, r2 = rng.random(n), rng.random(n)
+        root = np.sqrt(r1)
+        weights = np.stack([1.0 - root, root * (1.0 - r2), root * r2], axis=1)
+        points = np.einsum("nk,nkj->nj", weights, self.triangles[faces])
+        return points, faces
+
+
+def _frozen(arr: np.ndarray) -> np.ndarray:
+    arr.setflags(write=False)
+    return arr
+
+
+def load_object(source: ObjectSource, mu: float = DEFAULT_MU) -> GraspObject:
+    """The object of ``source``, with friction ``mu``.
+
+    ``source`` is a ``GraspObject`` (returned as it is: its own ``mu`` is kept), a
+    ``trimesh.Trimesh`` or ``trimesh.Scene`` (copied), a path to any file trimesh reads (a scene of
+    several meshes is concatenated into one), or ``"ycb:<name>"`` with a YCB name in full
+    (``"ycb:006_mustard_bottle"``) or short (``"ycb:mustard_bottle"``).
+
+    The centre of mass comes from the mass properties when the mesh is watertight, otherwise
+    from its convex hull, with an ``ObjectWarning`` saying which and why.  A missing, unreadable
+    or broken file, an empty mesh, NaN or infinite vertices, a degenerate mesh (no area, or all
+    points in a plane) and an unknown YCB name raise ``ObjectError`` (field ``"object"``).
+    """
+    if isinstance(source, GraspObject):
+        return source
+    mu_value = validate.number("mu", mu, positive=True)
+    tm = require("trimesh")
+    if isinstance(source, (tm.Trimesh, tm.Scene)):
+        label = "the mesh"
+        raw = source.to_mesh() if isinstance(source, tm.Scene) else source.copy()
+        name, where = str(raw.metadata.get("name", "mesh")), "<trimesh mesh>"
+    elif isinstance(source, (str, os.PathLike)):
+        text = os.fspath(source)
+        if text.startswith(PREFIX):
+            name, path = resolve_ycb(text[len(PREFIX) :])
+            where = PREFIX + name
+        else:
+            path = Path(text)
+            name, where = path.stem, text
+            _check_file(path)
+        label = where
+        raw = _read(tm, path, label)
+    else:
+        raise ObjectError(
+            "expected a GraspObject, a trimesh mesh, a mesh file or 'ycb:<name>', got "
+            f"{type(source).__name__}"
+        )
+    mesh = _checked(raw, label)
+    watertight = bool(mesh.is_watertight)
+    hull_volume, hull_center = _hull(mesh, label)
+    if watertight and mesh.volume < 0:
+        warnings.warn(
+            f"{label}: its faces are wound inside out (negative volume); inverted",
+            ObjectWarning,
+            stacklevel=2,
+        )
+        mesh.invert()
+    center: np.ndarray = hull_center
+    center_from: CenterSource = "convex hull"
+    if watertight:
+        mass_center = np.asarray(mesh.center_mass, dtype=float)
+        if mesh.volume > DEGENERATE * hull_volume and np.all(np.isfinite(mass_center)):
+            center, center_from = mass_center, "mass properties"
+        else:
+            warnings.warn(
+                f"{label}: watertight but of no volume; its centre of mass is its convex hull's",
+                ObjectWarning,
+                stacklevel=2,
+            )
+    else:
+        warnings.warn(
+            f"{label} is not watertight: its centre of mass is its convex hull's (mass "
+            "properties need a closed surface)",
+            ObjectWarning,
+            stacklevel=2,
+        )
+    return GraspObject(mesh, name, where, center, center_from, watertight, float(mu_value))
+
+
+def _check_file(path: Path) -> None:
+    if path.is_file():
+        return
+    hint = ""
+    if not path.exists() and path.suffix == "" and not path.parent.name:
+        try:
+            names = ycb_names()
+        except ImportError:
+            names = []
+        if path.name in names or any(n.endswith("_" + path.name) for n in names):
+            hint = f"; for the YCB object write ycb:{path.name}"
+    what = "is not a file" if path.exists() else "no such file"
+    raise ObjectError(f"{path}: {what}{hint}")
+
+
+def _read(tm: Any, path: Path, label: str) -> Any:
+    """The mesh trimesh reads from ``path`` (unprocessed, so that NaN vertices show)."""
+    try:
+        mesh = tm.load(str(path), force="mesh", process=False)
+    except ImportError as exc:  # a broken binary STL sends trimesh to an optional text decoder
+        raise ObjectError(
+            f"cannot read {label} as a mesh: not a valid {path.suffix or 'mesh'} file (trimesh's "
+            f"fallback parser needs {exc.name or 'a module'}, which is not installed)"
+        ) from None
+    except Exception as exc:  # trimesh raises anything on a broken file
+        raise ObjectError(f"cannot read {label} as a mesh ({type(exc).__name__}: {exc})") from None
+    if not isinstance(mesh, tm.Trimesh):
+        raise ObjectError(f"cannot read {label} as a mesh (trimesh gave a {type(mesh).__name__})")
+    return mesh
+
+
+def _checked(mesh: Any, label: str) -> Any:
+    """``mesh`` with duplicate vertices merged, or ``ObjectError`` for an empty, NaN or
+    degenerate mesh."""
+    vertices = np.asarray(mesh.vertices, dtype=float)
+    if not np.all(np.isfinite(vertices)):
+        raise ObjectError(f"{label} has NaN or infinite vertex coordinates")
+    if len(mesh.faces) == 0:
+        raise ObjectError(f"{label} is empty (no faces)")
+    mesh.process()
+    mesh.remove_unreferenced_vertices()
+    diag = float(np.linalg.norm(np.ptp(np.asarray(mesh.vertices), axis=0)))
+    if not mesh.area > DEGENERATE * diag**2:
+        raise ObjectError(f"{label} is degenerate: its faces have no area")
+    return mesh
+
+
+def _hull(mesh: Any, label: str) -> tuple[float, np.ndarray]:
+    """The volume and centroid of the convex hull of the mesh's vertices (the centroid as the
+    volume-weighted centroids of the tetrahedra joining each hull facet to an inner point).
+
+    A hull of no volume (the points lie in a plane) raises ``ObjectError``.
+    """
+    from scipy.spatial import ConvexHull, QhullError
+
+    points = np.asarray(mesh.vertices, dtype=float)
+    diag = float(np.linalg.norm(np.ptp(points, axis=0)))
+    try:
+        hull = ConvexHull(points)
+    except (QhullError, ValueError):
+        hull = None
+    if hull is None or not hull.volume > DEGENERATE * diag**3:
+        raise ObjectError(f"{label} is degenerate: its points lie in a plane (a flat hull)")
+    inner = points[hull.vertices].mean(axis=0)
+    facets = points[hull.simplices]
+    volumes = np.abs(np.linalg.det(facets - inner[None, None, :])) / 6.0
+    centroids = (facets.sum(axis=1) + inner) / 4.0
+    return float(hull.volume), volumes @ centroids / volumes.sum()
