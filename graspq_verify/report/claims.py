@@ -16,7 +16,7 @@ import numpy.typing as npt
 from .. import model as contact_model
 from ..bounds import error_bound
 from ..certify import HULL_ATOL
-from .experiments import model_batch
+from .experiments import friction_arrays, model_batch
 
 
 class Check(TypedDict):
@@ -666,9 +666,183 @@ def model_claims(data: Mapping[str, Any]) -> list[Claim]:
     ]
 
 
+# --- beyond the paper: real objects (YCB) ---------------------------------------------------------
+
+#: The title of the report's part on real objects, and the names of its claims.
+OBJECT_PART = "Beyond the paper: real objects (YCB)"
+OBJECT_CLAIMS = ("Torque conventions on objects", "Minimum friction on objects")
+
+
+def objects_run(data: Mapping[str, Any]) -> bool:
+    """Whether the real-objects section was measured (it needs the ``objects`` extra)."""
+    return bool(data.get("objects", {}).get("run"))
+
+
+def _object_rows(data: Mapping[str, Any], kind: str) -> list[tuple[str, Mapping[str, Any]]]:
+    """``(object, its data)`` for every object of the section, and ``kind``'s row of each."""
+    return [(name, row) for name, row in data["objects"]["objects"].items() if kind in row]
+
+
+def _convention_slacks(row: Mapping[str, Any], scales: Mapping[str, float]) -> dict[str, Any]:
+    """Per kind row: the worst slack of ``Q_b >= min(1, rho) Q_a`` and ``Q_b <= max(1, rho)
+    Q_a`` (``rho = lambda_b / lambda_a``) over every pair of conventions, and how many grasps
+    are stable under one convention of a pair and not the other."""
+    names = list(row["values"])
+    low, high, flips, n = [], [], 0, 0
+    for x, a in enumerate(names):
+        for b in names[x + 1 :]:
+            qa = np.asarray(row["values"][a], dtype=float)
+            qb = np.asarray(row["values"][b], dtype=float)
+            rho = scales[b] / scales[a]
+            some = (qa > 0) | (qb > 0)  # elsewhere both sides are 0
+            low.append(_min(qb[some] - min(1.0, rho) * qa[some]) if some.any() else 0.0)
+            high.append(_min(max(1.0, rho) * qa[some] - qb[some]) if some.any() else 0.0)
+            flips += int(np.sum((qa > 0) != (qb > 0)))
+            n += qa.size
+    return {"low": _min(low), "high": _min(high), "flips": flips, "n": n}
+
+
+def torque_conventions_on_objects(data: Mapping[str, Any]) -> Claim:
+    """The torque scale is a linear map of wrench space: force closure is kept, ``Q`` scaled
+    within the map's singular values."""
+    d = data["objects"]
+    checks: list[Check] = []
+    counts = []
+    for kind in d["kinds"]:
+        parts = [
+            _convention_slacks(row[kind], row["info"]["torque_scales"])
+            for _, row in _object_rows(data, kind)
+        ]
+        n = sum(p["n"] for p in parts)
+        counts.append(n)
+        checks += [
+            check(
+                f"{kind}: Q_{d['edges']}^-(lambda_b) >= min(1, rho) Q_{d['edges']}^-(lambda_a), "
+                "rho = lambda_b / lambda_a, every pair of conventions",
+                _min([p["low"] for p in parts]),
+                n,
+                HULL_ATOL,
+            ),
+            check(
+                f"{kind}: Q_{d['edges']}^-(lambda_b) <= max(1, rho) Q_{d['edges']}^-(lambda_a)",
+                _min([p["high"] for p in parts]),
+                n,
+                HULL_ATOL,
+            ),
+            _count(
+                f"{kind}: Q_{d['edges']}^- > 0 under one convention iff under every other",
+                sum(p["flips"] for p in parts),
+                n,
+            ),
+        ]
+    objects = list(d["objects"])
+    return _claim(
+        OBJECT_CLAIMS[0],
+        "A torque scale lambda maps each wrench (f, tau) to (f, lambda tau): the linear map "
+        "D = diag(I, lambda I), so the scaled wrench set and its inscribed polytope are D times "
+        "the unscaled ones. Between two conventions lambda_a and lambda_b the map is "
+        "diag(I, rho I), rho = lambda_b / lambda_a, with singular values 1 and rho: a grasp is "
+        "stable (Q_l^- > 0) under both or neither, and min(1, rho) Q_l^-(lambda_a) <= "
+        "Q_l^-(lambda_b) <= max(1, rho) Q_l^-(lambda_a). A change of convention can reorder "
+        "grasps only through where in that interval each grasp's ratio falls.",
+        f"The section's grasps on {len(objects)} YCB objects ({', '.join(objects)}): Q_"
+        f"{d['edges']}^- by the pipeline (evaluate) under each of the conventions "
+        f"{', '.join(d['conventions'])} (GraspObject.torque_scale: 1, 1 / max radius, 1 / median "
+        "bounding-box extent), every pair compared grasp by grasp ("
+        + ", ".join(f"{k} {n}" for k, n in zip(d["kinds"], counts))
+        + " grasp-pairs; the worst slack of the bounds is over the grasps stable under either, "
+        "elsewhere both sides are 0).",
+        checks,
+    )
+
+
+def minimum_friction_on_objects(data: Mapping[str, Any]) -> Claim:
+    """The certified minimum friction against its evidence, the force-closure SOCP and
+    ``Q_8^-``."""
+    d = data["objects"]
+    mu, edges = float(d["mu"]), int(d["edges"])
+    shrink = float(np.cos(np.pi / edges))
+    unverified = total = 0
+    above_bad = below_bad = socp_n = 0
+    positive_bad = positive_n = 0
+    hard_bad = hard_n = 0
+    for kind in d["kinds"]:
+        for _, row in _object_rows(data, kind):
+            r = row[kind]
+            f = friction_arrays(r["friction"])
+            k = len(f["status"])
+            q = np.asarray(r["values"][d["conventions"][0]], dtype=float)[:k]
+            total += k
+            unverified += int(np.sum(~f["verified"]))
+            above = [a for a in r["friction"]["socp_above"] if a is not None]
+            below = [b for b in r["friction"]["socp_below"] if b is not None]
+            socp_n += len(above)
+            above_bad += sum(a != "positive" for a in above)
+            below_bad += sum(b == "positive" for b in below)
+            positive_n += k
+            positive_bad += int(np.sum((q > 0) & ~(f["lower"] < mu)))
+            if kind == "surface":
+                hard_n += k
+                hard_bad += int(np.sum((f["upper"] < mu * shrink) & ~(q > 0)))
+    checks = [
+        _count(
+            "every bracket re-checks without a solver (verify_min_friction: the witness exactly, "
+            "the internal forces with their round-off charge)",
+            unverified,
+            total,
+        ),
+        _count(
+            "force closure just above: the SOCP margin is positive at upper + d, d = 2 tol or "
+            "up to 1e-3 upper",
+            above_bad,
+            socp_n,
+        ),
+        _count(
+            "not force closure just below: the SOCP margin is not positive at lower - 2 tol",
+            below_bad,
+            socp_n,
+        ),
+        _count(
+            f"Q_{edges}^- > 0 at mu = {mu:g} => mu* < mu: lower < mu",
+            positive_bad,
+            positive_n,
+        ),
+        _count(
+            f"hard contacts (surface grasps): mu* < mu cos(pi/{edges}) => Q_{edges}^- > 0: "
+            f"upper < {mu * shrink:.4f} => Q_{edges}^- > 0",
+            hard_bad,
+            hard_n,
+        ),
+    ]
+    return _claim(
+        OBJECT_CLAIMS[1],
+        "min_friction(g) brackets the least friction for force closure, lower <= mu* < upper, "
+        "with evidence at both ends (a separating witness at lower, internal forces strictly "
+        "inside the cones at upper); force closure holds exactly for mu > mu*. Hence (Lemma "
+        "3.1) Q_l^- > 0 at friction mu implies mu* < mu, and for hard contacts, whose inscribed "
+        "l-gon of radius mu contains the cone of friction mu cos(pi / l), mu* < mu cos(pi / l) "
+        "implies Q_l^- > 0.",
+        f"The first grasps of each kind and object ({total} in all) bracketed to 1e-6 by "
+        f"min_friction; each bracket re-checked by verify_min_friction; on {socp_n} of them "
+        "(closed brackets with lower >= 4 tol) the force-closure SOCP (Clarabel, independent of "
+        "the evidence) asked just beyond both ends; and each bracket set against the same "
+        f"grasp's Q_{edges}^- at mu = {mu:g} (the unit convention; by the claim above the sign "
+        "is the same under every convention).",
+        checks,
+    )
+
+
+def object_claims(data: Mapping[str, Any]) -> list[Claim]:
+    """The claims of the real-objects part (``OBJECT_CLAIMS``), none when it was not run."""
+    if not objects_run(data):
+        return []
+    return [torque_conventions_on_objects(data), minimum_friction_on_objects(data)]
+
+
 def all_claims(data: Mapping[str, Any]) -> list[Claim]:
-    """The report's claims: the paper's in its order, then the part on contact models."""
-    return paper_claims(data) + model_claims(data)
+    """The report's claims: the paper's in its order, then the parts on contact models and on
+    real objects."""
+    return paper_claims(data) + model_claims(data) + object_claims(data)
 
 
 def cross_check(data: Mapping[str, Any]) -> list[dict[str, Any]]:

@@ -17,8 +17,9 @@ from matplotlib.figure import Figure  # noqa: E402
 
 from ..bounds import error_bound  # noqa: E402
 from ..cones import friction_edges  # noqa: E402
-from .claims import exact_arrays, naive_values  # noqa: E402
+from .claims import exact_arrays, naive_values, objects_run  # noqa: E402
 from .compare import PAPER, speedups  # noqa: E402
+from .experiments import friction_arrays  # noqa: E402
 
 DPI = 110
 
@@ -273,6 +274,124 @@ def fig10(data: dict[str, Any], out: Path) -> tuple[str, str]:
 FIGURES = (fig1, fig2a, fig2b, fig3, fig5, fig6, fig7, fig8, fig9, fig10)
 
 
+# --- beyond the paper: real objects (YCB) ---------------------------------------------------------
+
+
+def short_name(name: str) -> str:
+    """``006_mustard_bottle`` -> ``mustard_bottle`` (the figures' labels)."""
+    head, _, rest = name.partition("_")
+    return rest if head[:3].isdigit() and rest else name
+
+
+def _object_axis(ax: Any, labels: list[str]) -> None:
+    ax.set_xticks(range(1, len(labels) + 1))
+    ax.set_xticklabels(labels, rotation=60, ha="right", fontsize=7)
+
+
+def _boxes(ax: Any, series: list[np.ndarray]) -> None:
+    """One box per object (an object without values gets an empty slot)."""
+    ax.boxplot(
+        [s if s.size else np.array([np.nan]) for s in series],
+        widths=0.6,
+        flierprops={"markersize": 2},
+    )
+
+
+def objects_quality(data: dict[str, Any], out: Path) -> tuple[str, str]:
+    d = data["objects"]
+    kinds, conventions, names = d["kinds"], d["conventions"], list(d["objects"])
+    fig, axes = plt.subplots(len(kinds), len(conventions), figsize=(10, 6.4), squeeze=False)
+    for r, kind in enumerate(kinds):
+        for c, conv in enumerate(conventions):
+            ax = axes[r][c]
+            series, labels = [], []
+            for name in names:
+                q = np.asarray(d["objects"][name][kind]["values"][conv], dtype=float)
+                series.append(q[q > 0])
+                labels.append(f"{short_name(name)} {100 * np.mean(q > 0):.0f}%")
+            _boxes(ax, series)
+            ax.set_yscale("log")
+            _object_axis(ax, labels)
+            ax.set_title(f"{kind}, {conv} torques", fontsize=9)
+            if c == 0:
+                ax.set_ylabel(f"Q_{d['edges']}^- (stable grasps)", fontsize=8)
+    return (
+        _save(fig, out, "objects_quality.png"),
+        f"Real objects: Q_{d['edges']}^- of the stable grasps per object (boxes: quartiles, "
+        "whiskers 1.5 IQR), parallel jaw (top) and 3-contact surface grasps (bottom), under each "
+        "torque convention; each label gives the stable share (Q > 0) of that object's grasps.",
+    )
+
+
+def objects_friction(data: dict[str, Any], out: Path) -> tuple[str, str]:
+    d = data["objects"]
+    kinds, names = d["kinds"], list(d["objects"])
+    fig, axes = plt.subplots(1, len(kinds), figsize=(10, 3.8), squeeze=False)
+    for c, kind in enumerate(kinds):
+        ax = axes[0][c]
+        series, labels = [], []
+        for name in names:
+            f = friction_arrays(d["objects"][name][kind]["friction"])
+            closed = f["status"] == "bracketed"
+            series.append(f["upper"][closed])
+            inf = int(np.sum(f["status"] == "infinite"))
+            und = int(np.sum(f["status"] == "undecided"))
+            labels.append(f"{short_name(name)} ({int(closed.sum())}/{inf}/{und})")
+        _boxes(ax, series)
+        ax.axhline(
+            d["mu"], color="tab:red", ls="--", lw=0.8, label=f"the objects' mu = {d['mu']:g}"
+        )
+        ax.set_yscale("log")
+        _object_axis(ax, labels)
+        ax.set_ylabel("certified minimum friction mu*", fontsize=8)
+        ax.set_title(f"{kind} grasps", fontsize=9)
+        ax.legend(fontsize=7)
+    return (
+        _save(fig, out, "objects_friction.png"),
+        "Real objects: the certified minimum friction mu* (min_friction, bracketed to 1e-6) per "
+        "object, parallel jaw (left) and 3-contact surface grasps (right); each label counts "
+        "(bracketed / infinite / undecided); below the dashed line a grasp is force closure at "
+        "the objects' friction.",
+    )
+
+
+def objects_rankings(data: dict[str, Any], out: Path) -> tuple[str, str]:
+    d = data["objects"]
+    kinds, names = d["kinds"], list(d["objects"])
+    fig, axes = plt.subplots(2, len(kinds), figsize=(10, 5.6), squeeze=False)
+    x = np.arange(1, len(names) + 1)
+    markers = ("o", "s", "^", "v", "D", "x")
+    for c, kind in enumerate(kinds):
+        pairs = d["objects"][names[0]][kind]["summary"]["rankings"]
+        for p, pair in enumerate(pairs):
+            rows = [d["objects"][name][kind]["summary"]["rankings"][p] for name in names]
+            rho = [r["spearman"] if r["spearman"] is not None else np.nan for r in rows]
+            top = [r["top_overlap"] / r["top_k"] if r["top_k"] else np.nan for r in rows]
+            style = {"marker": markers[p % len(markers)], "ls": "", "label": pair["pair"]}
+            axes[0][c].plot(x + 0.15 * (p - 1), rho, **style)
+            axes[1][c].plot(x + 0.15 * (p - 1), top, **style)
+        axes[0][c].set_title(f"{kind} grasps: Spearman rank correlation of Q", fontsize=9)
+        axes[1][c].set_title(f"{kind} grasps: top-{d['top_k']} overlap", fontsize=9)
+        axes[1][c].set_ylim(-0.05, 1.05)
+        for r in range(2):
+            _object_axis(axes[r][c], [short_name(n) for n in names])
+            axes[r][c].set_xlim(0.5, len(names) + 0.5)
+            axes[r][c].legend(fontsize=6)
+    return (
+        _save(fig, out, "objects_rankings.png"),
+        "Real objects: how the ranking of the same grasps by Q_8^- changes between torque "
+        "conventions, per object: Spearman's rank correlation (scipy.stats.spearmanr) on the "
+        "grasps stable under both, and the share of the top ten (fewer when fewer are stable) "
+        "that the two conventions have in common.",
+    )
+
+
+OBJECT_FIGURES = (objects_quality, objects_friction, objects_rankings)
+
+
 def draw_all(data: dict[str, Any], out: Path) -> list[tuple[str, str]]:
-    """Every figure as ``(file name, caption)``."""
-    return [draw(data, out) for draw in FIGURES]
+    """Every figure as ``(file name, caption)``; the real objects' only when that part ran."""
+    drawn = [draw(data, out) for draw in FIGURES]
+    if objects_run(data):
+        drawn += [draw(data, out) for draw in OBJECT_FIGURES]
+    return drawn
