@@ -8,7 +8,7 @@ errors (all ``GraspqError``).
 
 from __future__ import annotations
 
-from . import socp
+from . import audit, socp
 from .bounds import contact_radius, error_bound, grasp_distance, lipschitz_constant
 from .bracket import Bracket, exact_bracket
 from .certify import Certificate, certify, check_certificate, verify_certificate
@@ -72,5 +72,6 @@ __all__ = [
     "MinFriction",
     "verify_min_friction",
     "socp",
+    "audit",
     "__version__",
 ]

@@ -1,0 +1,243 @@
+"""How other implementations state ``Q``: the adapters an audit reads a claim through.
+
+A claimed number means something only under its implementation's conventions (``PEERS.md``,
+the README's conventions table).  A ``Convention`` names the four that differ between peers:
+
+* ``normals``: ``"inward"`` (this project, GraspIt!, Simox) or ``"outward"`` (Dex-Net's
+  ``contacts.py``): outward normals are flipped before anything is computed;
+* ``negative``: what a negative value means: ``"not_fc"`` (any negative value is a sentinel for
+  "not force closure", read as the claim ``Q = 0``: GraspIt's ``-1``, or this project's signed
+  values), ``"invalid"`` (the implementation never returns one: Dex-Net returns ``0`` for not force
+  closure, so a negative value is bad input) or ``"signed"`` (the value is the signed ``q``,
+  negative outside: ``-dist(0, S)``, audited against the certified bracket on ``q``);
+* ``torque_scale``: ``None`` (the audit's argument, default 1: torques in the contacts' units) or
+  ``"max_radius"`` (``1 / r_max`` per grasp, ``r_max`` the largest centre-of-mass-to-contact
+  distance: the README's reading of GraspIt's division by the largest radius);
+* ``metric``: ``"L1"`` or ``"Linf"`` (GraspIt's ``QualEpsilon`` has both).
+
+The presets are ``CONVENTIONS``: ``graspq`` (this project), ``signed``, ``dexnet`` and
+``graspit``.  Dex-Net's own torque scaling (``torque_scaling``: 0.01 in its configs, else one over
+the object's median bounding-box extent) depends on the object, so it is passed as
+``torque_scale`` (one number or one per grasp), as is GraspIt's when the object's largest radius
+is not a contact's.
+"""
+
+from __future__ import annotations
+
+from dataclasses import asdict, dataclass, replace
+from typing import Any, Literal, Union
+
+import numpy as np
+
+from ..bounds import contact_radius
+from ..errors import InvalidArgumentError
+from ..grasp import GraspBatch
+from ..model import Metric, check_metric, check_torque_scale
+
+#: Which way a claimant's normals point.
+Normals = Literal["inward", "outward"]
+#: What a negative claimed value means (module doc).
+Negative = Literal["not_fc", "invalid", "signed"]
+#: A torque scale: one number, one per grasp, or ``"max_radius"`` (``1 / r_max`` per grasp).
+TorqueScale = Union[float, np.ndarray, str]
+
+NORMALS: tuple[Normals, ...] = ("inward", "outward")
+NEGATIVES: tuple[Negative, ...] = ("not_fc", "invalid", "signed")
+TORQUE_RULES = ("max_radius",)
+
+
+@dataclass(frozen=True)
+class Convention:
+    """How a claimant states ``Q`` (module doc); ``CONVENTIONS`` holds the peers' presets."""
+
+    name: str
+    normals: Normals = "inward"
+    negative: Negative = "not_fc"
+    torque_scale: str | float | None = None
+    metric: Metric = "L1"
+    description: str = ""
+
+    def __post_init__(self) -> None:
+        if self.normals not in NORMALS:
+            raise InvalidArgumentError(
+                "normals", f"must be one of {', '.join(NORMALS)}, got {self.normals!r}"
+            )
+        if self.negative not in NEGATIVES:
+            raise InvalidArgumentError(
+                "negative", f"must be one of {', '.join(NEGATIVES)}, got {self.negative!r}"
+            )
+        object.__setattr__(self, "metric", check_metric(self.metric))
+        if isinstance(self.torque_scale, str):
+            if self.torque_scale not in TORQUE_RULES:
+                raise InvalidArgumentError(
+                    "torque_scale",
+                    f"must be a number or one of {', '.join(TORQUE_RULES)}, "
+                    f"got {self.torque_scale!r}",
+                )
+        elif self.torque_scale is not None:
+            object.__setattr__(self, "torque_scale", check_torque_scale(self.torque_scale))
+
+    @property
+    def signed(self) -> bool:
+        """Whether claimed values are the signed ``q`` (else ``Q = max(0, q)``)."""
+        return self.negative == "signed"
+
+    def to_dict(self) -> dict[str, Any]:
+        return asdict(self)
+
+
+CONVENTIONS: dict[str, Convention] = {
+    "graspq": Convention(
+        "graspq",
+        description="this project: Q >= 0 (quality_lower, certify's Q), inward normals; a "
+        "negative value (a signed Q_l^-) is read as 'not force closure'",
+    ),
+    "signed": Convention(
+        "signed",
+        negative="signed",
+        description="the signed q: positive inside, -dist(0, S) outside, inward normals",
+    ),
+    "dexnet": Convention(
+        "dexnet",
+        normals="outward",
+        negative="invalid",
+        description="Dex-Net ferrari_canny_L1: outward normals, 0 for not force closure (never "
+        "negative); pass its torque_scaling as torque_scale",
+    ),
+    "graspit": Convention(
+        "graspit",
+        torque_scale="max_radius",
+        description="GraspIt! QualEpsilon: inward normals, -1 for not force closure, torques "
+        "divided by the largest centre-of-mass-to-contact radius; L1 or Linf",
+    ),
+}
+
+
+def convention_of(value: str | Convention, normals: str | None = None) -> Convention:
+    """The ``Convention`` of a preset name or of a ``Convention``; ``normals`` overrides its
+    normals."""
+    if isinstance(value, Convention):
+        conv = value
+    elif isinstance(value, str) and value.strip().lower() in CONVENTIONS:
+        conv = CONVENTIONS[value.strip().lower()]
+    else:
+        raise InvalidArgumentError(
+            "convention", f"must be one of {', '.join(CONVENTIONS)} or a Convention, got {value!r}"
+        )
+    if normals is not None:
+        if normals not in NORMALS:
+            raise InvalidArgumentError(
+                "normals", f"must be one of {', '.join(NORMALS)}, got {normals!r}"
+            )
+        conv = replace(conv, normals="outward" if normals == "outward" else "inward")
+    return conv
+
+
+def inward(batch: GraspBatch, conv: Convention) -> GraspBatch:
+    """The batch with this project's inward normals (outward ones flipped)."""
+    if conv.normals == "inward":
+        return batch
+    return GraspBatch(batch.contacts, -batch.normals, batch.mu, batch.center_of_mass, batch.torsion)
+
+
+def as_claimant(normals: np.ndarray, conv: Convention) -> np.ndarray:
+    """Inward normals as the claimant states them (the inverse of ``inward``)."""
+    return -normals if conv.normals == "outward" else normals
+
+
+def torque_scales(batch: GraspBatch, conv: Convention, torque_scale: Any = None) -> np.ndarray:
+    """The torque scale of every grasp, ``(n,)``: the argument if given, else the convention's,
+    else 1.  ``"max_radius"`` is ``1 / r_max`` per grasp."""
+    value = conv.torque_scale if torque_scale is None else torque_scale
+    n = len(batch)
+    if value is None:
+        return np.ones(n)
+    if isinstance(value, str):
+        if value.strip().lower() != "max_radius":
+            raise InvalidArgumentError(
+                "torque_scale",
+                f"must be a number, one per grasp, or one of {', '.join(TORQUE_RULES)}, "
+                f"got {value!r}",
+            )
+        r = np.asarray(contact_radius(batch), dtype=float)
+        if np.any(r <= 0):
+            k = int(np.flatnonzero(r <= 0)[0])
+            raise InvalidArgumentError(
+                "torque_scale", f"max_radius: grasp {k} has every contact at its centre of mass"
+            )
+        return 1.0 / r
+    if isinstance(value, (bool, np.bool_)):
+        raise InvalidArgumentError("torque_scale", f"must be a number, got {value!r}")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidArgumentError("torque_scale", f"must be a number, got {value!r}") from None
+    if arr.ndim == 0:
+        return np.full(n, check_torque_scale(float(arr)))
+    if arr.shape != (n,):
+        raise InvalidArgumentError(
+            "torque_scale", f"must be one number or one per grasp ({n},), got shape {arr.shape}"
+        )
+    for k, s in enumerate(arr):
+        if not (np.isfinite(s) and s > 0):
+            raise InvalidArgumentError("torque_scale", f"row {k} is {float(s)!r}: must be > 0")
+    return arr.copy()
+
+
+def claimed_values(value: Any, n: int, conv: Convention, field: str = "claimed_q") -> np.ndarray:
+    """The claimed numbers as audited, ``(n,)``: ``max(0, c)`` (a negative value is the sentinel
+    "not force closure"), or ``c`` itself under a signed convention.  NaN, infinity, a wrong
+    length and (Dex-Net) negative values are refused, naming ``field`` and the row."""
+    arr = _numbers(field, value, n)
+    if conv.negative == "invalid" and np.any(arr < 0):
+        k = int(np.flatnonzero(arr < 0)[0])
+        raise InvalidArgumentError(
+            field,
+            f"row {k} is {float(arr[k])!r}, but convention {conv.name!r} never returns a "
+            "negative value (0 is its 'not force closure'); use convention 'graspit' for -1 "
+            "sentinels or 'signed' for signed values",
+        )
+    return arr if conv.signed else np.maximum(arr, 0.0)
+
+
+def claimed_flags(value: Any, n: int, field: str = "claimed_fc") -> np.ndarray:
+    """Claimed force closure, ``(n,)`` booleans (``True``/``False`` or 1/0)."""
+    if isinstance(value, (np.ndarray, list, tuple)) and np.asarray(value).dtype.kind == "b":
+        arr = np.asarray(value, dtype=bool)
+        if arr.shape != (n,):
+            raise InvalidArgumentError(field, _length_message(arr, n))
+        return arr
+    num = _numbers(field, value, n)
+    bad = (num != 0) & (num != 1)
+    if np.any(bad):
+        k = int(np.flatnonzero(bad)[0])
+        raise InvalidArgumentError(
+            field, f"row {k} is {float(num[k])!r}: must be true/false or 1/0"
+        )
+    return num == 1
+
+
+def _numbers(field: str, value: Any, n: int) -> np.ndarray:
+    if isinstance(value, (bool, np.bool_)):
+        raise InvalidArgumentError(field, f"must be numbers, got {value!r}")
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidArgumentError(field, "must be numbers") from None
+    if arr.ndim == 0 and n == 1:
+        arr = arr.reshape(1)
+    if arr.shape != (n,):
+        raise InvalidArgumentError(field, _length_message(arr, n))
+    bad = ~np.isfinite(arr)
+    if np.any(bad):
+        k = int(np.flatnonzero(bad)[0])
+        raise InvalidArgumentError(
+            field, f"row {k} is {float(arr[k])!r}: a claim must be a finite number"
+        )
+    return arr
+
+
+def _length_message(arr: np.ndarray, n: int) -> str:
+    if arr.ndim == 1:
+        return f"has {arr.shape[0]} values for {n} grasps"
+    return f"must have one value per grasp ({n},), got shape {arr.shape}"

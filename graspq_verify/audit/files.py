@@ -1,0 +1,323 @@
+"""Claims files: the grasps and what an implementation claimed about them, as NPZ or CSV.
+
+**NPZ** (``numpy.savez``), one row per grasp along the first axis:
+
+========================  =============================  ==========================================
+key                       shape                          meaning
+========================  =============================  ==========================================
+``contacts``              ``(n, m, 3)``                  contact points
+``normals``               ``(n, m, 3)``                  unit normals, in the claimant's direction
+``mu``                    ``()``, ``(n,)`` or ``(n, m)`` friction coefficients
+``center_of_mass``        ``(3,)`` or ``(n, 3)``         optional, default the origin
+``torsion``               ``()``, ``(n,)`` or ``(n, m)`` optional soft-finger ``gamma_i``
+``claimed_q``             ``(n,)``                       the claimed quality (sentinels allowed)
+``claimed_fc``            ``(n,)``                       optional claimed force closure (bool/0-1)
+``torque_scale``          ``()`` or ``(n,)``             optional torque scale ``lambda``
+``edges``                 ``()`` integer                 optional: the claimant's edges ``l``
+``edge_forces``           ``(m, l, 3)``/``(n, m, l, 3)`` optional: the claimant's own edge forces
+``convention``            ``()`` string                  optional: a preset of ``CONVENTIONS``
+``id``                    ``(n,)`` strings               optional grasp labels for the report
+========================  =============================  ==========================================
+
+At least one of ``claimed_q`` and ``claimed_fc`` is required.
+
+**CSV**, a header and one row per grasp (``#`` lines are comments; other columns are ignored):
+``c{i}_x, c{i}_y, c{i}_z`` and ``n{i}_x, n{i}_y, n{i}_z`` for contacts ``i = 0 .. m-1``
+(``m`` is the number of ``c{i}_x`` columns), ``mu`` (or ``mu{i}`` per contact), optional
+``com_x, com_y, com_z``, ``torsion`` (or ``torsion{i}``), ``torque_scale``, ``id``, and the
+claims ``claimed_q`` and/or ``claimed_fc`` (``true``/``false``, ``yes``/``no`` or ``1``/``0``).
+The CSV format has no place for ``edges`` or a convention: give them on the command line.
+
+A missing column or key, an empty or non-numeric cell, a NaN or infinite claim, or arrays of the
+wrong length raise ``InvalidArgumentError`` naming the column (``err.field``) and the row.
+"""
+
+from __future__ import annotations
+
+import csv
+import re
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from .. import validate
+from ..errors import InvalidArgumentError
+from ..grasp import GraspBatch
+from .conventions import claimed_flags
+
+
+@dataclass(frozen=True)
+class Claims:
+    """A claims file as read: the batch (normals as the file states them) and the claims."""
+
+    batch: GraspBatch
+    claimed_q: np.ndarray | None
+    claimed_fc: np.ndarray | None = None
+    torque_scale: np.ndarray | None = None
+    edges: int | np.ndarray | None = None
+    convention: str | None = None
+    ids: list[str] | None = None
+
+    def __len__(self) -> int:
+        return len(self.batch)
+
+
+_TRUE, _FALSE = {"true", "yes", "1", "1.0", "t", "y"}, {"false", "no", "0", "0.0", "f", "n"}
+
+
+def read_claims(path: str | Path) -> Claims:
+    """Read a claims file (``.npz`` or ``.csv``, by extension; module doc for the format)."""
+    path = Path(path)
+    if path.suffix.lower() == ".npz":
+        return _read_npz(path)
+    if path.suffix.lower() == ".csv":
+        return _read_csv(path)
+    raise validate.error("file", f"{path}: a claims file must end in .npz or .csv")
+
+
+def write_claims(
+    path: str | Path,
+    batch: GraspBatch,
+    claimed_q: Any = None,
+    claimed_fc: Any = None,
+    torque_scale: Any = None,
+    ids: list[str] | None = None,
+    edges: int | None = None,
+    convention: str | None = None,
+) -> None:
+    """Write a claims file (``.npz`` or ``.csv``); normals are written as given."""
+    path = Path(path)
+    n = len(batch)
+    if claimed_q is None and claimed_fc is None:
+        raise InvalidArgumentError("claimed_q", "give claimed_q, claimed_fc or both")
+    columns: dict[str, np.ndarray] = {}
+    if claimed_q is not None:
+        columns["claimed_q"] = np.asarray(claimed_q, dtype=float).reshape(n)
+    if claimed_fc is not None:
+        columns["claimed_fc"] = claimed_flags(claimed_fc, n)
+    if torque_scale is not None:
+        columns["torque_scale"] = np.broadcast_to(np.asarray(torque_scale, dtype=float), (n,))
+    if path.suffix.lower() == ".npz":
+        arrays: dict[str, Any] = {
+            "contacts": batch.contacts,
+            "normals": batch.normals,
+            "mu": batch.mu,
+            "center_of_mass": batch.center_of_mass,
+            **columns,
+        }
+        if batch.has_torsion:
+            arrays["torsion"] = batch.torsion
+        if ids is not None:
+            arrays["id"] = np.asarray(ids, dtype=str)
+        if edges is not None:
+            arrays["edges"] = np.asarray(edges)
+        if convention is not None:
+            arrays["convention"] = np.asarray(convention)
+        np.savez(path, **arrays)
+        return
+    if path.suffix.lower() != ".csv":
+        raise InvalidArgumentError("out", f"{path}: a claims file must end in .npz or .csv")
+    if edges is not None or convention is not None:
+        raise InvalidArgumentError("edges", "a CSV claims file has no edges or convention")
+    m = batch.m
+    table: dict[str, np.ndarray] = {}
+    if ids is not None:
+        table["id"] = np.asarray(ids, dtype=object)
+    for i in range(m):
+        for k, axis in enumerate("xyz"):
+            table[f"c{i}_{axis}"] = batch.contacts[:, i, k]
+        for k, axis in enumerate("xyz"):
+            table[f"n{i}_{axis}"] = batch.normals[:, i, k]
+    if batch.mu.ndim == 2:
+        for i in range(m):
+            table[f"mu{i}"] = batch.mu[:, i]
+    else:
+        table["mu"] = batch.mu
+    for k, axis in enumerate("xyz"):
+        table[f"com_{axis}"] = batch.center_of_mass[:, k]
+    if batch.has_torsion:
+        if batch.torsion.ndim == 2:
+            for i in range(m):
+                table[f"torsion{i}"] = batch.torsion[:, i]
+        else:
+            table["torsion"] = batch.torsion
+    table.update(columns)
+    names = list(table)
+    with path.open("w", newline="") as fh:
+        writer = csv.writer(fh)
+        writer.writerow(names)
+        for r in range(n):
+            writer.writerow([_cell(table[c][r]) for c in names])
+
+
+def _cell(value: Any) -> str:
+    if isinstance(value, (bool, np.bool_)):
+        return "true" if value else "false"
+    if isinstance(value, (float, np.floating)):
+        return repr(float(value))
+    return str(value)
+
+
+# --- NPZ -------------------------------------------------------------------------------------
+
+
+def _read_npz(path: Path) -> Claims:
+    try:
+        with np.load(path, allow_pickle=False) as npz:
+            data = {key: npz[key] for key in npz.files}
+    except (OSError, ValueError) as exc:
+        raise validate.error("file", f"cannot read {path} as NPZ ({exc})") from None
+    for key in ("contacts", "normals", "mu"):
+        if key not in data:
+            raise InvalidArgumentError(key, f"missing from {path.name} (keys: {sorted(data)})")
+    if "claimed_q" not in data and "claimed_fc" not in data:
+        raise InvalidArgumentError(
+            "claimed_q", f"missing from {path.name}: give claimed_q, claimed_fc or both"
+        )
+    batch = GraspBatch(
+        data["contacts"],
+        data["normals"],
+        data["mu"],
+        data.get("center_of_mass", (0.0, 0.0, 0.0)),
+        data.get("torsion", 0.0),
+    )
+    n = len(batch)
+    claimed_q = None
+    if "claimed_q" in data:
+        claimed_q = _claim_column("claimed_q", data["claimed_q"], n)
+    claimed_fc = None if "claimed_fc" not in data else claimed_flags(data["claimed_fc"], n)
+    scale = None
+    if "torque_scale" in data:
+        scale = np.broadcast_to(
+            validate.number("torque_scale", data["torque_scale"], positive=True), (n,)
+        ).copy()
+    edges: int | np.ndarray | None = None
+    if "edges" in data:
+        value = data["edges"]
+        if value.ndim != 0 or value.dtype.kind not in "iu":
+            raise InvalidArgumentError("edges", f"must be one integer, got {value!r}")
+        edges = int(value)
+    if "edge_forces" in data:
+        if edges is not None:
+            raise InvalidArgumentError("edge_forces", "give edges or edge_forces, not both")
+        edges = np.asarray(data["edge_forces"], dtype=float)
+    convention = None
+    if "convention" in data:
+        if data["convention"].ndim != 0 or data["convention"].dtype.kind != "U":
+            raise InvalidArgumentError("convention", "must be one string")
+        convention = str(data["convention"])
+    ids = None
+    if "id" in data:
+        if data["id"].shape != (n,):
+            raise InvalidArgumentError("id", f"has shape {data['id'].shape} for {n} grasps")
+        ids = [str(v) for v in data["id"]]
+    return Claims(batch, claimed_q, claimed_fc, scale, edges, convention, ids)
+
+
+def _claim_column(name: str, value: Any, n: int) -> np.ndarray:
+    try:
+        arr = np.asarray(value, dtype=float)
+    except (TypeError, ValueError):
+        raise InvalidArgumentError(name, "must be numbers") from None
+    if arr.shape != (n,):
+        what = f"{arr.shape[0]} values" if arr.ndim == 1 else f"shape {arr.shape}"
+        raise InvalidArgumentError(name, f"has {what} for {n} grasps")
+    bad = ~np.isfinite(arr)
+    if np.any(bad):
+        k = int(np.flatnonzero(bad)[0])
+        raise InvalidArgumentError(
+            name, f"row {k} is {float(arr[k])!r}: a claim must be a finite number"
+        )
+    return arr
+
+
+# --- CSV -------------------------------------------------------------------------------------
+
+
+def _read_csv(path: Path) -> Claims:
+    try:
+        with path.open(newline="") as fh:
+            lines = [line for line in fh if line.strip() and not line.lstrip().startswith("#")]
+    except OSError as exc:
+        raise validate.error("file", f"cannot read {path} ({exc.strerror})") from None
+    rows = list(csv.reader(lines))
+    if not rows:
+        raise validate.error("file", f"{path.name} has no header")
+    header = [h.strip() for h in rows[0]]
+    body = rows[1:]
+    if not body:
+        raise validate.error("file", f"{path.name} has a header but no rows")
+    where = {name: k for k, name in enumerate(header)}
+    for r, row in enumerate(body):
+        if len(row) != len(header):
+            raise validate.error("file", f"row {r} has {len(row)} cells for {len(header)} columns")
+    contacts = sorted(int(m.group(1)) for h in header for m in [re.fullmatch(r"c(\d+)_x", h)] if m)
+    if not contacts:
+        raise InvalidArgumentError("c0_x", f"missing from {path.name}: no contact columns")
+    m = len(contacts)
+    if contacts != list(range(m)):
+        missing = min(set(range(m)) - set(contacts))
+        raise InvalidArgumentError(f"c{missing}_x", f"missing from {path.name}")
+
+    def column(name: str) -> np.ndarray:
+        if name not in where:
+            raise InvalidArgumentError(name, f"missing from {path.name}")
+        k = where[name]
+        out = np.empty(len(body))
+        for r, row in enumerate(body):
+            text = row[k].strip()
+            try:
+                out[r] = float(text)
+            except ValueError:
+                what = "empty" if not text else f"{text!r}, not a number"
+                raise InvalidArgumentError(name, f"row {r} is {what}") from None
+        return out
+
+    def triple(prefix: str) -> np.ndarray:
+        return np.stack([column(f"{prefix}_{axis}") for axis in "xyz"], axis=-1)
+
+    c = np.stack([triple(f"c{i}") for i in range(m)], axis=1)
+    nrm = np.stack([triple(f"n{i}") for i in range(m)], axis=1)
+    per_contact = [f"mu{i}" for i in range(m)]
+    if "mu" in where:
+        mu = column("mu")
+    elif all(name in where for name in per_contact):
+        mu = np.stack([column(name) for name in per_contact], axis=1)
+    else:
+        raise InvalidArgumentError("mu", f"missing from {path.name} (or mu0 .. mu{m - 1})")
+    com = triple("com") if "com_x" in where else np.zeros((len(body), 3))
+    torsion: Any = 0.0
+    if "torsion" in where:
+        torsion = column("torsion")
+    elif "torsion0" in where:
+        torsion = np.stack([column(f"torsion{i}") for i in range(m)], axis=1)
+    batch = GraspBatch(c, nrm, mu, com, torsion)
+    if "claimed_q" not in where and "claimed_fc" not in where:
+        raise InvalidArgumentError(
+            "claimed_q", f"missing from {path.name}: give claimed_q, claimed_fc or both"
+        )
+    claimed_q = (
+        _claim_column("claimed_q", column("claimed_q"), len(body))
+        if ("claimed_q" in where)
+        else None
+    )
+    claimed_fc = None
+    if "claimed_fc" in where:
+        k = where["claimed_fc"]
+        flags = np.empty(len(body), dtype=bool)
+        for r, row in enumerate(body):
+            text = row[k].strip().lower()
+            if text not in _TRUE | _FALSE:
+                what = "empty" if not text else repr(row[k].strip())
+                raise InvalidArgumentError(
+                    "claimed_fc", f"row {r} is {what}: must be true/false, yes/no or 1/0"
+                )
+            flags[r] = text in _TRUE
+        claimed_fc = flags
+    scale = None
+    if "torque_scale" in where:
+        scale = validate.number("torque_scale", column("torque_scale"), positive=True)
+    ids = [row[where["id"]].strip() for row in body] if "id" in where else None
+    return Claims(batch, claimed_q, claimed_fc, scale, None, None, ids)
