@@ -19,9 +19,10 @@ Qhull also returns, where a witness proves it).
 
 from __future__ import annotations
 
+import os
 import time
 from dataclasses import dataclass, field
-from typing import Callable, Literal
+from typing import TYPE_CHECKING, Any, Callable, Literal, overload
 
 import numpy as np
 
@@ -33,6 +34,10 @@ from .grasp import AnyGrasp, GraspBatch, as_batch
 from .hull import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches, roundoff_scale
 from .model import Metric, Model, check_scale, contact_points, model_of, split_by_kind
 from .subgradient import pinch_support, reject_polytope, reject_unstable
+
+if TYPE_CHECKING:
+    from .dataset import Dataset
+    from .distributed import ChunkSummary
 
 METHODS = ("pipeline", "naive")
 #: The evaluation methods of ``evaluate`` (``METHODS``).
@@ -59,8 +64,9 @@ class Evaluation:
     counts: dict[str, int] = field(default_factory=dict)
 
 
+@overload
 def evaluate(
-    g: AnyGrasp,
+    g: AnyGrasp | Dataset | str | os.PathLike[str],
     edges: int = 8,
     method: EvaluationMethod = "pipeline",
     certified: bool = False,
@@ -70,8 +76,61 @@ def evaluate(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
-) -> Evaluation:
+    client: Any = None,
+    scheduler: str | None = None,
+    jobs: int | None = None,
+    chunk: int | None = None,
+    out: None = None,
+) -> Evaluation: ...
+
+
+@overload
+def evaluate(
+    g: AnyGrasp | Dataset | str | os.PathLike[str],
+    edges: int = 8,
+    method: EvaluationMethod = "pipeline",
+    certified: bool = False,
+    max_iter: int = 400,
+    workers: int | None = None,
+    progress: Callable[[int], object] | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+    client: Any = None,
+    scheduler: str | None = None,
+    jobs: int | None = None,
+    chunk: int | None = None,
+    out: str | os.PathLike[str],
+) -> ChunkSummary: ...
+
+
+def evaluate(
+    g: AnyGrasp | Dataset | str | os.PathLike[str],
+    edges: int = 8,
+    method: EvaluationMethod = "pipeline",
+    certified: bool = False,
+    max_iter: int = 400,
+    workers: int | None = None,
+    progress: Callable[[int], object] | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+    client: Any = None,
+    scheduler: str | None = None,
+    jobs: int | None = None,
+    chunk: int | None = None,
+    out: str | os.PathLike[str] | None = None,
+) -> Evaluation | ChunkSummary:
     """``Q_l^-`` for every grasp of a batch, equal to the naive value; see the module doc.
+
+    Chunks on Dask (``distributed.evaluate_chunks``, the ``distributed`` extra): ``g`` may be a
+    chunked dataset (a directory of Parquet chunks, ``dataset.py``), and ``client=`` (a
+    ``distributed.Client``), ``scheduler=`` (its address) or ``jobs=`` (a local cluster of that
+    many processes) run the chunks as tasks, ``chunk`` grasps each for a batch in memory.
+    Without ``out`` the result is this ``Evaluation`` for the whole dataset (values bitwise
+    equal to this function on ``dataset.load_dataset``); with ``out`` every chunk's results are
+    written there as Parquet, finished chunks are skipped when run again, and a
+    ``distributed.ChunkSummary`` is returned.
 
     ``method="naive"`` runs Qhull on every grasp (the baseline).  ``certified=True`` adds the
     certified bracket on ``q`` for every grasp (``exact_bracket``, one grasp at a time).
@@ -81,9 +140,29 @@ def evaluate(
     L1 question, which settles ``Q_inf = 0`` too; Qhull then builds the Minkowski sums only for
     the survivors, ``hull.MAX_LINF_POINTS``).
     """
+    chunked = isinstance(g, (str, os.PathLike)) or type(g).__name__ == "Dataset"
+    if chunked or any(x is not None for x in (client, scheduler, jobs, out)):
+        if method != "pipeline" or progress is not None and not callable(progress):
+            raise InvalidArgumentError("method", "chunked evaluation runs the pipeline only")
+        from .distributed import evaluate_chunks
+
+        return evaluate_chunks(
+            g,  # type: ignore[arg-type]  # a Dataset, a path or a batch
+            edges,
+            certified=certified,
+            metric=str(metric),
+            torque_scale=torque_scale,
+            max_iter=max_iter,
+            client=client,
+            scheduler=scheduler,
+            jobs=jobs,
+            out=out,
+            progress=progress,
+            chunk=chunk,
+        )
     if method not in METHODS:
         raise InvalidArgumentError("method", f"must be one of {METHODS}, got {method!r}")
-    batch = as_batch(g)
+    batch = as_batch(g)  # type: ignore[arg-type]  # a path or a Dataset went to Dask above
     edges = check_edges(edges)
     max_iter, workers = validate.integer("max_iter", max_iter), validate.workers(workers)
     certified = validate.flag("certified", certified)

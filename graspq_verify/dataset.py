@@ -1,0 +1,240 @@
+"""Grasp datasets stored in chunks: a directory of Parquet files, one chunk per file.
+
+Parquet is what the ecosystem reads: pyarrow, pandas, Dask and Spark open the directory as one
+table with a schema, column by column and compressed, and a chunk is the unit of work, of
+resumption and of memory (a directory of NPZ files would be readable by numpy alone).  A chunk
+``part-00012.parquet`` holds grasps ``12 K .. 13 K - 1`` of a dataset of chunk size ``K``, one row
+per grasp: ``index`` (the grasp's global index), ``contacts`` and ``normals`` (``3 m`` floats
+each, contact by contact), ``mu`` and ``torsion`` (``m`` floats: per contact), ``center_of_mass``
+(3 floats).  ``_dataset.json`` beside the chunks records ``m``, the chunk size, the number of
+grasps and how the dataset was made (Parquet readers skip names that start with ``_`` or
+``.``, so ``pyarrow.parquet.read_table(root)`` reads the directory as one table).
+
+``sample_dataset`` writes the paper's ``D(r)`` chunk by chunk: chunk ``c`` is drawn from the seed
+sequence ``(seed, c)``, so every chunk is reproducible on its own (whatever ``n`` and whichever
+process draws it).  ``write_batch`` stores any ``GraspBatch``.  Needs the ``distributed`` extra
+(pyarrow); without it these functions raise ``MissingExtraError`` naming it.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from dataclasses import dataclass
+from pathlib import Path
+from types import ModuleType
+from typing import Any
+
+import numpy as np
+
+from . import validate
+from .errors import InvalidArgumentError, MissingExtraError
+from .grasp import GraspBatch
+from .sampling import points_in_ball, unit_vectors
+
+#: The extra that installs pyarrow and Dask.
+EXTRA = "distributed"
+#: The file beside the chunks that describes the dataset.
+MANIFEST = "_dataset.json"
+#: Grasps per chunk by default: about 10 MB of grasps in memory, a few seconds of work.
+CHUNK = 20_000
+
+
+def require(module: str) -> ModuleType:
+    """``import module``, or ``MissingExtraError`` naming the ``distributed`` extra."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingExtraError(EXTRA, module) from None
+
+
+def chunk_name(index: int) -> str:
+    """The file of chunk ``index``: ``part-00012.parquet``."""
+    return f"part-{index:05d}.parquet"
+
+
+@dataclass(frozen=True)
+class Dataset:
+    """A chunked grasp dataset on disk: ``root`` and its manifest's fields."""
+
+    root: Path
+    m: int
+    chunk: int
+    n: int
+    chunks: int
+    info: dict[str, Any]
+
+    def path(self, index: int) -> Path:
+        return self.root / chunk_name(index)
+
+    def read(self, index: int) -> tuple[np.ndarray, GraspBatch]:
+        """Chunk ``index``: the grasps' global indices and the grasps (validated)."""
+        return read_chunk(self.path(index), self.m)
+
+
+def open_dataset(root: str | os.PathLike[str]) -> Dataset:
+    """The dataset in directory ``root`` (``InvalidArgumentError`` naming ``dataset`` if it is
+    not one: no manifest, a bad manifest or a missing chunk)."""
+    path = Path(root)
+    manifest = path / MANIFEST
+    if not path.is_dir():
+        raise InvalidArgumentError("dataset", f"{path} is not a directory")
+    try:
+        info = json.loads(manifest.read_text())
+    except OSError:
+        raise InvalidArgumentError("dataset", f"{path} has no {MANIFEST}") from None
+    except json.JSONDecodeError as exc:
+        raise InvalidArgumentError("dataset", f"{manifest} is not JSON ({exc.msg})") from None
+    try:
+        m, chunk, n = (int(info[k]) for k in ("m", "chunk", "n"))
+    except (KeyError, TypeError, ValueError):
+        raise InvalidArgumentError("dataset", f"{manifest} needs integers m, chunk and n") from None
+    if m < 1 or chunk < 1 or n < 1:
+        raise InvalidArgumentError("dataset", f"{manifest}: m, chunk and n must be positive")
+    chunks = -(-n // chunk)
+    missing = [chunk_name(c) for c in range(chunks) if not (path / chunk_name(c)).is_file()]
+    if missing:
+        raise InvalidArgumentError(
+            "dataset", f"{path} lacks {len(missing)} chunk file(s), first {missing[0]}"
+        )
+    return Dataset(path, m, chunk, n, chunks, info)
+
+
+def _columns(batch: GraspBatch, start: int) -> dict[str, Any]:
+    pa = require("pyarrow")
+    n, m = len(batch), batch.m
+
+    def fixed(values: np.ndarray, width: int) -> Any:
+        flat = pa.array(np.ascontiguousarray(values, dtype=float).reshape(-1))
+        return pa.FixedSizeListArray.from_arrays(flat, width)
+
+    return {
+        "index": pa.array(np.arange(start, start + n, dtype=np.int64)),
+        "contacts": fixed(batch.contacts.reshape(n, 3 * m), 3 * m),
+        "normals": fixed(batch.normals.reshape(n, 3 * m), 3 * m),
+        "mu": fixed(np.broadcast_to(batch.contact_mu, (n, m)), m),
+        "torsion": fixed(np.broadcast_to(batch.contact_torsion, (n, m)), m),
+        "center_of_mass": fixed(batch.center_of_mass, 3),
+    }
+
+
+def write_parquet(path: Path, columns: dict[str, Any]) -> None:
+    """Write a table atomically: to a temporary name in the same directory, then renamed, so
+    that a file that exists is complete (a killed writer leaves only ``*.tmp``)."""
+    pa = require("pyarrow")
+    pq = require("pyarrow.parquet")
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    pq.write_table(pa.table(columns), tmp)
+    os.replace(tmp, path)
+
+
+def read_chunk(path: Path, m: int) -> tuple[np.ndarray, GraspBatch]:
+    """A chunk file's global indices and grasps."""
+    pq = require("pyarrow.parquet")
+    try:
+        table = pq.read_table(path)
+    except (OSError, ValueError) as exc:
+        raise InvalidArgumentError("dataset", f"cannot read {path} ({exc})") from None
+
+    def column(name: str, width: int) -> np.ndarray:
+        if name not in table.column_names:
+            raise InvalidArgumentError("dataset", f"{path} has no column {name!r}")
+        values = table.column(name).combine_chunks()
+        flat = np.asarray(values.flatten() if width else values, dtype=float)
+        return flat.reshape(len(table), width) if width else flat
+
+    index = np.asarray(table.column("index"), dtype=np.int64)
+    n = len(table)
+    contacts = column("contacts", 3 * m).reshape(n, m, 3)
+    normals = column("normals", 3 * m).reshape(n, m, 3)
+    mu, torsion = column("mu", m), column("torsion", m)
+    # a number per grasp when every contact has the same (the files of sample_dataset)
+    mu_value: np.ndarray = mu[:, 0] if np.all(mu == mu[:, :1]) else mu
+    torsion_value: np.ndarray = torsion[:, 0] if np.all(torsion == torsion[:, :1]) else torsion
+    batch = GraspBatch(contacts, normals, mu_value, column("center_of_mass", 3), torsion_value)
+    return index, batch
+
+
+def load_dataset(root: str | os.PathLike[str] | Dataset) -> GraspBatch:
+    """The whole dataset as one ``GraspBatch``, the chunks' arrays exactly as ``read`` gives
+    them (the single-process path the chunked one is compared with, bitwise)."""
+    data = root if isinstance(root, Dataset) else open_dataset(root)
+    parts = [data.read(c)[1] for c in range(data.chunks)]
+
+    def stacked(name: str) -> np.ndarray:
+        arrays = [np.asarray(getattr(p, name)) for p in parts]
+        if name in ("mu", "torsion") and len({a.ndim for a in arrays}) > 1:
+            key = "contact_" + name
+            arrays = [np.asarray(getattr(p, key)) for p in parts]
+        return np.concatenate(arrays)
+
+    return GraspBatch._trusted(
+        stacked("contacts"),
+        stacked("normals"),
+        stacked("mu"),
+        stacked("center_of_mass"),
+        stacked("torsion"),
+    )
+
+
+def write_batch(batch: GraspBatch, root: str | os.PathLike[str], chunk: int = CHUNK) -> Dataset:
+    """Store ``batch`` as a chunked dataset in ``root`` (created; existing chunks replaced)."""
+    chunk = validate.integer("chunk", chunk)
+    path = Path(root)
+    path.mkdir(parents=True, exist_ok=True)
+    n = len(batch)
+    for c, start in enumerate(range(0, n, chunk)):
+        part = batch.subset(slice(start, min(start + chunk, n)))
+        write_parquet(path / chunk_name(c), _columns(part, start))
+    info = {"m": batch.m, "chunk": chunk, "n": n, "made_by": "write_batch"}
+    (path / MANIFEST).write_text(json.dumps(info, indent=2) + "\n")
+    return open_dataset(path)
+
+
+def sample_chunk(c: int, size: int, m: int, r: float, mu: float, seed: int) -> GraspBatch:
+    """Chunk ``c`` of ``sample_dataset``: ``size`` grasps of ``D(r)`` from the seed sequence
+    ``(seed, c)``."""
+    rng = np.random.default_rng([seed, c])
+    return GraspBatch(points_in_ball(rng, (size, m), r), unit_vectors(rng, (size, m)), mu)
+
+
+def sample_dataset(
+    root: str | os.PathLike[str],
+    n: int,
+    m: int = 3,
+    r: float = 2.0,
+    mu: float = 1.0,
+    seed: int = 0,
+    chunk: int = CHUNK,
+    progress: Any = None,
+) -> Dataset:
+    """Write ``n`` grasps of the paper's ``D(r)`` to ``root`` in chunks of ``chunk`` (module
+    doc); a chunk file that exists already is kept (an interrupted run resumes).  ``progress``,
+    if given, is called with the grasps of each chunk written."""
+    n, m = validate.integer("n", n), validate.integer("m", m)
+    chunk = validate.integer("chunk", chunk)
+    seed = validate.integer("seed", seed, least=0)
+    r = float(validate.number("r", r, positive=True))
+    mu = float(validate.number("mu", mu, positive=True))
+    path = Path(root)
+    path.mkdir(parents=True, exist_ok=True)
+    info = {"m": m, "chunk": chunk, "n": n, "made_by": "sample_dataset"}
+    info.update(distribution=f"D({r:g})", r=r, mu=mu, seed=seed)
+    manifest = path / MANIFEST
+    if manifest.is_file():
+        old = json.loads(manifest.read_text())
+        if {k: old.get(k) for k in info} != info:
+            raise InvalidArgumentError(
+                "out", f"{path} holds another dataset ({old}); choose an empty directory"
+            )
+    manifest.write_text(json.dumps(info, indent=2) + "\n")
+    for c, start in enumerate(range(0, n, chunk)):
+        size = min(chunk, n - start)
+        target = path / chunk_name(c)
+        if not target.is_file():
+            write_parquet(target, _columns(sample_chunk(c, size, m, r, mu, seed), start))
+        if progress is not None:
+            progress(size)
+    return open_dataset(path)

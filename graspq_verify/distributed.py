@@ -1,0 +1,327 @@
+"""The batch pipeline on Dask: one task per chunk, from a laptop's cores to a cluster.
+
+``evaluate_chunks(dataset, ...)`` runs ``pipeline.evaluate`` on every chunk of a chunked dataset
+(``dataset.py``) as one Dask task, with one thread per task (``workers=1``: the library's own
+thread pool does not oversubscribe the cores Dask already uses).  The values are the ones the
+single-process pipeline gives (every stage decides each grasp on its own; Qhull sees the same
+points), so they are bitwise equal whatever the chunking.
+
+* Without ``out`` the values come back: an ``Evaluation`` of the whole dataset, in index order.
+* With ``out`` each chunk's results go to ``out/part-XXXXX.parquet`` (``index``, ``Q_lower``,
+  ``decided_by``, and with ``certified`` ``q_lower``, ``q_upper``, ``converged``), and the call
+  returns a ``ChunkSummary``.  Memory is bounded by the chunk size, not the dataset: a task
+  holds one chunk, the client only counts.  A chunk is committed by an exclusive hard link of
+  a complete temporary file (``os.link`` fails if the name exists), so it is written once even
+  when a task is retried after its worker died; a re-run skips the chunks already there.
+
+The cluster: ``client=`` any ``distributed.Client``; ``scheduler=`` an address
+(``tcp://host:8786``) to connect to; otherwise a ``LocalCluster`` of ``jobs`` processes (default:
+one per core), one thread each, closed at the end.  Needs the ``distributed`` extra.
+"""
+
+from __future__ import annotations
+
+import json
+import logging
+import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from . import validate
+from .dataset import Dataset, chunk_name, open_dataset, require
+from .errors import InvalidArgumentError
+from .grasp import GraspBatch
+from .model import model_of
+from .pipeline import DECIDED_BY, Evaluation, evaluate
+
+log = logging.getLogger(__name__)
+
+#: Beside the results: the settings they were computed with (a re-run must match them).
+RESULTS = "_results.json"
+#: Seconds to wait for a scheduler given by its address.
+CONNECT_TIMEOUT = 20.0
+#: One line per chunk committed, in commit order (what a test counts to see none twice).
+COMMITS = "_commits.log"
+
+
+@dataclass(frozen=True)
+class ChunkSummary:
+    """What ``evaluate_chunks(out=...)`` did: per-stage counts, the stable grasps, the chunks
+    computed now and those found done, and the seconds (wall time and summed task time)."""
+
+    out: Path
+    grasps: int
+    chunks: int
+    computed: int
+    skipped: int
+    stable: int
+    counts: dict[str, int]
+    seconds: float
+    task_seconds: float
+    timings: dict[str, float] = field(default_factory=dict)
+
+
+def _settings(edges: int, certified: bool, metric: str, torque_scale: float) -> dict[str, Any]:
+    return {"edges": edges, "certified": certified, "metric": metric, "torque_scale": torque_scale}
+
+
+def _commit(out: Path, index: int, columns: dict[str, Any]) -> bool:
+    """Write chunk ``index``'s results once: a complete temporary file, then an exclusive
+    hard link to its name.  False if another attempt committed it first."""
+    pa = require("pyarrow")
+    pq = require("pyarrow.parquet")
+    target = out / chunk_name(index)
+    tmp = out / f".{target.name}.{os.getpid()}.{time.monotonic_ns()}.tmp"
+    pq.write_table(pa.table(columns), tmp)
+    try:
+        os.link(tmp, target)
+    except FileExistsError:
+        return False
+    finally:
+        tmp.unlink()
+    with open(out / COMMITS, "a") as fh:  # one short append: atomic on POSIX
+        fh.write(f"{index}\n")
+    return True
+
+
+def run_chunk(
+    root: str | GraspBatch,
+    index: int,
+    edges: int,
+    certified: bool,
+    metric: str,
+    torque_scale: float,
+    max_iter: int,
+    out: str | None,
+    first: int = 0,
+) -> dict[str, Any]:
+    """One task: evaluate chunk ``index`` of the dataset at ``root`` (or ``root`` itself, a
+    batch whose first grasp has the global index ``first``) with one
+    thread, commit its results when ``out`` is given; returns the counts (and the values when
+    ``out`` is None)."""
+    start = time.perf_counter()
+    if out is not None and (Path(out) / chunk_name(index)).is_file():
+        found = _counted(Path(out) / chunk_name(index))
+        return {"index": index, **found, "skipped": True, "seconds": time.perf_counter() - start}
+    if isinstance(root, GraspBatch):
+        batch = root
+        grasp_index = first + np.arange(len(batch), dtype=np.int64)
+    else:
+        grasp_index, batch = open_dataset(root).read(index)
+    result = evaluate(
+        batch,
+        edges,
+        certified=certified,
+        max_iter=max_iter,
+        workers=1,
+        metric=metric,
+        torque_scale=torque_scale,
+    )
+    decided = result.decided_by.astype(str)
+    summary: dict[str, Any] = {
+        "index": index,
+        "n": len(batch),
+        "stable": int(np.sum(result.values > 0)),
+        "counts": {k: int(np.sum(decided == k)) for k in DECIDED_BY},
+        "timings": result.timings,
+        "skipped": False,
+    }
+    if out is None:
+        summary.update(grasp_index=grasp_index, values=result.values, decided_by=decided)
+        if certified:
+            summary.update(lower=result.lower, upper=result.upper, converged=result.converged)
+    else:
+        pa = require("pyarrow")
+        columns: dict[str, Any] = {
+            "index": pa.array(grasp_index),
+            "Q_lower": pa.array(result.values),
+            "decided_by": pa.array(decided),
+        }
+        if certified:
+            columns.update(
+                q_lower=pa.array(result.lower),
+                q_upper=pa.array(result.upper),
+                converged=pa.array(result.converged),
+            )
+        summary["committed"] = _commit(Path(out), index, columns)
+    summary["seconds"] = time.perf_counter() - start
+    return summary
+
+
+def _counted(path: Path) -> dict[str, Any]:
+    """The counts of a committed chunk, read back from its file."""
+    pq = require("pyarrow.parquet")
+    table = pq.read_table(path, columns=["Q_lower", "decided_by"])
+    decided = np.asarray(table.column("decided_by").to_pylist(), dtype=object)
+    values = np.asarray(table.column("Q_lower"), dtype=float)
+    return {
+        "n": len(values),
+        "stable": int(np.sum(values > 0)),
+        "counts": {k: int(np.sum(decided == k)) for k in DECIDED_BY},
+        "timings": {},
+    }
+
+
+def _client(client: Any, scheduler: str | None, jobs: int | None) -> tuple[Any, list[Any]]:
+    """The client to use and what to close afterwards (a cluster made here)."""
+    if client is not None:
+        return client, []
+    distributed = require("distributed")
+    if scheduler is not None:
+        try:
+            made = distributed.Client(scheduler, timeout=CONNECT_TIMEOUT)
+        except (OSError, TimeoutError, ValueError, TypeError) as exc:
+            raise InvalidArgumentError(
+                "scheduler", f"cannot connect to {scheduler!r} ({type(exc).__name__}: {exc})"
+            ) from None
+        return made, [made]
+    jobs = os.cpu_count() or 1 if jobs is None else validate.integer("jobs", jobs)
+    cluster = distributed.LocalCluster(
+        n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None
+    )
+    made = distributed.Client(cluster)
+    return made, [made, cluster]
+
+
+def evaluate_chunks(
+    dataset: str | os.PathLike[str] | Dataset | GraspBatch,
+    edges: int = 8,
+    *,
+    certified: bool = False,
+    metric: str = "L1",
+    torque_scale: float = 1.0,
+    max_iter: int = 400,
+    client: Any = None,
+    scheduler: str | None = None,
+    jobs: int | None = None,
+    out: str | os.PathLike[str] | None = None,
+    progress: Callable[[int], object] | None = None,
+    retries: int = 2,
+    chunk: int | None = None,
+) -> Evaluation | ChunkSummary:
+    """``pipeline.evaluate`` on every chunk of ``dataset`` as Dask tasks (module doc).
+
+    ``progress``, if given, is called with each finished chunk's number of grasps.  ``retries``:
+    how often a task that raised is tried again (a task whose worker died is rescheduled by
+    Dask itself).  ``dataset`` may also be a ``GraspBatch`` in memory, cut into tasks of
+    ``chunk`` grasps (default ``dataset.CHUNK``; its results keep the batch's order).
+    """
+    from .dataset import CHUNK
+
+    batch: GraspBatch | None = dataset if isinstance(dataset, GraspBatch) else None
+    size = CHUNK if chunk is None else validate.integer("chunk", chunk)
+    if batch is not None:
+        starts = list(range(0, len(batch), size))
+        data = None
+        root_name = f"batch of {len(batch)} grasps"
+        chunks = len(starts)
+    else:
+        assert not isinstance(dataset, GraspBatch)
+        data = dataset if isinstance(dataset, Dataset) else open_dataset(dataset)
+        root_name = str(data.root.resolve())
+        chunks = data.chunks
+    model = model_of(metric, torque_scale)
+    certified = validate.flag("certified", certified)
+    settings = _settings(int(edges), certified, model.metric, model.torque_scale)
+    out_path = None if out is None else Path(out)
+    todo = list(range(chunks))
+    if out_path is not None:
+        out_path.mkdir(parents=True, exist_ok=True)
+        stored = out_path / RESULTS
+        if stored.is_file():
+            old = json.loads(stored.read_text())
+            if old.get("settings") != settings or old.get("dataset") != root_name:
+                raise InvalidArgumentError(
+                    "out",
+                    f"{out_path} holds results of other settings ({old.get('settings')}); "
+                    "choose another directory",
+                )
+        stored.write_text(json.dumps({"settings": settings, "dataset": root_name}, indent=2) + "\n")
+    wall = time.perf_counter()
+    active, closing = _client(client, scheduler, jobs)
+    log.info(
+        "%d chunks of %s on %d workers%s",
+        chunks,
+        root_name,
+        len(active.scheduler_info().get("workers", {})),
+        "" if out_path is None else f", results in {out_path}",
+    )
+    distributed = require("distributed")
+    results: list[dict[str, Any]] = []
+    try:
+        futures = [
+            active.submit(
+                run_chunk,
+                str(data.root)
+                if data is not None
+                else batch.subset(slice(starts[c], starts[c] + size)),  # type: ignore[union-attr]
+                c,
+                int(edges),
+                certified,
+                model.metric,
+                model.torque_scale,
+                int(max_iter),
+                None if out_path is None else str(out_path),
+                0 if data is not None else starts[c],
+                key=f"graspq-chunk-{c}-{time.monotonic_ns()}",
+                retries=retries,
+                pure=False,
+            )
+            for c in todo
+        ]
+        for future in distributed.as_completed(futures):
+            part = future.result()
+            results.append(part)
+            log.debug(
+                "chunk %d: %d grasps%s",
+                part["index"],
+                part["n"],
+                " (done before)" if part["skipped"] else "",
+            )
+            if progress is not None:
+                progress(int(part["n"]))
+    finally:
+        for thing in closing:
+            thing.close()
+    results.sort(key=lambda p: int(p["index"]))
+    counts = {k: sum(int(p["counts"][k]) for p in results) for k in DECIDED_BY}
+    timings: dict[str, float] = {}
+    for p in results:
+        for k, v in p["timings"].items():
+            timings[k] = timings.get(k, 0.0) + float(v)
+    if out_path is not None:
+        return ChunkSummary(
+            out=out_path,
+            grasps=sum(int(p["n"]) for p in results),
+            chunks=len(results),
+            computed=sum(not p["skipped"] for p in results),
+            skipped=sum(bool(p["skipped"]) for p in results),
+            stable=sum(int(p["stable"]) for p in results),
+            counts={k: v for k, v in counts.items() if v},
+            seconds=time.perf_counter() - wall,
+            task_seconds=sum(float(p["seconds"]) for p in results),
+            timings=timings,
+        )
+    values = np.concatenate([p["values"] for p in results])
+    decided = np.concatenate([np.asarray(p["decided_by"], dtype=object) for p in results])
+    extra: dict[str, Any] = {}
+    if certified:
+        extra = {
+            k: np.concatenate([p[k] for p in results]) for k in ("lower", "upper", "converged")
+        }
+    timings["total"] = time.perf_counter() - wall
+    return Evaluation(
+        values,
+        decided,
+        timings,
+        int(edges),
+        extra.get("lower"),
+        extra.get("upper"),
+        extra.get("converged"),
+        {k: v for k, v in counts.items() if v},
+    )
