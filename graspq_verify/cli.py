@@ -51,19 +51,96 @@ def _model_options(parser: argparse.ArgumentParser) -> None:
     )
     parser.add_argument(
         "--torque-scale",
-        type=float,
+        type=_torque_scale_value,
         default=1.0,
-        help="multiply torques by this lambda > 0 (default 1: torques in the contacts' units)",
+        help="multiply torques by this lambda > 0 (default 1: torques in the contacts' units); "
+        "with --object also graspit (1 / max radius) or dexnet (1 / median extent)",
     )
 
 
-def _model(args: argparse.Namespace) -> Model:
-    """The model of ``--metric`` and ``--torque-scale`` (the library checks both)."""
-    return Model(args.metric, args.torque_scale)
+TORQUE_CONVENTIONS = ("unit", "graspit", "dexnet")
 
 
-def _batch_options(parser: argparse.ArgumentParser, file_help: str) -> None:
-    parser.add_argument("file", help=file_help)
+def _torque_scale_value(text: str) -> float | str:
+    """``--torque-scale``: a number, or an object's convention (``TORQUE_CONVENTIONS``)."""
+    if text in TORQUE_CONVENTIONS:
+        return text
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"must be a number or one of {', '.join(TORQUE_CONVENTIONS)}, got {text!r}"
+        ) from None
+
+
+def _model(args: argparse.Namespace, obj: Any = None) -> Model:
+    """The model of ``--metric`` and ``--torque-scale`` (the library checks both); a named
+    torque convention is the object's number (``GraspObject.torque_scale``)."""
+    scale = args.torque_scale
+    if isinstance(scale, str):
+        if obj is None:
+            raise InvalidArgumentError(
+                "torque_scale", f"{scale!r} is an object's convention: it needs --object"
+            )
+        scale = obj.torque_scale(scale)
+    return Model(args.metric, scale)
+
+
+def _object_options(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--object",
+        default=None,
+        metavar="SOURCE",
+        help="a mesh file trimesh reads, or ycb:<name> (needs the objects extra)",
+    )
+    parser.add_argument(
+        "--torsion", type=float, default=0.0, help="soft fingers' torsional friction (default 0)"
+    )
+
+
+def _load_object(source: str) -> Any:
+    """``objects.load_object``, its warnings (e.g. the centre of mass of a mesh that is not
+    watertight) printed as one line each on stderr."""
+    import warnings
+
+    from .objects import load_object
+
+    with warnings.catch_warnings(record=True) as caught:
+        warnings.simplefilter("always")
+        obj = load_object(source)
+    for w in caught:
+        print(f"graspq-verify: warning: {w.message}", file=sys.stderr)
+    return obj
+
+
+def _object_grasps(args: argparse.Namespace) -> tuple[Any, GraspBatch]:
+    """The object of ``--object`` and the grasps sampled on it (``--sample``, ``--jaw`` or
+    ``--contacts``, ``--mu``, ``--seed``, ``--torsion``)."""
+    from .objects import sample_antipodal, sample_surface_grasps
+
+    if args.sample is None:
+        raise InvalidArgumentError("sample", "--object needs --sample N (grasps to sample)")
+    if args.file is not None:
+        raise InvalidArgumentError("file", "give a grasp file or --object, not both")
+    obj = _load_object(args.object)
+    mu = obj.mu if args.mu is None else args.mu
+    if args.jaw:
+        if args.torsion == 0.0:
+            print(
+                "graspq-verify: note: two hard contacts are never force closure (Q = 0 for every "
+                "jaw grasp); pass --torsion for soft fingers",
+                file=sys.stderr,
+            )
+        batch = sample_antipodal(obj, args.sample, mu=mu, seed=args.seed, torsion=args.torsion)
+    else:
+        batch = sample_surface_grasps(
+            obj, args.sample, m=args.contacts, mu=mu, seed=args.seed, torsion=args.torsion
+        )
+    return obj, batch
+
+
+def _batch_options(parser: argparse.ArgumentParser, file_help: str, optional: bool = False) -> None:
+    parser.add_argument("file", nargs="?" if optional else None, help=file_help)
     parser.add_argument(
         "--edges", type=int, default=8, help="edges per friction cone, l >= 3 (default 8)"
     )
@@ -120,9 +197,45 @@ def _quality(args: argparse.Namespace) -> int:
     return EXIT_OK
 
 
+def _rays_grasp(args: argparse.Namespace) -> tuple[Any, Grasp]:
+    """The grasp of ``--object`` and ``--rays`` (JSON: ``origins``, ``directions`` ``(m, 3)``,
+    optional ``mu`` and ``torsion``): the first hits of the finger rays."""
+    from .objects import finger_rays
+
+    if args.file is not None:
+        raise InvalidArgumentError("file", "give a grasp file or --object with --rays, not both")
+    if args.rays is None:
+        raise InvalidArgumentError(
+            "rays", "--object needs --rays FILE (finger origins, directions)"
+        )
+    try:
+        with open(args.rays) as fh:
+            rays = json.load(fh)
+    except OSError as exc:
+        raise InvalidArgumentError("rays", f"cannot read {args.rays}: {exc.strerror}") from None
+    except json.JSONDecodeError as exc:
+        raise InvalidArgumentError("rays", f"{args.rays} is not valid JSON ({exc.msg})") from None
+    if not isinstance(rays, dict) or not {"origins", "directions"} <= set(rays):
+        raise InvalidArgumentError("rays", "must be a JSON object with origins and directions")
+    obj = _load_object(args.object)
+    mu = rays.get("mu", obj.mu if args.mu is None else args.mu)
+    g = finger_rays(
+        obj, rays["origins"], rays["directions"], mu=mu, torsion=rays.get("torsion", args.torsion)
+    )
+    if not isinstance(g, Grasp):
+        raise InvalidArgumentError("rays", "origins and directions must have shape (m, 3)")
+    return obj, g
+
+
 def _certify(args: argparse.Namespace) -> int:
-    g = Grasp.load(args.file)
-    model = _model(args)
+    obj = None
+    if args.object is not None:
+        obj, g = _rays_grasp(args)
+    elif args.file is None:
+        raise InvalidArgumentError("file", "give a grasp file or --object SOURCE --rays FILE")
+    else:
+        g = Grasp.load(args.file)
+    model = _model(args, obj)
     # the library checks tol (a positive finite number)
     cert = certify(g, tol=args.tol, metric=model.metric, torque_scale=model.torque_scale)
     checks = check_certificate(g, cert)
@@ -183,12 +296,116 @@ def _min_friction(args: argparse.Namespace) -> int:
     return EXIT_OK if all(r.status == "bracketed" for r in results) else EXIT_NOT_STABLE
 
 
+def _evaluate_chunks(args: argparse.Namespace) -> int:
+    """``evaluate DIR``: the chunked dataset on Dask (``--jobs`` local processes or
+    ``--scheduler`` an address), results per chunk in ``--out`` (a directory) if given."""
+    from tqdm import tqdm
+
+    from .dataset import open_dataset
+    from .pipeline import evaluate
+
+    if args.mu is not None or args.object is not None:
+        raise InvalidArgumentError("file", "--mu and --object do not apply to a dataset directory")
+    if args.out is not None and args.out.endswith((".npz", ".csv")):
+        raise InvalidArgumentError("out", "a dataset's results go to a directory (Parquet)")
+    if args.jobs is not None and args.scheduler is not None:
+        raise InvalidArgumentError("jobs", "give --jobs or --scheduler, not both")
+    data = open_dataset(args.file)
+    model = _model(args)
+    with tqdm(
+        total=data.n,
+        unit="grasp",
+        desc="evaluate",
+        file=sys.stderr,
+        leave=False,
+        disable=args.quiet,
+    ) as bar:
+        options: dict[str, Any] = {
+            "certified": args.certified,
+            "progress": bar.update,
+            "metric": model.metric,
+            "torque_scale": model.torque_scale,
+            "scheduler": args.scheduler,
+            "jobs": args.jobs,
+        }
+        if args.out is None:
+            result = evaluate(data, args.edges, **options)
+        else:
+            written = evaluate(data, args.edges, out=args.out, **options)
+    if args.out is None:
+        summary: dict[str, Any] = {
+            "grasps": len(result.values),
+            "edges": args.edges,
+            "stable": int(np.sum(result.values > 0)),
+            "decided_by": result.counts,
+            "seconds": round(result.timings["total"], 3),
+        }
+    else:
+        summary = {
+            "grasps": written.grasps,
+            "edges": args.edges,
+            "stable": written.stable,
+            "decided_by": written.counts,
+            "chunks": {"computed": written.computed, "skipped": written.skipped},
+            "seconds": round(written.seconds, 3),
+            "task_seconds": round(written.task_seconds, 3),
+            "out": str(written.out),
+        }
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        print(f"{summary['grasps']} grasps, Q_{args.edges}^- > 0 for {summary['stable']}")
+        print("decided by: " + ", ".join(f"{k} {v}" for k, v in summary["decided_by"].items()))
+        if args.out is not None:
+            chunks = summary["chunks"]
+            print(
+                f"chunks: {chunks['computed']} computed, {chunks['skipped']} done before; "
+                f"{summary['seconds']} s ({summary['task_seconds']} s in tasks); "
+                f"wrote {summary['out']}"
+            )
+        else:
+            print(f"seconds: {summary['seconds']}")
+    return EXIT_OK
+
+
+def _sample(args: argparse.Namespace) -> int:
+    from tqdm import tqdm
+
+    from .dataset import sample_dataset
+
+    with tqdm(
+        total=args.n, unit="grasp", desc="sample", file=sys.stderr, leave=False, disable=args.quiet
+    ) as bar:
+        data = sample_dataset(
+            args.out,
+            args.n,
+            m=args.m,
+            r=args.r,
+            mu=args.mu,
+            seed=args.seed,
+            chunk=args.chunk,
+            progress=bar.update,
+        )
+    print(f"wrote {data.n} grasps of D({args.r:g}) in {data.chunks} chunks to {data.root}")
+    return EXIT_OK
+
+
 def _evaluate(args: argparse.Namespace) -> int:
     from .pipeline import evaluate
 
-    batch = _load_batch(args)
+    if args.file is not None and os.path.isdir(args.file):
+        return _evaluate_chunks(args)
+    if args.jobs is not None or args.scheduler is not None:
+        raise InvalidArgumentError("jobs", "--jobs and --scheduler need a dataset directory")
+    obj = None
     if args.out is not None and not args.out.endswith((".npz", ".csv")):
         raise InvalidArgumentError("out", f"must end in .npz or .csv, got {args.out!r}")
+    if args.object is not None:
+        obj, batch = _object_grasps(args)
+    elif args.file is None:
+        raise InvalidArgumentError("file", "give a grasp file or --object SOURCE --sample N")
+    else:
+        batch = _load_batch(args)
     bar = None
     if len(batch) >= 2000 or args.certified:
         from tqdm import tqdm
@@ -200,7 +417,7 @@ def _evaluate(args: argparse.Namespace) -> int:
             file=sys.stderr,
             leave=False,
         )
-    model = _model(args)
+    model = _model(args, obj)
     result = evaluate(
         batch,
         args.edges,
@@ -336,6 +553,49 @@ def _report(args: argparse.Namespace) -> int:
     return EXIT_OK if all(c["passed"] for c in claims) else EXIT_NOT_STABLE
 
 
+def _audit(args: argparse.Namespace) -> int:
+    from pathlib import Path
+
+    from .audit import audit, convention_of, read_claims, write_report
+
+    claims = read_claims(args.file)
+    edges: Any = args.edges if args.edges is not None else claims.edges
+    conv = convention_of(args.convention or claims.convention or "graspq", args.normals)
+    scale: Any = claims.torque_scale
+    if args.torque_scale is not None:
+        try:
+            scale = float(args.torque_scale)
+        except ValueError:
+            scale = args.torque_scale  # a rule ("max_radius"): the library checks it
+    result = audit(
+        claims.batch,
+        claims.claimed_q,
+        claims.claimed_fc,
+        edges,
+        metric=args.metric,
+        torque_scale=scale,
+        tol=args.tol,
+        convention=conv,
+        workers=args.workers,
+    )
+    source = Path(args.file)
+    out = Path(args.out) if args.out is not None else source.with_name(source.stem + "-audit")
+    write_report(result, out, claims.ids, source=source.name)
+    counts = result.counts
+    if args.json:
+        print(json.dumps({**result.summary(), "out": str(out)}, indent=2))
+    else:
+        print(f"{len(result)} claims: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
+        for i in result.worst(5):
+            label = claims.ids[i] if claims.ids is not None else str(i)
+            print(f"  grasp {label} ({result.kind[i]}): {result.reason[i]}")
+        print(
+            f"wrote {out}/index.html, report.md, audit.json and {len(result.findings)} "
+            "certificate(s)"
+        )
+    return EXIT_NOT_STABLE if counts["impossible"] else EXIT_OK
+
+
 def build_parser() -> argparse.ArgumentParser:
     parser = _Parser(
         prog="graspq-verify",
@@ -343,6 +603,12 @@ def build_parser() -> argparse.ArgumentParser:
         "(Ferrari-Canny) grasp quality Q (Pokorny & Kragic 2013).",
     )
     parser.add_argument("--version", action="version", version=f"graspq-verify {__version__}")
+    parser.add_argument(
+        "-v", "--verbose", action="count", default=0, help="log more (-v info, -vv debug)"
+    )
+    parser.add_argument(
+        "-q", "--quiet", action="store_true", help="log errors only, no progress bars"
+    )
     sub = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     q = sub.add_parser(
         "quality",
@@ -363,8 +629,13 @@ def build_parser() -> argparse.ArgumentParser:
         "(whether or not the bracket reached --tol), 1 unstable, marginal or undecided, "
         "2 bad input.",
     )
-    c.add_argument("file", help="grasp JSON with keys contacts, normals, mu, center_of_mass")
+    c.add_argument(
+        "file", nargs="?", help="grasp JSON with keys contacts, normals, mu, center_of_mass"
+    )
     c.add_argument("--tol", type=float, default=1e-6, help="width of the q bracket (default 1e-6)")
+    _object_options(c)
+    c.add_argument("--rays", default=None, help="with --object: JSON of finger origins, directions")
+    c.add_argument("--mu", type=float, default=None, help="with --object: the friction")
     c.add_argument("--json", action="store_true", help="print the certificate as JSON")
     _model_options(c)
     c.set_defaults(run=_certify)
@@ -374,7 +645,23 @@ def build_parser() -> argparse.ArgumentParser:
         description="The pipeline: witnesses on the circular cones, separation of the edge "
         "polytope, Qhull on the rest; values equal the naive Q_l^-.",
     )
-    _batch_options(e, "batch .npz or .json with keys contacts, normals, mu, center_of_mass")
+    _batch_options(
+        e, "batch .npz or .json with keys contacts, normals, mu, center_of_mass", optional=True
+    )
+    _object_options(e)
+    e.add_argument("--sample", type=int, default=None, help="with --object: grasps to sample")
+    kind = e.add_mutually_exclusive_group()
+    kind.add_argument("--jaw", action="store_true", help="antipodal parallel-jaw grasps")
+    kind.add_argument(
+        "--contacts", type=int, default=3, help="contacts per surface grasp (default 3)"
+    )
+    e.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
+    e.add_argument(
+        "--jobs", type=int, default=None, help="with a dataset directory: local worker processes"
+    )
+    e.add_argument(
+        "--scheduler", default=None, help="with a dataset directory: a Dask scheduler's address"
+    )
     e.add_argument("--certified", action="store_true", help="also bracket q for every grasp (slow)")
     e.add_argument("--out", default=None, help="write per-grasp results to .npz or .csv")
     e.add_argument("--json", action="store_true", help="machine-readable summary")
@@ -392,6 +679,21 @@ def build_parser() -> argparse.ArgumentParser:
     f.add_argument("--tol", type=float, default=1e-6, help="width of the bracket (default 1e-6)")
     f.add_argument("--json", action="store_true", help="print the result(s) as JSON")
     f.set_defaults(run=_min_friction)
+    sm = sub.add_parser(
+        "sample",
+        help="write a chunked dataset of the paper's D(r) (Parquet, chunk-reproducible)",
+        description="Draw N grasps of D(r) in chunks of --chunk, chunk c from the seed sequence "
+        "(seed, c), as Parquet files in --out; an interrupted run resumes. Needs the "
+        "distributed extra.",
+    )
+    sm.add_argument("--n", type=int, required=True, help="number of grasps")
+    sm.add_argument("--out", required=True, help="output directory")
+    sm.add_argument("--chunk", type=int, default=20000, help="grasps per chunk (default 20000)")
+    sm.add_argument("--m", type=int, default=3, help="contacts per grasp (default 3)")
+    sm.add_argument("--r", type=float, default=2.0, help="radius of D(r) (default 2)")
+    sm.add_argument("--mu", type=float, default=1.0, help="friction (default 1)")
+    sm.add_argument("--seed", type=int, default=0, help="seed (default 0)")
+    sm.set_defaults(run=_sample)
     b = sub.add_parser(
         "bench",
         help="run the benchmark suite and print its tables",
@@ -423,12 +725,72 @@ def build_parser() -> argparse.ArgumentParser:
     )
     r.add_argument("--no-progress", action="store_true", help="no progress bars")
     r.set_defaults(run=_report)
+    a = sub.add_parser(
+        "audit",
+        help="audit another implementation's claimed qualities against certificates",
+        description="Read a claims file (grasps and their claimed Q and/or force closure; "
+        "graspq_verify.audit.files documents the NPZ and CSV formats), certify where a claim "
+        "needs it, and classify each claim: impossible (a certificate that re-checks "
+        "contradicts it by more than --tol), inconsistent with the stated --edges, "
+        "undetermined, or consistent. Writes index.html, report.md, audit.json, a plot and one "
+        "certificate per impossible claim into --out. Exit 0 when no claim is impossible, 1 "
+        "otherwise, 2 bad input.",
+    )
+    a.add_argument("file", help="claims file: .npz or .csv")
+    a.add_argument(
+        "--edges",
+        type=int,
+        default=None,
+        help="the claimant's edges per cone l (the paper's assignment): also seeks claims "
+        "below Q - Err(r, l) and inconsistent with Q_l^-",
+    )
+    a.add_argument(
+        "--convention",
+        default=None,
+        help="the claimant's conventions: graspq (default), signed, dexnet (outward normals, 0 "
+        "for not force closure) or graspit (-1 for not force closure, torques / max radius)",
+    )
+    a.add_argument(
+        "--normals", choices=("inward", "outward"), default=None, help="override the normals"
+    )
+    a.add_argument("--metric", default=None, help="L1 or Linf (default: the convention's, L1)")
+    a.add_argument(
+        "--torque-scale",
+        default=None,
+        help="lambda > 0 or max_radius (default: the file's column, else the convention's, else 1)",
+    )
+    a.add_argument("--tol", type=float, default=1e-6, help="the audit's resolution (1e-6)")
+    a.add_argument("--out", default=None, help="output directory (default <claims>-audit)")
+    a.add_argument("--workers", type=int, default=None, help="threads (default one per core)")
+    a.add_argument("--json", action="store_true", help="print the summary as JSON")
+    a.set_defaults(run=_audit)
     return parser
+
+
+def _logging(args: argparse.Namespace) -> None:
+    """Python logging for the run: warnings by default, ``-v`` info, ``-vv`` debug, ``-q``
+    errors only (the library logs under ``graspq_verify``; Dask's own loggers stay quiet)."""
+    import logging
+
+    level = (
+        logging.ERROR
+        if args.quiet
+        else (logging.WARNING, logging.INFO, logging.DEBUG)[min(args.verbose, 2)]
+    )
+    logger = logging.getLogger("graspq_verify")
+    logger.setLevel(level)
+    if not logger.handlers:
+        handler = logging.StreamHandler(sys.stderr)
+        handler.setFormatter(logging.Formatter("graspq-verify: %(levelname)s: %(message)s"))
+        logger.addHandler(handler)
+    if level > logging.DEBUG:
+        logging.getLogger("distributed").setLevel(max(level, logging.WARNING))
 
 
 def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     args = parser.parse_args(argv)
+    _logging(args)
     try:
         code = args.run(args)
         sys.stdout.flush()  # a closed pipe shows here, inside the handlers below

@@ -47,8 +47,8 @@ MODULE_ORDER = (
     "test_grasp", "test_sampling", "test_cones", "test_wrench", "test_bounds", "test_hull",
     "test_subgradient", "test_whitening", "test_socp", "test_bracket", "test_certify",
     "test_pipeline", "test_lemmas", "test_models", "test_model_layers",
-    "test_model_evidence", "test_fuzz", "test_hostile",
-    "test_errors", "test_cli", "test_readme", "test_report",
+    "test_model_evidence", "test_friction", "test_objects", "test_audit", "test_distributed",
+    "test_fuzz", "test_hostile", "test_errors", "test_cli", "test_readme", "test_report",
 )  # fmt: skip
 
 
