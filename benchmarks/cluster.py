@@ -31,7 +31,7 @@ def _cluster(workers: int):  # type: ignore[no-untyped-def]
     import distributed
 
     cluster = distributed.LocalCluster(
-        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=":0"
     )
     return cluster, distributed.Client(cluster)
 

@@ -181,11 +181,26 @@ def _client(client: Any, scheduler: str | None, jobs: int | None) -> tuple[Any, 
             ) from None
         return made, [made]
     jobs = os.cpu_count() or 1 if jobs is None else validate.integer("jobs", jobs)
+    # the dashboard on a free port: two clusters on one machine never collide on 8787
     cluster = distributed.LocalCluster(
-        n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=None
+        n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=":0"
     )
     made = distributed.Client(cluster)
     return made, [made, cluster]
+
+
+def make_client(jobs: int | None = None, scheduler: str | None = None) -> tuple[Any, list[Any]]:
+    """A Dask client for work of one's own (the report, the soak), and what to close when done.
+
+    ``scheduler``: connect to that address (``InvalidArgumentError`` naming ``scheduler`` if it
+    cannot be reached); otherwise a ``LocalCluster`` of ``jobs`` processes (default one per
+    core), one thread each.  Returns ``(client, closers)``: call ``close()`` on each of
+    ``closers`` in order at the end (the client, then a cluster made here).  Giving both is an
+    ``InvalidArgumentError`` naming ``jobs``.  Needs the ``distributed`` extra.
+    """
+    if jobs is not None and scheduler is not None:
+        raise InvalidArgumentError("jobs", "give jobs or scheduler, not both")
+    return _client(None, scheduler, jobs)
 
 
 def evaluate_chunks(
