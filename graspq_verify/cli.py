@@ -535,8 +535,16 @@ def _bench(args: argparse.Namespace) -> int:
 def _report(args: argparse.Namespace) -> int:
     from .report import build_report
 
+    if args.jobs is not None and args.scheduler is not None:
+        raise InvalidArgumentError("jobs", "give --jobs or --scheduler, not both")
     result = build_report(
-        args.profile, args.out, args.seed, fresh=args.fresh, progress=not args.no_progress
+        args.profile,
+        args.out,
+        args.seed,
+        fresh=args.fresh,
+        progress=not args.no_progress,
+        jobs=args.jobs,
+        scheduler=args.scheduler,
     )
     out = args.out if args.out is not None else f"reports/{args.profile}"
     claims = result["claims"]
@@ -724,6 +732,19 @@ def build_parser() -> argparse.ArgumentParser:
         "--fresh", action="store_true", help="discard saved parts of an earlier run in --out"
     )
     r.add_argument("--no-progress", action="store_true", help="no progress bars")
+    r.add_argument(
+        "--jobs",
+        type=int,
+        default=None,
+        help="run the chunks as Dask tasks on a local cluster of this many processes (the "
+        "distributed extra; the same values)",
+    )
+    r.add_argument(
+        "--scheduler",
+        default=None,
+        help="run the chunks as Dask tasks on the cluster of this scheduler (tcp://HOST:8786; "
+        "best with --out on a path its workers share)",
+    )
     r.set_defaults(run=_report)
     a = sub.add_parser(
         "audit",

@@ -16,7 +16,9 @@ points), so they are bitwise equal whatever the chunking.
 
 The cluster: ``client=`` any ``distributed.Client``; ``scheduler=`` an address
 (``tcp://host:8786``) to connect to; otherwise a ``LocalCluster`` of ``jobs`` processes (default:
-one per core), one thread each, closed at the end.  Needs the ``distributed`` extra.
+one per core), one thread each, closed at the end.  ``make_client(jobs, scheduler)`` makes the
+same client for other work (the report's chunks, the soak's) and says what to close.  Needs the
+``distributed`` extra.
 """
 
 from __future__ import annotations

@@ -2,7 +2,8 @@
 
 ``build_report(profile, out, seed)`` writes ``index.html``, ``report.md`` and ``data.json``;
 the profiles are in ``PROFILES`` (``tiny`` for tests, ``quick`` <= 3 minutes, ``full`` the
-paper's sizes).
+paper's sizes).  ``build_report(..., jobs=N)`` (or ``scheduler=``, ``client=``) computes the
+saved pieces as Dask tasks, to the same values.
 """
 
 from .build import build_report, measure

@@ -2,20 +2,24 @@
 
 Writes ``index.html`` (figures as PNG files beside it), ``report.md`` and ``data.json`` into the
 output directory; finished pieces of work are kept under ``parts/`` so that an interrupted run
-resumes where it stopped.
+resumes where it stopped.  With ``jobs``, ``scheduler`` or ``client`` every piece is a Dask task
+(``store``) and the stages run side by side; the values are those of the run in one process.
 """
 
 from __future__ import annotations
 
 import json
+import logging
 import os
 import platform
+import queue
+import threading
 import time
 from datetime import datetime, timezone
 from functools import partial
 from importlib import metadata
 from pathlib import Path
-from typing import Any, Callable, Protocol, TypeVar
+from typing import Any, Callable, Protocol
 
 import numpy as np
 
@@ -34,14 +38,14 @@ from .claims import (
 )
 from .compare import PAPER, comparisons, rejection_breakdown, speedups, stable_breakdown
 from .figures import OBJECT_FIGURES, draw_all, error_series, short_name
-from .profiles import PROFILES, ProfileName
+from .profiles import PROFILES, Profile, ProfileName
 from .render import Block, markdown, to_html
-from .store import Store
+from .store import Store, Tick
 
 TITLE = "graspq-verify: Pokorny & Kragic (2013) re-verified"
 PACKAGES = ("graspq-verify", "numpy", "scipy", "cvxpy", "clarabel", "matplotlib", "tqdm")
 
-T = TypeVar("T")
+log = logging.getLogger(__name__)
 
 
 class _Bar(Protocol):
@@ -74,6 +78,36 @@ class _Quiet:
 
     def close(self) -> None:
         pass
+
+
+class _TaskBar:
+    """One tqdm bar of the Dask tasks (the stages run side by side): ``bar(n)`` adds ``n``
+    submitted tasks, ``bar(-1)`` counts one finished."""
+
+    def __init__(self, enabled: bool) -> None:
+        self.enabled = enabled
+        self.bar: Any = None
+        self.lock = threading.Lock()
+
+    def __call__(self, n: int) -> None:
+        if not self.enabled:
+            return
+        with self.lock:
+            if self.bar is None:
+                from tqdm import tqdm
+
+                self.bar = tqdm(
+                    total=0, desc="report tasks", unit="task", dynamic_ncols=True, disable=None
+                )
+            if n > 0:
+                self.bar.total += n
+                self.bar.refresh()
+            else:
+                self.bar.update(1)
+
+    def close(self) -> None:
+        if self.bar is not None:
+            self.bar.close()
 
 
 def environment(seed: int, profile: str, seconds: float, reused: int) -> dict[str, Any]:
@@ -128,67 +162,212 @@ def _check_profile(profile: object) -> None:
         raise InvalidArgumentError("profile", f"must be one of {sorted(PROFILES)}, got {profile!r}")
 
 
+#: Dask priorities of the stages' tasks (higher first): the stages others wait for, then the
+#: ones that wait, then the longest tasks, so that two workers finish together.
+FIRST, WAITING, LONG = 3.0, 2.0, 1.0
+
+
 def measure(
     profile: ProfileName = "quick",
     seed: int = 0,
     out: Path | None = None,
     fresh: bool = False,
     progress: bool = True,
+    *,
+    client: Any = None,
+    scheduler: str | None = None,
+    jobs: int | None = None,
 ) -> dict[str, Any]:
-    """Every measurement of the report (``experiments``), resumable from pieces in ``out/parts``."""
+    """Every measurement of the report (``experiments``), resumable from pieces in ``out/parts``.
+
+    By default the pieces are computed here, one stage after the other.  With ``jobs`` (a
+    ``LocalCluster`` of that many processes), ``scheduler`` (a Dask scheduler's address) or
+    ``client`` (a ``distributed.Client``) each chunk and piece is a Dask task with one thread,
+    saved by the task (``store``), and the stages run side by side (those that need another's
+    results wait for them); the values are the same.  Needs the ``distributed`` extra.
+    """
+    return _measure(profile, seed, out, fresh, progress, client, scheduler, jobs)[0]
+
+
+def _measure(
+    profile: ProfileName,
+    seed: int,
+    out: Path | None,
+    fresh: bool,
+    progress: bool,
+    client: Any,
+    scheduler: str | None,
+    jobs: int | None,
+) -> tuple[dict[str, Any], dict[str, Any]]:
+    """``measure``, and how it ran (the Dask figures for the environment)."""
     _check_profile(profile)
     if isinstance(seed, bool) or int(seed) != seed or seed < 0:
         raise InvalidArgumentError("seed", f"must be a non-negative integer, got {seed!r}")
+    if client is not None and (jobs is not None or scheduler is not None):
+        raise InvalidArgumentError("jobs", "give a client, jobs or scheduler, not two")
     p = PROFILES[profile]
-    store = Store(
-        out,
-        {"profile": p.to_dict(), "seed": int(seed), "version": metadata.version("graspq-verify")},
-        fresh,
-    )
-    bars = _Bars(progress)
-    data: dict[str, Any] = {}
+    meta = {"profile": p.to_dict(), "seed": int(seed), "version": metadata.version("graspq-verify")}
+    if client is None and jobs is None and scheduler is None:
+        store = Store(out, meta, fresh)
+        return _stages(store, p, seed, _Bars(progress)), {}
+    from ..distributed import make_client
 
-    def stage(name: str, total: int, run: Callable[[Callable[[int], object]], T]) -> T:
-        bar = bars(total, name)
+    closers: list[Any] = []
+    if client is None:
+        client, closers = make_client(jobs, scheduler)
+    tasks = _TaskBar(progress)
+    try:
+        store = Store(out, meta, fresh, client=client, on_task=tasks)
+        workers = len(client.scheduler_info().get("workers", {}))
+        log.info("report %s on Dask: %d workers", p.name, workers)
+        data = _stages(store, p, seed, None)
+    finally:
+        tasks.close()
+        for thing in closers:
+            thing.close()
+    ran = {
+        "dask_workers": workers,
+        "dask_tasks": store.tasks,
+        "dask_task_seconds": store.task_seconds,
+    }
+    return data, ran
+
+
+def _next(done: queue.Queue[str]) -> str:
+    """The next item of ``done``, waiting in short steps: a signal that the operating system
+    gives to one of Dask's threads (Ctrl-C) is handled only when the main thread wakes."""
+    while True:
         try:
-            return run(bar.update)
-        finally:
-            bar.close()
+            return done.get(timeout=0.2)
+        except queue.Empty:
+            pass
 
-    surveys = {}
-    for mu in (1.0, 0.2):
-        n = p.survey if mu == 1.0 else p.survey_low_mu
-        surveys[mu] = stage(f"survey mu={mu:g}", n, partial(ex.survey, store, p, seed, mu))
-    data["survey"] = {f"{mu:g}": _survey_summary(s) for mu, s in surveys.items()}
-    data["timing"] = stage(
-        "timing mu=1", p.timing * len(p.edges), lambda t: ex.timing(store, p, seed, 1.0, t)
-    )
-    data["timing_low_mu"] = stage(
-        "timing mu=0.2", p.timing * len(p.edges), lambda t: ex.timing(store, p, seed, 0.2, t)
-    )
-    data["exact"] = stage("exact layer", p.exact, lambda t: ex.exact(store, p, seed, t))
-    data["upper"] = stage("Algorithm 2", 0, lambda t: ex.upper_bounds(store, p, seed))
-    data["reference"] = stage(
-        f"Q_{p.reference_edges}",
-        0,
-        lambda t: ex.reference(store, p, seed, data["exact"]["rejected_minnorm"]),
-    )
-    data["rejection"] = stage(
-        "Fig. 7 on U'", 0, lambda t: ex.rejection(store, p, seed, surveys[1.0])
-    )
-    data["variants"] = stage("sampling variants", 0, lambda t: ex.variants(store, p, seed))
-    data["fig3"] = ex.fig3(store)
-    data["lemma35"] = ex.lemma35(store, p, seed)
-    data["continuity"] = ex.continuity(store, p, seed)
-    data["lipschitz"] = stage(
-        "Theorem 3.6", 0, lambda t: ex.lipschitz(store, p, seed, data["exact"])
-    )
-    data["models"] = stage(
-        "contact models", p.models * len(ex.MODEL_CASES), lambda t: ex.models(store, p, seed, t)
-    )
-    data["objects"] = stage(
-        "YCB objects", ex.objects_ticks(p), lambda t: ex.objects(store, p, seed, t)
-    )
+
+def _stages(store: Store, p: Profile, seed: int, bars: _Bars | None) -> dict[str, Any]:
+    """Run the report's stages: one after the other with a progress bar each (``bars``), or,
+    with ``bars`` None (the store runs tasks on Dask), side by side in threads of this process
+    that wait for their tasks."""
+    results: dict[str, Any] = {}
+    finished: dict[str, threading.Event] = {}
+    failed: dict[str, BaseException] = {}
+
+    def got(key: str) -> Any:
+        """The result of stage ``key`` (run before this one, or waited for)."""
+        if bars is None:
+            finished[key].wait()
+            if key in failed:
+                raise RuntimeError(f"stage {key} failed") from None
+        return results[key]
+
+    # (key, progress bar or None, its total, run(tick), priority)
+    plan: list[tuple[str, str | None, int, Callable[[Tick], Any], float]] = [
+        ("survey-1", "survey mu=1", p.survey, partial(ex.survey, store, p, seed, 1.0), FIRST),
+        (
+            "survey-0.2",
+            "survey mu=0.2",
+            p.survey_low_mu,
+            partial(ex.survey, store, p, seed, 0.2),
+            0,
+        ),
+        (
+            "timing",
+            "timing mu=1",
+            p.timing * len(p.edges),
+            partial(ex.timing, store, p, seed, 1.0),
+            LONG,
+        ),
+        (
+            "timing_low_mu",
+            "timing mu=0.2",
+            p.timing * len(p.edges),
+            partial(ex.timing, store, p, seed, 0.2),
+            LONG,
+        ),
+        ("exact", "exact layer", p.exact, partial(ex.exact, store, p, seed), FIRST),
+        ("upper", "Algorithm 2", 0, lambda t: ex.upper_bounds(store, p, seed), 0),
+        (
+            "reference",
+            f"Q_{p.reference_edges}",
+            0,
+            lambda t: ex.reference(store, p, seed, got("exact")["rejected_minnorm"]),
+            WAITING,
+        ),
+        (
+            "rejection",
+            "Fig. 7 on U'",
+            0,
+            lambda t: ex.rejection(store, p, seed, got("survey-1")),
+            WAITING,
+        ),
+        ("variants", "sampling variants", 0, lambda t: ex.variants(store, p, seed), 0),
+        ("fig3", None, 0, lambda t: ex.fig3(store), 0),
+        ("lemma35", None, 0, lambda t: ex.lemma35(store, p, seed), 0),
+        ("continuity", None, 0, lambda t: ex.continuity(store, p, seed), 0),
+        (
+            "lipschitz",
+            "Theorem 3.6",
+            0,
+            lambda t: ex.lipschitz(store, p, seed, got("exact")),
+            WAITING,
+        ),
+        (
+            "models",
+            "contact models",
+            p.models * len(ex.MODEL_CASES),
+            partial(ex.models, store, p, seed),
+            LONG,
+        ),
+        ("objects", "YCB objects", ex.objects_ticks(p), partial(ex.objects, store, p, seed), 0),
+    ]
+    if bars is not None:
+        for key, name, total, run, _ in plan:
+            if name is None:
+                results[key] = run(None)
+                continue
+            bar = bars(total, name)
+            try:
+                results[key] = run(bar.update)
+            finally:
+                bar.close()
+    else:
+        done: queue.Queue[str] = queue.Queue()
+
+        def side(key: str, run: Callable[[Tick], Any], priority: float) -> None:
+            store.priority = priority
+            try:
+                results[key] = run(None)
+                log.info("report stage %s done", key)
+            except BaseException as exc:  # handed to the main thread
+                failed[key] = exc
+            finally:  # queued before a stage waiting for it can fail in turn
+                done.put(key)
+                finished[key].set()
+
+        # daemon threads: a stopped run does not wait for them (its tasks are cancelled)
+        threads = []
+        for key, _, _, run, priority in plan:
+            finished[key] = threading.Event()
+            threads.append(
+                threading.Thread(
+                    target=side, args=(key, run, priority), name=f"report-{key}", daemon=True
+                )
+            )
+        try:
+            for thread in threads:
+                thread.start()
+            for _ in plan:
+                key = _next(done)
+                if key in failed:
+                    raise failed[key]
+        except BaseException:
+            store.cancel()
+            raise
+    data: dict[str, Any] = {
+        "survey": {f"{mu:g}": _survey_summary(results[f"survey-{mu:g}"]) for mu in (1.0, 0.2)}
+    }
+    for key, *_ in plan:
+        if not key.startswith("survey-"):
+            data[key] = results[key]
     data["reused_pieces"] = store.reused
     return data
 
@@ -199,11 +378,17 @@ def build_report(
     seed: int = 0,
     fresh: bool = False,
     progress: bool = True,
+    *,
+    client: Any = None,
+    scheduler: str | None = None,
+    jobs: int | None = None,
 ) -> dict[str, Any]:
     """Measure, check and write the report; returns what ``data.json`` holds.
 
     ``out`` defaults to ``reports/<profile>``.  The claims, comparisons and cross-checks are in
-    the returned dict under ``claims``, ``comparisons`` and ``cross_check``.
+    the returned dict under ``claims``, ``comparisons`` and ``cross_check``.  ``jobs``,
+    ``scheduler`` or ``client``: the measurements as Dask tasks (``measure``), the same values;
+    the environment then says how many workers and tasks.
     """
     start = time.perf_counter()
     _check_profile(profile)  # before a directory is made for it
@@ -212,7 +397,7 @@ def build_report(
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InvalidArgumentError("out", f"cannot create {out}: {exc.strerror}") from None
-    data = measure(profile, seed, out, fresh, progress)
+    data, ran = _measure(profile, seed, out, fresh, progress, client, scheduler, jobs)
     result: dict[str, Any] = {
         "claims": all_claims(data),
         "cross_check": cross_check(data),
@@ -224,7 +409,7 @@ def build_report(
     result["figures"] = [{"file": f, "caption": c} for f, c in draw_all(data, out)]
     result["environment"] = environment(
         int(seed), profile, time.perf_counter() - start, data["reused_pieces"]
-    )
+    ) | jsonable(ran)
     result["data"] = _slim(data)
     blocks = document(result)
     (out / "report.md").write_text(markdown(blocks))
@@ -731,7 +916,7 @@ def rejection_section(breakdown: dict[str, Any]) -> list[Block]:
 
 def figure_notes(result: dict[str, Any]) -> dict[str, str]:
     """The paper's published numbers quoted beside each redrawn figure, with ours."""
-    data = result["data"]
+    data, env = result["data"], result.get("environment", {})
     comps = {r["quantity"]: r for r in result["comparisons"]}
     notes = {"fig1.png": "Paper: Fig. 1 draws the same cones (mu = 1 and 1/2; l = 3, 8, 20)."}
     t = data["timing"]
@@ -739,7 +924,8 @@ def figure_notes(result: dict[str, Any]) -> dict[str, str]:
         ours = 1e4 * t["per_edges"]["8"]["naive_s"] / t["n"]
         notes["fig2a.png"] = (
             f"Paper: naive Q_8 takes about {PAPER['q8_seconds_uprime']['value']:g} s per 10 000 "
-            f"grasps ({PAPER['q8_seconds_uprime']['where']}). Ours: {ours:.3g} s (thread pool)."
+            f"grasps ({PAPER['q8_seconds_uprime']['where']}). Ours: {ours:.3g} s "
+            + ("(one thread per Dask task)." if env.get("dask_workers") else "(thread pool).")
         )
     err = next(r for q, r in comps.items() if q.startswith("Err(2, 20)"))
     notes["fig2b.png"] = (

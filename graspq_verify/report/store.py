@@ -3,26 +3,144 @@
 A run directory holds ``parts/meta.json`` (profile, seed, package version) and one file per
 finished piece of work.  A second run with the same meta reuses the finished pieces; a run with
 different meta refuses to mix them (``fresh=True`` starts over).
+
+A piece of work is a ``Job``: a key (its file's name) and a module-level function called as
+``fn(*args, workers=..., tick=...)``.  ``Store.run`` computes the jobs whose pieces are not saved:
+in this process, one after the other (``workers=None``: the library's thread pools use every
+core; ``tick`` the progress callback), or, with a Dask ``client``, each as a task (``workers=1``:
+one thread per task; the progress is ticked as the tasks finish).  Either way the values are the
+same: a job depends on its arguments only (it draws its grasps from the run's seed and starts
+from fresh persistent SOCP solvers, ``_compute``).
+
+A piece is saved atomically (``save``): written to a temporary file of a name of its own, then
+hard-linked to its name, which fails if the name exists, so a piece file is always complete (a
+killed writer leaves only a ``.*.tmp`` file, which nothing reads) and written once even when Dask
+runs a task twice (after its worker was lost).  A task writes its piece where it runs, so
+``--out`` is best on a path the workers share; where they do not see it, the client saves what
+the task returned.
 """
 
 from __future__ import annotations
 
 import json
+import logging
+import os
 import shutil
+import threading
+import time
+import uuid
+from dataclasses import dataclass
 from functools import partial
 from pathlib import Path
-from typing import Any, Callable
+from typing import Any, Callable, Optional
 
+from ..dataset import require
 from ..errors import InvalidArgumentError
 from ..jsonable import jsonable
 
+log = logging.getLogger(__name__)
+
+#: A progress callback, called with a number of grasps (or units of work) done.
+Tick = Optional[Callable[[int], object]]
+
+
+@dataclass(frozen=True)
+class Job:
+    """One piece of work: ``fn(*args, workers=, tick=)`` saved as ``key``; ``weight`` is what it
+    adds to its progress bar (ticked at once when it runs as a task)."""
+
+    key: str
+    fn: Callable[..., dict[str, Any]]
+    args: tuple[Any, ...] = ()
+    weight: int = 0
+
+
+def spans(n: int, size: int) -> list[tuple[int, int]]:
+    """``[0, n)`` in chunks of ``size``: the ``(start, stop)`` of each."""
+    return [(start, min(start + size, n)) for start in range(0, n, max(1, size))]
+
+
+def chunk_jobs(
+    key: str, n: int, size: int, fn: Callable[..., dict[str, Any]], *args: Any, per_grasp: int = 1
+) -> list[Job]:
+    """The jobs of ``fn(*args, start, stop)`` over ``[0, n)`` in chunks of ``size``, saved as
+    ``key-START`` (``START`` seven digits)."""
+    return [
+        Job(f"{key}-{start:07d}", fn, (*args, start, stop), per_grasp * (stop - start))
+        for start, stop in spans(n, size)
+    ]
+
+
+def save(path: Path, result: dict[str, Any]) -> dict[str, Any]:
+    """Save ``result`` (JSON-ready) as ``path`` atomically and once (module doc); returns what
+    ``path`` holds (``result``, or what another attempt saved first)."""
+    tmp = path.with_name(
+        f".{path.name}.{os.getpid()}.{threading.get_ident()}.{uuid.uuid4().hex}.tmp"
+    )
+    tmp.write_text(json.dumps(result))
+    try:
+        os.link(tmp, path)
+    except FileExistsError:
+        saved: dict[str, Any] = json.loads(path.read_text())
+        return saved
+    except OSError:  # a file system without hard links: an atomic rename (the last one wins)
+        os.replace(tmp, path)
+    finally:
+        tmp.unlink(missing_ok=True)
+    return result
+
+
+def _compute(fn: Callable[[], dict[str, Any]]) -> dict[str, Any]:
+    """``fn()`` as JSON-ready data, from fresh persistent solvers (``socp.reset_solvers``): a
+    piece's values then depend on the piece alone, not on what its process solved before (a
+    persistent Clarabel solver given new data ends a few 1e-9 away from a new one), so a resumed
+    run and a task on any worker give the values of an uninterrupted run in one process."""
+    from ..socp import reset_solvers
+
+    reset_solvers()
+    return jsonable(fn())
+
+
+def run_job(directory: str | None, job: Job) -> tuple[dict[str, Any], float]:
+    """One task: the piece ``job.key`` (saved already by an earlier attempt, or computed with one
+    thread and saved) and the seconds it took."""
+    start = time.perf_counter()
+    path = None if directory is None else Path(directory) / f"{job.key}.json"
+    if path is not None and path.is_file():
+        found: dict[str, Any] = json.loads(path.read_text())
+        return found, time.perf_counter() - start
+    result = _compute(partial(job.fn, *job.args, workers=1, tick=None))
+    if path is not None and path.parent.is_dir():
+        result = save(path, result)
+    return result, time.perf_counter() - start
+
 
 class Store:
-    """Finished pieces of a run under ``root/parts`` (nothing is saved when ``root`` is None)."""
+    """Finished pieces of a run under ``root/parts`` (nothing is saved when ``root`` is None).
 
-    def __init__(self, root: Path | None, meta: dict[str, Any], fresh: bool = False) -> None:
+    ``client``: a ``distributed.Client`` on which ``run`` computes the pieces (module doc);
+    ``on_task(n)``, if given, is called with ``n`` tasks submitted (``n > 0``) or ``-1`` each
+    time one finishes.
+    """
+
+    def __init__(
+        self,
+        root: Path | None,
+        meta: dict[str, Any],
+        fresh: bool = False,
+        client: Any = None,
+        on_task: Callable[[int], object] | None = None,
+    ) -> None:
         self.meta = jsonable(meta)
         self.reused = 0
+        self.client = client
+        self.on_task = on_task
+        #: Pieces computed as tasks in this run, and their summed seconds.
+        self.tasks = 0
+        self.task_seconds = 0.0
+        self._lock = threading.Lock()
+        self._local = threading.local()
+        self._pending: set[Any] = set()
         self.dir = None if root is None else Path(root) / "parts"
         if self.dir is None:
             return
@@ -41,29 +159,101 @@ class Store:
         else:
             meta_file.write_text(json.dumps(self.meta, indent=1))
 
+    @property
+    def priority(self) -> float:
+        """The Dask priority of the tasks this thread submits (higher runs first)."""
+        return float(getattr(self._local, "priority", 0.0))
+
+    @priority.setter
+    def priority(self, value: float) -> None:
+        self._local.priority = value
+
+    def _path(self, key: str) -> Path | None:
+        return None if self.dir is None else self.dir / f"{key}.json"
+
     def piece(self, key: str, compute: Callable[[], dict[str, Any]]) -> dict[str, Any]:
-        """The saved result ``key`` if this run has it, else ``compute()`` (saved first)."""
-        path = None if self.dir is None else self.dir / f"{key}.json"
+        """The saved result ``key`` if this run has it, else ``compute()`` (saved first), here."""
+        path = self._path(key)
         if path is not None and path.exists():
-            self.reused += 1
+            with self._lock:
+                self.reused += 1
             saved: dict[str, Any] = json.loads(path.read_text())
             return saved
-        result = jsonable(compute())
+        result = _compute(compute)
         if path is not None:
-            tmp = path.with_suffix(".tmp")
-            tmp.write_text(json.dumps(result))
-            tmp.replace(path)
+            result = save(path, result)
         return result
 
+    def run(self, jobs: list[Job], tick: Tick = None) -> list[dict[str, Any]]:
+        """The pieces of ``jobs``, in their order: saved ones read, the others computed (module
+        doc) and saved."""
+        if self.client is None:
+            return [
+                self.piece(job.key, partial(job.fn, *job.args, workers=None, tick=tick))
+                for job in jobs
+            ]
+        as_completed = require("distributed").as_completed
+        results: dict[str, dict[str, Any]] = {}
+        futures = {}
+        for job in jobs:
+            path = self._path(job.key)
+            if path is not None and path.exists():
+                with self._lock:
+                    self.reused += 1
+                results[job.key] = json.loads(path.read_text())
+                continue
+            future = self.client.submit(
+                run_job,
+                None if self.dir is None else str(self.dir),
+                job,
+                key=f"graspq-report-{job.key}-{uuid.uuid4().hex[:8]}",
+                pure=False,
+                priority=self.priority,
+            )
+            futures[future] = job
+        with self._lock:
+            self._pending.update(futures)
+        if futures and self.on_task is not None:
+            self.on_task(len(futures))
+        for future in as_completed(list(futures)):
+            job = futures[future]
+            with self._lock:
+                self._pending.discard(future)
+            result, seconds = future.result()
+            path = self._path(job.key)
+            if path is not None and not path.exists():  # the workers do not see this directory
+                result = save(path, result)
+            results[job.key] = result
+            with self._lock:
+                self.tasks += 1
+                self.task_seconds += seconds
+            log.debug("piece %s: %.1f s in a task", job.key, seconds)
+            if tick is not None and job.weight:
+                tick(job.weight)
+            if self.on_task is not None:
+                self.on_task(-1)
+        return [results[job.key] for job in jobs]
+
+    def cancel(self) -> None:
+        """Cancel the tasks not finished yet (a stage failed or the run was stopped)."""
+        with self._lock:
+            pending, self._pending = list(self._pending), set()
+        if pending and self.client is not None:
+            self.client.cancel(pending)
+
     def chunks(
-        self, key: str, n: int, size: int, compute: Callable[[int, int], dict[str, Any]]
+        self,
+        key: str,
+        n: int,
+        size: int,
+        fn: Callable[..., dict[str, Any]],
+        *args: Any,
+        tick: Tick = None,
+        per_grasp: int = 1,
     ) -> dict[str, Any]:
-        """``compute(start, stop)`` over ``[0, n)`` in chunks of ``size``, joined (``join``)."""
-        parts = [
-            self.piece(f"{key}-{start:07d}", partial(compute, start, min(start + size, n)))
-            for start in range(0, n, max(1, size))
-        ]
-        return join(parts)
+        """``fn(*args, start, stop, workers=, tick=)`` over ``[0, n)`` in chunks of ``size``,
+        joined (``join``)."""
+        return join(self.run(chunk_jobs(key, n, size, fn, *args, per_grasp=per_grasp), tick))
 
 
 def join(parts: list[dict[str, Any]]) -> dict[str, Any]:
