@@ -306,6 +306,10 @@ def _evaluate_chunks(args: argparse.Namespace) -> int:
 
     if args.mu is not None or args.object is not None:
         raise InvalidArgumentError("file", "--mu and --object do not apply to a dataset directory")
+    if args.chunk is not None:
+        raise InvalidArgumentError(
+            "chunk", "a dataset's chunks are its files (sample --chunk, dataset.write_batch)"
+        )
     if args.out is not None and args.out.endswith((".npz", ".csv")):
         raise InvalidArgumentError("out", "a dataset's results go to a directory (Parquet)")
     if args.jobs is not None and args.scheduler is not None:
@@ -395,8 +399,9 @@ def _evaluate(args: argparse.Namespace) -> int:
 
     if args.file is not None and os.path.isdir(args.file):
         return _evaluate_chunks(args)
-    if args.jobs is not None or args.scheduler is not None:
-        raise InvalidArgumentError("jobs", "--jobs and --scheduler need a dataset directory")
+    dask = args.jobs is not None or args.scheduler is not None
+    if args.chunk is not None and not dask:
+        raise InvalidArgumentError("chunk", "--chunk goes with --jobs or --scheduler")
     obj = None
     if args.out is not None and not args.out.endswith((".npz", ".csv")):
         raise InvalidArgumentError("out", f"must end in .npz or .csv, got {args.out!r}")
@@ -411,13 +416,15 @@ def _evaluate(args: argparse.Namespace) -> int:
         from tqdm import tqdm
 
         bar = tqdm(
-            total=len(batch) * (2 if args.certified else 1),
+            total=len(batch) * (2 if args.certified and not dask else 1),
             unit="grasp",
             desc="evaluate",
             file=sys.stderr,
             leave=False,
+            disable=args.quiet,
         )
     model = _model(args, obj)
+    # with --jobs or --scheduler the batch runs in chunks of --chunk grasps as Dask tasks
     result = evaluate(
         batch,
         args.edges,
@@ -425,6 +432,9 @@ def _evaluate(args: argparse.Namespace) -> int:
         progress=None if bar is None else bar.update,
         metric=model.metric,
         torque_scale=model.torque_scale,
+        jobs=args.jobs,
+        scheduler=args.scheduler,
+        chunk=args.chunk,
     )
     if bar is not None:
         bar.close()
@@ -665,10 +675,16 @@ def build_parser() -> argparse.ArgumentParser:
     )
     e.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
     e.add_argument(
-        "--jobs", type=int, default=None, help="with a dataset directory: local worker processes"
+        "--jobs", type=int, default=None, help="run on Dask: this many local worker processes"
     )
     e.add_argument(
-        "--scheduler", default=None, help="with a dataset directory: a Dask scheduler's address"
+        "--scheduler", default=None, help="run on Dask: a scheduler's address (tcp://HOST:8786)"
+    )
+    e.add_argument(
+        "--chunk",
+        type=int,
+        default=None,
+        help="with --jobs or --scheduler and a batch file: grasps per Dask task (default 20000)",
     )
     e.add_argument("--certified", action="store_true", help="also bracket q for every grasp (slow)")
     e.add_argument("--out", default=None, help="write per-grasp results to .npz or .csv")

@@ -199,7 +199,16 @@ def test_the_command_line(tmp_path, capsys, monkeypatch) -> None:
     assert summary["decided_by"] == reference.counts and summary["chunks"]["computed"] == 3
     assert main(["-q", "evaluate", str(data), "--jobs", "2", "--out", str(out)]) == 0
     assert "0 computed, 3 done before" in capsys.readouterr().out
+    batch_file, plain, tasks = tmp_path / "b.npz", tmp_path / "p.csv", tmp_path / "t.csv"
+    sample_grasps(1500, seed=5).save(batch_file)
+    assert main(["-q", "evaluate", str(batch_file), "--out", str(plain)]) == 0
+    argv = ["-q", "evaluate", str(batch_file), "--jobs", "2", "--chunk", "400", "--out", str(tasks)]
+    assert main(argv) == 0
+    assert plain.read_text() == tasks.read_text()  # a batch file in Dask tasks: the same values
+    capsys.readouterr()
     for argv in (
+        ["evaluate", str(batch_file), "--chunk", "400"],
+        ["evaluate", str(data), "--jobs", "2", "--chunk", "400"],
         ["evaluate", str(tmp_path), "--jobs", "2"],
         ["evaluate", str(data), "--jobs", "2", "--out", str(tmp_path / "r.csv")],
         ["evaluate", str(data), "--jobs", "2", "--scheduler", "tcp://127.0.0.1:1"],
