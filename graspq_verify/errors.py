@@ -8,9 +8,30 @@ with code 2.  ``MissingExtraError`` (an ``ImportError``) says which optional ext
 
 from __future__ import annotations
 
+from typing import Any
+
 
 class GraspqError(Exception):
-    """Base of every error that graspq-verify raises on purpose."""
+    """Base of every error that graspq-verify raises on purpose.
+
+    Every one pickles (``__reduce__``), whatever its constructor's arguments, so that an error
+    raised in a Dask task reaches the client as itself, with its message and fields.
+    """
+
+    def __reduce__(self) -> tuple[Any, ...]:
+        state = dict(self.__dict__)
+        if isinstance(self, ImportError):
+            state["name"] = self.name
+        return (_restore, (type(self), str(self), state))
+
+
+def _restore(cls: type[GraspqError], text: str, state: dict[str, Any]) -> GraspqError:
+    """An error of class ``cls`` with message ``text`` and attributes ``state`` (unpickling)."""
+    err = cls.__new__(cls)
+    Exception.__init__(err, text)
+    for key, value in state.items():
+        setattr(err, key, value)
+    return err
 
 
 class InvalidArgumentError(GraspqError, ValueError):

@@ -93,3 +93,33 @@ def test_python_m_runs_the_cli() -> None:
         timeout=120,
     )
     assert bad.returncode == 2 and bad.stderr.count("\n") == 1
+
+
+def test_every_error_pickles_with_its_fields() -> None:
+    """Errors raised in a Dask task reach the client as themselves (``GraspqError.__reduce__``),
+    whatever their constructors take."""
+    import pickle
+
+    from graspq_verify.errors import (
+        CertificateError,
+        HullError,
+        InvalidArgumentError,
+        InvalidGraspError,
+        MissingExtraError,
+    )
+    from graspq_verify.objects.errors import ContactError, ObjectError
+
+    for err in (
+        InvalidArgumentError("tol", "must be > 0"),
+        InvalidGraspError("normals", "must be unit vectors"),
+        ObjectError("x.stl: no such file"),
+        ContactError("finger 1", "misses the object"),
+        MissingExtraError("objects", "trimesh"),
+        HullError("Qhull failed"),
+        CertificateError("no certificate"),
+    ):
+        back = pickle.loads(pickle.dumps(err))
+        assert type(back) is type(err) and str(back) == str(err)
+        assert getattr(back, "field", None) == getattr(err, "field", None)
+        if isinstance(err, MissingExtraError):
+            assert (back.extra, back.name) == ("objects", "trimesh")
