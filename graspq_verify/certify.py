@@ -198,7 +198,16 @@ def _json_number(field: str, value: Any, none: float | None = None) -> float:
         return none
     if isinstance(value, bool) or not isinstance(value, (int, float)):
         raise InvalidArgumentError(field, f"must be a number, got {value!r}")
-    return float(value)
+    try:
+        return float(value)
+    except OverflowError:  # a JSON integer beyond the floats
+        raise InvalidArgumentError(field, f"out of range: {value!r}") from None
+
+
+def json_number(field: str, value: Any, none: float | None = None) -> float:
+    """A number read from JSON (``_json_number``): not a bool or a string, within the floats;
+    ``null`` is ``none`` if given, else an error naming ``field``."""
+    return _json_number(field, value, none)
 
 
 @lru_cache(maxsize=1)
@@ -496,9 +505,15 @@ def internal_forces_hold(
 
 
 def _same_grasp(g: Grasp, cert: Certificate) -> bool:
+    return same_grasp(g, cert.grasp)
+
+
+def same_grasp(g: Grasp, stored_grasp: Any) -> bool:
+    """Whether a stored grasp (``Grasp.to_dict``) is ``g``: the same contacts, friction,
+    torsion and centre of mass, normals to 1e-14 (normalised again on loading)."""
     try:
-        stored = Grasp.from_dict(cert.grasp)
-    except (InvalidArgumentError, TypeError, KeyError):
+        stored = Grasp.from_dict(stored_grasp)
+    except (InvalidArgumentError, TypeError, KeyError, ValueError):
         return False
     # normals are normalised again on loading, which may move them by an ulp
     return bool(

@@ -275,6 +275,7 @@ def _min_friction(args: argparse.Namespace) -> int:
     batch = GraspBatch.load(args.file)
     grasps = [batch[k] for k in range(len(batch))]
     results = [min_friction(g, tol=args.tol) for g in grasps]
+    checked = [all(check_min_friction(g, r).values()) for g, r in zip(grasps, results)]
     if args.json:
         items = [json.loads(r.to_json()) for r in results]
         print(json.dumps(items[0] if len(items) == 1 else items, indent=2))
@@ -293,7 +294,8 @@ def _min_friction(args: argparse.Namespace) -> int:
             if r.status != "bracketed":
                 print(f"  {r.reason}")
         print(f"  checks without a solver: {sum(checks.values())}/{len(checks)} passed")
-    return EXIT_OK if all(r.status == "bracketed" for r in results) else EXIT_NOT_STABLE
+    closed = all(r.status == "bracketed" for r in results)
+    return EXIT_OK if closed and all(checked) else EXIT_NOT_STABLE
 
 
 def _evaluate_chunks(args: argparse.Namespace) -> int:

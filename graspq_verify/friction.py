@@ -41,7 +41,7 @@ import numpy as np
 import numpy.typing as npt
 
 from . import socp, validate
-from .certify import internal_forces_hold, unit_direction
+from .certify import internal_forces_hold, json_number, same_grasp, unit_direction
 from .errors import InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
 from .jsonable import jsonable
@@ -115,16 +115,8 @@ class MinFriction:
             )
         data = {k: v for k, v in data.items() if k in names}
         for key in ("lower", "upper", "width", "tolerance"):  # JSON has no infinity: null is
-            value = data[key]
-            if value is None and key != "tolerance":
-                data[key] = math.inf
-            elif isinstance(value, bool) or not isinstance(value, (int, float)):
-                raise InvalidArgumentError(key, f"must be a number, got {value!r}")
-            else:
-                try:
-                    data[key] = float(value)
-                except OverflowError:
-                    raise InvalidArgumentError(key, f"out of range: {value!r}") from None
+            none = None if key == "tolerance" else math.inf
+            data[key] = json_number(key, data[key], none)
         if data["status"] not in STATUSES:
             raise InvalidArgumentError("status", f"must be one of {STATUSES}")
         for key, kind in (("evidence", dict), ("grasp", dict), ("weights", list)):
@@ -361,14 +353,6 @@ def _separating(
     return "failed", np.zeros(6)
 
 
-def _anchor_basis(frames_arm: np.ndarray, j: int) -> np.ndarray:
-    """``u = (-b x a_j, b)``: the torques about lines through contact ``j`` (arm ``a_j``)."""
-    r = frames_arm[j]
-    cross = np.array([[0.0, -r[2], r[1]], [r[2], 0.0, -r[0]], [-r[1], r[0], 0.0]])
-    # -b x r = r x b = [r]_x b
-    return np.vstack([cross, np.eye(3)])
-
-
 def _pair_witnesses(g: Grasp) -> list[dict[str, Any]]:
     """The pinch axes: the line through every pair of hard contacts, in both orientations
     (``b = c_k - c_j`` and ``c_j - c_k``, exact: the two witnesses are each other's negatives)."""
@@ -494,9 +478,10 @@ def _search(
         for u in candidates:
             value = min(float(np.min(contact_limits(frames, weights, u))), mu_max)
             if value > lower:
-                proven = _certify_lower(g, _float_witness(u), value, lam)
+                candidate = _float_witness(u)
+                proven = _certify_lower(g, candidate, value, lam)
                 if proven > lower:
-                    lower, witness, raised = proven, _float_witness(u), proven >= s
+                    lower, witness, raised = proven, candidate, proven >= s
         if lower >= mu_max:
             break
         ambiguous = False
@@ -611,22 +596,21 @@ def min_friction(g: Grasp, tol: float = TOLERANCE, *, mu_max: float = MU_MAX) ->
             + ("a witness u separates the origin" if witness else "mu* >= 0 needs no evidence")
             + f"), force closure at mu = {upper:.9g} (internal forces strictly inside the cones)",
         )
-    return _result(g, lower, upper, tol, status, "; ".join(reasons), weights, evidence, steps)
+    result = _result(g, lower, upper, tol, status, "; ".join(reasons), weights, evidence, steps)
+    checks = check_min_friction(g, result)
+    if not all(checks.values()):  # never seen: each end was checked as it was found
+        failed = ", ".join(name for name, ok in checks.items() if not ok)
+        evidence.update(witness=None, forces=None, moments=None)
+        reason = f"evidence did not re-check ({failed}): no bound is stated"
+        result = _result(g, 0.0, math.inf, tol, "undecided", reason, weights, evidence, steps)
+    return result
 
 
 def check_min_friction(g: Grasp, result: MinFriction) -> dict[str, bool]:
     """Every check of ``result`` against ``g``, by name -> passed; no solver is called."""
     checks: dict[str, bool] = {}
     try:
-        stored = Grasp.from_dict(result.grasp)
-        checks["same grasp"] = bool(
-            stored.m == g.m
-            and np.array_equal(stored.contacts, g.contacts)
-            and np.allclose(stored.normals, g.normals, rtol=0.0, atol=1e-14)
-            and np.array_equal(stored.contact_mu, g.contact_mu)
-            and np.array_equal(stored.contact_torsion, g.contact_torsion)
-            and np.array_equal(stored.center_of_mass, g.center_of_mass)
-        )
+        checks["same grasp"] = same_grasp(g, result.grasp)
         if not checks["same grasp"]:
             return checks
         checks["weights recomputed"] = bool(

@@ -101,6 +101,18 @@ def test_project_values_on_d2_are_never_impossible(d2) -> None:
     # Q_20^- claimed with no edges stated: at most Q, never impossible
     few = stable.subset(np.flatnonzero(q > 0)[:30])
     assert audit(few, gv.quality_lower(few, 20)).counts["impossible"] == 0
+    # found by review: the project's signed Q_8^- (the smallest facet offset, not -dist) under
+    # the signed convention flagged 46 of 200; a negative signed size is not audited
+    some = d2.subset(slice(0, 200))
+    signed = gv.quality_lower(some, 8, signed=True)
+    assert np.sum(signed < 0) > 50
+    for edges in (None, 8):
+        assert audit(some, signed, edges=edges, convention="signed").counts["impossible"] == 0
+    # a positive signed claim where q < 0 is still impossible
+    wrong = np.where(signed < 0, 0.25, signed)
+    found = audit(some, wrong, convention="signed")
+    assert found.counts["impossible"] >= 0.9 * np.sum(signed < -1e-3)
+    assert all(f.check(1e-6) for f in found.findings)
 
 
 @settings(max_examples=examples(25))

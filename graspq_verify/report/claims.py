@@ -763,7 +763,7 @@ def minimum_friction_on_objects(data: Mapping[str, Any]) -> Claim:
     mu, edges = float(d["mu"]), int(d["edges"])
     shrink = float(np.cos(np.pi / edges))
     unverified = total = 0
-    above_bad = below_bad = socp_n = 0
+    above_bad = below_bad = socp_n = above_open = below_open = 0
     positive_bad = positive_n = 0
     hard_bad = hard_n = 0
     for kind in d["kinds"]:
@@ -777,8 +777,10 @@ def minimum_friction_on_objects(data: Mapping[str, Any]) -> Claim:
             above = [a for a in r["friction"]["socp_above"] if a is not None]
             below = [b for b in r["friction"]["socp_below"] if b is not None]
             socp_n += len(above)
-            above_bad += sum(a != "positive" for a in above)
+            above_bad += sum(a == "negative" for a in above)
             below_bad += sum(b == "positive" for b in below)
+            above_open += sum(a == "undecided" for a in above)
+            below_open += sum(b == "undecided" for b in below)
             positive_n += k
             positive_bad += int(np.sum((q > 0) & ~(f["lower"] < mu)))
             if kind == "surface":
@@ -792,13 +794,16 @@ def minimum_friction_on_objects(data: Mapping[str, Any]) -> Claim:
             total,
         ),
         _count(
-            "force closure just above: the SOCP margin is positive at upper + d, d = 2 tol or "
-            "up to 1e-3 upper",
+            "force closure just above: the SOCP margin is not negative at upper + 2 tol "
+            f"(positive on {socp_n - above_bad - above_open}, within MARGIN_TOL of 0 on "
+            f"{above_open})",
             above_bad,
             socp_n,
         ),
         _count(
-            "not force closure just below: the SOCP margin is not positive at lower - 2 tol",
+            "not force closure just below: the SOCP margin is not positive at lower - 2 tol "
+            f"(negative on {socp_n - below_bad - below_open}, within MARGIN_TOL of 0 on "
+            f"{below_open})",
             below_bad,
             socp_n,
         ),

@@ -772,40 +772,29 @@ def _at_friction(g: Grasp, s: float) -> Grasp:
     return Grasp(g.contacts, g.normals, s, g.center_of_mass, g.torsion)
 
 
-#: Relative steps above a bracket's upper end at which the force-closure SOCP is asked, after
-#: ``2 tol``, until its margin is decided (``> socp.MARGIN_TOL``).
-SOCP_STEPS = (1e-5, 1e-4, 1e-3)
-
-
 def _socp_ends(g: Grasp, result: MinFriction) -> dict[str, Any]:
-    """The force-closure SOCP beyond a closed bracket: its sign at ``lower - 2 tol`` (``below``)
-    and the first ``d`` of ``2 tol``, ``SOCP_STEPS * upper`` with a positive sign at ``upper +
-    d`` (``above_step``; ``above`` the last sign seen).  Nones where the bracket is not closed or
-    its lower end is within ``4 tol`` of 0.
+    """The force-closure SOCP just beyond a closed bracket: its sign and margin at ``upper + 2
+    tol`` (``above``) and at ``lower - 2 tol`` (``below``).  Nones where the bracket is not
+    closed or its lower end is within ``4 tol`` of 0.
 
-    Below ``mu*`` the sign is ``negative`` or, when the origin stays on the boundary of the
-    wrench set (a pinch of two contacts holds it there for a range of friction, the third
-    contact's cone then gives no margin), ``undecided`` with a margin within ``MARGIN_TOL`` of 0:
-    both say "not force closure"; only ``positive`` contradicts the bracket.
+    Only ``negative`` above or ``positive`` below contradicts the bracket.  A margin within
+    ``MARGIN_TOL`` of 0 (``undecided``) is the solver's resolution: above ``mu*`` the margin can
+    grow slowly, and below it the origin can stay on the boundary of the wrench set (a pinch of
+    two contacts holds it there for a range of friction, the third contact's cone then gives no
+    margin).
     """
     if result.status != "bracketed" or result.lower < 4 * result.tolerance:
-        return {"above": None, "above_step": None, "below": None, "below_margin": None}
+        return {"above": None, "above_margin": None, "below": None, "below_margin": None}
     lam = float(result.evidence["torque_scale"])
     step = 2 * result.tolerance
 
     def fc(s: float) -> socp.SocpResult:
         return socp.force_closure_margin(_at_friction(g, s), torque_scale=lam)
 
-    above, above_step = "undecided", float("nan")
-    for d in [step] + [r * result.upper for r in SOCP_STEPS if r * result.upper > step]:
-        above = str(fc(result.upper + d).extra.get("sign"))
-        if above == "positive":
-            above_step = d
-            break
-    low = fc(result.lower - step)
+    high, low = fc(result.upper + step), fc(result.lower - step)
     return {
-        "above": above,
-        "above_step": above_step,
+        "above": str(high.extra.get("sign")),
+        "above_margin": high.value,
         "below": str(low.extra.get("sign")),
         "below_margin": low.value,
     }
@@ -851,7 +840,7 @@ def _object_kind(
         )
         values[conv], seconds[conv], decided[conv] = ev.values, ev.timings["total"], ev.counts
     keys = ("lower", "upper", "status", "steps", "seconds", "verified", "reason")
-    socp_keys = ("above", "above_step", "below", "below_margin")
+    socp_keys = ("above", "above_margin", "below", "below_margin")
     friction: dict[str, list[Any]] = {k: [] for k in keys + tuple(f"socp_{k}" for k in socp_keys)}
     for k in range(min(profile.object_friction, len(batch))):
         g = batch[k]
@@ -972,10 +961,11 @@ def object_kind_summary(
         "infinite": int(np.sum(f["status"] == "infinite")),
         "undecided": int(np.sum(f["status"] == "undecided")),
         "no_closure_found": int(np.sum(none_up_to_max)),
-        "certified_stable": int(np.sum(f["upper"] <= mu)),
-        "certified_unstable": int(np.sum(f["lower"] >= mu)),
+        # only brackets whose evidence re-checked (verify_min_friction) certify anything
+        "certified_stable": int(np.sum(f["verified"] & (f["upper"] <= mu))),
+        "certified_unstable": int(np.sum(f["verified"] & (f["lower"] >= mu))),
         "stable_in_subset": int(np.sum(q[:k] > 0)),
-        "certified_stable_q_zero": int(np.sum((f["upper"] <= mu) & ~(q[:k] > 0))),
+        "certified_stable_q_zero": int(np.sum(f["verified"] & (f["upper"] <= mu) & ~(q[:k] > 0))),
         "median_min_friction": float(np.median(finite)) if finite.size else float("nan"),
         "undecided_widest": float(np.max(f["upper"][open_] - f["lower"][open_]))
         if open_.any()
