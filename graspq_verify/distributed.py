@@ -35,7 +35,7 @@ from typing import Any
 import numpy as np
 
 from . import validate
-from .dataset import Dataset, chunk_name, open_dataset, require
+from .dataset import Dataset, chunk_name, open_dataset, read_chunk, require
 from .errors import InvalidArgumentError
 from .grasp import GraspBatch
 from .model import model_of
@@ -101,6 +101,7 @@ def run_chunk(
     max_iter: int,
     out: str | None,
     first: int = 0,
+    m: int = 0,
 ) -> dict[str, Any]:
     """One task: evaluate chunk ``index`` of the dataset at ``root`` (or ``root`` itself, a
     batch whose first grasp has the global index ``first``) with one
@@ -114,7 +115,7 @@ def run_chunk(
         batch = root
         grasp_index = first + np.arange(len(batch), dtype=np.int64)
     else:
-        grasp_index, batch = open_dataset(root).read(index)
+        grasp_index, batch = read_chunk(Path(root) / chunk_name(index), m)
     result = evaluate(
         batch,
         edges,
@@ -247,6 +248,7 @@ def evaluate_chunks(
     settings = _settings(int(edges), certified, model.metric, model.torque_scale)
     out_path = None if out is None else Path(out)
     todo = list(range(chunks))
+    results: list[dict[str, Any]] = []
     if out_path is not None:
         out_path.mkdir(parents=True, exist_ok=True)
         stored = out_path / RESULTS
@@ -259,6 +261,13 @@ def evaluate_chunks(
                     "choose another directory",
                 )
         stored.write_text(json.dumps({"settings": settings, "dataset": root_name}, indent=2) + "\n")
+        # chunks committed by an earlier run are counted here, not sent to a worker
+        for c in [c for c in todo if (out_path / chunk_name(c)).is_file()]:
+            found = _counted(out_path / chunk_name(c))
+            results.append({"index": c, **found, "skipped": True, "seconds": 0.0})
+            todo.remove(c)
+            if progress is not None:
+                progress(int(found["n"]))
     wall = time.perf_counter()
     active, closing = _client(client, scheduler, jobs)
     log.info(
@@ -269,7 +278,6 @@ def evaluate_chunks(
         "" if out_path is None else f", results in {out_path}",
     )
     distributed = require("distributed")
-    results: list[dict[str, Any]] = []
     try:
         futures = [
             active.submit(
@@ -285,6 +293,7 @@ def evaluate_chunks(
                 int(max_iter),
                 None if out_path is None else str(out_path),
                 0 if data is not None else starts[c],
+                0 if data is None else data.m,
                 key=f"graspq-chunk-{c}-{time.monotonic_ns()}",
                 retries=retries,
                 pure=False,

@@ -115,6 +115,9 @@ def test_a_killed_worker_loses_no_chunk(client, tmp_path) -> None:
         time.sleep(0.05)
     pids = client.run(os.getpid)  # {worker address: pid}
     os.kill(pids[sorted(pids)[0]], signal.SIGKILL)  # its nanny starts a new one
+    # the kill came in the middle of the run: it had not finished, not every chunk was done
+    assert worker.is_alive()
+    assert len((out / COMMITS).read_text().split()) < 16
     worker.join(timeout=180)
     summary = result["summary"]
     assert isinstance(summary, ChunkSummary) and summary.grasps == 16000

@@ -223,20 +223,21 @@ def test_witnesses_are_decided_exactly() -> None:
     n = g.normals[2]
     vn = v @ n
     limit = abs(vn) / np.linalg.norm(v - vn * n)
-    sign_ok = witness_separates(g, axis, 0.999999 * limit, 1.0) or witness_separates(
-        g, {"anchor": 1, "through": 0}, 0.999999 * limit, 1.0
-    )
-    assert sign_ok
-    assert not witness_separates(g, axis, 1.000001 * limit, 1.0)
-    assert not witness_separates(g, {"anchor": 1, "through": 0}, 1.000001 * limit, 1.0)
-    # the same axis as a floating-point u = (0, e_x) (z = 0 lies on it): l_3 is the limit, but
-    # the exact check needs u's zeros at the two contacts, which this u has exactly only here
+    # the third contact's torque about the axis is negative for b = c_1 - c_0 (anchor 0,
+    # through 1) when <v, n> > 0, so the separating orientation is the other one
+    separating = {"anchor": 1, "through": 0} if vn > 0 else axis
+    other = axis if separating is not axis else {"anchor": 1, "through": 0}
+    assert witness_separates(g, separating, 0.999999 * limit, 1.0)
+    assert not witness_separates(g, other, 0.5 * limit, 1.0)
+    assert not witness_separates(g, separating, 1.000001 * limit, 1.0)
+    # the same axis as a floating-point u = (0, +-e_x): z = 0 lies on the axis, so this u has
+    # the exact zeros at the two contacts, and its closed-form limit for the third is the same
     frames = frames_of(g.as_batch(), Model("L1", 1.0))
-    for sign in (1.0, -1.0):
-        u = sign * np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0])
-        limits = contact_limits(frames, np.ones(3), u)
-        if np.isfinite(limits[2]) and limits[2] > 0:
-            assert limits[2] == pytest.approx(limit, rel=1e-12)
+    limits = [
+        contact_limits(frames, np.ones(3), sign * np.array([0.0, 0.0, 0.0, 1.0, 0.0, 0.0]))[2]
+        for sign in (1.0, -1.0)
+    ]
+    assert max(limits) == pytest.approx(limit, rel=1e-12)
 
 
 def test_bad_input() -> None:
@@ -330,7 +331,9 @@ def test_an_offset_jaw_across_a_cylinder() -> None:
         theta = math.asin(d / R)
         slack = math.pi / 256 / math.cos(theta + math.pi / 256) ** 2  # d tan / d theta
         assert result.status == "bracketed"
+        assert verify_min_friction(g, result)
         assert abs(result.upper - math.tan(theta)) <= slack
+        assert abs(result.lower - math.tan(theta)) <= slack
 
 
 def test_brackets_on_a_ycb_object_agree_with_the_socp() -> None:
