@@ -556,3 +556,15 @@ def test_audit_callable_needs_hypothesis_only_when_called(monkeypatch) -> None:
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
     assert 'pip install "graspq-verify[audit]"' in out.stdout
     assert issubclass(MissingExtraError, ImportError)
+
+
+def test_bounds_say_where_they_come_from(d2) -> None:
+    """Found by review: triage estimates were labelled as proven.  ``bounds_from`` is
+    ``certificate`` exactly where a certificate was issued, and every finding has one."""
+    some = d2.subset(slice(0, 60))
+    q8 = gv.quality_lower(some, 8)
+    result = audit(some, np.abs(q8) + 0.3)  # 0.3 above every Q_8^-: many impossible claims
+    source = result.bounds_from
+    assert set(np.flatnonzero(source == "certificate")) == set(result.certificates)
+    assert all(source[f.index] == "certificate" for f in result.findings)
+    assert {r["bounds_from"] for r in result.rows()} <= {"certificate", "triage", "none"}

@@ -153,9 +153,11 @@ class Audit:
 
     ``kind`` and ``rule`` (the rule that decided it, ``""`` when consistent), ``reason`` (one
     sentence), ``claimed`` (as audited: ``Q``, or the signed ``q``; NaN where only force closure
-    was claimed) and ``claimed_fc``; ``q_lower <= q <= q_upper`` the proven bracket on the signed
-    ``q`` (from the certificate where one was issued, else what triage proved: ``-inf`` / ``inf``
-    where nothing), ``quality_lower`` the stated discretisation's ``Q_l^-`` and ``error_bound``
+    was claimed) and ``claimed_fc``; ``q_lower <= q <= q_upper`` the bracket on the signed ``q``:
+    proven where a certificate was issued (``bounds_from`` says ``"certificate"``), else the
+    triage's estimate (``"triage"``: a witness, or the pipeline's ``Q_l^-`` and ``Q_l^- + Err``
+    in floating point, which decide no finding) or ``-inf`` / ``inf`` (``"none"``),
+    ``quality_lower`` the stated discretisation's ``Q_l^-`` and ``error_bound``
     its ``Err(r, l)`` (NaN without edges), ``excess`` the deciding contradiction (NaN when
     consistent), ``stage`` what decided it (``STAGES``).  ``certificates`` holds every certificate
     issued, ``findings`` one per impossible claim.  ``grasps`` is the batch as audited (inward
@@ -190,6 +192,16 @@ class Audit:
     def impossible(self) -> np.ndarray:
         """Per grasp: the claim is impossible (a finding with a certificate)."""
         return np.asarray(self.kind == "impossible")
+
+    @property
+    def bounds_from(self) -> np.ndarray:
+        """Per grasp: where ``q_lower`` / ``q_upper`` come from: ``"certificate"`` (proven),
+        ``"triage"`` (an estimate that decides no finding) or ``"none"``."""
+        out = np.where(
+            np.isfinite(self.q_lower) | np.isfinite(self.q_upper), "triage", "none"
+        ).astype(object)
+        out[list(self.certificates)] = "certificate"
+        return out.astype(str)
 
     @property
     def Q_lower(self) -> np.ndarray:
@@ -237,6 +249,7 @@ class Audit:
     def rows(self) -> list[dict[str, Any]]:
         """One JSON-ready record per grasp."""
         out = []
+        source = self.bounds_from
         for i in range(len(self)):
             out.append(
                 {
@@ -247,6 +260,7 @@ class Audit:
                     "claimed_fc": None if self.claimed_fc is None else bool(self.claimed_fc[i]),
                     "q_lower": self.q_lower[i],
                     "q_upper": self.q_upper[i],
+                    "bounds_from": str(source[i]),
                     "quality_lower": self.quality_lower[i],
                     "error_bound": self.error_bound[i],
                     "excess": self.excess[i],
