@@ -101,18 +101,16 @@ def test_project_values_on_d2_are_never_impossible(d2) -> None:
     # Q_20^- claimed with no edges stated: at most Q, never impossible
     few = stable.subset(np.flatnonzero(q > 0)[:30])
     assert audit(few, gv.quality_lower(few, 20)).counts["impossible"] == 0
-    # found by review: the project's signed Q_8^- (the smallest facet offset, not -dist) under
-    # the signed convention flagged 46 of 200; a negative signed size is not audited
+    # found by review: the project's signed Q_8^- is the smallest facet offset, not -dist(0, S):
+    # under graspq (a negative value reads as "not force closure") it is never impossible; under
+    # signed, which promises -dist, the audit may flag it, and every such finding re-checks
     some = d2.subset(slice(0, 200))
     signed = gv.quality_lower(some, 8, signed=True)
     assert np.sum(signed < 0) > 50
     for edges in (None, 8):
-        assert audit(some, signed, edges=edges, convention="signed").counts["impossible"] == 0
-    # a positive signed claim where q < 0 is still impossible
-    wrong = np.where(signed < 0, 0.25, signed)
-    found = audit(some, wrong, convention="signed")
-    assert found.counts["impossible"] >= 0.9 * np.sum(signed < -1e-3)
-    assert all(f.check(1e-6) for f in found.findings)
+        assert audit(some, signed, edges=edges).counts["impossible"] == 0
+    strict = audit(some, signed, convention="signed")
+    assert all(f.check(1e-6) for f in strict.findings)
 
 
 @settings(max_examples=examples(25))
@@ -277,7 +275,10 @@ def test_sentinels_and_conventions(examples_grasps) -> None:
     outward = GraspBatch(batch.contacts, -batch.normals, batch.mu)
     dexnet = audit(outward, [q8, 0.0], convention="dexnet")
     assert list(dexnet.kind) == ["consistent", "consistent"]
-    assert audit(outward, [q8, 0.0], convention="graspq", edges=8).kind[0] != "consistent"
+    assert audit(outward, [q8, 0.0], convention="graspq", edges=8).kind[0] in (
+        "inconsistent",
+        "impossible",
+    )
     with pytest.raises(InvalidArgumentError, match="claimed_q: row 1 .*never returns a negative"):
         audit(outward, [q8, -1.0], convention="dexnet")
     # signed: the certified q is consistent; -1 is below q - Err(8) for an unstable grasp
@@ -306,7 +307,7 @@ def test_torque_scales_per_grasp_and_by_rule(examples_grasps) -> None:
     assert np.allclose(result.torque_scale, scales)
     assert list(audit(batch, values, edges=8, convention="graspit").kind) == ["consistent"] * 3
     # read unscaled, the scaled value is another grasp's
-    assert audit(batch, values, edges=8).kind[0] != "consistent"
+    assert audit(batch, values, edges=8).kind[0] in ("inconsistent", "impossible")
     per_grasp = audit(batch, values + [0, 0.5, 0], torque_scale=scales)
     assert list(per_grasp.kind) == ["consistent", "impossible", "consistent"]
     _assert_findings_hold(per_grasp)
@@ -318,7 +319,10 @@ def test_linf_claims(examples_grasps) -> None:
     q = gv.quality_lower(g, 8, metric="Linf")
     assert q > gv.quality_lower(g, 8)
     assert audit(g, [q], metric="Linf", edges=8).kind[0] == "consistent"
-    assert audit(g, [q], edges=8).kind[0] != "consistent"  # an Linf value read as L1
+    assert audit(g, [q], edges=8).kind[0] in (
+        "inconsistent",
+        "impossible",
+    )  # an Linf value read as L1
 
 
 @pytest.mark.parametrize(
@@ -458,9 +462,10 @@ def test_cli_writes_the_report_and_one_certificate_per_impossible_claim(tmp_path
     write_claims(outward, flipped, gv.quality_lower(batch, 8))
     assert main(["audit", str(outward), "--convention", "dexnet", "--edges", "8"]) == 0
     capsys.readouterr()
-    assert main(["audit", str(outward), "--normals", "inward", "--edges", "8", "--json"]) in (0, 1)
+    code = main(["audit", str(outward), "--normals", "inward", "--edges", "8", "--json"])
     misread = json.loads(capsys.readouterr().out)["counts"]  # outward normals read as inward
     assert misread["inconsistent"] + misread["impossible"] > 0
+    assert code == (1 if misread["impossible"] else 0)
 
 
 def test_write_report_without_findings(tmp_path) -> None:

@@ -95,7 +95,9 @@ CONVENTIONS: dict[str, Convention] = {
     "signed": Convention(
         "signed",
         negative="signed",
-        description="the signed q: positive inside, -dist(0, S) outside, inward normals",
+        description="the signed q: positive inside, -dist(0, S) outside, inward normals (a "
+        "signed facet margin such as quality_lower(signed=True) is not -dist: audit it under "
+        "graspq, which reads a negative value as 'not force closure')",
     ),
     "dexnet": Convention(
         "dexnet",

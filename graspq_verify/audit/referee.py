@@ -539,20 +539,12 @@ def _referee(
         Y_lo_v, Y_hi_v = (q_lo, q_hi) if signed else (Q_lo, Q_hi)
         excess = {r: np.full(n, -np.inf) for r in RULES}
         potential = {r: np.full(n, -np.inf) for r in RULES}
-        # a negative signed claim says "not force closure"; its size is not audited, since
-        # sound code returns -dist(0, S) or the smallest facet offset (quality_lower(signed=
-        # True)), which is not a bound on q: it counts as 0 against the bracket
-        judged = np.where(signed & (y < 0), 0.0, y) if signed else y
-        excess["above"] = np.where(
-            has_q, judged - np.maximum(Y_hi_v, 0.0) if signed else y - Y_hi_v, -np.inf
-        )
-        potential["above"] = np.where(
-            has_q, judged - np.maximum(Y_lo_v, 0.0) if signed else y - Y_lo_v, -np.inf
-        )
+        excess["above"] = np.where(has_q, y - Y_hi_v, -np.inf)
+        potential["above"] = np.where(has_q, y - Y_lo_v, -np.inf)
         excess["force_closure"] = np.where(fc_true, -q_hi, -np.inf)
         potential["force_closure"] = np.where(fc_true & ~(q_lo > 0), np.inf, -np.inf)
         if stated is not None:  # Lemma 3.2 (hard contacts: a soft finger's sampling varies)
-            below = has_q & hard & ~(signed & (y < 0))  # a negative signed size: not audited
+            below = has_q & hard
             excess["below"] = np.where(below, Y_lo_v - err - y, -np.inf)
             potential["below"] = np.where(below, Y_hi_v - err - y, -np.inf)
             excess["not_force_closure"] = np.where(fc_false & hard, Q_lo - err, -np.inf)
