@@ -58,7 +58,8 @@ def _model_options(parser: argparse.ArgumentParser) -> None:
     )
 
 
-TORQUE_CONVENTIONS = ("unit", "graspit", "dexnet")
+#: The objects' torque conventions (``objects.mesh.TORQUE_CONVENTIONS``, read without trimesh).
+TORQUE_CONVENTIONS: tuple[str, ...] = ("unit", "graspit", "dexnet")
 
 
 def _torque_scale_value(text: str) -> float | str:

@@ -27,8 +27,8 @@ from typing import Any
 
 import numpy as np
 
-from . import validate
-from .errors import InvalidArgumentError, MissingExtraError
+from . import errors, validate
+from .errors import InvalidArgumentError
 from .grasp import GraspBatch
 from .sampling import points_in_ball, unit_vectors
 
@@ -42,12 +42,7 @@ CHUNK = 20_000
 
 def require(module: str) -> ModuleType:
     """``import module``, or ``MissingExtraError`` naming the ``distributed`` extra."""
-    import importlib
-
-    try:
-        return importlib.import_module(module)
-    except ImportError:
-        raise MissingExtraError(EXTRA, module) from None
+    return errors.require(module, EXTRA)
 
 
 def chunk_name(index: int) -> str:

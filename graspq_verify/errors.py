@@ -8,6 +8,7 @@ with code 2.  ``MissingExtraError`` (an ``ImportError``) says which optional ext
 
 from __future__ import annotations
 
+from types import ModuleType
 from typing import Any
 
 
@@ -69,3 +70,14 @@ class MissingExtraError(GraspqError, ImportError):
             f'pip install "graspq-verify[{extra}]"',
             name=module,
         )
+
+
+def require(module: str, extra: str) -> ModuleType:
+    """``import module``, or ``MissingExtraError`` naming the ``extra`` that installs it (the
+    one way the package imports an optional dependency)."""
+    import importlib
+
+    try:
+        return importlib.import_module(module)
+    except ImportError:
+        raise MissingExtraError(extra, module) from None

@@ -140,10 +140,13 @@ def evaluate(
     L1 question, which settles ``Q_inf = 0`` too; Qhull then builds the Minkowski sums only for
     the survivors, ``hull.MAX_LINF_POINTS``).
     """
-    chunked = isinstance(g, (str, os.PathLike)) or type(g).__name__ == "Dataset"
+    from .dataset import Dataset  # no optional import: pyarrow only when a chunk is read
+
+    chunked = isinstance(g, (str, os.PathLike, Dataset))
     if chunked or any(x is not None for x in (client, scheduler, jobs, out)):
-        if method != "pipeline" or progress is not None and not callable(progress):
+        if method != "pipeline":
             raise InvalidArgumentError("method", "chunked evaluation runs the pipeline only")
+        # inside a task ``workers`` is 1: Dask already runs one task per core
         from .distributed import evaluate_chunks
 
         return evaluate_chunks(

@@ -147,3 +147,11 @@ def test_certify_finger_rays(box_file, tmp_path, capsys) -> None:
         assert main(argv) == 2
         err = capsys.readouterr().err
         assert err.startswith("graspq-verify: invalid input:") and len(err.splitlines()) == 1
+
+
+def test_the_torque_conventions_are_the_objects() -> None:
+    """The CLI names the objects' conventions without importing trimesh: the same tuple."""
+    from graspq_verify import cli
+    from graspq_verify.objects.mesh import TORQUE_CONVENTIONS
+
+    assert cli.TORQUE_CONVENTIONS == TORQUE_CONVENTIONS

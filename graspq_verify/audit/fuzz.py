@@ -32,7 +32,7 @@ import numpy as np
 from .. import validate
 from ..bracket import TOLERANCE
 from ..certify import Certificate, certify, float_bound
-from ..errors import GraspqError, InvalidArgumentError, MissingExtraError
+from ..errors import GraspqError, InvalidArgumentError, require
 from ..grasp import Grasp
 from ..jsonable import jsonable
 from ..model import Metric, check_metric, error_bounds, model_of
@@ -51,11 +51,8 @@ ROUNDOFF_UNITS = 1e4
 
 
 def _hypothesis() -> Any:
-    try:
-        import hypothesis
-    except ImportError:  # the test extra installs it; the audit extra is for users
-        raise MissingExtraError("audit", "hypothesis") from None
-    return hypothesis
+    # the test extra installs it; the audit extra is for users
+    return require("hypothesis", "audit")
 
 
 @dataclass(frozen=True)
