@@ -757,7 +757,8 @@ def objects_section(claims: list[Claim], result: dict[str, Any]) -> list[Block]:
             f"with torsional friction gamma = {d['torsion']:g} m: two hard contacts are never "
             "force closure (nothing resists a torque about the line through them), and a soft "
             "pad pressed uniformly on a disc of radius a has gamma = (2/3) mu a (Howe & "
-            f"Cutkosky), {d['torsion']:g} m for a = 1.5 cm. Q_{d['edges']}^- by the pipeline "
+            f"Cutkosky), {d['torsion']:g} m for a = {150 * d['torsion'] / d['mu']:.3g} cm. "
+            f"Q_{d['edges']}^- by the pipeline "
             "(evaluate) under the torque conventions "
             + ", ".join(d["conventions"])
             + " (GraspObject.torque_scale: 1; GraspIt!'s 1 / max radius from the centre of "
