@@ -799,6 +799,67 @@ def _reasons(
     return reasons
 
 
+def witness_certificate(
+    g: Grasp,
+    u: Any,
+    tol: float = TOLERANCE,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> Certificate | None:
+    """An ``unstable`` certificate from a rejection witness alone, without a bracket: ``q <=
+    h_S(u) + 2 B < -tol`` and ``max_i h_i(u) < -threshold`` (Lemma 3.7), so ``Q = 0`` and every
+    ``Q_l^- = 0``; ``q_lower`` is ``-inf`` (no claim), ``converged`` false.  No SOCP and no
+    bracket: about half the time of ``certify`` on ``D(2)`` (the checks dominate); for a verdict,
+    not for ``q`` to ``tol``.
+    None when ``u`` does not prove ``q < -tol`` or the certificate does not re-check
+    (``check_certificate``, the same checks as every certificate): then use ``certify``."""
+    if not isinstance(g, Grasp):
+        raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
+    tol = float(validate.number("tol", tol, positive=True))
+    model = model_of(metric, torque_scale)
+    direction = unit_direction(np.asarray(u, dtype=float).reshape(6))
+    if direction is None:
+        return None
+    upper = upper_from_direction(g, direction, model)
+    batch = g.as_batch()
+    threshold = float(witness_threshold(batch, metric="L1", torque_scale=model.torque_scale)[0])
+    if not (upper < -tol and _witness_value(g, direction, model) < -threshold):
+        return None
+    L = float(lipschitz_constants(batch, model)[0])
+    evidence: dict[str, Any] = {
+        "upper_direction": direction,
+        "witness": direction,
+        **dict.fromkeys(LOWER_KEYS),
+        "internal_forces": None,
+    }
+    if g.has_torsion:
+        evidence["internal_moments"] = None
+    cert = Certificate(
+        verdict="unstable",
+        q_lower=-np.inf,
+        q_upper=upper,
+        Q_lower=0.0,
+        Q_upper=0.0,
+        tolerance=tol,
+        width=np.inf,
+        converged=False,
+        quality_lower=dict.fromkeys(EDGES, 0.0),
+        error_bound={l: float(error_bounds(batch, model, l)[0]) for l in EDGES},
+        lipschitz_constant=L,
+        contact_radius=float(contact_radius(g)),
+        certified_radius=_radius("unstable", -np.inf, upper, L),
+        reason="a direction u with h_S(u) < 0 separates the origin from S (Lemma 3.7), so Q = 0; "
+        f"q <= {upper:.9g} (a witness certificate: q is not bracketed)",
+        method="witness",
+        evidence=_plain(evidence),
+        grasp=g.to_dict(),
+        versions=_versions(),
+        model=model.to_dict(),
+    )
+    return cert if all(check_certificate(g, cert).values()) else None
+
+
 def certify(
     g: Grasp,
     tol: float = TOLERANCE,

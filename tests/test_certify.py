@@ -563,3 +563,32 @@ def test_evidence_indices_must_be_integers_and_edges_must_be_stated() -> None:
     keys = ("inner_contact", "inner_angle", "inner_group")
     edges = {"lower_edges": 20, **{k: None for k in keys}}
     assert not verify_certificate(g, _forged(cert, evidence=edges))
+
+
+def test_witness_certificates_re_check_and_refuse_non_witnesses() -> None:
+    """``witness_certificate``: an ``unstable`` certificate from a rejection witness alone
+    (``q <= h_S(u) + 2 B < -tol``, Lemma 3.7) re-checks on every rejected D(2) grasp and agrees
+    with ``certify``'s verdict; a direction that is no witness (a stable grasp's, or one that
+    does not separate) gives None, and a tightened ``q_upper`` does not verify."""
+    import copy
+
+    from graspq_verify import reject_unstable, sample_grasps
+    from graspq_verify.certify import witness_certificate
+
+    batch = sample_grasps(120, m=3, r=2.0, mu=1.0, seed=21)
+    rejection = reject_unstable(batch)
+    rejected = np.flatnonzero(rejection.unstable)
+    assert rejected.size > 60
+    for k in rejected:
+        cert = witness_certificate(batch[k], rejection.witness[k])
+        assert cert is not None and cert.verdict == "unstable" and cert.q_lower == -np.inf
+        assert verify_certificate(batch[k], cert, tol=1e-6)
+        assert cert.q_upper >= certify(batch[k]).q_lower  # both bound the same q
+    g = batch[int(rejected[0])]
+    forged = copy.deepcopy(witness_certificate(g, rejection.witness[rejected[0]]))
+    assert forged is not None
+    forged.q_upper -= 1.0
+    assert not verify_certificate(g, forged)
+    stable = Grasp.load(EXAMPLES / "three_finger_stable.json")
+    assert witness_certificate(stable, rejection.witness[rejected[0]]) is None
+    assert witness_certificate(g, -np.asarray(rejection.witness[rejected[0]])) is None

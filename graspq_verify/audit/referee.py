@@ -54,7 +54,7 @@ import numpy.typing as npt
 
 from .. import validate
 from ..bracket import TOLERANCE
-from ..certify import Certificate, certify, verify_certificate
+from ..certify import Certificate, certify, verify_certificate, witness_certificate
 from ..cones import check_edges
 from ..errors import CertificateError, HullError, InvalidArgumentError
 from ..grasp import AnyGrasp, Grasp, GraspBatch, as_batch
@@ -452,12 +452,14 @@ def _referee(
     # --- triage: what whole-batch methods prove -----------------------------------------------
     mark = time.perf_counter()
     witness = np.zeros(n, dtype=bool)
+    directions = np.full((n, 6), np.nan)  # the rejection witnesses (certify.witness_certificate)
     q_lo, q_hi = np.full(n, -np.inf), np.full(n, np.inf)
     ql, err = np.full(n, np.nan), np.full(n, np.nan)
     known_lo = np.zeros(n)  # a sound lower bound on Q
     for part in parts:
         rej = reject_unstable(part.batch, metric=metric, torque_scale=part.torque_scale)
         witness[part.index] = rej.unstable
+        directions[part.index[rej.unstable]] = rej.witness[rej.unstable]
         q_hi[part.index[rej.unstable]] = rej.q_upper[rej.unstable]
     timings["witness"] = time.perf_counter() - mark
     mark = time.perf_counter()
@@ -512,6 +514,13 @@ def _referee(
     def issue(k: int) -> Certificate | str:
         i = int(todo[k])
         try:
+            # q < 0 proven: for Q (= 0) the witness alone certifies it; a signed claim needs q
+            if witness[i] and not certify_all and not signed:
+                quick = witness_certificate(
+                    given[i], directions[i], tol, metric=metric, torque_scale=float(scales[i])
+                )
+                if quick is not None:
+                    return quick
             return certify(given[i], tol, metric=metric, torque_scale=float(scales[i]))
         except (CertificateError, HullError) as exc:  # never seen; the claim stays open
             return f"{type(exc).__name__}: {str(exc).splitlines()[0][:160]}"
