@@ -370,3 +370,71 @@ def test_brackets_on_a_ycb_object_agree_with_the_socp() -> None:
             assert below.value is None or below.value <= socp.MARGIN_TOL
         checked += 1
     assert checked >= 25
+
+
+def _separation_cvxpy(g: Grasp, s: float, lam: float) -> float | None:
+    """The search's separation program written again in cvxpy from the grasp itself (force
+    space, no frames): ``max sum r_i`` with ``sum a_i = 1``, ``a_i - r_i >= |(s w_i v_t,
+    gamma_i lam <b, n_i>)|``, ``r >= 0``, where ``v_i = a + lam b x (c_i - z)`` for ``u = (a,
+    b)`` and ``a_i = -<v_i, n_i>``; None when infeasible."""
+    import cvxpy as cp
+
+    from graspq_verify.friction import friction_weights
+
+    u = cp.Variable(6)
+    r = cp.Variable(g.m)
+    w = friction_weights(g)
+    cons, total = [r >= 0], 0
+    for i in range(g.m):
+        arm = lam * (g.contacts[i] - g.center_of_mass)
+        # v = a + lam b x arm_i = a - [arm_i]_x b
+        cross = np.array([[0, -arm[2], arm[1]], [arm[2], 0, -arm[0]], [-arm[1], arm[0], 0]])
+        v = u[:3] - cross @ u[3:]
+        n = g.normals[i]
+        a = -(n @ v)
+        tangential = v - n * (n @ v)
+        parts = [s * w[i] * tangential]
+        if g.contact_torsion[i] > 0:
+            parts.append(cp.reshape(g.contact_torsion[i] * lam * (n @ u[3:]), (1,), order="C"))
+        cons.append(cp.norm(cp.hstack(parts)) <= a - r[i])
+        total = total + a
+    cons.append(total == 1)
+    problem = cp.Problem(cp.Maximize(cp.sum(r)), cons)
+    problem.solve(solver=cp.CLARABEL)
+    return None if problem.status in ("infeasible", "infeasible_inaccurate") else problem.value
+
+
+def test_the_search_program_agrees_with_a_cvxpy_formulation() -> None:
+    """``friction._separating`` (Clarabel matrices from the model's frames) against the same
+    program written in cvxpy from the grasp's forces: infeasible together, and where feasible
+    its solution's objective ``sum_i (a_i - |...|)`` equals cvxpy's optimum to 1e-6."""
+    from graspq_verify.friction import (
+        _frames,
+        _separating,
+        friction_weights,
+        normalising_scale,
+    )
+
+    batch = sample_grasps(8, m=3, r=2.0, mu=1.0, seed=13)
+    soft, _ = _soft_pair(0.4, 0.7, 0.05, coplanar=False)
+    checked = 0
+    for g in [*batch, soft]:
+        result = min_friction(g)
+        if result.status != "bracketed" or result.lower < 1e-3:
+            continue
+        lam = normalising_scale(g)
+        frames, w = _frames(g, lam), friction_weights(g)
+        for s in (0.5 * result.lower, 0.95 * result.lower, 1.05 * result.upper + 1e-3):
+            outcome, u = _separating(frames, w, s)
+            reference = _separation_cvxpy(g, s, lam)
+            if s > result.upper:
+                assert outcome in ("closed", "failed") and reference is None
+                continue
+            assert outcome == "separated" and reference is not None
+            y0, yt, y3 = frames.coordinates(u[None])
+            radial = s * w * np.hypot(yt[0, :, 0], yt[0, :, 1])
+            if y3 is not None:
+                radial = np.hypot(radial, frames.torsion[0] * y3[0])
+            assert float(np.sum(-y0[0] - radial)) == pytest.approx(reference, abs=1e-6)
+            checked += 1
+    assert checked >= 10  # separated trials on at least 5 grasps, the soft pair among them
