@@ -190,7 +190,7 @@ def claimed_values(value: Any, n: int, conv: Convention, field: str = "claimed_q
     """The claimed numbers as audited, ``(n,)``: ``max(0, c)`` (a negative value is the sentinel
     "not force closure"), or ``c`` itself under a signed convention.  NaN, infinity, a wrong
     length and (Dex-Net) negative values are refused, naming ``field`` and the row."""
-    arr = _numbers(field, value, n)
+    arr = claim_numbers(field, value, n)
     if conv.negative == "invalid" and np.any(arr < 0):
         k = int(np.flatnonzero(arr < 0)[0])
         raise InvalidArgumentError(
@@ -209,7 +209,7 @@ def claimed_flags(value: Any, n: int, field: str = "claimed_fc") -> np.ndarray:
         if arr.shape != (n,):
             raise InvalidArgumentError(field, _length_message(arr, n))
         return arr
-    num = _numbers(field, value, n)
+    num = claim_numbers(field, value, n)
     bad = (num != 0) & (num != 1)
     if np.any(bad):
         k = int(np.flatnonzero(bad)[0])
@@ -219,7 +219,9 @@ def claimed_flags(value: Any, n: int, field: str = "claimed_fc") -> np.ndarray:
     return num == 1
 
 
-def _numbers(field: str, value: Any, n: int) -> np.ndarray:
+def claim_numbers(field: str, value: Any, n: int) -> np.ndarray:
+    """``n`` finite numbers for the column ``field`` (an error naming it and the first bad row
+    otherwise): the one reader of claimed values, for arguments and claims files alike."""
     if isinstance(value, (bool, np.bool_)):
         raise InvalidArgumentError(field, f"must be numbers, got {value!r}")
     try:

@@ -45,7 +45,7 @@ import numpy as np
 from .. import validate
 from ..errors import InvalidArgumentError
 from ..grasp import GraspBatch
-from .conventions import claimed_flags
+from .conventions import claim_numbers, claimed_flags
 
 
 @dataclass(frozen=True)
@@ -186,7 +186,7 @@ def _read_npz(path: Path) -> Claims:
     n = len(batch)
     claimed_q = None
     if "claimed_q" in data:
-        claimed_q = _claim_column("claimed_q", data["claimed_q"], n)
+        claimed_q = claim_numbers("claimed_q", data["claimed_q"], n)
     claimed_fc = None if "claimed_fc" not in data else claimed_flags(data["claimed_fc"], n)
     scale = None
     if "torque_scale" in data:
@@ -214,23 +214,6 @@ def _read_npz(path: Path) -> Claims:
             raise InvalidArgumentError("id", f"has shape {data['id'].shape} for {n} grasps")
         ids = [str(v) for v in data["id"]]
     return Claims(batch, claimed_q, claimed_fc, scale, edges, convention, ids)
-
-
-def _claim_column(name: str, value: Any, n: int) -> np.ndarray:
-    try:
-        arr = np.asarray(value, dtype=float)
-    except (TypeError, ValueError):
-        raise InvalidArgumentError(name, "must be numbers") from None
-    if arr.shape != (n,):
-        what = f"{arr.shape[0]} values" if arr.ndim == 1 else f"shape {arr.shape}"
-        raise InvalidArgumentError(name, f"has {what} for {n} grasps")
-    bad = ~np.isfinite(arr)
-    if np.any(bad):
-        k = int(np.flatnonzero(bad)[0])
-        raise InvalidArgumentError(
-            name, f"row {k} is {float(arr[k])!r}: a claim must be a finite number"
-        )
-    return arr
 
 
 # --- CSV -------------------------------------------------------------------------------------
@@ -299,7 +282,7 @@ def _read_csv(path: Path) -> Claims:
             "claimed_q", f"missing from {path.name}: give claimed_q, claimed_fc or both"
         )
     claimed_q = (
-        _claim_column("claimed_q", column("claimed_q"), len(body))
+        claim_numbers("claimed_q", column("claimed_q"), len(body))
         if ("claimed_q" in where)
         else None
     )
