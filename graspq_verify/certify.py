@@ -873,10 +873,15 @@ def certify(
     ``verdict_for``).  The certificate returned always re-checks (``verify_certificate``): a
     claim whose evidence does not is dropped and the verdict is then ``undecided``.  ``metric``
     and ``torque_scale`` choose the model (``model.py``); the certificate records them.
+
+    The numbers do not depend on what this thread solved before: the SOCPs start from fresh
+    solvers (``socp.reset_solvers``; a reused solver's answer differs in the last digits), so
+    ``certify(g)`` is the same certificate in a batch, a Dask chunk or alone.
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     model = model_of(metric, torque_scale)
+    socp.reset_solvers()
     # the stated bounds carry 2 B of round-off margin each (``float_bound``): the bracket aims
     # that much inside ``tol`` so that the certificate's width still reaches it
     reserve = 4.0 * float_bound(g, model)

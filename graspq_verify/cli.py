@@ -347,6 +347,9 @@ def _evaluate_chunks(args: argparse.Namespace) -> int:
             "decided_by": result.counts,
             "seconds": round(result.timings["total"], 3),
         }
+        if args.certified:
+            assert result.verdict is not None  # evaluate(certified=True) fills it
+            summary["verdicts"] = _verdict_counts(result.verdict)
     else:
         summary = {
             "grasps": written.grasps,
@@ -358,11 +361,15 @@ def _evaluate_chunks(args: argparse.Namespace) -> int:
             "task_seconds": round(written.task_seconds, 3),
             "out": str(written.out),
         }
+        if args.certified:
+            summary["verdicts"] = written.verdicts
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
         print(f"{summary['grasps']} grasps, Q_{args.edges}^- > 0 for {summary['stable']}")
         print("decided by: " + ", ".join(f"{k} {v}" for k, v in summary["decided_by"].items()))
+        if args.certified:
+            print("verdicts: " + _verdict_line(summary["verdicts"]))
         if args.out is not None:
             chunks = summary["chunks"]
             print(
@@ -373,6 +380,16 @@ def _evaluate_chunks(args: argparse.Namespace) -> int:
         else:
             print(f"seconds: {summary['seconds']}")
     return EXIT_OK
+
+
+def _verdict_counts(verdict: np.ndarray) -> dict[str, int]:
+    from .certify import VERDICTS
+
+    return {k: int(np.sum(verdict == k)) for k in VERDICTS if np.any(verdict == k)}
+
+
+def _verdict_line(counts: dict[str, int]) -> str:
+    return ", ".join(f"{k} {v}" for k, v in counts.items()) or "none"
 
 
 def _sample(args: argparse.Namespace) -> int:
@@ -446,7 +463,12 @@ def _evaluate(args: argparse.Namespace) -> int:
         "decided_by": result.decided_by.astype(str),
     }
     if args.certified:
-        columns.update(q_lower=result.lower, q_upper=result.upper, converged=result.converged)
+        columns.update(
+            q_lower=result.lower,
+            q_upper=result.upper,
+            converged=result.converged,
+            verdict=np.asarray(result.verdict, dtype=str),
+        )
     if args.out is not None:
         if args.out.endswith(".npz"):
             np.savez(args.out, edges=args.edges, **columns)
@@ -457,7 +479,9 @@ def _evaluate(args: argparse.Namespace) -> int:
                 for k in range(len(batch)):
                     fh.write(
                         ",".join(
-                            repr(float(columns[c][k])) if c != "decided_by" else columns[c][k]
+                            columns[c][k]
+                            if c in ("decided_by", "verdict")
+                            else repr(float(columns[c][k]))
                             for c in names
                         )
                         + "\n"
@@ -470,8 +494,9 @@ def _evaluate(args: argparse.Namespace) -> int:
         "seconds": {k: round(v, 4) for k, v in result.timings.items()},
     }
     if args.certified:
-        assert result.converged is not None  # evaluate(certified=True) fills it
+        assert result.converged is not None and result.verdict is not None  # certified=True
         summary["brackets_closed"] = int(np.sum(result.converged))
+        summary["verdicts"] = _verdict_counts(result.verdict)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
@@ -480,6 +505,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         print("seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in result.timings.items()))
         if args.certified:
             print(f"certified brackets closed: {summary['brackets_closed']} of {len(batch)}")
+            print("verdicts: " + _verdict_line(summary["verdicts"]))
         if args.out is not None:
             print(f"wrote {args.out}")
     return EXIT_OK
@@ -689,7 +715,11 @@ def build_parser() -> argparse.ArgumentParser:
         default=None,
         help="with --jobs or --scheduler and a batch file: grasps per Dask task (default 20000)",
     )
-    e.add_argument("--certified", action="store_true", help="also bracket q for every grasp (slow)")
+    e.add_argument(
+        "--certified",
+        action="store_true",
+        help="also certify every grasp: q bracket and verdict (slow, ~0.1 s a grasp)",
+    )
     e.add_argument("--out", default=None, help="write per-grasp results to .npz or .csv")
     e.add_argument("--json", action="store_true", help="machine-readable summary")
     e.set_defaults(run=_evaluate)

@@ -8,7 +8,8 @@ points), so they are bitwise equal whatever the chunking.
 
 * Without ``out`` the values come back: an ``Evaluation`` of the whole dataset, in index order.
 * With ``out`` each chunk's results go to ``out/part-XXXXX.parquet`` (``index``, ``Q_lower``,
-  ``decided_by``, and with ``certified`` ``q_lower``, ``q_upper``, ``converged``), and the call
+  ``decided_by``, and with ``certified`` ``q_lower``, ``q_upper``, ``converged``, ``verdict``: each
+  grasp's certificate, ``pipeline.evaluate``), and the call
   returns a ``ChunkSummary``.  Memory is bounded by the chunk size, not the dataset: a task
   holds one chunk, the client only counts.  A chunk is committed by an exclusive hard link of
   a complete temporary file (``os.link`` fails if the name exists), so it is written once even
@@ -35,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from . import validate
+from .certify import VERDICTS
 from .dataset import Dataset, chunk_name, open_dataset, read_chunk, require
 from .errors import InvalidArgumentError
 from .grasp import GraspBatch
@@ -54,7 +56,8 @@ COMMITS = "_commits.log"
 @dataclass(frozen=True)
 class ChunkSummary:
     """What ``evaluate_chunks(out=...)`` did: per-stage counts, the stable grasps, the chunks
-    computed now and those found done, and the seconds (wall time and summed task time)."""
+    computed now and those found done, the seconds (wall time and summed task time), and with
+    ``certified`` the grasps per certificate verdict."""
 
     out: Path
     grasps: int
@@ -66,10 +69,21 @@ class ChunkSummary:
     seconds: float
     task_seconds: float
     timings: dict[str, float] = field(default_factory=dict)
+    verdicts: dict[str, int] = field(default_factory=dict)
 
 
 def _settings(edges: int, certified: bool, metric: str, torque_scale: float) -> dict[str, Any]:
-    return {"edges": edges, "certified": certified, "metric": metric, "torque_scale": torque_scale}
+    """What the results were computed with, and their columns (a resumed run must match)."""
+    columns = ["index", "Q_lower", "decided_by"]
+    if certified:
+        columns += ["q_lower", "q_upper", "converged", "verdict"]
+    return {
+        "edges": edges,
+        "certified": certified,
+        "metric": metric,
+        "torque_scale": torque_scale,
+        "columns": columns,
+    }
 
 
 def _commit(out: Path, index: int, columns: dict[str, Any]) -> bool:
@@ -134,10 +148,18 @@ def run_chunk(
         "timings": result.timings,
         "skipped": False,
     }
+    if certified:
+        assert result.verdict is not None  # evaluate(certified=True) fills it
+        summary["verdicts"] = _verdicts(result.verdict)
     if out is None:
         summary.update(grasp_index=grasp_index, values=result.values, decided_by=decided)
         if certified:
-            summary.update(lower=result.lower, upper=result.upper, converged=result.converged)
+            summary.update(
+                lower=result.lower,
+                upper=result.upper,
+                converged=result.converged,
+                verdict=result.verdict,
+            )
     else:
         pa = require("pyarrow")
         columns: dict[str, Any] = {
@@ -150,24 +172,33 @@ def run_chunk(
                 q_lower=pa.array(result.lower),
                 q_upper=pa.array(result.upper),
                 converged=pa.array(result.converged),
+                verdict=pa.array(result.verdict.astype(str)),  # type: ignore[union-attr]
             )
         summary["committed"] = _commit(Path(out), index, columns)
     summary["seconds"] = time.perf_counter() - start
     return summary
 
 
+def _verdicts(verdict: np.ndarray) -> dict[str, int]:
+    """How many grasps got each certificate verdict."""
+    return {k: int(np.sum(verdict == k)) for k in VERDICTS}
+
+
 def _counted(path: Path) -> dict[str, Any]:
     """The counts of a committed chunk, read back from its file."""
     pq = require("pyarrow.parquet")
-    table = pq.read_table(path, columns=["Q_lower", "decided_by"])
+    table = pq.read_table(path)
     decided = np.asarray(table.column("decided_by").to_pylist(), dtype=object)
     values = np.asarray(table.column("Q_lower"), dtype=float)
-    return {
+    found: dict[str, Any] = {
         "n": len(values),
         "stable": int(np.sum(values > 0)),
         "counts": {k: int(np.sum(decided == k)) for k in DECIDED_BY},
         "timings": {},
     }
+    if "verdict" in table.column_names:
+        found["verdicts"] = _verdicts(np.asarray(table.column("verdict").to_pylist(), dtype=object))
+    return found
 
 
 def _client(client: Any, scheduler: str | None, jobs: int | None) -> tuple[Any, list[Any]]:
@@ -316,6 +347,9 @@ def evaluate_chunks(
             thing.close()
     results.sort(key=lambda p: int(p["index"]))
     counts = {k: sum(int(p["counts"][k]) for p in results) for k in DECIDED_BY}
+    verdicts = (
+        {k: sum(int(p["verdicts"][k]) for p in results) for k in VERDICTS} if certified else {}
+    )
     timings: dict[str, float] = {}
     for p in results:
         for k, v in p["timings"].items():
@@ -332,13 +366,15 @@ def evaluate_chunks(
             seconds=time.perf_counter() - wall,
             task_seconds=sum(float(p["seconds"]) for p in results),
             timings=timings,
+            verdicts={k: v for k, v in verdicts.items() if v},
         )
     values = np.concatenate([p["values"] for p in results])
     decided = np.concatenate([np.asarray(p["decided_by"], dtype=object) for p in results])
     extra: dict[str, Any] = {}
     if certified:
         extra = {
-            k: np.concatenate([p[k] for p in results]) for k in ("lower", "upper", "converged")
+            k: np.concatenate([p[k] for p in results])
+            for k in ("lower", "upper", "converged", "verdict")
         }
     timings["total"] = time.perf_counter() - wall
     return Evaluation(
@@ -350,4 +386,5 @@ def evaluate_chunks(
         extra.get("upper"),
         extra.get("converged"),
         {k: v for k, v in counts.items() if v},
+        extra.get("verdict"),
     )

@@ -27,9 +27,9 @@ from typing import TYPE_CHECKING, Any, Callable, Literal, overload
 import numpy as np
 
 from . import validate
-from .bracket import exact_bracket
+from .certify import certify
 from .cones import check_edges
-from .errors import InvalidArgumentError
+from .errors import CertificateError, InvalidArgumentError
 from .grasp import AnyGrasp, GraspBatch, as_batch
 from .hull import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches, roundoff_scale
 from .model import Metric, Model, check_scale, contact_points, model_of, split_by_kind
@@ -50,8 +50,10 @@ DECIDED_BY = ("witness", "pinch", "polytope", "qhull")
 class Evaluation:
     """Values per grasp, the stage that decided each grasp, and the seconds spent per stage.
 
-    ``values`` are ``Q_l^-``; with ``certified``, ``lower <= q <= upper`` and ``converged``
-    (where the bracket closed), else None.  ``counts``: the grasps each stage decided.
+    ``values`` are ``Q_l^-``; with ``certified``, each grasp's certificate (``certify``):
+    ``lower <= q <= upper``, ``converged`` (the bracket closed to 1e-6) and ``verdict``
+    (``stable``, ``unstable``, ``marginal`` or ``undecided``: what the re-checked evidence
+    proves), else None.  ``counts``: the grasps each stage decided.
     """
 
     values: np.ndarray
@@ -62,6 +64,7 @@ class Evaluation:
     upper: np.ndarray | None = None
     converged: np.ndarray | None = None
     counts: dict[str, int] = field(default_factory=dict)
+    verdict: np.ndarray | None = None
 
 
 @overload
@@ -132,8 +135,9 @@ def evaluate(
     written there as Parquet, finished chunks are skipped when run again, and a
     ``distributed.ChunkSummary`` is returned.
 
-    ``method="naive"`` runs Qhull on every grasp (the baseline).  ``certified=True`` adds the
-    certified bracket on ``q`` for every grasp (``exact_bracket``, one grasp at a time).
+    ``method="naive"`` runs Qhull on every grasp (the baseline).  ``certified=True`` certifies
+    every grasp (``certify``, one grasp at a time): the bracket on ``q`` and the verdict of a
+    certificate that re-checks, the same numbers as ``certify(batch[k])``.
     ``progress``, if given, is called with the number of grasps each stage finishes (``n`` in
     all, ``2 n`` with ``certified``), e.g. ``tqdm.update``.  ``metric`` and ``torque_scale``
     choose the model (``model.py``); every stage runs under it (Linf: the rejections decide the
@@ -242,18 +246,27 @@ def evaluate(
     lower: np.ndarray | None = None
     upper: np.ndarray | None = None
     converged: np.ndarray | None = None
+    verdict: np.ndarray | None = None
     if certified:
         mark = time.perf_counter()
         lower, upper, converged = np.empty(n), np.empty(n), np.zeros(n, dtype=bool)
+        verdict = np.empty(n, dtype=object)
         for k in range(n):
-            b = exact_bracket(batch[k], metric=model.metric, torque_scale=model.torque_scale)
-            lower[k], upper[k], converged[k] = b.lower, b.upper, b.converged
+            try:
+                cert = certify(batch[k], metric=model.metric, torque_scale=model.torque_scale)
+            except CertificateError:  # nothing re-checks: no claim at all on this grasp
+                lower[k], upper[k], verdict[k] = -np.inf, np.inf, "undecided"
+            else:
+                lower[k], upper[k], converged[k] = cert.q_lower, cert.q_upper, cert.converged
+                verdict[k] = cert.verdict
             if progress is not None:
                 progress(1)
         timings["bracket"] = time.perf_counter() - mark
     timings["total"] = time.perf_counter() - start
     counts = {name: int(np.sum(decided == name)) for name in DECIDED_BY if np.any(decided == name)}
-    return Evaluation(values, decided, timings, int(edges), lower, upper, converged, counts)
+    return Evaluation(
+        values, decided, timings, int(edges), lower, upper, converged, counts, verdict
+    )
 
 
 def _union_points(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:

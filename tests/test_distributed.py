@@ -129,6 +129,31 @@ def test_a_killed_worker_loses_no_chunk(client, tmp_path) -> None:
     assert np.array_equal(np.asarray(table.column("Q_lower"))[order], single.values)
 
 
+def test_certified_results_carry_the_verdicts(client, tmp_path) -> None:
+    """With ``certified`` every chunk's Parquet file holds each grasp's certificate (bracket and
+    verdict) as the single process computes it; the summary counts the verdicts, also when the
+    chunks are found done and counted from their files."""
+    root, out = tmp_path / "d", tmp_path / "r"
+    sample_dataset(root, 90, chunk=30, seed=13)
+    summary = evaluate(root, 8, client=client, out=out, certified=True)
+    single = evaluate(load_dataset(root), 8, certified=True)
+    assert single.verdict is not None and {"stable", "unstable"} <= set(single.verdict)
+    table = pq.read_table(out)
+    order = np.argsort(np.asarray(table.column("index")))
+    for column, expected in (
+        ("q_lower", single.lower),
+        ("q_upper", single.upper),
+        ("converged", single.converged),
+    ):
+        assert np.array_equal(np.asarray(table.column(column))[order], expected), column
+    verdict = np.asarray(table.column("verdict").to_pylist(), dtype=object)[order]
+    assert np.array_equal(verdict, single.verdict)
+    counts = {k: int(np.sum(single.verdict == k)) for k in set(single.verdict)}
+    assert isinstance(summary, ChunkSummary) and summary.verdicts == counts
+    again = evaluate(root, 8, client=client, out=out, certified=True)
+    assert again.skipped == 3 and again.verdicts == counts
+
+
 def test_a_batch_in_memory_runs_in_chunks(client) -> None:
     batch = sample_grasps(2500, seed=4)
     chunked = evaluate(batch, 8, client=client, chunk=600)

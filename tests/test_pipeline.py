@@ -7,7 +7,14 @@ import json
 import numpy as np
 import pytest
 
-from graspq_verify import GraspBatch, InvalidArgumentError, quality_lower, sample_grasps
+from graspq_verify import (
+    GraspBatch,
+    InvalidArgumentError,
+    certify,
+    quality_lower,
+    sample_grasps,
+    verify_certificate,
+)
 from graspq_verify.cli import main
 from graspq_verify.pipeline import evaluate
 from graspq_verify.subgradient import reject_polytope
@@ -47,12 +54,24 @@ def test_polytope_separation_is_sound() -> None:
     assert np.all(quality_lower(batch.subset(rows), 6) == 0.0)
 
 
-def test_certified_option_gives_brackets() -> None:
-    batch = sample_grasps(12, seed=83)
+def test_certified_option_gives_each_grasps_certificate() -> None:
+    """``certified=True``: per grasp, the bracket and verdict of ``certify(g)``, which
+    re-checks; ``Q_8^- <= max(0, q_upper)`` (the inscribed pyramids: ``Q_l^- <= Q``), a
+    ``stable`` verdict has ``q_lower > 1e-6`` and ``Q_8^- > 0`` is never ``unstable``."""
+    batch = sample_grasps(30, seed=83)
     result = evaluate(batch, 8, certified=True)
-    assert np.all(result.converged)
-    assert np.all(result.values <= np.maximum(result.upper, 0.0) + 1e-9)
+    assert result.verdict is not None and result.lower is not None and result.upper is not None
+    assert {"stable", "unstable"} <= set(result.verdict)  # both sides are exercised
+    for k, g in enumerate(batch):
+        cert = certify(g)
+        assert verify_certificate(g, cert, tol=1e-6)
+        got = (result.lower[k], result.upper[k], result.converged[k], result.verdict[k])
+        assert got == (cert.q_lower, cert.q_upper, cert.converged, cert.verdict)
+    assert np.all(result.values <= np.maximum(result.upper, 0.0) + 1e-12)
     assert np.all(result.lower <= result.upper)
+    stable = result.verdict == "stable"
+    assert np.all(result.lower[stable] > 1e-6)
+    assert not np.any((result.values > 0) & (result.verdict == "unstable"))
 
 
 def test_bad_method() -> None:
@@ -74,6 +93,23 @@ def test_cli_evaluate(tmp_path, capsys) -> None:
     lines = out_csv.read_text().splitlines()
     assert lines[0] == "Q_lower,decided_by" and len(lines) == 51
     assert main(["evaluate", str(path), "--out", str(tmp_path / "r.txt")]) == 2
+
+
+def test_cli_evaluate_certified(tmp_path, capsys) -> None:
+    """``evaluate --certified``: the columns ``q_lower, q_upper, converged, verdict`` hold each
+    grasp's certificate, and the summary counts the verdicts."""
+    path, out = tmp_path / "b.npz", tmp_path / "r.csv"
+    batch = sample_grasps(16, seed=85)
+    batch.save(path)
+    assert main(["-q", "evaluate", str(path), "--certified", "--out", str(out), "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    lines = out.read_text().splitlines()
+    assert lines[0] == "Q_lower,decided_by,q_lower,q_upper,converged,verdict"
+    verdicts = [line.split(",")[-1] for line in lines[1:]]
+    certs = [certify(g) for g in batch]
+    assert verdicts == [c.verdict for c in certs]
+    assert [float(line.split(",")[2]) for line in lines[1:]] == [c.q_lower for c in certs]
+    assert summary["verdicts"] == {v: verdicts.count(v) for v in set(verdicts)}
 
 
 def test_pinch_support_direction_decides_the_pinches() -> None:

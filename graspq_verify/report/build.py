@@ -163,8 +163,10 @@ def _check_profile(profile: object) -> None:
 
 
 #: Dask priorities of the stages' tasks (higher first): the stages others wait for, then the
-#: ones that wait, then the longest tasks, so that two workers finish together.
-FIRST, WAITING, LONG = 3.0, 2.0, 1.0
+#: ones that wait, then the long ones, so that two workers finish together; the timing chunks
+#: (most of a full run: naive Q_l^- for 18 l on 2 x 10^5 grasps) come last, so that a run stopped
+#: early has every other section in ``parts/`` and resumes with timing alone.
+FIRST, WAITING, LONG, LAST = 3.0, 2.0, 1.0, -1.0
 
 
 def measure(
@@ -274,14 +276,14 @@ def _stages(store: Store, p: Profile, seed: int, bars: _Bars | None) -> dict[str
             "timing mu=1",
             p.timing * len(p.edges),
             partial(ex.timing, store, p, seed, 1.0),
-            LONG,
+            LAST,
         ),
         (
             "timing_low_mu",
             "timing mu=0.2",
             p.timing * len(p.edges),
             partial(ex.timing, store, p, seed, 0.2),
-            LONG,
+            LAST,
         ),
         ("exact", "exact layer", p.exact, partial(ex.exact, store, p, seed), FIRST),
         ("upper", "Algorithm 2", 0, lambda t: ex.upper_bounds(store, p, seed), 0),
