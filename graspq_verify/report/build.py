@@ -216,7 +216,8 @@ def _measure(
 
     closers: list[Any] = []
     if client is None:
-        client, closers = make_client(jobs, scheduler)
+        # the stages' priorities order the tasks only if every task reaches a worker at once
+        client, closers = make_client(jobs, scheduler, priorities=True)
     tasks = _TaskBar(progress)
     try:
         store = Store(out, meta, fresh, client=client, on_task=tasks)
