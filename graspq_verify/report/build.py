@@ -167,6 +167,8 @@ def _check_profile(profile: object) -> None:
 #: (most of a full run: naive Q_l^- for 18 l on 2 x 10^5 grasps) come last, so that a run stopped
 #: early has every other section in ``parts/`` and resumes with timing alone.
 FIRST, WAITING, LONG, LAST = 3.0, 2.0, 1.0, -1.0
+#: Seconds to wait for a stage's first tasks before starting the stages of lower priority.
+PLACING_TIMEOUT = 60.0
 
 
 def measure(
@@ -257,6 +259,8 @@ def _stages(store: Store, p: Profile, seed: int, bars: _Bars | None) -> dict[str
     def got(key: str) -> Any:
         """The result of stage ``key`` (run before this one, or waited for)."""
         if bars is None:
+            if store.placed is not None:  # this stage submits nothing before ``key`` is done
+                store.placed.set()
             finished[key].wait()
             if key in failed:
                 raise RuntimeError(f"stage {key} failed") from None
@@ -335,14 +339,18 @@ def _stages(store: Store, p: Profile, seed: int, bars: _Bars | None) -> dict[str
     else:
         done: queue.Queue[str] = queue.Queue()
 
+        placed = {key: threading.Event() for key, *_ in plan}
+
         def side(key: str, run: Callable[[Tick], Any], priority: float) -> None:
             store.priority = priority
+            store.placed = placed[key]
             try:
                 results[key] = run(None)
                 log.info("report stage %s done", key)
             except BaseException as exc:  # handed to the main thread
                 failed[key] = exc
             finally:  # queued before a stage waiting for it can fail in turn
+                placed[key].set()
                 done.put(key)
                 finished[key].set()
 
@@ -356,8 +364,14 @@ def _stages(store: Store, p: Profile, seed: int, bars: _Bars | None) -> dict[str
                 )
             )
         try:
-            for thread in threads:
-                thread.start()
+            # a worker runs the first task it gets while idle, whatever its priority: the stages
+            # start by priority, each group once the one before has its tasks submitted
+            for level in sorted({priority for *_, priority in plan}, reverse=True):
+                group = [k for k, (key, *_, priority) in enumerate(plan) if priority == level]
+                for k in group:
+                    threads[k].start()
+                for k in group:
+                    placed[plan[k][0]].wait(timeout=PLACING_TIMEOUT)
             for _ in plan:
                 key = _next(done)
                 if key in failed:

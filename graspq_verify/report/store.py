@@ -168,6 +168,15 @@ class Store:
     def priority(self, value: float) -> None:
         self._local.priority = value
 
+    @property
+    def placed(self) -> threading.Event | None:
+        """Set by ``run`` once this thread's first tasks are submitted (or found saved)."""
+        return getattr(self._local, "placed", None)
+
+    @placed.setter
+    def placed(self, event: threading.Event | None) -> None:
+        self._local.placed = event
+
     def _path(self, key: str) -> Path | None:
         return None if self.dir is None else self.dir / f"{key}.json"
 
@@ -211,6 +220,8 @@ class Store:
                 priority=self.priority,
             )
             futures[future] = job
+        if self.placed is not None:
+            self.placed.set()
         with self._lock:
             self._pending.update(futures)
         if futures and self.on_task is not None:
