@@ -28,6 +28,7 @@ from typing import Any
 import numpy as np
 
 from . import errors, validate
+from .atomic import write_replacing
 from .errors import InvalidArgumentError
 from .grasp import GraspBatch
 from .sampling import points_in_ball, unit_vectors
@@ -116,13 +117,11 @@ def _columns(batch: GraspBatch, start: int) -> dict[str, Any]:
 
 
 def write_parquet(path: Path, columns: dict[str, Any]) -> None:
-    """Write a table atomically: to a temporary name in the same directory, then renamed, so
-    that a file that exists is complete (a killed writer leaves only ``*.tmp``)."""
+    """Write a table atomically (``atomic.write_replacing``): a file that exists is complete."""
     pa = require("pyarrow")
     pq = require("pyarrow.parquet")
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    pq.write_table(pa.table(columns), tmp)
-    os.replace(tmp, path)
+    table = pa.table(columns)
+    write_replacing(path, lambda tmp: pq.write_table(table, tmp))
 
 
 def read_chunk(path: Path, m: int) -> tuple[np.ndarray, GraspBatch]:

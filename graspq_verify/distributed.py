@@ -36,6 +36,7 @@ from typing import Any
 import numpy as np
 
 from . import validate
+from .atomic import write_once
 from .certify import VERDICTS
 from .dataset import Dataset, chunk_name, open_dataset, read_chunk, require
 from .errors import InvalidArgumentError
@@ -91,15 +92,9 @@ def _commit(out: Path, index: int, columns: dict[str, Any]) -> bool:
     hard link to its name.  False if another attempt committed it first."""
     pa = require("pyarrow")
     pq = require("pyarrow.parquet")
-    target = out / chunk_name(index)
-    tmp = out / f".{target.name}.{os.getpid()}.{time.monotonic_ns()}.tmp"
-    pq.write_table(pa.table(columns), tmp)
-    try:
-        os.link(tmp, target)
-    except FileExistsError:
+    table = pa.table(columns)
+    if not write_once(out / chunk_name(index), lambda tmp: pq.write_table(table, tmp)):
         return False
-    finally:
-        tmp.unlink()
     with open(out / COMMITS, "a") as fh:  # one short append: atomic on POSIX
         fh.write(f"{index}\n")
     return True

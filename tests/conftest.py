@@ -44,8 +44,8 @@ def _seed_global_rngs() -> None:
 #: fails its own module's tests first, within seconds under ``-x``, instead of surfacing late in
 #: an integration test.  Modules not listed run last, in pytest's order.
 MODULE_ORDER = (
-    "test_grasp", "test_sampling", "test_cones", "test_wrench", "test_bounds", "test_hull",
-    "test_subgradient", "test_whitening", "test_socp", "test_bracket", "test_certify",
+    "test_atomic", "test_grasp", "test_sampling", "test_cones", "test_wrench", "test_bounds",
+    "test_hull", "test_subgradient", "test_whitening", "test_socp", "test_bracket", "test_certify",
     "test_pipeline", "test_lemmas", "test_models", "test_model_layers",
     "test_model_evidence", "test_friction", "test_objects", "test_audit", "test_distributed",
     "test_fuzz", "test_hostile", "test_errors", "test_cli", "test_readme", "test_report",

@@ -24,7 +24,6 @@ from __future__ import annotations
 
 import json
 import logging
-import os
 import shutil
 import threading
 import time
@@ -34,6 +33,7 @@ from functools import partial
 from pathlib import Path
 from typing import Any, Callable, Optional
 
+from ..atomic import write_once
 from ..dataset import require
 from ..errors import InvalidArgumentError
 from ..jsonable import jsonable
@@ -74,19 +74,10 @@ def chunk_jobs(
 def save(path: Path, result: dict[str, Any]) -> dict[str, Any]:
     """Save ``result`` (JSON-ready) as ``path`` atomically and once (module doc); returns what
     ``path`` holds (``result``, or what another attempt saved first)."""
-    tmp = path.with_name(
-        f".{path.name}.{os.getpid()}.{threading.get_ident()}.{uuid.uuid4().hex}.tmp"
-    )
-    tmp.write_text(json.dumps(result))
-    try:
-        os.link(tmp, path)
-    except FileExistsError:
+    text = json.dumps(result)
+    if not write_once(path, lambda tmp: tmp.write_text(text)):
         saved: dict[str, Any] = json.loads(path.read_text())
         return saved
-    except OSError:  # a file system without hard links: an atomic rename (the last one wins)
-        os.replace(tmp, path)
-    finally:
-        tmp.unlink(missing_ok=True)
     return result
 
 
