@@ -275,7 +275,7 @@ def _min_friction(args: argparse.Namespace) -> int:
 
     batch = GraspBatch.load(args.file)
     grasps = [batch[k] for k in range(len(batch))]
-    results = [min_friction(g, tol=args.tol) for g in grasps]
+    results = [min_friction(g, tol=args.tol, rtol=args.rtol) for g in grasps]
     checked = [all(check_min_friction(g, r).values()) for g, r in zip(grasps, results)]
     if args.json:
         items = [json.loads(r.to_json()) for r in results]
@@ -734,6 +734,12 @@ def build_parser() -> argparse.ArgumentParser:
     )
     f.add_argument("file", help="grasp JSON, or a batch .json/.npz")
     f.add_argument("--tol", type=float, default=1e-6, help="width of the bracket (default 1e-6)")
+    f.add_argument(
+        "--rtol",
+        type=float,
+        default=0.0,
+        help="or this fraction of the lower end where wider (default 0; 1e-6 closes mu* > ~50)",
+    )
     f.add_argument("--json", action="store_true", help="print the result(s) as JSON")
     f.set_defaults(run=_min_friction)
     sm = sub.add_parser(

@@ -442,9 +442,16 @@ def _strict_separation(frames: Frames, weights: np.ndarray, s: float) -> np.ndar
 
 
 def _search(
-    g: Grasp, frames: Frames, weights: np.ndarray, lam: float, tol: float, mu_max: float
+    g: Grasp,
+    frames: Frames,
+    weights: np.ndarray,
+    lam: float,
+    tol: float,
+    mu_max: float,
+    rtol: float = 0.0,
 ) -> tuple[float, dict[str, Any] | None, float, Any, int, list[str]]:
-    """The bracket: ``(lower, witness, upper, forces, steps, reasons)``, each end proven.
+    """The bracket: ``(lower, witness, upper, forces, steps, reasons)``, each end proven, to the
+    width ``max(tol, rtol * lower)`` (``tolerance_at``).
 
     The pinch axes give closed-form lower candidates.  Then at each trial friction ``s``: a
     separating direction (``_separating``, then ``_strict_separation``) whose witness re-checks
@@ -464,11 +471,12 @@ def _search(
     upper, forces = math.inf, None
     reasons: list[str] = []
     steps = 0
-    s = lower + 0.5 * tol if lower > 0 else 1.0
+    s = lower + 0.5 * tolerance_at(lower, tol, rtol) if lower > 0 else 1.0
     last_jump = math.inf
     zone_lo, zone_hi, unresolved = math.inf, -math.inf, 0
-    while steps < MAX_STEPS and upper - lower > tol:
+    while steps < MAX_STEPS and upper - lower > tolerance_at(lower, tol, rtol):
         steps += 1
+        goal = tolerance_at(lower, tol, rtol)
         raised, start = False, lower
         outcome, u = _separating(frames, weights, s)
         candidates = [u] if outcome == "separated" else []
@@ -506,20 +514,20 @@ def _search(
             # extrapolation of the last two, a little beyond, is the next trial; after a first
             # jump, just above the lower end
             jump = lower - start
-            guess = lower + 0.5 * tol
+            guess = lower + 0.5 * goal
             if 0 < jump < last_jump:
                 rho = jump / last_jump
                 guess = max(guess, lower + 1.5 * jump * rho / (1.0 - rho))
             last_jump = jump
             s = min(guess, 0.5 * (lower + upper), mu_max)
         elif not np.isfinite(upper):
-            s = min(max(2.0 * s, lower + 0.5 * tol), mu_max)
+            s = min(max(2.0 * s, lower + 0.5 * goal), mu_max)
         else:
             s = 0.5 * (lower + upper)
         if np.isfinite(zone_lo) and (ambiguous or zone_lo <= s <= zone_hi):
             below, above = zone_lo - lower, upper - zone_hi
             if not np.isfinite(upper):  # no upper end yet: keep doubling past the zone
-                s = min(max(2.0 * zone_hi, zone_hi + tol), mu_max)
+                s = min(max(2.0 * zone_hi, zone_hi + goal), mu_max)
             else:
                 s = lower + 0.5 * below if below >= above else zone_hi + 0.5 * above
         if not (np.isfinite(s) and 0.0 < s <= mu_max) or (s == mu_max and ambiguous):
@@ -552,17 +560,33 @@ def _closure(g: Grasp, s: float, lam: float) -> tuple[np.ndarray, np.ndarray | N
     return None
 
 
-def min_friction(g: Grasp, tol: float = TOLERANCE, *, mu_max: float = MU_MAX) -> MinFriction:
+def tolerance_at(lower: float, tol: float, rtol: float) -> float:
+    """The bracket width aimed at for a lower end ``lower``: ``max(tol, rtol * lower)``."""
+    return max(tol, rtol * lower) if math.isfinite(lower) else tol
+
+
+def min_friction(
+    g: Grasp, tol: float = TOLERANCE, *, rtol: float = 0.0, mu_max: float = MU_MAX
+) -> MinFriction:
     """The minimum friction for force closure, bracketed to ``tol`` with evidence (module doc).
 
     ``lower <= mu* < upper`` for the friction ``mu_i = s w_i`` (``friction_weights``); the
     evidence re-checks without a solver (``verify_min_friction``).  A solver failure or a step
     that does not re-check leaves the bracket wider (``undecided``, with the reason), never a
     bound without evidence.
+
+    ``rtol`` (default 0) relaxes the width to ``max(tol, rtol * lower)``: the solvers resolve
+    ``mu*`` to a few 1e-8 of its value, so a large ``mu*`` (above ~50) does not close to an
+    absolute 1e-6, while ``rtol = 1e-6`` does.  The result's ``tolerance`` is that width, the
+    one its status and ``verify_min_friction(..., tol=)`` go by.
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     tol = float(validate.number("tol", tol, positive=True))
+    relative = validate.number("rtol", rtol, nonnegative=True)
+    if relative.ndim or not relative < 1.0:
+        raise InvalidArgumentError("rtol", f"must be one number in [0, 1), got {rtol!r}")
+    rtol = float(relative)
     mu_max = float(validate.number("mu_max", mu_max, positive=True))
     weights = friction_weights(g)
     lam = normalising_scale(g)
@@ -572,7 +596,10 @@ def min_friction(g: Grasp, tol: float = TOLERANCE, *, mu_max: float = MU_MAX) ->
     if why is not None:
         return _result(g, math.inf, math.inf, tol, "infinite", why, weights, evidence, 0)
     frames = _frames(g, lam)
-    lower, witness, upper, closure, steps, reasons = _search(g, frames, weights, lam, tol, mu_max)
+    lower, witness, upper, closure, steps, reasons = _search(
+        g, frames, weights, lam, tol, mu_max, rtol
+    )
+    tol = tolerance_at(lower, tol, rtol)
     evidence["witness"] = witness
     if closure is not None:
         evidence["forces"], evidence["moments"] = closure

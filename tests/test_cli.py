@@ -94,6 +94,11 @@ def test_min_friction_matches_the_library(tmp_path, capsys) -> None:
     assert "minimum friction: inf (two hard contacts" in capsys.readouterr().out
     assert main(["min-friction", str(path), "--tol", "0"]) == 2
     assert "tol" in capsys.readouterr().err
+    assert main(["min-friction", str(path), "--rtol", "1e-6", "--json"]) == 0
+    out = json.loads(capsys.readouterr().out)
+    assert [r["upper"] for r in out] == [min_friction(g, rtol=1e-6).upper for g in batch]
+    assert main(["min-friction", str(path), "--rtol", "2"]) == 2
+    assert "rtol" in capsys.readouterr().err
 
 
 @pytest.fixture(scope="module")

@@ -438,3 +438,29 @@ def test_the_search_program_agrees_with_a_cvxpy_formulation() -> None:
             assert float(np.sum(-y0[0] - radial)) == pytest.approx(reference, abs=1e-6)
             checked += 1
     assert checked >= 10  # separated trials on at least 5 grasps, the soft pair among them
+
+
+def test_a_relative_tolerance_closes_large_minimum_frictions() -> None:
+    """Three D(2) grasps with mu* between 80 and 600, where the solvers' resolution (a few
+    1e-8 of mu*) leaves the absolute 1e-6 undecided: ``rtol = 1e-6`` brackets each to a width
+    ``<= 1e-6 lower`` (the stated ``tolerance``), the result re-checks, and the two proven
+    brackets overlap (both hold mu*: ``max(lowers) <= min(uppers)``)."""
+    batch = sample_grasps(300, seed=0).subset(np.array([75, 113, 228]))
+    for g in batch:
+        absolute = min_friction(g)
+        relative = min_friction(g, rtol=1e-6)
+        assert absolute.status == "undecided" and absolute.lower > 50.0, absolute.reason
+        assert relative.status == "bracketed", relative.reason
+        assert relative.tolerance == 1e-6 * relative.lower
+        assert relative.width <= 1e-6 * relative.lower
+        assert verify_min_friction(g, relative)
+        assert not verify_min_friction(g, relative, tol=1e-6)  # issued wider than 1e-6
+        assert max(absolute.lower, relative.lower) <= min(absolute.upper, relative.upper)
+    small = sample_grasps(1, seed=3)[0]  # below 1/rtol the absolute width rules
+    assert min_friction(small, rtol=1e-9).tolerance == 1e-6
+
+
+@pytest.mark.parametrize("rtol", [-0.1, 1.0, float("nan"), [1e-6, 1e-6], True])
+def test_bad_relative_tolerance(rtol: object) -> None:
+    with pytest.raises(InvalidArgumentError, match="^rtol"):
+        min_friction(sample_grasps(1, seed=3)[0], rtol=rtol)  # type: ignore[arg-type]
