@@ -24,6 +24,7 @@ same client for other work (the report's chunks, the soak's) and says what to cl
 
 from __future__ import annotations
 
+import hashlib
 import json
 import logging
 import os
@@ -174,6 +175,22 @@ def run_chunk(
     return summary
 
 
+def _digest(batch: GraspBatch) -> str:
+    """A short SHA-256 of every field of ``batch`` that a value depends on."""
+    h = hashlib.sha256()
+    for part in (
+        batch.contacts,
+        batch.normals,
+        batch.contact_mu,
+        batch.contact_torsion,
+        batch.center_of_mass,
+    ):
+        arr = np.ascontiguousarray(part, dtype=float)
+        h.update(str(arr.shape).encode())
+        h.update(arr.tobytes())
+    return h.hexdigest()[:16]
+
+
 def _verdicts(verdict: np.ndarray) -> dict[str, int]:
     """How many grasps got each certificate verdict."""
     return {k: int(np.sum(verdict == k)) for k in VERDICTS}
@@ -281,7 +298,8 @@ def evaluate_chunks(
     if batch is not None:
         starts = list(range(0, len(batch), size))
         data = None
-        root_name = f"batch of {len(batch)} grasps"
+        # a batch in memory is known by its content and its cut: a resumed run must match both
+        root_name = f"batch of {len(batch)} grasps, sha256 {_digest(batch)}, chunks of {size}"
         chunks = len(starts)
     else:
         assert not isinstance(dataset, GraspBatch)
@@ -302,8 +320,9 @@ def evaluate_chunks(
             if old.get("settings") != settings or old.get("dataset") != root_name:
                 raise InvalidArgumentError(
                     "out",
-                    f"{out_path} holds results of other settings ({old.get('settings')}); "
-                    "choose another directory",
+                    f"{out_path} holds results of other grasps or settings, or of an older "
+                    f"version ({old.get('dataset')}: {old.get('settings')}); choose another "
+                    "directory",
                 )
         stored.write_text(json.dumps({"settings": settings, "dataset": root_name}, indent=2) + "\n")
         # chunks committed by an earlier run are counted here, not sent to a worker

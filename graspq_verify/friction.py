@@ -599,7 +599,7 @@ def min_friction(
     lower, witness, upper, closure, steps, reasons = _search(
         g, frames, weights, lam, tol, mu_max, rtol
     )
-    tol = tolerance_at(lower, tol, rtol)
+    goal = tolerance_at(lower, tol, rtol)  # the width stated as the result's tolerance
     evidence["witness"] = witness
     if closure is not None:
         evidence["forces"], evidence["moments"] = closure
@@ -609,12 +609,12 @@ def min_friction(
             f"no force closure was confirmed up to mu = {mu_max:g}"
             + (" (a witness proves none below it)" if lower >= mu_max else "")
         )
-    elif width > tol:
+    elif width > goal:
         reasons.append(
-            f"the bracket's width {width:.3g} did not reach {tol:g}: between them neither a "
+            f"the bracket's width {width:.3g} did not reach {goal:g}: between them neither a "
             "witness nor internal forces re-checked"
         )
-    status: Status = "bracketed" if width <= tol else "undecided"
+    status: Status = "bracketed" if width <= goal else "undecided"
     if status == "bracketed":
         reasons.insert(
             0,
@@ -623,7 +623,7 @@ def min_friction(
             + ("a witness u separates the origin" if witness else "mu* >= 0 needs no evidence")
             + f"), force closure at mu = {upper:.9g} (internal forces strictly inside the cones)",
         )
-    result = _result(g, lower, upper, tol, status, "; ".join(reasons), weights, evidence, steps)
+    result = _result(g, lower, upper, goal, status, "; ".join(reasons), weights, evidence, steps)
     checks = check_min_friction(g, result)
     if not all(checks.values()):  # never seen: each end was checked as it was found
         failed = ", ".join(name for name, ok in checks.items() if not ok)

@@ -29,7 +29,7 @@ import numpy as np
 from . import validate
 from .certify import certify
 from .cones import check_edges
-from .errors import CertificateError, InvalidArgumentError
+from .errors import CertificateError, HullError, InvalidArgumentError
 from .grasp import AnyGrasp, GraspBatch, as_batch
 from .hull import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches, roundoff_scale
 from .model import Metric, Model, check_scale, contact_points, model_of, split_by_kind
@@ -50,10 +50,14 @@ DECIDED_BY = ("witness", "pinch", "polytope", "qhull")
 class Evaluation:
     """Values per grasp, the stage that decided each grasp, and the seconds spent per stage.
 
-    ``values`` are ``Q_l^-``; with ``certified``, each grasp's certificate (``certify``):
-    ``lower <= q <= upper``, ``converged`` (the bracket closed to 1e-6) and ``verdict``
-    (``stable``, ``unstable``, ``marginal`` or ``undecided``: what the re-checked evidence
-    proves), else None.  ``counts``: the grasps each stage decided.
+    ``values`` are ``Q_l^-``; with ``certified``, each grasp's certified bracket and verdict
+    (``certify``; the evidence itself is not kept): ``lower <= q <= upper``, ``converged``
+    (the bracket closed to 1e-6) and ``verdict`` (``stable``, ``unstable``, ``marginal`` or
+    ``undecided``: what the re-checked evidence proves), else None.  ``converged`` is not
+    "decided": a grasp is ``stable`` with an open bracket once ``lower > 1e-6``, and
+    ``undecided`` with a closed one when its force-closure or witness evidence did not
+    re-check.  Where no certificate re-checks at all the bracket is ``(-inf, inf)``.
+    ``counts``: the grasps each stage decided.
     """
 
     values: np.ndarray
@@ -254,7 +258,7 @@ def evaluate(
         for k in range(n):
             try:
                 cert = certify(batch[k], metric=model.metric, torque_scale=model.torque_scale)
-            except CertificateError:  # nothing re-checks: no claim at all on this grasp
+            except (CertificateError, HullError):  # nothing re-checks: no claim on this grasp
                 lower[k], upper[k], verdict[k] = -np.inf, np.inf, "undecided"
             else:
                 lower[k], upper[k], converged[k] = cert.q_lower, cert.q_upper, cert.converged

@@ -190,10 +190,19 @@ def test_a_priority_cluster_runs_higher_priorities_first() -> None:
     assert all(t > max(high_starts) for t in low_starts if t > min(high_starts))
 
 
-def test_a_batch_in_memory_runs_in_chunks(client) -> None:
+def test_a_batch_in_memory_runs_in_chunks(client, tmp_path) -> None:
+    """Values equal to the plain run; with ``out``, a resumed run must bring the same grasps
+    cut the same way: another batch of the same size, or another chunk size, is refused."""
     batch = sample_grasps(2500, seed=4)
     chunked = evaluate(batch, 8, client=client, chunk=600)
     assert np.array_equal(chunked.values, evaluate(batch, 8).values)
+    out = tmp_path / "r"
+    first = evaluate(batch, 8, client=client, chunk=600, out=out)
+    assert first.computed == 5
+    assert evaluate(batch, 8, client=client, chunk=600, out=out).skipped == 5
+    for other, size in ((sample_grasps(2500, seed=5), 600), (batch, 500)):
+        with pytest.raises(InvalidArgumentError, match="^out"):
+            evaluate(other, 8, client=client, chunk=size, out=out)
 
 
 def test_write_batch_round_trips_every_field(tmp_path) -> None:

@@ -441,7 +441,8 @@ def test_the_search_program_agrees_with_a_cvxpy_formulation() -> None:
 
 
 def test_a_relative_tolerance_closes_large_minimum_frictions() -> None:
-    """Three D(2) grasps with mu* between 80 and 600, where the solvers' resolution (a few
+    """Three of the five grasps of ``sample_grasps(300, seed=0)`` that end undecided at an
+    absolute 1e-6 (docs/theory.md), mu* between 80 and 600, where the solvers' resolution (a few
     1e-8 of mu*) leaves the absolute 1e-6 undecided: ``rtol = 1e-6`` brackets each to a width
     ``<= 1e-6 lower`` (the stated ``tolerance``), the result re-checks, and the two proven
     brackets overlap (both hold mu*: ``max(lowers) <= min(uppers)``)."""

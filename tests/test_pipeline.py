@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
@@ -72,6 +73,35 @@ def test_certified_option_gives_each_grasps_certificate() -> None:
     stable = result.verdict == "stable"
     assert np.all(result.lower[stable] > 1e-6)
     assert not np.any((result.values > 0) & (result.verdict == "unstable"))
+
+
+def test_certified_marginal_and_no_certificate(monkeypatch) -> None:
+    """A pinch (two hard contacts, q = 0) is ``marginal`` with ``-1e-6 <= q_lower <= q_upper
+    <= 1e-6``; a grasp for which no certificate re-checks (``certify`` raises) gets the bracket
+    ``(-inf, inf)``, ``undecided`` and ``converged`` False, and the other grasps keep theirs."""
+    import graspq_verify.pipeline as pipeline
+    from graspq_verify import Grasp
+    from graspq_verify.errors import CertificateError
+
+    pinch = Grasp.load(Path(__file__).parent.parent / "examples" / "pinch_marginal.json")
+    result = evaluate(pinch.as_batch(), 8, certified=True)
+    assert result.verdict is not None and result.verdict[0] == "marginal"
+    assert -1e-6 <= result.lower[0] <= result.upper[0] <= 1e-6 and result.values[0] == 0.0
+
+    batch = sample_grasps(4, seed=86)
+    real = pipeline.certify
+
+    def fails_on_the_second(g, **kw):
+        if np.array_equal(g.contacts, batch.contacts[1]):
+            raise CertificateError("no certificate of this grasp re-checks (planted)")
+        return real(g, **kw)
+
+    monkeypatch.setattr(pipeline, "certify", fails_on_the_second)
+    result = evaluate(batch, 8, certified=True)
+    assert (result.lower[1], result.upper[1]) == (-np.inf, np.inf)
+    assert result.verdict[1] == "undecided" and not result.converged[1]
+    for k in (0, 2, 3):
+        assert result.verdict[k] == real(batch[k]).verdict
 
 
 def test_bad_method() -> None:
