@@ -213,9 +213,7 @@ def _counted(path: Path) -> dict[str, Any]:
     return found
 
 
-def _client(
-    client: Any, scheduler: str | None, jobs: int | None, priorities: bool = False
-) -> tuple[Any, list[Any]]:
+def _client(client: Any, scheduler: str | None, jobs: int | None) -> tuple[Any, list[Any]]:
     """The client to use and what to close afterwards (a cluster made here)."""
     if client is not None:
         return client, []
@@ -230,23 +228,14 @@ def _client(
         return made, [made]
     jobs = os.cpu_count() or 1 if jobs is None else validate.integer("jobs", jobs)
     # the dashboard on a free port: two clusters on one machine never collide on 8787
-    queuing = {"distributed.scheduler.worker-saturation": "inf"} if priorities else {}
-    with dask_config().set(queuing):
-        cluster = distributed.LocalCluster(
-            n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=":0"
-        )
+    cluster = distributed.LocalCluster(
+        n_workers=jobs, threads_per_worker=1, processes=True, dashboard_address=":0"
+    )
     made = distributed.Client(cluster)
     return made, [made, cluster]
 
 
-def dask_config() -> Any:
-    """``dask.config`` (the ``distributed`` extra)."""
-    return require("dask").config
-
-
-def make_client(
-    jobs: int | None = None, scheduler: str | None = None, *, priorities: bool = False
-) -> tuple[Any, list[Any]]:
+def make_client(jobs: int | None = None, scheduler: str | None = None) -> tuple[Any, list[Any]]:
     """A Dask client for work of one's own (the report, the soak), and what to close when done.
 
     ``scheduler``: connect to that address (``InvalidArgumentError`` naming ``scheduler`` if it
@@ -254,18 +243,10 @@ def make_client(
     core), one thread each.  Returns ``(client, closers)``: call ``close()`` on each of
     ``closers`` in order at the end (the client, then a cluster made here).  Giving both is an
     ``InvalidArgumentError`` naming ``jobs``.  Needs the ``distributed`` extra.
-
-    ``priorities=True`` (the report: stages of different priority side by side) makes the local
-    scheduler send every task to a worker at once (``worker-saturation = inf``), so that each
-    worker runs its tasks highest priority first.  By default Dask holds large groups of
-    independent tasks in the scheduler's queue and sends them only when a worker has a free
-    slot, which a worker already holding smaller groups' tasks never has: a high-priority group
-    submitted alongside waits behind all of them.  A remote scheduler keeps its own setting
-    (start it with ``DASK_DISTRIBUTED__SCHEDULER__WORKER_SATURATION=inf`` for the same order).
     """
     if jobs is not None and scheduler is not None:
         raise InvalidArgumentError("jobs", "give jobs or scheduler, not both")
-    return _client(None, scheduler, jobs, priorities=validate.flag("priorities", priorities))
+    return _client(None, scheduler, jobs)
 
 
 def evaluate_chunks(

@@ -154,42 +154,6 @@ def test_certified_results_carry_the_verdicts(client, tmp_path) -> None:
     assert again.skipped == 3 and again.verdicts == counts
 
 
-def _started(tag: str, seconds: float) -> tuple[str, float]:
-    start = time.time()
-    time.sleep(seconds)
-    return tag, start
-
-
-def test_a_priority_cluster_runs_higher_priorities_first() -> None:
-    """``make_client(priorities=True)`` (the report's): tasks of one large group submitted with a
-    high priority after small groups of low priority all start before the low ones still
-    waiting (Dask's root-task queue would hold the large group back behind them)."""
-    from graspq_verify.distributed import make_client
-
-    client, closers = make_client(jobs=1, priorities=True)
-    try:
-        saturation = client.run_on_scheduler(
-            lambda dask_scheduler: dask_scheduler.WORKER_SATURATION
-        )
-        assert saturation == float("inf")
-        low = [
-            client.submit(_started, f"low{k}", 0.2, key=f"small{k}-{k}", priority=-1)
-            for k in range(6)
-        ]
-        high = [
-            client.submit(_started, "high", 0.05, key=f"large-{k}", priority=3) for k in range(10)
-        ]
-        starts = client.gather(low + high)
-    finally:
-        for thing in closers:
-            thing.close()
-    high_starts = [t for tag, t in starts if tag == "high"]
-    low_starts = [t for tag, t in starts if tag != "high"]
-    # at most the low task running when the high ones arrived started before them
-    assert sum(t < min(high_starts) for t in low_starts) <= 1
-    assert all(t > max(high_starts) for t in low_starts if t > min(high_starts))
-
-
 def test_a_batch_in_memory_runs_in_chunks(client, tmp_path) -> None:
     """Values equal to the plain run; with ``out``, a resumed run must bring the same grasps
     cut the same way: another batch of the same size, or another chunk size, is refused."""

@@ -576,6 +576,46 @@ def test_the_report_on_a_two_worker_cluster_gives_the_plain_values(
     assert _values(out / "data.json") == _values(plain / "data.json")
 
 
+def _stamp(tag: str, seconds: float, *, workers: int | None, tick: object) -> dict:
+    """A job of the dispatch test: when and where it started."""
+    start = time.time()
+    time.sleep(seconds)
+    return {"tag": tag, "start": start, "pid": os.getpid()}
+
+
+def test_the_store_dispatches_by_priority_on_every_worker(dask_client) -> None:
+    """Six long low-priority jobs queued first, then six short high-priority ones from another
+    stage: once the high ones are queued no low job starts before every high one has started
+    (at most one low job per cluster thread was already running), and the low jobs run on both
+    workers (none is left idle)."""
+    from graspq_verify.report.store import Job, Store
+
+    store = Store(None, {}, client=dask_client)
+    out: dict[str, list[dict]] = {}
+
+    def stage(name: str, priority: float, seconds: float, queued: threading.Event) -> None:
+        store.priority = priority
+        store.placed = queued
+        jobs = [Job(f"{name}-{k}", _stamp, (name, seconds)) for k in range(6)]
+        out[name] = store.run(jobs)
+
+    low_queued, high_queued = threading.Event(), threading.Event()
+    low = threading.Thread(target=stage, args=("low", -1.0, 0.6, low_queued))
+    low.start()
+    assert low_queued.wait(30)
+    time.sleep(0.2)  # the first low jobs are running
+    high = threading.Thread(target=stage, args=("high", 3.0, 0.05, high_queued))
+    high.start()
+    low.join(120)
+    high.join(120)
+    first_high = min(r["start"] for r in out["high"])
+    last_high = max(r["start"] for r in out["high"])
+    low_starts = [r["start"] for r in out["low"]]
+    assert sum(t < first_high for t in low_starts) <= 2  # the cluster's two threads
+    assert all(t > last_high for t in low_starts if t > first_high)
+    assert len({r["pid"] for r in out["low"]}) == 2
+
+
 def test_cli_report_on_a_local_cluster(tiny, tmp_path, capsys) -> None:
     """``report --jobs 2`` makes a two-process cluster (here every piece is saved already: the
     run reuses them all) and writes the same data; ``--jobs`` with ``--scheduler`` is refused."""

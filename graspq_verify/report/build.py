@@ -162,7 +162,8 @@ def _check_profile(profile: object) -> None:
         raise InvalidArgumentError("profile", f"must be one of {sorted(PROFILES)}, got {profile!r}")
 
 
-#: Dask priorities of the stages' tasks (higher first): the stages others wait for, then the
+#: Priorities of the stages' jobs (higher first; ``Store`` dispatches them in this order, and the
+#: stages start by it): the stages others wait for, then the
 #: ones that wait, then the long ones, so that two workers finish together; the timing chunks
 #: (most of a full run: naive Q_l^- for 18 l on 2 x 10^5 grasps) come last, so that a run stopped
 #: early has every other section in ``parts/`` and resumes with timing alone.
@@ -218,8 +219,7 @@ def _measure(
 
     closers: list[Any] = []
     if client is None:
-        # the stages' priorities order the tasks only if every task reaches a worker at once
-        client, closers = make_client(jobs, scheduler, priorities=True)
+        client, closers = make_client(jobs, scheduler)
     tasks = _TaskBar(progress)
     try:
         store = Store(out, meta, fresh, client=client, on_task=tasks)

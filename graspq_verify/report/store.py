@@ -22,8 +22,11 @@ the task returned.
 
 from __future__ import annotations
 
+import heapq
+import itertools
 import json
 import logging
+import math
 import shutil
 import threading
 import time
@@ -132,6 +135,14 @@ class Store:
         self._lock = threading.Lock()
         self._local = threading.local()
         self._pending: set[Any] = set()
+        # the dispatch (``_submit``): tickets ``(-priority, order)`` of jobs not yet submitted,
+        # the tasks submitted and not finished, and the cluster's threads (looked up now and then)
+        self._turn = threading.Condition()
+        self._waiting: list[tuple[float, int]] = []
+        self._order = itertools.count()
+        self._running = 0
+        self._threads = (0, -math.inf)  # (threads, when looked up)
+        self._cancelled = False
         self.dir = None if root is None else Path(root) / "parts"
         if self.dir is None:
             return
@@ -195,6 +206,7 @@ class Store:
         as_completed = require("distributed").as_completed
         results: dict[str, dict[str, Any]] = {}
         futures = {}
+        todo: list[Job] = []
         for job in jobs:
             path = self._path(job.key)
             if path is not None and path.exists():
@@ -202,19 +214,15 @@ class Store:
                     self.reused += 1
                 results[job.key] = json.loads(path.read_text())
                 continue
-            future = self.client.submit(
-                run_job,
-                None if self.dir is None else str(self.dir),
-                job,
-                key=f"graspq-report-{job.key}-{uuid.uuid4().hex[:8]}",
-                pure=False,
-                priority=self.priority,
-            )
-            futures[future] = job
+            todo.append(job)
+        tickets = self._queue(len(todo))
         if self.placed is not None:
             self.placed.set()
-        with self._lock:
-            self._pending.update(futures)
+        for job, ticket in zip(todo, tickets):
+            future = self._submit(job, ticket)
+            futures[future] = job
+            with self._lock:
+                self._pending.add(future)
         if futures and self.on_task is not None:
             self.on_task(len(futures))
         for future in as_completed(list(futures)):
@@ -236,8 +244,68 @@ class Store:
                 self.on_task(-1)
         return [results[job.key] for job in jobs]
 
+    # --- the dispatch: every thread's jobs in one priority order, one task per cluster thread ---
+    #
+    # Dask orders by priority only the tasks a worker holds, and a worker runs the first task it
+    # gets while idle: tasks submitted all at once by stages side by side start in the order the
+    # threads happened to submit, and the scheduler may hand most of them to one worker.  So the
+    # store keeps its jobs and submits the highest-priority one whenever a cluster thread is free:
+    # at most as many tasks run as the cluster has threads, each on a worker that is free.
+
+    def _queue(self, n: int) -> list[tuple[float, int]]:
+        """Tickets for ``n`` jobs of this thread at its priority, in the order given."""
+        with self._turn:
+            tickets = [(-self.priority, next(self._order)) for _ in range(n)]
+            for ticket in tickets:
+                heapq.heappush(self._waiting, ticket)
+            self._turn.notify_all()
+        return tickets
+
+    def _capacity(self) -> int:
+        """The cluster's threads (workers may come and go: looked up every few seconds)."""
+        threads, when = self._threads
+        if time.monotonic() - when > 5.0:
+            threads = max(1, sum(self.client.nthreads().values()))
+            self._threads = (threads, time.monotonic())
+        return threads
+
+    def _submit(self, job: Job, ticket: tuple[float, int]) -> Any:
+        """Submit ``job`` once its ticket is the first and a cluster thread is free."""
+        while True:
+            capacity = self._capacity()
+            with self._turn:
+                if self._cancelled:
+                    raise RuntimeError("the report's tasks were cancelled")
+                if self._waiting[0] == ticket and self._running < capacity:
+                    heapq.heappop(self._waiting)
+                    self._running += 1
+                    break
+                self._turn.wait(timeout=1.0)
+        try:
+            future = self.client.submit(
+                run_job,
+                None if self.dir is None else str(self.dir),
+                job,
+                key=f"graspq-report-{job.key}-{uuid.uuid4().hex[:8]}",
+                pure=False,
+                priority=self.priority,
+            )
+        except BaseException:
+            self._release()
+            raise
+        future.add_done_callback(lambda _: self._release())
+        return future
+
+    def _release(self) -> None:
+        with self._turn:
+            self._running -= 1
+            self._turn.notify_all()
+
     def cancel(self) -> None:
         """Cancel the tasks not finished yet (a stage failed or the run was stopped)."""
+        with self._turn:
+            self._cancelled = True
+            self._turn.notify_all()
         with self._lock:
             pending, self._pending = list(self._pending), set()
         if pending and self.client is not None:
