@@ -616,6 +616,42 @@ def test_the_store_dispatches_by_priority_on_every_worker(dask_client) -> None:
     assert len({r["pid"] for r in out["low"]}) == 2
 
 
+def test_a_failed_stage_does_not_block_the_dispatch() -> None:
+    """Tickets of a stage whose submission failed are dropped: the next stage's job is
+    submitted (it would wait forever behind them), and a finished task frees its thread."""
+    from graspq_verify.report.store import Job, Store
+
+    class Future:
+        def add_done_callback(self, fn) -> None:
+            self.done = fn
+
+    class Client:
+        def nthreads(self) -> dict[str, int]:
+            return {"worker": 1}
+
+        def submit(self, *args, **kwargs) -> Future:
+            return Future()
+
+    store = Store(None, {}, client=Client())
+    store.priority = 3.0
+    store._drop(store._queue(2))  # a stage that failed before submitting its two jobs
+    store.priority = 0.0
+    first, second = store._queue(2)
+    got: list[Future] = []
+
+    def submit_both() -> None:
+        for k, ticket in enumerate((first, second)):
+            got.append(store._submit(Job(f"j{k}", _stamp), ticket))
+
+    worker = threading.Thread(target=submit_both)
+    worker.start()
+    worker.join(3.0)
+    assert len(got) == 1 and worker.is_alive()  # one cluster thread: the second job waits
+    got[0].done(got[0])  # the first task finishes
+    worker.join(10.0)
+    assert len(got) == 2 and not worker.is_alive()
+
+
 def test_cli_report_on_a_local_cluster(tiny, tmp_path, capsys) -> None:
     """``report --jobs 2`` makes a two-process cluster (here every piece is saved already: the
     run reuses them all) and writes the same data; ``--jobs`` with ``--scheduler`` is refused."""

@@ -365,7 +365,7 @@ def _stages(store: Store, p: Profile, seed: int, bars: _Bars | None) -> dict[str
             )
         try:
             # a worker runs the first task it gets while idle, whatever its priority: the stages
-            # start by priority, each group once the one before has its tasks submitted
+            # start by priority, each group once the one before has queued its jobs
             for level in sorted({priority for *_, priority in plan}, reverse=True):
                 group = [k for k, (key, *_, priority) in enumerate(plan) if priority == level]
                 for k in group:

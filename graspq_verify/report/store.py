@@ -172,7 +172,7 @@ class Store:
 
     @property
     def placed(self) -> threading.Event | None:
-        """Set by ``run`` once this thread's first tasks are submitted (or found saved)."""
+        """Set by ``run`` once this thread's jobs are queued for the dispatch (or found saved)."""
         return getattr(self._local, "placed", None)
 
     @placed.setter
@@ -218,11 +218,15 @@ class Store:
         tickets = self._queue(len(todo))
         if self.placed is not None:
             self.placed.set()
-        for job, ticket in zip(todo, tickets):
-            future = self._submit(job, ticket)
-            futures[future] = job
-            with self._lock:
-                self._pending.add(future)
+        try:
+            for job, ticket in zip(todo, tickets):
+                future = self._submit(job, ticket)
+                futures[future] = job
+                with self._lock:
+                    self._pending.add(future)
+        except BaseException:  # the tickets not submitted must not block the other stages
+            self._drop(tickets[len(futures) :])
+            raise
         if futures and self.on_task is not None:
             self.on_task(len(futures))
         for future in as_completed(list(futures)):
@@ -295,6 +299,13 @@ class Store:
             raise
         future.add_done_callback(lambda _: self._release())
         return future
+
+    def _drop(self, tickets: list[tuple[float, int]]) -> None:
+        with self._turn:
+            gone = set(tickets)
+            self._waiting = [t for t in self._waiting if t not in gone]
+            heapq.heapify(self._waiting)
+            self._turn.notify_all()
 
     def _release(self) -> None:
         with self._turn:
