@@ -226,6 +226,12 @@ def _versions() -> dict[str, str]:
     return dict(_cached_versions())
 
 
+def verdict_counts(verdicts: Any) -> dict[str, int]:
+    """How many of ``verdicts`` (an array of verdict names) are each of ``VERDICTS``."""
+    arr = np.asarray(verdicts, dtype=object)
+    return {k: int(np.sum(arr == k)) for k in VERDICTS}
+
+
 def verdict_for(q_lower: float, q_upper: float, tol: float) -> Verdict:
     """The verdict a bracket proves, whatever its width: ``stable`` when ``q_lower > tol``,
     ``unstable`` when ``q_upper < -tol``, ``marginal`` when ``[q_lower, q_upper]`` lies within

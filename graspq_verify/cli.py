@@ -383,9 +383,9 @@ def _evaluate_chunks(args: argparse.Namespace) -> int:
 
 
 def _verdict_counts(verdict: np.ndarray) -> dict[str, int]:
-    from .certify import VERDICTS
+    from .certify import verdict_counts
 
-    return {k: int(np.sum(verdict == k)) for k in VERDICTS if np.any(verdict == k)}
+    return {k: v for k, v in verdict_counts(verdict).items() if v}
 
 
 def _verdict_line(counts: dict[str, int]) -> str:

@@ -9,7 +9,7 @@ points), so they are bitwise equal whatever the chunking.
 * Without ``out`` the values come back: an ``Evaluation`` of the whole dataset, in index order.
 * With ``out`` each chunk's results go to ``out/part-XXXXX.parquet`` (``index``, ``Q_lower``,
   ``decided_by``, and with ``certified`` ``q_lower``, ``q_upper``, ``converged``, ``verdict``: each
-  grasp's certificate, ``pipeline.evaluate``), and the call
+  grasp's certified bracket and verdict, ``pipeline.evaluate``), and the call
   returns a ``ChunkSummary``.  Memory is bounded by the chunk size, not the dataset: a task
   holds one chunk, the client only counts.  A chunk is committed by an exclusive hard link of
   a complete temporary file (``os.link`` fails if the name exists), so it is written once even
@@ -38,7 +38,7 @@ import numpy as np
 
 from . import validate
 from .atomic import write_once
-from .certify import VERDICTS
+from .certify import VERDICTS, verdict_counts
 from .dataset import Dataset, chunk_name, open_dataset, read_chunk, require
 from .errors import InvalidArgumentError
 from .grasp import GraspBatch
@@ -146,7 +146,7 @@ def run_chunk(
     }
     if certified:
         assert result.verdict is not None  # evaluate(certified=True) fills it
-        summary["verdicts"] = _verdicts(result.verdict)
+        summary["verdicts"] = verdict_counts(result.verdict)
     if out is None:
         summary.update(grasp_index=grasp_index, values=result.values, decided_by=decided)
         if certified:
@@ -191,11 +191,6 @@ def _digest(batch: GraspBatch) -> str:
     return h.hexdigest()[:16]
 
 
-def _verdicts(verdict: np.ndarray) -> dict[str, int]:
-    """How many grasps got each certificate verdict."""
-    return {k: int(np.sum(verdict == k)) for k in VERDICTS}
-
-
 def _counted(path: Path) -> dict[str, Any]:
     """The counts of a committed chunk, read back from its file."""
     pq = require("pyarrow.parquet")
@@ -209,7 +204,7 @@ def _counted(path: Path) -> dict[str, Any]:
         "timings": {},
     }
     if "verdict" in table.column_names:
-        found["verdicts"] = _verdicts(np.asarray(table.column("verdict").to_pylist(), dtype=object))
+        found["verdicts"] = verdict_counts(table.column("verdict").to_pylist())
     return found
 
 
