@@ -579,6 +579,10 @@ def min_friction(
     ``mu*`` to a few 1e-8 of its value, so a large ``mu*`` (above ~50) does not close to an
     absolute 1e-6, while ``rtol = 1e-6`` does.  The result's ``tolerance`` is that width, the
     one its status and ``verify_min_friction(..., tol=)`` go by.
+
+    Like ``certify``, it starts from fresh SOCP solvers (``socp.reset_solvers``), so the result
+    does not depend on what this thread solved before (a reused solver's answer differs in the
+    last digits).
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
@@ -588,6 +592,7 @@ def min_friction(
         raise InvalidArgumentError("rtol", f"must be one number in [0, 1), got {rtol!r}")
     rtol = float(relative)
     mu_max = float(validate.number("mu_max", mu_max, positive=True))
+    socp.reset_solvers()
     weights = friction_weights(g)
     lam = normalising_scale(g)
     evidence: dict[str, Any] = {"witness": None, "forces": None, "moments": None}

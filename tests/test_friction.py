@@ -465,3 +465,18 @@ def test_a_relative_tolerance_closes_large_minimum_frictions() -> None:
 def test_bad_relative_tolerance(rtol: object) -> None:
     with pytest.raises(InvalidArgumentError, match="^rtol"):
         min_friction(sample_grasps(1, seed=3)[0], rtol=rtol)  # type: ignore[arg-type]
+
+
+def test_the_result_does_not_depend_on_what_the_thread_solved_before() -> None:
+    """``min_friction(g)`` is a function of ``g``: the same grasps bracketed in one order, and
+    again in the reverse order after certifying others on the same thread, give bitwise equal
+    ends and evidence (each call starts from fresh SOCP solvers; a reused solver's answer
+    drifts in the last digits, which without the reset changed every result's evidence here)."""
+    batch = list(sample_grasps(16, m=3, r=2.0, mu=1.0, seed=23))
+    forwards = [min_friction(g, TOL) for g in batch[:12]]
+    for g in batch[12:]:
+        certify(g)
+    backwards = [min_friction(g, TOL) for g in reversed(batch[:12])][::-1]
+    for a, b in zip(forwards, backwards, strict=True):
+        assert (a.lower, a.upper, a.status) == (b.lower, b.upper, b.status)
+        assert a.evidence == b.evidence
