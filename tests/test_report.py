@@ -652,6 +652,36 @@ def test_a_failed_stage_does_not_block_the_dispatch() -> None:
     assert len(got) == 2 and not worker.is_alive()
 
 
+def test_stages_start_by_priority_level() -> None:
+    """``start_by_priority``: no thread of a level starts before every thread of the level above
+    has set its event (its jobs are queued); a thread that never sets it holds the next level
+    back for ``timeout`` seconds only."""
+    from graspq_verify.report.build import start_by_priority
+
+    started: dict[str, float] = {}
+    placed_at: dict[str, float] = {}
+    events = {name: threading.Event() for name in ("a", "b", "c", "d", "stuck")}
+
+    def stage(name: str, delay: float) -> None:
+        started[name] = time.monotonic()
+        if name != "stuck":
+            time.sleep(delay)
+            placed_at[name] = time.monotonic()
+            events[name].set()
+
+    plan = [(3.0, "a", 0.3), (3.0, "b", 0.1), (0.0, "c", 0.0), (-1.0, "stuck", 0.0)]
+    plan.append((-2.0, "d", 0.0))
+    threads = {name: threading.Thread(target=stage, args=(name, delay)) for _, name, delay in plan}
+    t0 = time.monotonic()
+    start_by_priority([(p, threads[n], events[n]) for p, n, _ in plan], timeout=0.5)
+    for thread in threads.values():
+        thread.join(10)
+    assert started["c"] >= max(placed_at["a"], placed_at["b"])  # level 3 queued first
+    assert started["stuck"] >= placed_at["c"]
+    assert started["d"] - started["stuck"] >= 0.5  # waited out the timeout, then went on
+    assert time.monotonic() - t0 < 5.0
+
+
 def test_cli_report_on_a_local_cluster(tiny, tmp_path, capsys) -> None:
     """``report --jobs 2`` makes a two-process cluster (here every piece is saved already: the
     run reuses them all) and writes the same data; ``--jobs`` with ``--scheduler`` is refused."""

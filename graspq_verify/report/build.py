@@ -248,6 +248,23 @@ def _next(done: queue.Queue[str]) -> str:
             pass
 
 
+def start_by_priority(
+    stages: list[tuple[float, threading.Thread, threading.Event]], timeout: float | None = None
+) -> None:
+    """Start each ``(priority, thread, placed)`` level by level, the highest priority first: a
+    level starts once every thread of the level above has set ``placed`` (its jobs are queued for
+    the dispatch, or it waits for another stage) or after ``timeout`` seconds
+    (``PLACING_TIMEOUT``) of waiting for it.  A worker runs the first task it gets while idle,
+    whatever its priority, so a low stage started early could take a worker first."""
+    timeout = PLACING_TIMEOUT if timeout is None else timeout
+    for level in sorted({priority for priority, *_ in stages}, reverse=True):
+        group = [(thread, event) for priority, thread, event in stages if priority == level]
+        for thread, _ in group:
+            thread.start()
+        for _, event in group:
+            event.wait(timeout=timeout)
+
+
 def _stages(store: Store, p: Profile, seed: int, bars: _Bars | None) -> dict[str, Any]:
     """Run the report's stages: one after the other with a progress bar each (``bars``), or,
     with ``bars`` None (the store runs tasks on Dask), side by side in threads of this process
@@ -364,14 +381,12 @@ def _stages(store: Store, p: Profile, seed: int, bars: _Bars | None) -> dict[str
                 )
             )
         try:
-            # a worker runs the first task it gets while idle, whatever its priority: the stages
-            # start by priority, each group once the one before has queued its jobs
-            for level in sorted({priority for *_, priority in plan}, reverse=True):
-                group = [k for k, (key, *_, priority) in enumerate(plan) if priority == level]
-                for k in group:
-                    threads[k].start()
-                for k in group:
-                    placed[plan[k][0]].wait(timeout=PLACING_TIMEOUT)
+            start_by_priority(
+                [
+                    (priority, thread, placed[key])
+                    for (key, *_, priority), thread in zip(plan, threads)
+                ]
+            )
             for _ in plan:
                 key = _next(done)
                 if key in failed:
