@@ -113,7 +113,17 @@ def test_report_numbers_are_the_measurements(tiny) -> None:
     row = next(r for r in result["comparisons"] if r["quantity"] == "stable under Q_20^-, mu = 1")
     survey = data["survey"]["1"]
     assert row["ours"] == survey["stable"] / survey["n"] and row["n"] == PROFILES["tiny"].survey
-    assert f"{100 * row['ours']:.2f}%" in (out / "report.md").read_text()
+    md = (out / "report.md").read_text()
+    assert f"{100 * row['ours']:.2f}%" in md
+    # the certified strict and marginal shares of the exact subset, beside the paper's figure
+    lower = np.asarray(data["exact"]["lower"], dtype=float)
+    upper = np.asarray(data["exact"]["upper"], dtype=float)
+    strict = np.mean(lower > 1e-6)
+    marginal = np.mean((lower >= -1e-6) & (upper <= 1e-6))
+    assert (
+        f"{100 * strict:.2f}% strictly stable (q > 1e-6) and {100 * marginal:.2f}% marginal "
+        f"(|q| <= 1e-6), together {100 * (strict + marginal):.2f}% beside the paper's 17.8%"
+    ) in md.replace("\n", " ")
     rej = next(
         r for r in result["comparisons"] if r["quantity"].startswith("U' rejected by Algorithm 1")
     )

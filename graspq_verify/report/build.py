@@ -897,6 +897,16 @@ def stable_section(breakdown: dict[str, Any], row: dict[str, Any]) -> list[Block
         f"Ours: {100 * row['ours']:.2f}% ± {100 * row['se']:.2f}% of {row['n']} grasps have Q_20^- "
         f"> 0 at mu = 1; the paper: {100 * row['paper']:.1f}% — {row['verdict']}. "
     )
+    part = {r["part"].split(" (")[0]: r for r in breakdown["rows"]}
+    strict, marginal = part["certified q > 1e-6"], part["certified |q| <= 1e-6, marginal"]
+    if strict["n"]:
+        both = (strict["count"] + marginal["count"]) / strict["n"]
+        text += (
+            f"Certified on the exact subset of {strict['n']}: {100 * strict['fraction']:.2f}% "
+            f"strictly stable (q > 1e-6) and {100 * marginal['fraction']:.2f}% marginal "
+            f"(|q| <= 1e-6), together {100 * both:.2f}% beside the paper's "
+            f"{100 * row['paper']:.1f}%. "
+        )
     if row["verdict"] != "agrees":
         text += (
             f"Counting Qhull's round-off positives as stable would give {100 * with_raw:.2f}%, and "
