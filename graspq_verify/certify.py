@@ -872,6 +872,7 @@ def certify(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    classical: bool = True,
 ) -> Certificate:
     """Bracket ``q`` to ``tol``, gather the evidence, re-check it, and issue a verdict.
 
@@ -883,10 +884,16 @@ def certify(
     The numbers do not depend on what this thread solved before: the SOCPs start from fresh
     solvers (``socp.reset_solvers``; a reused solver's answer differs in the last digits), so
     ``certify(g)`` is the same certificate in a batch, a Dask chunk or alone.
+
+    ``classical=False`` states no classical ``Q_l^-`` (NaN: no claim) unless a witness proves it
+    0 or the bracket, not closed to ``tol``, needs the inscribed pyramids for its lower end: the
+    same bracket, verdict and evidence of ``q`` as ``classical=True``, without most of the Qhull
+    calls that dominate its cost (for ``evaluate(certified=True)``, which has ``Q_l^-``).
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     model = model_of(metric, torque_scale)
+    classical = validate.flag("classical", classical)
     socp.reset_solvers()
     # the stated bounds carry 2 B of round-off margin each (``float_bound``): the bracket aims
     # that much inside ``tol`` so that the certificate's width still reaches it
@@ -899,6 +906,8 @@ def certify(
     extra: list[str] = []
     # a witness (h_S(u) < 0) proves Q_l^- = 0 for every l: no Qhull call needed
     stated = classical_edges(g, model)
+    if not classical and bracket.converged:  # the lower end does not need them (``_bounds``)
+        stated = ()
     try:
         values = {
             l: 0.0

@@ -141,7 +141,9 @@ def evaluate(
 
     ``method="naive"`` runs Qhull on every grasp (the baseline).  ``certified=True`` certifies
     every grasp (``certify``, one grasp at a time): the bracket on ``q`` and the verdict of a
-    certificate that re-checks, the same numbers as ``certify(batch[k])``.
+    certificate that re-checks, the same numbers as ``certify(batch[k])`` (certified with
+    ``classical=False``: ``values`` are the classical ``Q_l^-``, so the certificate does not state
+    them again, which saves most of its Qhull calls).
     ``progress``, if given, is called with the number of grasps each stage finishes (``n`` in
     all, ``2 n`` with ``certified``), e.g. ``tqdm.update``.  ``metric`` and ``torque_scale``
     choose the model (``model.py``); every stage runs under it (Linf: the rejections decide the
@@ -257,7 +259,12 @@ def evaluate(
         verdict = np.empty(n, dtype=object)
         for k in range(n):
             try:
-                cert = certify(batch[k], metric=model.metric, torque_scale=model.torque_scale)
+                cert = certify(
+                    batch[k],
+                    metric=model.metric,
+                    torque_scale=model.torque_scale,
+                    classical=False,  # the values are Q_l^- already
+                )
             except (CertificateError, HullError):  # nothing re-checks: no claim on this grasp
                 lower[k], upper[k], verdict[k] = -np.inf, np.inf, "undecided"
             else:

@@ -592,3 +592,35 @@ def test_witness_certificates_re_check_and_refuse_non_witnesses() -> None:
     stable = Grasp.load(EXAMPLES / "three_finger_stable.json")
     assert witness_certificate(stable, rejection.witness[rejected[0]]) is None
     assert witness_certificate(g, -np.asarray(rejection.witness[rejected[0]])) is None
+
+
+@pytest.mark.parametrize("tol", [1e-6, 1e-11])
+def test_without_classical_values_the_bracket_and_verdict_are_the_same(tol: float) -> None:
+    """``certify(g, classical=False)``: the same ``q_lower``, ``q_upper``, verdict, method and
+    evidence as ``classical=True``; each ``Q_l^-`` is the full certificate's or NaN (no claim),
+    NaN only where the bracket closed to ``tol`` without a witness (at ``tol = 1e-11`` some do
+    not close, and then the values are computed for the lower end: the symmetric grasp's lower
+    end is its inscribed 20-edge pyramids); and it re-checks."""
+    from graspq_verify import sample_grasps
+
+    symmetric = Grasp.load(EXAMPLES / "three_finger_symmetric.json")
+    batch = [symmetric, *sample_grasps(30, m=3, r=2.0, mu=1.0, seed=29)]
+    open_brackets = 0
+    for g in batch:
+        full, lean = certify(g, tol), certify(g, tol, classical=False)
+        assert verify_certificate(g, lean, tol=tol), check_certificate(g, lean)
+        same = ("q_lower", "q_upper", "verdict", "converged", "method", "evidence", "reason")
+        assert [getattr(lean, k) for k in same] == [getattr(full, k) for k in same]
+        open_brackets += not full.converged
+        for l, value in lean.quality_lower.items():
+            if np.isnan(value):
+                assert full.converged and full.evidence["witness"] is None
+            else:
+                assert value == full.quality_lower[l]
+        if full.evidence["witness"] is not None:
+            assert all(v == 0.0 for v in lean.quality_lower.values())
+    if tol < 1e-6:
+        assert open_brackets > 1  # the case that needs the values
+    assert certify(symmetric, tol, classical=False).evidence["lower_edges"] == 20
+    with pytest.raises(InvalidArgumentError, match="classical"):
+        certify(batch[0], classical="no")  # type: ignore[arg-type]
