@@ -10,6 +10,7 @@ import json
 import os
 import sys
 from collections.abc import Sequence
+from pathlib import Path
 from typing import Any, NoReturn
 
 import numpy as np
@@ -228,6 +229,40 @@ def _rays_grasp(args: argparse.Namespace) -> tuple[Any, Grasp]:
     return obj, g
 
 
+def _indexed_grasp(file: str, index: int | None) -> Grasp:
+    """The grasp of ``file``: a grasp JSON, or grasp ``index`` of a batch (.npz/.json) or of a
+    chunked dataset (a directory; ``index`` is the global index of its results)."""
+    path = Path(file)
+    if index is not None and (isinstance(index, bool) or index < 0):
+        raise InvalidArgumentError("index", f"must be a non-negative integer, got {index!r}")
+    if path.is_dir():
+        from .dataset import open_dataset
+
+        data = open_dataset(path)
+        if index is None:
+            raise InvalidArgumentError(
+                "index", f"{path} is a dataset of {data.n} grasps: give --index K"
+            )
+        if index >= data.n:
+            raise InvalidArgumentError("index", f"must be below {data.n} (the dataset's size)")
+        chunk = index // data.chunk
+        indices, batch = data.read(chunk)
+        rows = np.flatnonzero(indices == index)
+        if rows.size != 1:
+            raise InvalidArgumentError("dataset", f"chunk {chunk} does not hold grasp {index}")
+        return batch[int(rows[0])]
+    batch = GraspBatch.load(path)
+    if index is None:
+        if len(batch) != 1:
+            raise InvalidArgumentError(
+                "index", f"{path} is a batch of {len(batch)} grasps: give --index K"
+            )
+        index = 0
+    if index >= len(batch):
+        raise InvalidArgumentError("index", f"must be below {len(batch)} (the batch's size)")
+    return batch[index]
+
+
 def _certify(args: argparse.Namespace) -> int:
     obj = None
     if args.object is not None:
@@ -235,7 +270,7 @@ def _certify(args: argparse.Namespace) -> int:
     elif args.file is None:
         raise InvalidArgumentError("file", "give a grasp file or --object SOURCE --rays FILE")
     else:
-        g = Grasp.load(args.file)
+        g = _indexed_grasp(args.file, args.index)
     model = _model(args, obj)
     # the library checks tol (a positive finite number)
     cert = certify(g, tol=args.tol, metric=model.metric, torque_scale=model.torque_scale)
@@ -601,8 +636,6 @@ def _report(args: argparse.Namespace) -> int:
 
 
 def _audit(args: argparse.Namespace) -> int:
-    from pathlib import Path
-
     from .audit import audit, convention_of, read_claims, write_report
 
     claims = read_claims(args.file)
@@ -677,7 +710,17 @@ def build_parser() -> argparse.ArgumentParser:
         "2 bad input.",
     )
     c.add_argument(
-        "file", nargs="?", help="grasp JSON with keys contacts, normals, mu, center_of_mass"
+        "file",
+        nargs="?",
+        help="grasp JSON with keys contacts, normals, mu, center_of_mass; or, with --index, a "
+        "batch (.npz/.json) or a chunked dataset directory",
+    )
+    c.add_argument(
+        "--index",
+        type=int,
+        default=None,
+        help="certify grasp K of a batch or dataset: the same bracket and verdict as row K of "
+        "evaluate --certified",
     )
     c.add_argument("--tol", type=float, default=1e-6, help="width of the q bracket (default 1e-6)")
     _object_options(c)

@@ -15,7 +15,8 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspq_verify import evaluate
+from graspq_verify import Certificate, evaluate
+from graspq_verify.cli import main
 from graspq_verify.dataset import (
     chunk_name,
     load_dataset,
@@ -129,7 +130,7 @@ def test_a_killed_worker_loses_no_chunk(client, tmp_path) -> None:
     assert np.array_equal(np.asarray(table.column("Q_lower"))[order], single.values)
 
 
-def test_certified_results_carry_the_verdicts(client, tmp_path) -> None:
+def test_certified_results_carry_the_verdicts(client, tmp_path, capsys) -> None:
     """With ``certified`` every chunk's Parquet file holds each grasp's certificate (bracket and
     verdict) as the single process computes it; the summary counts the verdicts, also when the
     chunks are found done and counted from their files."""
@@ -152,6 +153,20 @@ def test_certified_results_carry_the_verdicts(client, tmp_path) -> None:
     assert isinstance(summary, ChunkSummary) and summary.verdicts == counts
     again = evaluate(root, 8, client=client, out=out, certified=True)
     assert again.skipped == 3 and again.verdicts == counts
+    # the certificate behind a row: ``certify DIR --index K`` gives its bracket and verdict
+    index = np.asarray(table.column("index"))
+    for k in (0, 44, 89):
+        row = int(np.flatnonzero(index == k)[0])
+        assert main(["certify", str(root), "--index", str(k), "--json"]) in (0, 1)
+        cert = Certificate.from_json(capsys.readouterr().out)
+        assert (cert.q_lower, cert.q_upper, cert.verdict) == (
+            table.column("q_lower")[row].as_py(),
+            table.column("q_upper")[row].as_py(),
+            table.column("verdict")[row].as_py(),
+        )
+    for args, message in (([], "give --index K"), (["--index", "90"], "below 90")):
+        assert main(["certify", str(root), *args]) == 2
+        assert message in capsys.readouterr().err
 
 
 def test_a_batch_in_memory_runs_in_chunks(client, tmp_path) -> None:

@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from graspq_verify import (
+    Certificate,
     GraspBatch,
     InvalidArgumentError,
     certify,
@@ -140,6 +141,16 @@ def test_cli_evaluate_certified(tmp_path, capsys) -> None:
     assert verdicts == [c.verdict for c in certs]
     assert [float(line.split(",")[2]) for line in lines[1:]] == [c.q_lower for c in certs]
     assert summary["verdicts"] == {v: verdicts.count(v) for v in set(verdicts)}
+    # the certificate behind a row: ``certify FILE --index K`` gives its bracket and verdict
+    for k in (0, 7, 15):
+        assert main(["certify", str(path), "--index", str(k), "--json"]) in (0, 1)
+        cert = Certificate.from_json(capsys.readouterr().out)
+        row = lines[1 + k].split(",")
+        assert (cert.q_lower, cert.q_upper, cert.verdict) == (float(row[2]), float(row[3]), row[5])
+        assert verify_certificate(batch[k], cert)
+    for args, message in (([], "give --index K"), (["--index", "16"], "below 16")):
+        assert main(["certify", str(path), *args]) == 2
+        assert message in capsys.readouterr().err
 
 
 def test_pinch_support_direction_decides_the_pinches() -> None:
