@@ -83,7 +83,8 @@ class Certificate:
 
     The verdict says what is proven (``verdict_for``); ``width = q_upper - q_lower`` and
     ``converged`` (``width <= tolerance``) say separately whether the bracket reached the
-    tolerance.  A ``quality_lower`` value of NaN (``null`` in JSON) is no claim: Qhull failed.
+    tolerance.  A ``quality_lower`` value of NaN (``null`` in JSON) is no claim: Qhull failed,
+    the model's Qhull input is too large (``classical_edges``), or ``certify(classical=False)``.
 
     ``evidence`` holds plain lists: ``upper_direction`` (``h_S`` of it is ``q_upper``),
     ``witness`` (``h_S < 0``, unstable grasps) and one lower-bound evidence: ``inner_contact`` /
@@ -886,9 +887,11 @@ def certify(
     ``certify(g)`` is the same certificate in a batch, a Dask chunk or alone.
 
     ``classical=False`` states no classical ``Q_l^-`` (NaN: no claim) unless a witness proves it
-    0 or the bracket, not closed to ``tol``, needs the inscribed pyramids for its lower end: the
-    same bracket, verdict and evidence of ``q`` as ``classical=True``, without most of the Qhull
-    calls that dominate its cost (for ``evaluate(certified=True)``, which has ``Q_l^-``).
+    0 or the bracket did not close to the width it aimed at (then ``_bounds`` may take its lower
+    end from the inscribed pyramids, so the values are computed as with ``classical=True``): the
+    same bracket, verdict and evidence of ``q`` as ``classical=True`` (the reason lacks only a
+    note of a Qhull failure on ``Q_l^-``), without most of the Qhull calls that dominate its cost
+    (for ``evaluate(certified=True)``, which has ``Q_l^-`` already).
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")

@@ -266,6 +266,8 @@ def _indexed_grasp(file: str, index: int | None) -> Grasp:
 def _certify(args: argparse.Namespace) -> int:
     obj = None
     if args.object is not None:
+        if args.index is not None:
+            raise InvalidArgumentError("index", "picks a grasp of a batch or dataset file")
         obj, g = _rays_grasp(args)
     elif args.file is None:
         raise InvalidArgumentError("file", "give a grasp file or --object SOURCE --rays FILE")

@@ -680,7 +680,11 @@ class GraspBatch:
         path = Path(path)
         if path.suffix != ".npz":
             data = _read_mapping(path)
-            if np.ndim(data["contacts"]) == 2:
+            try:
+                batch_shaped = np.ndim(data["contacts"]) == 3
+            except ValueError:  # ragged lists: the grasp's own checks say what is wrong
+                batch_shaped = False
+            if not batch_shaped:
                 return Grasp.from_dict(data).as_batch()
             return cls.from_dict(data)
         try:

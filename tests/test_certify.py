@@ -287,6 +287,19 @@ def test_cli_certify_bad_input(tmp_path, capsys) -> None:
     assert main(["certify", str(bad)]) == 2
     assert "normals" in capsys.readouterr().err
     assert main(["certify", str(EXAMPLES / "unstable_top.json"), "--tol", "-1"]) == 2
+    # ragged contacts (numpy cannot even take their shape), for a grasp and for a batch
+    ragged = tmp_path / "ragged.json"
+    for contacts in ([[1, 0, 0], [0, 1]], [[[1, 0, 0], [0, 1]]]):
+        ragged.write_text(json.dumps({"contacts": contacts, "normals": contacts, "mu": 0.5}))
+        for command in (["certify", str(ragged)], ["evaluate", str(ragged)]):
+            assert main(command) == 2
+            assert "contacts" in capsys.readouterr().err
+    for command, field in (
+        (["certify", str(tmp_path), "--index", "0"], "dataset"),  # a directory, not a dataset
+        (["certify", "--object", "ycb:cracker_box", "--index", "0"], "index"),
+    ):
+        assert main(command) == 2
+        assert f"invalid input: {field}:" in capsys.readouterr().err
 
 
 def test_certify_rejects_bad_arguments() -> None:
@@ -605,7 +618,7 @@ def test_without_classical_values_the_bracket_and_verdict_are_the_same(tol: floa
 
     symmetric = Grasp.load(EXAMPLES / "three_finger_symmetric.json")
     batch = [symmetric, *sample_grasps(30, m=3, r=2.0, mu=1.0, seed=29)]
-    open_brackets = 0
+    open_brackets = unstated = 0
     for g in batch:
         full, lean = certify(g, tol), certify(g, tol, classical=False)
         assert verify_certificate(g, lean, tol=tol), check_certificate(g, lean)
@@ -614,11 +627,13 @@ def test_without_classical_values_the_bracket_and_verdict_are_the_same(tol: floa
         open_brackets += not full.converged
         for l, value in lean.quality_lower.items():
             if np.isnan(value):
-                assert full.converged and full.evidence["witness"] is None
+                assert full.evidence["witness"] is None
+                unstated += 1
             else:
                 assert value == full.quality_lower[l]
         if full.evidence["witness"] is not None:
             assert all(v == 0.0 for v in lean.quality_lower.values())
+    assert unstated > 0  # the Qhull calls it saves
     if tol < 1e-6:
         assert open_brackets > 1  # the case that needs the values
     assert certify(symmetric, tol, classical=False).evidence["lower_edges"] == 20

@@ -22,6 +22,7 @@ import pytest
 from graspq_verify import InvalidArgumentError
 from graspq_verify import model as contact_model
 from graspq_verify.cli import main
+from graspq_verify.jsonable import jsonable
 from graspq_verify.report import PROFILES, build_report
 from graspq_verify.report.build import document
 from graspq_verify.report.claims import (
@@ -716,3 +717,48 @@ def test_a_piece_is_saved_once_and_whole(tmp_path) -> None:
     assert save(path, {"lower": [0.5], "seconds": 2.0}) == {"lower": [0.5], "seconds": 1.0}
     assert json.loads(path.read_text())["seconds"] == 1.0
     assert [p.name for p in tmp_path.iterdir()] == [path.name]
+
+
+def _stepped(log: str, fail_at: int | None, *, workers: int | None, tick: object) -> dict:
+    """A piece of four steps (``checkpoint``) that fails before step ``fail_at``; each step it
+    computes is logged."""
+    from graspq_verify.report.store import checkpoint
+
+    def step(k: int) -> dict:
+        if k == fail_at:
+            raise RuntimeError(f"stopped before step {k}")
+        with open(log, "a") as fh:
+            fh.write(f"{k}\n")
+        return {"k": k, "values": np.arange(k, dtype=float)}
+
+    return {f"s{k}": checkpoint(f"s{k}", lambda k=k: step(k)) for k in range(4)}
+
+
+@pytest.mark.parametrize("where", ["store", "task"])
+def test_a_piece_cut_off_mid_run_resumes_after_its_last_step(tmp_path, where: str) -> None:
+    """A piece that stops after two of its four steps keeps them under ``parts/partial/KEY``; the
+    next run computes only the other two, saves the whole piece (equal to an uninterrupted
+    run's) and removes the steps; without a run directory a step is just computed."""
+    from graspq_verify.report.store import PARTIAL, Job, Store, run_job
+
+    log = tmp_path / "steps.log"
+    store = Store(tmp_path / "run", {"profile": "test"})
+    assert store.dir is not None
+
+    def run(fail_at: int | None) -> dict:
+        job = Job("piece-0000000", _stepped, (str(log), fail_at))
+        if where == "store":
+            return store.run([job])[0]
+        return run_job(str(store.dir), job)[0]
+
+    with pytest.raises(RuntimeError, match="before step 2"):
+        run(2)
+    steps = store.dir / PARTIAL / "piece-0000000"
+    assert sorted(p.name for p in steps.iterdir()) == ["s0.json", "s1.json"]
+    assert log.read_text().split() == ["0", "1"]
+    resumed = run(None)
+    assert log.read_text().split() == ["0", "1", "2", "3"]  # steps 0 and 1 were not redone
+    assert not steps.exists()
+    assert json.loads((store.dir / "piece-0000000.json").read_text()) == resumed
+    whole = _stepped(str(tmp_path / "other.log"), None, workers=None, tick=None)
+    assert resumed == json.loads(json.dumps({k: jsonable(v) for k, v in whole.items()}))

@@ -30,7 +30,7 @@ from ..sampling import fig3_grasp, perturb, points_in_ball, sample_grasps, unit_
 from ..subgradient import RejectionMethod, reject_unstable, upper_bound
 from ..wrench import adjoint, support_function
 from .profiles import Profile
-from .store import Job, Store, Tick, chunk_jobs, join
+from .store import Job, Store, Tick, checkpoint, chunk_jobs, join
 
 #: ``q < -STRICT`` counts as strictly unstable (the rejection goal of issue 3).
 STRICT = 1e-6
@@ -99,20 +99,24 @@ def survey(
 def timing_chunk(
     profile: Profile, seed: int, mu: float, a: int, b: int, *, workers: int | None, tick: Tick
 ) -> dict[str, Any]:
-    """Naive and pipeline ``Q_l^-`` of survey grasps ``a..b-1`` per ``l`` (a ``timing`` chunk)."""
+    """Naive and pipeline ``Q_l^-`` of survey grasps ``a..b-1`` per ``l`` (a ``timing`` chunk).
+
+    Each ``l`` is a step (``store.checkpoint``): both methods on the same grasps, one after the
+    other, so a chunk cut off mid-run resumes at the next ``l``."""
     sub = survey_batch(profile, seed, mu).subset(np.arange(a, b))
-    rows: dict[str, Any] = {}
-    for l in profile.edges:
+
+    def row(l: int) -> dict[str, Any]:
         naive = evaluate(sub, l, method="naive", workers=workers, progress=tick)
         fast = evaluate(sub, l, workers=workers)
-        rows[str(l)] = {
+        return {
             "naive_values": naive.values,
             "naive_s": naive.timings["total"],
             "pipeline_s": fast.timings["total"],
             "unequal": int(np.sum(naive.values != fast.values)),
             **{name: fast.counts.get(name, 0) for name in DECIDED_BY},
         }
-    return rows
+
+    return {str(l): checkpoint(f"edges-{l:02d}", partial(row, l)) for l in profile.edges}
 
 
 def timing(

@@ -12,6 +12,12 @@ one thread per task; the progress is ticked as the tasks finish).  Either way th
 same: a job depends on its arguments only (it draws its grasps from the run's seed and starts
 from fresh persistent SOCP solvers, ``_compute``).
 
+A long piece may keep steps of its own (``checkpoint``): each step is saved as it finishes under
+``parts/partial/KEY/``, a piece cut off mid-run (a stopped run, a lost worker) resumes after its
+last finished step, and the steps are removed once the piece is saved.  A step is a measurement
+complete in itself (the timing chunks' naive and pipeline ``Q_l^-`` of one ``l``), so a piece
+made of steps from two runs holds the same kind of numbers as one from a single run.
+
 A piece is saved atomically (``save``): written to a temporary file of a name of its own, then
 hard-linked to its name, which fails if the name exists, so a piece file is always complete (a
 killed writer leaves only a ``.*.tmp`` file, which nothing reads) and written once even when Dask
@@ -84,6 +90,46 @@ def save(path: Path, result: dict[str, Any]) -> dict[str, Any]:
     return result
 
 
+#: Where this thread's piece keeps its steps (``checkpoint``): set while a piece is computed.
+_steps = threading.local()
+#: The directory of ``parts`` that holds the pieces' steps.
+PARTIAL = "partial"
+
+
+def checkpoint(name: str, compute: Callable[[], dict[str, Any]]) -> dict[str, Any]:
+    """Step ``name`` of the piece being computed on this thread: read back if an earlier run of
+    the piece finished it, else ``compute()`` (JSON-ready) and saved (module doc).  Outside a
+    saved piece (no ``--out``, or a worker that does not see the run's directory) it is just
+    ``compute()``."""
+    where: Path | None = getattr(_steps, "dir", None)
+    if where is None:
+        return jsonable(compute())
+    path = where / f"{name}.json"
+    if path.is_file():
+        found: dict[str, Any] = json.loads(path.read_text())
+        log.debug("step %s of %s: reused", name, where.name)
+        return found
+    result = jsonable(compute())
+    where.mkdir(parents=True, exist_ok=True)
+    return save(path, result)
+
+
+def _in_steps(parts: Path | None, key: str, fn: Callable[[], dict[str, Any]]) -> dict[str, Any]:
+    """``_compute(fn)`` with the steps of piece ``key`` kept under ``parts/partial/key``."""
+    outer = getattr(_steps, "dir", None)
+    _steps.dir = None if parts is None or not parts.is_dir() else parts / PARTIAL / key
+    try:
+        return _compute(fn)
+    finally:
+        _steps.dir = outer
+
+
+def _drop_steps(parts: Path | None, key: str) -> None:
+    """Remove the steps of piece ``key`` (it is saved whole)."""
+    if parts is not None:
+        shutil.rmtree(parts / PARTIAL / key, ignore_errors=True)
+
+
 def _compute(fn: Callable[[], dict[str, Any]]) -> dict[str, Any]:
     """``fn()`` as JSON-ready data, from fresh persistent solvers (``socp.reset_solvers``): a
     piece's values then depend on the piece alone, not on what its process solved before (a
@@ -103,9 +149,11 @@ def run_job(directory: str | None, job: Job) -> tuple[dict[str, Any], float]:
     if path is not None and path.is_file():
         found: dict[str, Any] = json.loads(path.read_text())
         return found, time.perf_counter() - start
-    result = _compute(partial(job.fn, *job.args, workers=1, tick=None))
+    parts = None if path is None else path.parent
+    result = _in_steps(parts, job.key, partial(job.fn, *job.args, workers=1, tick=None))
     if path is not None and path.parent.is_dir():
         result = save(path, result)
+        _drop_steps(parts, job.key)
     return result, time.perf_counter() - start
 
 
@@ -190,9 +238,10 @@ class Store:
                 self.reused += 1
             saved: dict[str, Any] = json.loads(path.read_text())
             return saved
-        result = _compute(compute)
+        result = _in_steps(self.dir, key, compute)
         if path is not None:
             result = save(path, result)
+            _drop_steps(self.dir, key)
         return result
 
     def run(self, jobs: list[Job], tick: Tick = None) -> list[dict[str, Any]]:
