@@ -763,7 +763,7 @@ def build_parser() -> argparse.ArgumentParser:
     e.add_argument(
         "--certified",
         action="store_true",
-        help="also certify every grasp: q bracket and verdict (slow, ~0.1 s a grasp)",
+        help="also certify every grasp: q bracket and verdict (~15 ms a grasp on D(2))",
     )
     e.add_argument("--out", default=None, help="write per-grasp results to .npz or .csv")
     e.add_argument("--json", action="store_true", help="machine-readable summary")
