@@ -214,6 +214,34 @@ def test_the_triaged_audit_equals_the_naive_one() -> None:
         _assert_findings_hold(fast)
 
 
+def test_the_audits_certificates_are_those_of_certify_without_classical_values() -> None:
+    """Each certificate the audit issues (``certify_all``: none from a witness alone) has the
+    bracket (to the last bit), verdict and evidence of ``certify(g)``, and states no ``Q_l^-``
+    where its bracket closed and no witness proves them 0 (the Qhull calls saved)."""
+    parts = [gv.sample_grasps(20, seed=32), inward_batch(10, mu=1.0, noise=0.2, seed=33)]
+    batch = GraspBatch(
+        np.concatenate([p.contacts for p in parts]),
+        np.concatenate([p.normals for p in parts]),
+        np.concatenate([np.broadcast_to(p.mu, (len(p),)) for p in parts]),
+    )
+    q8 = gv.quality_lower(batch, 8)
+    result = audit(batch, q8 + 0.01, certify_all=True)
+    assert len(result.certificates) == len(batch)
+    assert {"stable", "unstable"} <= {c.verdict for c in result.certificates.values()}
+    for i, cert in result.certificates.items():
+        full = gv.certify(batch[i], TOL)
+        assert (cert.q_lower, cert.q_upper, cert.verdict) == (
+            full.q_lower,
+            full.q_upper,
+            full.verdict,
+        )
+        assert cert.evidence == full.evidence
+        assert gv.verify_certificate(batch[i], cert, tol=TOL)
+        if cert.converged and cert.verdict == "stable":
+            assert all(np.isnan(v) for v in cert.quality_lower.values())
+            assert all(v >= 0 for v in full.quality_lower.values())
+
+
 # --- the rules ------------------------------------------------------------------------------
 
 

@@ -11,6 +11,8 @@
 * ``certificates/grasp-<index>.json``: one certificate per impossible claim, as
   ``Certificate.to_json`` writes it (it holds the grasp), so that anyone can re-check it:
   ``verify_certificate(Grasp.from_dict(c.grasp), c)`` with ``c = Certificate.from_json(text)``.
+  Its ``quality_lower`` is mostly ``null`` (no claim: ``audit`` certifies with
+  ``classical=False``); ``certify`` on its grasp adds the classical values, with the same bracket.
 """
 
 from __future__ import annotations

@@ -40,7 +40,11 @@ S``; the stated discretisation's, or ``Q_8^-`` from the pipeline) plus ``tol`` c
 ``Q``; with ``edges = l``, a claim within ``tol`` of ``Q_l^-`` is neither below ``Q - Err`` nor
 inconsistent.  Only the rest is certified (one grasp at a time, on a thread pool), and every
 ``impossible`` claim gets its certificate.  ``certify_all=True`` certifies every grasp (the naive
-baseline ``benchmarks/audit.py`` measures against).
+baseline ``benchmarks/audit.py`` measures against).  The certificates are ``certify(g,
+classical=False)``: no rule reads their classical ``Q_l^-`` (the audit has the stated
+discretisation's own, ``quality_lower``), so they state none where the bracket closed, and skip
+the Qhull calls that dominate a stable grasp's certificate; bracket, verdict and evidence are those
+of ``certify(g)``, which adds the classical values.
 """
 
 from __future__ import annotations
@@ -521,7 +525,9 @@ def _referee(
                 )
                 if quick is not None:
                     return quick
-            return certify(given[i], tol, metric=metric, torque_scale=float(scales[i]))
+            return certify(
+                given[i], tol, metric=metric, torque_scale=float(scales[i]), classical=False
+            )
         except (CertificateError, HullError) as exc:  # never seen; the claim stays open
             return f"{type(exc).__name__}: {str(exc).splitlines()[0][:160]}"
 
