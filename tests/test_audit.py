@@ -168,17 +168,22 @@ def _near_critical_batch(n: int, seed: int) -> GraspBatch:
     return GraspBatch(np.array(out_c), np.array(out_n), np.array(out_mu))
 
 
+def _joined(parts: list[GraspBatch]) -> GraspBatch:
+    """One batch of the grasps of ``parts`` in order (each part's friction broadcast)."""
+    return GraspBatch(
+        np.concatenate([p.contacts for p in parts]),
+        np.concatenate([p.normals for p in parts]),
+        np.concatenate([np.broadcast_to(p.mu, (len(p),)) for p in parts]),
+    )
+
+
 @pytest.mark.parametrize("name", sorted(IMPL.FLAWED))
 def test_every_wrong_claim_of_a_flawed_function_is_found(name) -> None:
     fn = IMPL.FLAWED[name]
     parts = [gv.sample_grasps(150, seed=21), _near_critical_batch(40, seed=22)]
     if name == "joggled_qhull":  # its error is 1e-10 of the wrench scale: in other units
         parts = [gv.sample_grasps(150, seed=21, r=2e5)]
-    batch = GraspBatch(
-        np.concatenate([p.contacts for p in parts]),
-        np.concatenate([p.normals for p in parts]),
-        np.concatenate([np.broadcast_to(p.mu, (len(p),)) for p in parts]),
-    )
+    batch = _joined(parts)
     claims = _values(fn, batch)
     result = audit(batch, claims)
     _assert_findings_hold(result)
@@ -219,11 +224,7 @@ def test_the_audits_certificates_are_those_of_certify_without_classical_values()
     bracket (to the last bit), verdict and evidence of ``certify(g)``, and states no ``Q_l^-``
     where its bracket closed and no witness proves them 0 (the Qhull calls saved)."""
     parts = [gv.sample_grasps(20, seed=32), inward_batch(10, mu=1.0, noise=0.2, seed=33)]
-    batch = GraspBatch(
-        np.concatenate([p.contacts for p in parts]),
-        np.concatenate([p.normals for p in parts]),
-        np.concatenate([np.broadcast_to(p.mu, (len(p),)) for p in parts]),
-    )
+    batch = _joined(parts)
     q8 = gv.quality_lower(batch, 8)
     result = audit(batch, q8 + 0.01, certify_all=True)
     assert len(result.certificates) == len(batch)
