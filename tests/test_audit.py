@@ -229,6 +229,8 @@ def test_the_audits_certificates_are_those_of_certify_without_classical_values()
     result = audit(batch, q8 + 0.01, certify_all=True)
     assert len(result.certificates) == len(batch)
     assert {"stable", "unstable"} <= {c.verdict for c in result.certificates.values()}
+    closed = [i for i, c in result.certificates.items() if c.converged and c.verdict == "stable"]
+    assert closed  # the Qhull calls are saved on these: not a vacuous check below
     for i, cert in result.certificates.items():
         full = gv.certify(batch[i], TOL)
         assert (cert.q_lower, cert.q_upper, cert.verdict) == (
