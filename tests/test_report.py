@@ -21,10 +21,11 @@ import pytest
 
 from graspq_verify import InvalidArgumentError
 from graspq_verify import model as contact_model
+from graspq_verify.certify import HULL_ATOL
 from graspq_verify.cli import main
 from graspq_verify.jsonable import jsonable
 from graspq_verify.report import PROFILES, build_report
-from graspq_verify.report.build import document
+from graspq_verify.report.build import document, model_timing
 from graspq_verify.report.claims import (
     MODEL_CLAIMS,
     MODEL_PART,
@@ -153,8 +154,12 @@ def test_a_violated_inequality_shows_as_failed(tiny) -> None:
 
 def test_resume_reuses_parts_and_refuses_another_run(tiny) -> None:
     out, result = tiny
+    assert result["environment"]["reused_pieces"] == 0
+    assert "reusing" not in (out / "report.md").read_text()
     again = build_report("tiny", out, seed=0, progress=False)
-    assert again["environment"]["reused_pieces"] > 0
+    reused = again["environment"]["reused_pieces"]
+    assert reused > 0
+    assert f"reusing {reused} pieces saved by earlier runs" in (out / "report.md").read_text()
     assert again["claims"] == result["claims"]
     assert again["comparisons"] == result["comparisons"]
     with pytest.raises(InvalidArgumentError) as err:
@@ -292,6 +297,33 @@ def test_relations_fail_when_the_measurements_contradict_them(tiny, tamper, fail
         c["inequality"] for c in claim["checks"] if c["inequality"].startswith(failing)
     ]
     assert not claim["passed"]
+
+
+@pytest.mark.parametrize("beyond", [0.0, 2.0])
+def test_relations_allow_the_brackets_round_off_and_no_more(tiny, beyond) -> None:
+    """At a grasp with ``q = 0`` two brackets can disagree by round-off: the full report's grasp
+    615 had ``q_1 <= 8.3e-17`` and ``q_inf >= 1.8e-15`` (``Q_inf <= 3 Q_1`` off by 1.6e-15).
+    ``Q_inf <= m Q_1`` holds when the brackets contradict it by round-off only, fails when by
+    more than ``HULL_ATOL``; and ``force closure`` (lower bound above round-off) counts the grasp
+    under neither metric."""
+    _, result = tiny
+    data = copy.deepcopy(result["data"])
+    cases = data["models"]["cases"]
+    l1, linf = cases["L1 hard"], cases["Linf hard"]
+    k = int(np.argmin(np.abs(np.asarray(l1["upper"]))))
+    l1["lower"][k], l1["upper"][k] = -4.324554586816065e-17, 8.326672684688674e-17
+    linf["lower"][k], linf["upper"][k] = 1.8318679906315083e-15, 6.167778453465341e-15
+    if beyond:
+        linf["lower"][k] = 3 * l1["upper"][k] + beyond * HULL_ATOL
+        linf["upper"][k] = linf["lower"][k] + 1e-15
+    claim = model_claims(data)[2]
+    failed = [c["inequality"] for c in claim["checks"] if not c["passed"]]
+    assert failed == (
+        [c["inequality"] for c in claim["checks"] if "m Q_1" in c["inequality"]] if beyond else []
+    )
+    if not beyond:
+        closure = {r["model"]: r["force closure"] for r in model_timing(data["models"])}
+        assert closure["L1 hard"] == closure["Linf hard"]
 
 
 # --- the real-objects part ------------------------------------------------------------------------

@@ -23,6 +23,7 @@ from typing import Any, Callable, Protocol
 
 import numpy as np
 
+from ..certify import HULL_ATOL
 from ..errors import InvalidArgumentError
 from ..jsonable import jsonable
 from ..pipeline import DECIDED_BY
@@ -498,7 +499,7 @@ def model_timing(models: dict[str, Any]) -> list[dict[str, Any]]:
             {
                 "model": name,
                 "grasps": n,
-                "force closure": int(np.sum(np.asarray(row["lower"], dtype=float) > 0)),
+                "force closure": int(np.sum(np.asarray(row["lower"], dtype=float) > HULL_ATOL)),
                 "evaluate s/grasp": row["evaluate_s"] / n,
                 "exact_bracket s/grasp": float(np.sum(row["bracket_s"])) / n,
             }
@@ -530,8 +531,13 @@ def document(result: dict[str, Any]) -> list[Block]:
         (
             "p",
             f"Profile {env['profile']}, seed {env['seed']}, finished {env['finished']} in "
-            f"{env['wall_seconds']:.0f} s on {env['cores']} cores ({env['cpu']}). "
-            f"{passed} of {len(claims)} claims pass ({sum(c['passed'] for c in paper)} of the "
+            f"{env['wall_seconds']:.0f} s on {env['cores']} cores ({env['cpu']})"
+            + (
+                f", reusing {env['reused_pieces']} pieces saved by earlier runs in its directory. "
+                if env.get("reused_pieces")
+                else ". "
+            )
+            + f"{passed} of {len(claims)} claims pass ({sum(c['passed'] for c in paper)} of the "
             f"paper's {len(paper)}, {sum(c['passed'] for c in beyond)} of {len(beyond)} on the "
             "other contact models"
             + (
@@ -637,7 +643,7 @@ def model_section(claims: list[Claim], result: dict[str, Any]) -> list[Block]:
             "certified bracket (exact_bracket, one grasp at a time, closed to 1e-6); the last "
             f"two columns are ratios to {timing[0]['model'] if timing else '-'} (the machine is "
             "shared: compare ratios, not seconds). Stable grasps cost most; force closure counts "
-            "the grasps whose certified lower bound is positive.",
+            f"the grasps whose certified lower bound is above round-off ({HULL_ATOL:g}).",
         ),
         ("table", columns, timing),
     ]

@@ -600,7 +600,7 @@ def relations_between_models(data: Mapping[str, Any]) -> Claim:
     same_physics = ("L1 hard", "L1 hard lambda = 0.3", "Linf hard")
     lows = np.array([_brackets(cases[k])[0] for k in same_physics])
     ups_ = np.array([_brackets(cases[k])[1] for k in same_physics])
-    contradictions = int(np.sum((lows > 0).any(axis=0) & (ups_ < 0).any(axis=0)))
+    contradictions = int(np.sum((lows > HULL_ATOL).any(axis=0) & (ups_ < -HULL_ATOL).any(axis=0)))
     identity = d["identity"]
     diffs = [
         np.abs(np.asarray(r["scaled"], float) - np.asarray(r["moved"], float))
@@ -614,17 +614,20 @@ def relations_between_models(data: Mapping[str, Any]) -> Claim:
             "Q_1 <= Q_inf (hard contacts): max(0, upper on q_inf) - max(0, lower on q_1) >= 0",
             _min(qi_up - q1_lo),
             n,
+            HULL_ATOL,
         ),
         check(
             f"Q_inf <= m Q_1, m = {m}: m max(0, upper on q_1) - max(0, lower on q_inf) >= 0",
             _min(m * q1_up - qi_lo),
             n,
+            HULL_ATOL,
         ),
         check(
             "soft fingers hold more: q_soft >= q_hard (signed, gamma = 0.3 vs 0, L1): upper on "
             "q_soft - lower on q_hard >= 0",
             _min(ups - lo1),
             n,
+            HULL_ATOL,
         ),
         _count(
             "force closure does not depend on the metric or the torque scale: no grasp with a "
@@ -651,8 +654,12 @@ def relations_between_models(data: Mapping[str, Any]) -> Claim:
         "z + lambda (c - z) (soft fingers: with torsion lambda gamma).",
         f"The certified brackets of the first two claims' {n} grasps: a relation check fails "
         "only if the brackets prove the relation false, and the brackets are closed to 1e-6, "
-        "so no violation larger than that can hide; the identity compares signed Qhull values "
-        "(quality_lower with torque_scale against the moved contacts) at the l listed.",
+        "so no violation larger than that can hide. A bracket's ends are floating-point "
+        "numbers (Qhull facet distances, closed-form support values), off by about 1e-15 "
+        "where q is 0, so the brackets prove a relation false, and a bracket proves a sign, "
+        f"only beyond {HULL_ATOL:g} (tol.hull_check, as in the Lipschitz claim); the identity "
+        "compares signed Qhull values (quality_lower with torque_scale against the moved "
+        "contacts) at the l listed.",
         checks,
     )
 
