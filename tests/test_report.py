@@ -152,6 +152,26 @@ def test_a_violated_inequality_shows_as_failed(tiny) -> None:
     assert "### Lemma 3.1 — FAILED" in text and "| Lemma 3.1 |" in text and "FAIL |" in text
 
 
+def test_lemma35_in_slices_is_the_whole_computation(monkeypatch) -> None:
+    """The sampled maximum of Lemma 3.5 is computed ``CIRCLE_SLICE`` grasps at a time (the full
+    profile's 10^4 at once took ~3 GB): slices that do not divide the grasps give every
+    measurement bitwise equal to one slice of all of them."""
+    from graspq_verify import socp
+    from graspq_verify.report import experiments
+
+    profile = PROFILES["quick"]
+
+    def measured(size: int) -> dict:
+        monkeypatch.setattr(experiments, "CIRCLE_SLICE", size)
+        socp.reset_solvers()  # as every report piece starts (its SOCP values do not drift)
+        return experiments.lemma35_checks(profile, 3, workers=1, tick=None)
+
+    whole, sliced = measured(profile.directions), measured(7)
+    assert whole["closed_minus_sampled"].shape == (profile.directions,)
+    for key in ("closed_minus_sampled", "sag", "socp_diff"):
+        assert np.array_equal(whole[key], sliced[key]), key
+
+
 def test_resume_reuses_parts_and_refuses_another_run(tiny) -> None:
     out, result = tiny
     assert result["environment"]["reused_pieces"] == 0

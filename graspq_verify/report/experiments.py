@@ -38,6 +38,9 @@ STRICT = 1e-6
 SURVEY_EDGES = 20
 #: Circle points per contact for the sampled maximum of Lemma 3.5.
 CIRCLE_SAMPLES = 4096
+#: Grasps per slice of that sampled maximum: a slice holds (slice, m, CIRCLE_SAMPLES, 3) circle
+#: points, ~150 MB at m = 3, where all 10^4 grasps of the full profile at once take ~3 GB.
+CIRCLE_SLICE = 500
 
 T = TypeVar("T")
 
@@ -422,9 +425,17 @@ def lemma35_checks(
     angles = 2 * np.pi * np.arange(CIRCLE_SAMPLES) / CIRCLE_SAMPLES
     ring = np.stack([np.cos(angles), np.sin(angles), np.ones_like(angles)], axis=-1)
     ring[:, :2] *= batch.mu[0]  # the survey draws share mu = 1
-    forces = np.einsum("nmij,kj->nmki", rotation_to_normal(batch.normals), ring)  # points of C(n_i)
+    rotations = rotation_to_normal(batch.normals)
     v = adjoint(batch.offsets, u[:, None, :])[:, 0]  # (n, m, 3): v_i = a + b x (c_i - z)
-    sampled = np.einsum("nmki,nmi->nmk", forces, v).max(axis=(1, 2))
+
+    def sampled_max(s: slice) -> np.ndarray:
+        forces = np.einsum("nmij,kj->nmki", rotations[s], ring)  # points of C(n_i)
+        return np.einsum("nmki,nmi->nmk", forces, v[s]).max(axis=(1, 2))
+
+    n = profile.directions
+    sampled = np.concatenate(
+        [sampled_max(slice(a, a + CIRCLE_SLICE)) for a in range(0, n, CIRCLE_SLICE)]
+    )
     tangential = np.linalg.norm(np.cross(batch.normals, v), axis=-1)
     sag = (batch.mu[:, None] * tangential * (1 - np.cos(np.pi / CIRCLE_SAMPLES))).max(axis=1)
     k = min(profile.directions, 200)
