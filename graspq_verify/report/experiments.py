@@ -417,9 +417,10 @@ def lemma35_checks(
     profile: Profile, seed: int, *, workers: int | None, tick: Tick
 ) -> dict[str, Any]:
     """The measurements of ``lemma35``."""
+    n = profile.directions
     rng = np.random.default_rng([seed, 35])
-    batch = sample_grasps(profile.directions, mu=1.0, seed=seed + 35)
-    u = rng.standard_normal((profile.directions, 6))
+    batch = sample_grasps(n, mu=1.0, seed=seed + 35)
+    u = rng.standard_normal((n, 6))
     u /= np.linalg.norm(u, axis=1, keepdims=True)
     h = support_function(batch, u)
     angles = 2 * np.pi * np.arange(CIRCLE_SAMPLES) / CIRCLE_SAMPLES
@@ -432,16 +433,15 @@ def lemma35_checks(
         forces = np.einsum("nmij,kj->nmki", rotations[s], ring)  # points of C(n_i)
         return np.einsum("nmki,nmi->nmk", forces, v[s]).max(axis=(1, 2))
 
-    n = profile.directions
     sampled = np.concatenate(
         [sampled_max(slice(a, a + CIRCLE_SLICE)) for a in range(0, n, CIRCLE_SLICE)]
     )
     tangential = np.linalg.norm(np.cross(batch.normals, v), axis=-1)
     sag = (batch.mu[:, None] * tangential * (1 - np.cos(np.pi / CIRCLE_SAMPLES))).max(axis=1)
-    k = min(profile.directions, 200)
+    k = min(n, 200)
     exact_values = [socp.support_function(batch[i], u[i]).value for i in range(k)]
     return {
-        "n": profile.directions,
+        "n": n,
         "closed_minus_sampled": h - sampled,
         "sag": sag,
         "socp_n": k,
