@@ -38,9 +38,15 @@ def _restore(cls: type[GraspqError], text: str, state: dict[str, Any]) -> Graspq
 class InvalidArgumentError(GraspqError, ValueError):
     """Bad input: names the offending field (``err.field``) at the start of its message."""
 
-    def __init__(self, field: str, message: str) -> None:
+    def __init__(self, field: str, message: str, index: tuple[int, ...] | None = None) -> None:
         self.field = field
-        super().__init__(f"{field}: {message}")
+        #: Where in the field's array the first bad value is (``None``: the field as a whole);
+        #: the message says it too, and file readers turn its first entry into a row or line.
+        self.index = index
+        #: The message without the field and the index.
+        self.detail = message
+        where = "" if index is None else f" (at index {list(index)})"
+        super().__init__(f"{field}: {message}{where}")
 
 
 class InvalidGraspError(InvalidArgumentError):

@@ -40,7 +40,7 @@ from typing import Any, Literal
 import numpy as np
 import numpy.typing as npt
 
-from . import socp, validate
+from . import files, socp, validate
 from .certify import internal_forces_hold, json_number, same_grasp, unit_direction
 from .errors import InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
@@ -101,19 +101,20 @@ class MinFriction:
 
     @classmethod
     def from_json(cls, text: str) -> MinFriction:
-        try:
-            data = json.loads(text)
-        except (TypeError, json.JSONDecodeError) as exc:
-            raise InvalidArgumentError("min_friction", f"not valid JSON ({exc})") from None
+        if not isinstance(text, (str, bytes, bytearray)):
+            raise InvalidArgumentError(
+                "min_friction", f"expected JSON text, got {type(text).__name__}"
+            )
+        data = files.parse_json(text, "min_friction", "the minimum-friction result")
         if not isinstance(data, dict):
             raise InvalidArgumentError("min_friction", "must be a JSON object")
         names = set(cls.__dataclass_fields__)
+        files.check_keys(data, names, "the minimum-friction result", field="min_friction")
         missing = names - set(data) - {"steps", "versions"}
         if missing:
             raise InvalidArgumentError(
                 "min_friction", f"missing keys: {', '.join(sorted(missing))}"
             )
-        data = {k: v for k, v in data.items() if k in names}
         for key in ("lower", "upper", "width", "tolerance"):  # JSON has no infinity: null is
             none = None if key == "tolerance" else math.inf
             data[key] = json_number(key, data[key], none)

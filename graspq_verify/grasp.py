@@ -34,15 +34,20 @@ from typing import Any, Union, overload
 import numpy as np
 import numpy.typing as npt
 
+from . import files
 from .errors import InvalidArgumentError, InvalidGraspError
 from .jsonable import jsonable
 from .tolerances import tol
-from .validate import MAX_MAGNITUDE, number
+from .validate import MAX_MAGNITUDE, first, number
 
 #: Normals whose length is within this of 1 are normalised; others are rejected.
 UNIT_TOLERANCE = tol.unit
 
 KEYS = ("contacts", "normals", "mu", "center_of_mass", "torsion")
+#: Every key a grasp or batch file may hold: ``KEYS`` and ``meta``.  There are no aliases (one
+#: spelling per key keeps files comparable): ``centre_of_mass`` is refused, suggesting
+#: ``center_of_mass``.
+FILE_KEYS = (*KEYS, "meta")
 
 
 def _unit_normals(normals: np.ndarray) -> np.ndarray:
@@ -51,9 +56,24 @@ def _unit_normals(normals: np.ndarray) -> np.ndarray:
     if np.any(bad):
         worst = float(norms[bad].flat[0])
         raise InvalidGraspError(
-            "normals", f"must be unit vectors (within {UNIT_TOLERANCE:g}); found length {worst:.6g}"
+            "normals",
+            f"must be unit vectors (within {UNIT_TOLERANCE:g}); found length {worst:.6g}",
+            first(bad),
         )
     return normals / norms[..., None]
+
+
+def _same_shape(contacts: np.ndarray, normals: np.ndarray) -> None:
+    """One normal per contact; a mismatch names the array with fewer entries (the one more
+    likely cut short) and gives both shapes."""
+    if normals.shape == contacts.shape:
+        return
+    short = "contacts" if contacts.size < normals.size else "normals"
+    raise InvalidGraspError(
+        short,
+        f"contacts have shape {contacts.shape} and normals {normals.shape}: each contact needs "
+        "one normal",
+    )
 
 
 def _per_contact(
@@ -72,14 +92,14 @@ def _per_contact(
 def _positive_mu(mu: npt.ArrayLike, *shapes: tuple[int, ...]) -> np.ndarray:
     arr = _per_contact("mu", mu, shapes)
     if np.any(arr <= 0):
-        raise InvalidGraspError("mu", "friction coefficient must be > 0")
+        raise InvalidGraspError("mu", "friction coefficient must be > 0", first(arr <= 0))
     return arr
 
 
 def _torsion(torsion: npt.ArrayLike, *shapes: tuple[int, ...]) -> np.ndarray:
     arr = _per_contact("torsion", torsion, shapes)
     if np.any(arr < 0):
-        raise InvalidGraspError("torsion", "torsional friction must be >= 0")
+        raise InvalidGraspError("torsion", "torsional friction must be >= 0", first(arr < 0))
     return arr
 
 
@@ -125,29 +145,22 @@ def _check_wrench_scale(offsets: np.ndarray, mu: np.ndarray, torsion: np.ndarray
 
 
 def _read_mapping(source: str | Path | dict[str, Any]) -> dict[str, Any]:
+    """A grasp or batch document: the JSON object of a file, or a dict; its keys are checked
+    (``FILE_KEYS``: an unknown or misspelt key is refused, never read as its default)."""
     if isinstance(source, dict):
-        data = source
+        data, where = source, "the grasp"
     elif not isinstance(source, (str, Path)):
         raise InvalidGraspError("file", f"expected a path or a dict, got {type(source).__name__}")
     else:
-        path = Path(source)
-        try:
-            text = path.read_text()
-        except OSError as exc:
-            raise InvalidGraspError("file", f"cannot read {path}: {exc.strerror}") from None
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InvalidGraspError(
-                "file", f"{path} is not valid JSON ({exc.msg}, line {exc.lineno})"
-            ) from None
+        data, where = files.read_json(source), str(source)
     if not isinstance(data, dict):
         raise InvalidGraspError(
-            "file", "the JSON document must be an object with keys " + ", ".join(KEYS)
+            "file", f"{where}: the JSON document must be an object with keys " + ", ".join(KEYS)
         )
+    files.check_keys(data, FILE_KEYS, where, kind=InvalidGraspError)
     for key in ("contacts", "normals", "mu"):
         if key not in data:
-            raise InvalidGraspError(key, "missing key")
+            raise InvalidGraspError(key, f"missing key in {where}")
     return data
 
 
@@ -303,10 +316,7 @@ class Grasp:
                 "contacts", f"must have shape (m, 3) with m >= 1, got {c.shape}"
             )
         n = number("normals", normals)
-        if n.shape != c.shape:
-            raise InvalidGraspError(
-                "normals", f"must have the shape of contacts {c.shape}, got {n.shape}"
-            )
+        _same_shape(c, n)
         z = number("center_of_mass", center_of_mass)
         if z.shape != (3,):
             raise InvalidGraspError("center_of_mass", f"must have shape (3,), got {z.shape}")
@@ -463,10 +473,7 @@ class GraspBatch:
             raise InvalidGraspError("contacts", "the batch is empty")
         n_grasps = c.shape[0]
         n = number("normals", normals)
-        if n.shape != c.shape:
-            raise InvalidGraspError(
-                "normals", f"must have the shape of contacts {c.shape}, got {n.shape}"
-            )
+        _same_shape(c, n)
         z = number("center_of_mass", center_of_mass)
         if z.shape == (3,):
             z = np.broadcast_to(z, (n_grasps, 3)).copy()
@@ -676,22 +683,24 @@ class GraspBatch:
 
     @classmethod
     def load(cls, path: str | Path) -> GraspBatch:
-        """Read a batch from ``.npz`` or JSON; a single-grasp JSON file becomes a batch of one."""
+        """Read a batch from ``.npz``, ``.csv`` (``batch_from_table``) or JSON, by extension; a
+        single-grasp JSON file becomes a batch of one.  Unknown keys or columns are refused."""
         path = Path(path)
-        if path.suffix != ".npz":
-            data = _read_mapping(path)
+        suffix = path.suffix.lower()
+        if suffix == ".csv":
+            return batch_from_table(files.read_csv(path))
+        if suffix != ".npz":
+            document = _read_mapping(path)
             try:
-                batch_shaped = np.ndim(data["contacts"]) == 3
+                batch_shaped = np.ndim(document["contacts"]) == 3
             except ValueError:  # ragged lists: the grasp's own checks say what is wrong
                 batch_shaped = False
             if not batch_shaped:
-                return Grasp.from_dict(data).as_batch()
-            return cls.from_dict(data)
-        try:
-            with np.load(path, allow_pickle=False) as npz:
-                data = {key: npz[key] for key in npz.files}
-        except (OSError, ValueError) as exc:
-            raise InvalidGraspError("file", f"cannot read {path} as NPZ ({exc})") from None
+                return Grasp.from_dict(document).as_batch()
+            return cls.from_dict(document)
+        data: dict[str, Any] = dict(files.read_npz(path))
+        plain = [key for key in data if not key.startswith("meta.")]
+        files.check_keys(plain, KEYS, str(path), kind=InvalidGraspError)
         per_grasp = {
             key[len("meta.") :]: data.pop(key)
             for key in list(data)
@@ -699,15 +708,83 @@ class GraspBatch:
         }
         shared: Any = {}
         if META_JSON in data:
-            try:
-                shared = json.loads(str(data.pop(META_JSON)))
-            except json.JSONDecodeError as exc:
-                raise InvalidGraspError(
-                    "meta", f"{path}: {META_JSON} is not valid JSON ({exc.msg})"
-                ) from None
+            shared = files.parse_json(str(data.pop(META_JSON)), "meta", f"{path}: {META_JSON}")
         if per_grasp or shared:
             data["meta"] = {"per_grasp": per_grasp, "shared": shared}
+        for key in ("contacts", "normals", "mu"):
+            if key not in data:
+                raise InvalidGraspError(key, f"missing key in {path} (it has {sorted(data)})")
         return cls.from_dict(data)
+
+
+def table_columns(m: int) -> tuple[str, ...]:
+    """The columns a CSV batch of ``m`` contacts may have (``batch_from_table``)."""
+    names = [f"{p}{i}_{axis}" for i in range(m) for p in "cn" for axis in "xyz"]
+    names += ["mu", *(f"mu{i}" for i in range(m)), "torsion", *(f"torsion{i}" for i in range(m))]
+    return (*names, "com_x", "com_y", "com_z", "id")
+
+
+def _contact_count(table: files.CsvTable) -> int:
+    """The number of contacts of a CSV batch: of its ``c{i}_x`` columns, ``i = 0 .. m-1``."""
+    where = table.path.name
+    found = sorted(
+        int(h[1:-2])
+        for h in table.header
+        if h.startswith("c") and h.endswith("_x") and h[1:-2].isdigit()
+    )
+    if not found:
+        raise InvalidGraspError("c0_x", f"missing from {where}: no contact columns (c0_x, ..)")
+    if found != list(range(len(found))):
+        missing = min(set(range(len(found))) - set(found))
+        raise InvalidGraspError(f"c{missing}_x", f"missing from {where}")
+    return len(found)
+
+
+def batch_from_table(table: files.CsvTable, ignore: Sequence[str] = ()) -> GraspBatch:
+    """The batch of a CSV table, one row per grasp: ``c{i}_x, c{i}_y, c{i}_z`` and ``n{i}_x,
+    n{i}_y, n{i}_z`` for contacts ``i = 0 .. m-1`` (``m`` the number of ``c{i}_x`` columns),
+    ``mu`` (or ``mu{i}`` per contact), optional ``com_x, com_y, com_z``, ``torsion`` (or
+    ``torsion{i}``) and ``id`` (kept as ``meta["id"]``).  Another column is refused unless it is
+    in ``ignore`` (a format built on this one, e.g. the audit's claims, reads those itself).
+    A bad value names its column and the file's line."""
+    where = table.path.name
+    m = _contact_count(table)
+    files.check_keys(table.header, (*table_columns(m), *ignore), where, kind=InvalidGraspError)
+
+    def triple(prefix: str) -> np.ndarray:
+        return np.stack([table.numbers(f"{prefix}_{axis}") for axis in "xyz"], axis=-1)
+
+    def per_contact(name: str, default: Any) -> Any:
+        names = [f"{name}{i}" for i in range(m)]
+        given = [k for k in names if k in table]
+        if name in table:
+            if given:
+                raise InvalidGraspError(name, f"{where} has both {name} and {given[0]}")
+            return table.numbers(name)
+        if given:
+            lacking = [k for k in names if k not in table]
+            if lacking:
+                raise InvalidGraspError(
+                    lacking[0], f"missing from {where} (give {name} or {name}0 .. {name}{m - 1})"
+                )
+            return np.stack([table.numbers(k) for k in names], axis=1)
+        if default is None:
+            raise InvalidGraspError(name, f"missing from {where} (or {name}0 .. {name}{m - 1})")
+        return default
+
+    contacts = np.stack([triple(f"c{i}") for i in range(m)], axis=1)
+    normals = np.stack([triple(f"n{i}") for i in range(m)], axis=1)
+    mu = per_contact("mu", None)
+    com = triple("com") if "com_x" in table else np.zeros((len(table), 3))
+    torsion = per_contact("torsion", 0.0)
+    meta = {"id": np.asarray(table.text("id"), dtype=str)} if "id" in table else None
+    try:
+        return GraspBatch(contacts, normals, mu, com, torsion, meta=meta)
+    except InvalidGraspError as exc:
+        if exc.index is None:
+            raise InvalidGraspError(exc.field, f"{where}: {exc.detail}") from None
+        line = table.line(exc.index[0])
+        raise InvalidGraspError(exc.field, f"{where} {line}: {exc.detail}") from None
 
 
 AnyGrasp = Union[Grasp, GraspBatch]

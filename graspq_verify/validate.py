@@ -11,6 +11,7 @@ from typing import Any
 import numpy as np
 
 from .errors import InvalidArgumentError, InvalidGraspError
+from .tolerances import tol
 
 #: Fields that belong to a grasp: errors in them are ``InvalidGraspError``.
 GRASP_FIELDS = frozenset(
@@ -18,10 +19,18 @@ GRASP_FIELDS = frozenset(
 )
 
 
-def error(field: str, message: str) -> InvalidArgumentError:
-    """The error for a bad ``field``: ``InvalidGraspError`` for a grasp's own fields."""
+def error(field: str, message: str, index: tuple[int, ...] | None = None) -> InvalidArgumentError:
+    """The error for a bad ``field``: ``InvalidGraspError`` for a grasp's own fields; ``index``
+    says where in the field's array the first bad value is."""
     kind = InvalidGraspError if field in GRASP_FIELDS else InvalidArgumentError
-    return kind(field, message)
+    return kind(field, message, index)
+
+
+def first(bad: np.ndarray) -> tuple[int, ...] | None:
+    """The index of the first true entry of ``bad`` (None for a 0-d array)."""
+    if bad.ndim == 0:
+        return None
+    return tuple(int(k) for k in np.argwhere(bad)[0])
 
 
 def integer(field: str, value: Any, least: int = 1) -> int:
@@ -56,14 +65,23 @@ def number(field: str, value: Any, positive: bool = False, nonnegative: bool = F
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):
         raise error(field, f"must be a number, got {value!r}") from None
-    if not np.all(np.isfinite(arr)):
-        raise error(field, "contains NaN or infinity")
+    finite = np.isfinite(arr)
+    if not np.all(finite):
+        raise error(field, "contains NaN or infinity", first(~finite))
     if arr.size and np.max(np.abs(arr)) > MAX_MAGNITUDE:
-        raise error(field, f"has a value beyond {MAX_MAGNITUDE:g} (overflows double precision)")
+        raise error(
+            field,
+            f"has a value beyond {MAX_MAGNITUDE:g} (overflows double precision)",
+            first(np.abs(arr) > MAX_MAGNITUDE),
+        )
     if positive and np.any(arr <= 0):
-        raise error(field, f"must be > 0, got {value!r}")
+        bad = arr <= 0
+        shown = value if arr.ndim == 0 else float(arr[bad].flat[0])
+        raise error(field, f"must be > 0, got {shown!r}", first(bad))
     if nonnegative and np.any(arr < 0):
-        raise error(field, f"must be >= 0, got {value!r}")
+        bad = arr < 0
+        shown = value if arr.ndim == 0 else float(arr[bad].flat[0])
+        raise error(field, f"must be >= 0, got {shown!r}", first(bad))
     return arr
 
 
@@ -74,6 +92,7 @@ def vectors(field: str, value: Any, length: int = 3, unit: bool = False) -> np.n
         raise error(field, f"must have a last axis of length {length}, got shape {arr.shape}")
     if unit:
         norms = np.linalg.norm(arr, axis=-1)
-        if np.any(np.abs(norms - 1.0) > 1e-6):
-            raise error(field, "must be unit vectors (within 1e-06)")
+        bad = np.abs(norms - 1.0) > tol.unit
+        if np.any(bad):
+            raise error(field, f"must be unit vectors (within {tol.unit:g})", first(bad))
     return arr

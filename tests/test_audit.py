@@ -432,9 +432,10 @@ def _csv(tmp_path, drop: str | None = None, cell: tuple[str, int, str] | None = 
         ("claimed_q", None, "claimed_q", "missing"),
         ("c1_y", None, "c1_y", "missing"),
         ("mu", None, "mu", "missing"),
-        (None, ("claimed_q", 2, "nan"), "claimed_q", "row 2"),
-        (None, ("claimed_q", 1, ""), "claimed_q", "row 1 is empty"),
-        (None, ("n0_x", 3, "abc"), "n0_x", "row 3 is 'abc'"),
+        # a row is named by its line in the file (the header is line 1): data row 2 is line 4
+        (None, ("claimed_q", 2, "nan"), "claimed_q", "line 4 is nan"),
+        (None, ("claimed_q", 1, ""), "claimed_q", "line 3 is empty"),
+        (None, ("n0_x", 3, "abc"), "n0_x", "line 5 is 'abc'"),
     ],
 )
 def test_bad_claims_files_name_the_column(tmp_path, capsys, drop, cell, field, words) -> None:

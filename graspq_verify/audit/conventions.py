@@ -24,6 +24,7 @@ is not a contact's.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
 from typing import Any, Literal, Union
 
@@ -219,9 +220,10 @@ def claimed_flags(value: Any, n: int, field: str = "claimed_fc") -> np.ndarray:
     return num == 1
 
 
-def claim_numbers(field: str, value: Any, n: int) -> np.ndarray:
+def claim_numbers(field: str, value: Any, n: int, lines: Sequence[int] | None = None) -> np.ndarray:
     """``n`` finite numbers for the column ``field`` (an error naming it and the first bad row
-    otherwise): the one reader of claimed values, for arguments and claims files alike."""
+    otherwise: grasp ``k``, or the file's line ``lines[k]`` for a CSV): the one reader of
+    claimed values, for arguments and claims files alike."""
     if isinstance(value, (bool, np.bool_)):
         raise InvalidArgumentError(field, f"must be numbers, got {value!r}")
     try:
@@ -235,8 +237,9 @@ def claim_numbers(field: str, value: Any, n: int) -> np.ndarray:
     bad = ~np.isfinite(arr)
     if np.any(bad):
         k = int(np.flatnonzero(bad)[0])
+        row = f"grasp {k}" if lines is None else f"line {lines[k]}"
         raise InvalidArgumentError(
-            field, f"row {k} is {float(arr[k])!r}: a claim must be a finite number"
+            field, f"{row} is {float(arr[k])!r}: a claim must be a finite number"
         )
     return arr
 

@@ -21,7 +21,7 @@ key                       shape                          meaning
 
 At least one of ``claimed_q`` and ``claimed_fc`` is required.
 
-**CSV**, a header and one row per grasp (``#`` lines are comments; other columns are ignored):
+**CSV**, a header and one row per grasp (``#`` lines are comments; an unknown column is refused):
 ``c{i}_x, c{i}_y, c{i}_z`` and ``n{i}_x, n{i}_y, n{i}_z`` for contacts ``i = 0 .. m-1``
 (``m`` is the number of ``c{i}_x`` columns), ``mu`` (or ``mu{i}`` per contact), optional
 ``com_x, com_y, com_z``, ``torsion`` (or ``torsion{i}``), ``torque_scale``, ``id``, and the
@@ -29,22 +29,23 @@ claims ``claimed_q`` and/or ``claimed_fc`` (``true``/``false``, ``yes``/``no`` o
 The CSV format has no place for ``edges`` or a convention: give them on the command line.
 
 A missing column or key, an empty or non-numeric cell, a NaN or infinite claim, or arrays of the
-wrong length raise ``InvalidArgumentError`` naming the column (``err.field``) and the row.
+wrong length raise ``InvalidArgumentError`` naming the column (``err.field``) and the row: the
+file's line number for CSV, the index along the first axis for NPZ.  An unknown key or column
+is refused with the nearest known name (a misspelt column would otherwise be dropped).
 """
 
 from __future__ import annotations
 
 import csv
-import re
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from .. import validate
+from .. import files, validate
 from ..errors import InvalidArgumentError
-from ..grasp import GraspBatch
+from ..grasp import KEYS, GraspBatch, batch_from_table
 from .conventions import claim_numbers, claimed_flags
 
 
@@ -163,12 +164,15 @@ def _cell(value: Any) -> str:
 # --- NPZ -------------------------------------------------------------------------------------
 
 
+#: The keys of a claims NPZ beside the grasp's (``grasp.KEYS``).
+CLAIM_KEYS = ("claimed_q", "claimed_fc", "torque_scale", "edges", "edge_forces", "convention", "id")
+#: The columns of a claims CSV beside the grasp's (``grasp.table_columns``).
+CLAIM_COLUMNS = ("claimed_q", "claimed_fc", "torque_scale")
+
+
 def _read_npz(path: Path) -> Claims:
-    try:
-        with np.load(path, allow_pickle=False) as npz:
-            data = {key: npz[key] for key in npz.files}
-    except (OSError, ValueError) as exc:
-        raise validate.error("file", f"cannot read {path} as NPZ ({exc})") from None
+    data = files.read_npz(path)
+    files.check_keys(data, (*KEYS, *CLAIM_KEYS), str(path))
     for key in ("contacts", "normals", "mu"):
         if key not in data:
             raise InvalidArgumentError(key, f"missing from {path.name} (keys: {sorted(data)})")
@@ -220,69 +224,17 @@ def _read_npz(path: Path) -> Claims:
 
 
 def _read_csv(path: Path) -> Claims:
-    try:
-        with path.open(newline="") as fh:
-            lines = [line for line in fh if line.strip() and not line.lstrip().startswith("#")]
-    except OSError as exc:
-        raise validate.error("file", f"cannot read {path} ({exc.strerror})") from None
-    rows = list(csv.reader(lines))
-    if not rows:
-        raise validate.error("file", f"{path.name} has no header")
-    header = [h.strip() for h in rows[0]]
-    body = rows[1:]
-    if not body:
-        raise validate.error("file", f"{path.name} has a header but no rows")
-    where = {name: k for k, name in enumerate(header)}
-    for r, row in enumerate(body):
-        if len(row) != len(header):
-            raise validate.error("file", f"row {r} has {len(row)} cells for {len(header)} columns")
-    contacts = sorted(int(m.group(1)) for h in header for m in [re.fullmatch(r"c(\d+)_x", h)] if m)
-    if not contacts:
-        raise InvalidArgumentError("c0_x", f"missing from {path.name}: no contact columns")
-    m = len(contacts)
-    if contacts != list(range(m)):
-        missing = min(set(range(m)) - set(contacts))
-        raise InvalidArgumentError(f"c{missing}_x", f"missing from {path.name}")
-
-    def column(name: str) -> np.ndarray:
-        if name not in where:
-            raise InvalidArgumentError(name, f"missing from {path.name}")
-        k = where[name]
-        out = np.empty(len(body))
-        for r, row in enumerate(body):
-            text = row[k].strip()
-            try:
-                out[r] = float(text)
-            except ValueError:
-                what = "empty" if not text else f"{text!r}, not a number"
-                raise InvalidArgumentError(name, f"row {r} is {what}") from None
-        return out
-
-    def triple(prefix: str) -> np.ndarray:
-        return np.stack([column(f"{prefix}_{axis}") for axis in "xyz"], axis=-1)
-
-    c = np.stack([triple(f"c{i}") for i in range(m)], axis=1)
-    nrm = np.stack([triple(f"n{i}") for i in range(m)], axis=1)
-    per_contact = [f"mu{i}" for i in range(m)]
-    if "mu" in where:
-        mu = column("mu")
-    elif all(name in where for name in per_contact):
-        mu = np.stack([column(name) for name in per_contact], axis=1)
-    else:
-        raise InvalidArgumentError("mu", f"missing from {path.name} (or mu0 .. mu{m - 1})")
-    com = triple("com") if "com_x" in where else np.zeros((len(body), 3))
-    torsion: Any = 0.0
-    if "torsion" in where:
-        torsion = column("torsion")
-    elif "torsion0" in where:
-        torsion = np.stack([column(f"torsion{i}") for i in range(m)], axis=1)
-    batch = GraspBatch(c, nrm, mu, com, torsion)
+    table = files.read_csv(path)
+    batch = batch_from_table(table, ignore=CLAIM_COLUMNS)
+    body = table.rows
+    where = {name: k for k, name in enumerate(table.header)}
+    column = table.numbers
     if "claimed_q" not in where and "claimed_fc" not in where:
         raise InvalidArgumentError(
             "claimed_q", f"missing from {path.name}: give claimed_q, claimed_fc or both"
         )
     claimed_q = (
-        claim_numbers("claimed_q", column("claimed_q"), len(body))
+        claim_numbers("claimed_q", column("claimed_q"), len(body), table.lines)
         if ("claimed_q" in where)
         else None
     )
@@ -295,12 +247,13 @@ def _read_csv(path: Path) -> Claims:
             if text not in _TRUE | _FALSE:
                 what = "empty" if not text else repr(row[k].strip())
                 raise InvalidArgumentError(
-                    "claimed_fc", f"row {r} is {what}: must be true/false, yes/no or 1/0"
+                    "claimed_fc",
+                    f"{path.name} {table.line(r)} is {what}: must be true/false, yes/no or 1/0",
                 )
             flags[r] = text in _TRUE
         claimed_fc = flags
     scale = None
     if "torque_scale" in where:
         scale = validate.number("torque_scale", column("torque_scale"), positive=True)
-    ids = [row[where["id"]].strip() for row in body] if "id" in where else None
+    ids = table.text("id") if "id" in table else None
     return Claims(batch, claimed_q, claimed_fc, scale, None, None, ids)
