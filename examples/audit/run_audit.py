@@ -1,13 +1,15 @@
 """Audit the example quality functions: claims on D(2), then Hypothesis on the callables.
 
     python examples/audit/run_audit.py [--n 600] [--examples 25] [--seed 0] [--out DIR]
+                                       [--shrink-seconds 10]
 
 1. Each function of ``implementations.py`` scores ``--n`` grasps of D(2); ``audit`` referees the
    claims twice, without a stated discretisation (only impossible claims are sought) and with the
    paper's 8 edges stated (also inconsistent ones); each audit report goes to
    ``DIR/<function>/`` (HTML, Markdown, JSON, a plot and one certificate per impossible claim).
 2. ``audit_callable`` drives each function with the adversarial strategies and the invariances,
-   ``--examples`` examples per property, and prints every violation shrunk to a minimal example.
+   ``--examples`` examples per property, and prints every violation shrunk to a minimal example
+   (at most ``--shrink-seconds`` of shrinking per property).
 
 The flawed functions are caught, the clean one passes.  Run from anywhere; about two minutes.
 """
@@ -34,6 +36,9 @@ def main() -> None:
     parser.add_argument("--examples", type=int, default=25, help="examples per property")
     parser.add_argument("--seed", type=int, default=0)
     parser.add_argument("--out", default="audit-examples", help="report directory")
+    parser.add_argument(
+        "--shrink-seconds", type=float, default=10.0, help="shrinking per property (default 10)"
+    )
     args = parser.parse_args()
     batch = sample_grasps(args.n, m=3, r=2.0, mu=1.0, seed=args.seed)
     functions = {**FLAWED, **CLEAN}
@@ -54,7 +59,9 @@ def main() -> None:
     print(f"\n2. audit_callable, {args.examples} examples per property, seed {args.seed}")
     for name, fn in functions.items():
         start = time.perf_counter()
-        report = audit_callable(fn, n=args.examples, seed=args.seed, edges=8, shrink_seconds=10)
+        report = audit_callable(
+            fn, n=args.examples, seed=args.seed, edges=8, shrink_seconds=args.shrink_seconds
+        )
         verdict = "passed" if report.passed else f"{len(report.violations)} violation(s)"
         print(f"{name}: {verdict} ({time.perf_counter() - start:.0f} s)")
         for v in report.violations:

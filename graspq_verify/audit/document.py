@@ -58,6 +58,16 @@ def estimate(result: Audit) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     return mid, lo, np.where(np.isfinite(hi), hi, lo)
 
 
+def _mathtext_number(x: float) -> str:
+    """``x`` in mathtext: ``1e-06`` as ``10^{-6}``, ``2.5e-09`` as ``2.5 \\cdot 10^{-9}``."""
+    text = f"{x:g}"
+    if "e" not in text:
+        return text
+    mantissa, exponent = text.split("e")
+    power = f"10^{{{int(exponent)}}}"
+    return power if mantissa == "1" else rf"{mantissa} \cdot {power}"
+
+
 def plot(result: Audit, path: Path, ids: list[str] | None = None) -> None:
     """Claimed against certified ``Q`` on symmetric-log axes (linear within ``tol``)."""
     mid, lo, hi = estimate(result)
@@ -84,9 +94,9 @@ def plot(result: Audit, path: Path, ids: list[str] | None = None) -> None:
     ax.plot([0, top], [0, top], "k--", lw=0.8, label="claimed = certified")
     ax.set_xscale("symlog", linthresh=result.tol)
     ax.set_yscale("symlog", linthresh=result.tol)
-    ax.set_xlabel("certified Q (bracket; triangles: proven bound, no certificate needed)")
-    ax.set_ylabel("claimed Q")
-    ax.set_title(f"{len(result)} claims, tol {result.tol:g}")
+    ax.set_xlabel("certified $Q$ (bracket; triangles: proven bound, no certificate needed)")
+    ax.set_ylabel("claimed $Q$")
+    ax.set_title(rf"{len(result)} claims, $\mathrm{{tol}} = {_mathtext_number(result.tol)}$")
     ax.legend(fontsize=8, loc="upper left")
     fig.tight_layout()
     fig.savefig(path, dpi=110)

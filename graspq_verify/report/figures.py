@@ -14,6 +14,7 @@ matplotlib.use("Agg")
 import matplotlib.pyplot as plt  # noqa: E402  (the backend must be chosen first)
 import numpy as np  # noqa: E402
 from matplotlib.figure import Figure  # noqa: E402
+from matplotlib.ticker import LogFormatter, MaxNLocator  # noqa: E402
 
 from ..bounds import error_bound  # noqa: E402
 from ..cones import friction_edges  # noqa: E402
@@ -22,6 +23,17 @@ from .compare import PAPER, speedups  # noqa: E402
 from .experiments import friction_arrays  # noqa: E402
 
 DPI = 110
+#: Axis labels shared by several figures (matplotlib mathtext: ``$...$`` is typeset).
+EDGES_L = "edges $l$"
+PER_10K = "seconds per 10 000 grasps"
+
+
+class _PlainLog(LogFormatter):
+    """Matplotlib's choice of which log-axis ticks to label, as plain numbers (``0.3``, ``2``):
+    over about a decade the default minor labels (``3 x 10^-1``, ``4 x 10^-1``) overlap."""
+
+    def __call__(self, x: float, pos: int | None = None) -> str:
+        return f"{x:g}" if super().__call__(x, pos) else ""
 
 
 def _save(fig: Figure, out: Path, name: str) -> str:
@@ -47,7 +59,8 @@ def fig1(data: dict[str, Any], out: Path) -> tuple[str, str]:
             else:
                 for e in edges[::25]:
                     ax.plot([0, e[0]], [0, e[1]], [0, e[2]], color="tab:gray", lw=0.5)
-            ax.set_title(f"{'circle' if l is None else f'l = {l}'}, mu = {mu:g}", fontsize=9)
+            shape = "circle" if l is None else f"$l = {l}$"
+            ax.set_title(rf"{shape}, $\mu = {mu:g}$", fontsize=9)
             ax.set_xlim(-1, 1), ax.set_ylim(-1, 1), ax.set_zlim(0, 1)
             ax.set_xticks([]), ax.set_yticks([]), ax.set_zticks([])
     return (
@@ -63,9 +76,9 @@ def fig2a(data: dict[str, Any], out: Path) -> tuple[str, str]:
     per = 1e4 / t["n"]
     naive = [t["per_edges"][str(l)]["naive_s"] * per for l in edges]
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
-    ax.semilogy(edges, naive, "o-", label="naive Q_l^- (Qhull, thread pool)")
-    ax.set_xlabel("edges l"), ax.set_ylabel("seconds per 10 000 grasps"), ax.legend(fontsize=8)
-    ax.set_title("Fig. 2(a): time of Q_l^-, mu = 1", fontsize=10)
+    ax.semilogy(edges, naive, "o-", label=r"naive $Q_l^-$ (Qhull, thread pool)")
+    ax.set_xlabel(EDGES_L), ax.set_ylabel(PER_10K), ax.legend(fontsize=8)
+    ax.set_title(r"Fig. 2(a): time of $Q_l^-$, $\mu = 1$", fontsize=10)
     return _save(
         fig, out, "fig2a.png"
     ), f"Fig. 2(a): time of naive Q_l^- on {t['n']} grasps of D(2), scaled to 10 000."
@@ -77,21 +90,24 @@ def fig2b(data: dict[str, Any], out: Path) -> tuple[str, str]:
     l = np.arange(3, 41)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     bound = [error_bound(2.0, int(k), 1.0) for k in l]
-    ax.semilogy(l, bound, "-", label="Err(2, l) bound (Lemma 3.2)")
+    ax.semilogy(l, bound, "-", label=r"$\mathrm{Err}(2, l)$ bound (Lemma 3.2)")
     edges = sorted(q)
     worst = [float(np.max(ex["Q_upper"] - q[k])) for k in edges]
     ax.semilogy(
-        edges, np.maximum(worst, 1e-12), "s", label="worst observed Q - Q_l^- (certified Q)"
+        edges,
+        np.maximum(worst, 1e-12),
+        "s",
+        label=r"worst observed $Q - Q_l^-$ (certified $Q$)",
     )
     ax.axhline(PAPER["err_2_20"]["value"], color="gray", ls=":", lw=0.8)
     ax.annotate(
-        "paper: Err(2, 20) = 0.037",
+        r"paper: $\mathrm{Err}(2, 20) = 0.037$",
         (20, PAPER["err_2_20"]["value"]),
         fontsize=7,
         xytext=(22, PAPER["err_2_20"]["value"] * 1.6),
     )
-    ax.set_xlabel("edges l"), ax.set_ylabel("error"), ax.legend(fontsize=8)
-    ax.set_title("Fig. 2(b): error bound, mu = 1, r = 2", fontsize=10)
+    ax.set_xlabel(EDGES_L), ax.set_ylabel("error"), ax.legend(fontsize=8)
+    ax.set_title(r"Fig. 2(b): error bound, $\mu = 1$, $r = 2$", fontsize=10)
     return _save(
         fig, out, "fig2b.png"
     ), "Fig. 2(b): the bound Err(2, l) and the worst error measured on the exact subset."
@@ -103,10 +119,13 @@ def fig3(data: dict[str, Any], out: Path) -> tuple[str, str]:
     styles = {"-3pi/4": ("tab:red", "-"), "pi/2": ("black", "--"), "3pi/4": ("tab:blue", "-")}
     for name, values in f["curves"].items():
         color, ls = styles.get(name, ("gray", "-"))
-        ax.plot(f["eps"], values, ls, color=color, label=f"theta = {name}")
-    ax.plot([0], [f["at_pole"]], "ko", ms=4, label="eps = 0")
-    ax.set_xlabel("eps"), ax.set_ylabel("Q_3(g(eps, theta))"), ax.legend(fontsize=8)
-    ax.set_title("Fig. 3: discontinuity of Q_3 at the pole", fontsize=10)
+        angle = name.replace("pi", r"\pi")
+        ax.plot(f["eps"], values, ls, color=color, label=rf"$\theta = {angle}$")
+    ax.plot([0], [f["at_pole"]], "ko", ms=4, label=r"$\varepsilon = 0$")
+    ax.set_xlabel(r"$\varepsilon$"), ax.set_ylabel(r"$Q_3(g(\varepsilon, \theta))$")
+    ax.xaxis.set_major_locator(MaxNLocator(5))  # the eps ticks' labels are long
+    ax.legend(fontsize=8)
+    ax.set_title(r"Fig. 3: discontinuity of $Q_3$ at the pole", fontsize=10)
     return _save(
         fig, out, "fig3.png"
     ), "Fig. 3: Q_3 of the paper's three-contact grasp as c_3 passes the north pole."
@@ -146,8 +165,8 @@ def fig5(data: dict[str, Any], out: Path) -> tuple[str, str]:
     e = error_series(data)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     for key, color, label in (
-        ("lower", "tab:red", "Q_l^- - Q, l = {}".format(e["edges"])),
-        ("upper", "tab:blue", "Q^+ - Q, M = {}".format(e["restarts"])),
+        ("lower", "tab:red", r"$Q_l^- - Q$, $l$ = {}".format(e["edges"])),
+        ("upper", "tab:blue", r"$Q^+ - Q$, $M$ = {}".format(e["restarts"])),
     ):
         x = [s for s, _ in e[key]]
         mean = [float(d.mean()) if d.size else np.nan for _, d in e[key]]
@@ -155,8 +174,9 @@ def fig5(data: dict[str, Any], out: Path) -> tuple[str, str]:
         ax.errorbar(x, mean, yerr=std, fmt="o-", color=color, ms=3, capsize=2, label=label)
     ax.axhline(0, color="gray", lw=0.6)
     ax.set_xscale("log")
-    ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("mean error (± std)")
-    ax.legend(fontsize=6), ax.set_title("Fig. 5: mean errors against the certified Q", fontsize=10)
+    ax.set_xlabel(PER_10K), ax.set_ylabel("mean error (± std)")
+    ax.legend(fontsize=6)
+    ax.set_title("Fig. 5: mean errors against the certified $Q$", fontsize=10)
     return (
         _save(fig, out, "fig5.png"),
         "Fig. 5: mean and standard deviation of Q_l^- - Q and Q^+ - Q (Algorithm 2, "
@@ -173,7 +193,7 @@ def fig6(data: dict[str, Any], out: Path) -> tuple[str, str]:
         "o-",
         color="tab:red",
         ms=3,
-        label="min (Q_l^- - Q)",
+        label=r"$\min\,(Q_l^- - Q)$",
     )
     ax.plot(
         [s for s, _ in e["upper"]],
@@ -181,11 +201,11 @@ def fig6(data: dict[str, Any], out: Path) -> tuple[str, str]:
         "o-",
         color="tab:blue",
         ms=3,
-        label="max (Q^+ - Q)",
+        label=r"$\max\,(Q^+ - Q)$",
     )
     ax.axhline(0, color="gray", lw=0.6)
     ax.set_xscale("log")
-    ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("worst error")
+    ax.set_xlabel(PER_10K), ax.set_ylabel("worst error")
     ax.legend(fontsize=8), ax.set_title("Fig. 6: worst-case errors", fontsize=10)
     return _save(
         fig, out, "fig6.png"
@@ -208,11 +228,17 @@ def fig7(data: dict[str, Any], out: Path) -> tuple[str, str]:
     ax.axhline(100 * PAPER["rejected"]["value"], color="gray", ls=":", lw=0.8, label="paper: 97%")
     if rej["n"]:
         ax.axhline(
-            100 * rej["strict"] / rej["n"], color="black", ls="--", lw=0.6, label="q < -1e-6 (SOCP)"
+            100 * rej["strict"] / rej["n"],
+            color="black",
+            ls="--",
+            lw=0.6,
+            label=r"$q < -10^{-6}$ (SOCP)",
         )
     ax.set_xscale("log")
-    ax.set_xlabel("seconds per 10 000 grasps"), ax.set_ylabel("% of U' rejected")
-    ax.legend(fontsize=7), ax.set_title("Fig. 7: rejection of U' against N", fontsize=10)
+    ax.xaxis.set_major_formatter(_PlainLog())
+    ax.xaxis.set_minor_formatter(_PlainLog(labelOnlyBase=False))
+    ax.set_xlabel(PER_10K), ax.set_ylabel("% of $U'$ rejected")
+    ax.legend(fontsize=7), ax.set_title("Fig. 7: rejection of $U'$ against $N$", fontsize=10)
     return (
         _save(fig, out, "fig7.png"),
         f"Fig. 7: share of U' ({rej['n']} grasps with Q_20^- = 0) rejected for "
@@ -231,17 +257,17 @@ def fig8(data: dict[str, Any], out: Path) -> tuple[str, str]:
             [t["per_edges"][str(l)]["naive_s"] * per for l in edges],
             "x--",
             color=color,
-            label=f"naive, mu = {mu:g}",
+            label=rf"naive, $\mu = {mu:g}$",
         )
         ax.semilogy(
             edges,
             [t["per_edges"][str(l)]["pipeline_s"] * per for l in edges],
             "o-",
             color=color,
-            label=f"pipeline, mu = {mu:g}",
+            label=rf"pipeline, $\mu = {mu:g}$",
         )
-    ax.set_xlabel("edges l"), ax.set_ylabel("seconds per 10 000 grasps"), ax.legend(fontsize=7)
-    ax.set_title("Fig. 8: pipeline vs naive Q_l^-", fontsize=10)
+    ax.set_xlabel(EDGES_L), ax.set_ylabel(PER_10K), ax.legend(fontsize=7)
+    ax.set_title(r"Fig. 8: pipeline vs naive $Q_l^-$", fontsize=10)
     return _save(
         fig, out, "fig8.png"
     ), "Fig. 8: time of the pipeline (rejection first) and of naive Q_l^-."
@@ -254,8 +280,8 @@ def _speedup_figure(
     edges = sorted(up)
     fig, ax = plt.subplots(figsize=(5.5, 3.6))
     ax.plot(edges, [up[l] for l in edges], "o-")
-    ax.set_xlabel("edges l"), ax.set_ylabel("naive / pipeline")
-    ax.set_title(f"{name}: speed-up, mu = {mu:g}", fontsize=10)
+    ax.set_xlabel(EDGES_L), ax.set_ylabel("naive / pipeline")
+    ax.set_title(rf"{name}: speed-up, $\mu = {mu:g}$", fontsize=10)
     if mu < 1:
         ax.set_yscale("log")
     return _save(
@@ -314,7 +340,7 @@ def objects_quality(data: dict[str, Any], out: Path) -> tuple[str, str]:
             _object_axis(ax, labels)
             ax.set_title(f"{kind}, {conv} torques", fontsize=9)
             if c == 0:
-                ax.set_ylabel(f"Q_{d['edges']}^- (stable grasps)", fontsize=8)
+                ax.set_ylabel(rf"$Q_{{{d['edges']}}}^-$ (stable grasps)", fontsize=8)
     return (
         _save(fig, out, "objects_quality.png"),
         f"Real objects: Q_{d['edges']}^- of the stable grasps per object (boxes: quartiles, "
@@ -339,11 +365,11 @@ def objects_friction(data: dict[str, Any], out: Path) -> tuple[str, str]:
             labels.append(f"{short_name(name)} ({int(closed.sum())}/{inf}/{und})")
         _boxes(ax, series)
         ax.axhline(
-            d["mu"], color="tab:red", ls="--", lw=0.8, label=f"the objects' mu = {d['mu']:g}"
+            d["mu"], color="tab:red", ls="--", lw=0.8, label=rf"the objects' $\mu = {d['mu']:g}$"
         )
         ax.set_yscale("log")
         _object_axis(ax, labels)
-        ax.set_ylabel("certified minimum friction mu*", fontsize=8)
+        ax.set_ylabel(r"certified minimum friction $\mu^*$", fontsize=8)
         ax.set_title(f"{kind} grasps", fontsize=9)
         ax.legend(fontsize=7)
     return (
@@ -370,7 +396,7 @@ def objects_rankings(data: dict[str, Any], out: Path) -> tuple[str, str]:
             style = {"marker": markers[p % len(markers)], "ls": "", "label": pair["pair"]}
             axes[0][c].plot(x + 0.15 * (p - 1), rho, **style)
             axes[1][c].plot(x + 0.15 * (p - 1), top, **style)
-        axes[0][c].set_title(f"{kind} grasps: Spearman rank correlation of Q", fontsize=9)
+        axes[0][c].set_title(f"{kind} grasps: Spearman rank correlation of $Q$", fontsize=9)
         axes[1][c].set_title(f"{kind} grasps: top-{d['top_k']} overlap", fontsize=9)
         axes[1][c].set_ylim(-0.05, 1.05)
         for r in range(2):
