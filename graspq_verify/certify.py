@@ -486,12 +486,14 @@ def internal_forces_hold(
     G, cols = wrench_matrix(g.as_batch(), model)
     G = G[0]
     sigma = np.linalg.svd(G, compute_uv=False)
+    if sigma.size < 6:  # fewer than 6 columns (one contact): rank G < 6, no force closure
+        return False
     # round-off: G and the SVD err by a few ulps of |G|_F, |G x| by B per unit of sum |x_i|,
     # each margin by a few ulps of (1 + mu_i)|x_i|; twice each is charged
     eps = float(np.finfo(float).eps)
     bound = float_bound(g, model)
     sigma_low = sigma[5] - 2.0 * tol.float_units * g.m * eps * float(np.linalg.norm(G))
-    if sigma.size < 6 or sigma[5] <= 1e-12 * sigma[0] or not sigma_low > 0:
+    if sigma[5] <= 1e-12 * sigma[0] or not sigma_low > 0:
         return False
     mu, gamma = g.contact_mu, g.contact_torsion
     soft = gamma > 0
