@@ -34,7 +34,7 @@ from typing import Any, Literal
 
 import numpy as np
 
-from . import socp, validate
+from . import files, socp, validate
 from .bounds import contact_radius
 from .bracket import TOLERANCE, Bracket, exact_bracket, supporting_facets
 from .errors import CertificateError, HullError, InvalidArgumentError, InvalidGraspError
@@ -141,17 +141,14 @@ class Certificate:
             raise InvalidArgumentError(
                 "certificate", f"expected JSON text, got {type(text).__name__}"
             )
-        try:
-            data = json.loads(text)
-        except json.JSONDecodeError as exc:
-            raise InvalidArgumentError("certificate", f"not valid JSON ({exc.msg})") from None
+        data = files.parse_json(text, "certificate", "the certificate")
         if not isinstance(data, dict):
             raise InvalidArgumentError("certificate", "must be a JSON object")
         names = set(cls.__dataclass_fields__)
+        files.check_keys(data, names, "the certificate", field="certificate")
         missing = names - set(data) - {"versions", "width", "converged", "model"}
         if missing:
             raise InvalidArgumentError("certificate", f"missing keys: {', '.join(sorted(missing))}")
-        data = {k: v for k, v in data.items() if k in names}
         missing_value = {"q_lower": -np.inf, "q_upper": np.inf, "Q_lower": 0.0, "Q_upper": np.inf}
         for key, default in missing_value.items():  # JSON has no infinity: None stands for it
             data[key] = default if data[key] is None else _json_number(key, data[key])

@@ -27,7 +27,7 @@ from typing import Any
 
 import numpy as np
 
-from . import errors, validate
+from . import errors, files, validate
 from .atomic import write_replacing
 from .errors import InvalidArgumentError
 from .grasp import GraspBatch
@@ -77,12 +77,15 @@ def open_dataset(root: str | os.PathLike[str]) -> Dataset:
     manifest = path / MANIFEST
     if not path.is_dir():
         raise InvalidArgumentError("dataset", f"{path} is not a directory")
-    try:
-        info = json.loads(manifest.read_text())
-    except OSError:
-        raise InvalidArgumentError("dataset", f"{path} has no {MANIFEST}") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidArgumentError("dataset", f"{manifest} is not JSON ({exc.msg})") from None
+    if not manifest.is_file():
+        raise InvalidArgumentError(
+            "dataset",
+            f"{path} is a directory without {MANIFEST}: not a dataset (graspq-verify sample "
+            "writes one); a grasp file is read by name",
+        )
+    info = files.read_json(manifest, "dataset")
+    if not isinstance(info, dict):
+        raise InvalidArgumentError("dataset", f"{manifest} must be a JSON object")
     try:
         m, chunk, n = (int(info[k]) for k in ("m", "chunk", "n"))
     except (KeyError, TypeError, ValueError):
@@ -129,17 +132,29 @@ def read_chunk(path: Path, m: int) -> tuple[np.ndarray, GraspBatch]:
     pq = require("pyarrow.parquet")
     try:
         table = pq.read_table(path)
-    except (OSError, ValueError) as exc:
-        raise InvalidArgumentError("dataset", f"cannot read {path} ({exc})") from None
+    except (OSError, ValueError) as exc:  # pyarrow's errors derive from these
+        raise InvalidArgumentError(
+            "dataset", f"cannot read {path} as Parquet ({type(exc).__name__})"
+        ) from None
 
     def column(name: str, width: int) -> np.ndarray:
         if name not in table.column_names:
             raise InvalidArgumentError("dataset", f"{path} has no column {name!r}")
         values = table.column(name).combine_chunks()
-        flat = np.asarray(values.flatten() if width else values, dtype=float)
-        return flat.reshape(len(table), width) if width else flat
+        try:
+            flat = np.asarray(values.flatten() if width else values, dtype=float)
+            return flat.reshape(len(table), width) if width else flat
+        except (TypeError, ValueError, AttributeError):
+            raise InvalidArgumentError(
+                "dataset", f"{path}: column {name!r} is not {width or 1} numbers per grasp"
+            ) from None
 
-    index = np.asarray(table.column("index"), dtype=np.int64)
+    if "index" not in table.column_names:
+        raise InvalidArgumentError("dataset", f"{path} has no column 'index'")
+    try:
+        index = np.asarray(table.column("index"), dtype=np.int64)
+    except (TypeError, ValueError):
+        raise InvalidArgumentError("dataset", f"{path}: column 'index' is not integers") from None
     n = len(table)
     contacts = column("contacts", 3 * m).reshape(n, m, 3)
     normals = column("normals", 3 * m).reshape(n, m, 3)
