@@ -21,7 +21,14 @@ from .certify import certify, check_certificate
 from .errors import GraspqError, HullError, InvalidArgumentError
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality
-from .model import METRICS, Model, error_bounds, lipschitz_constants
+from .model import (
+    METRICS,
+    TORQUE_CONVENTIONS,
+    Model,
+    check_metric,
+    error_bounds,
+    lipschitz_constants,
+)
 
 EXIT_OK, EXIT_NOT_STABLE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -33,34 +40,121 @@ class _Parser(argparse.ArgumentParser):
         self.exit(EXIT_BAD_INPUT, f"{self.prog}: error: {message}\n")
 
 
-def _load_batch(args: argparse.Namespace) -> GraspBatch:
-    """The batch named on the command line, with ``--mu`` applied."""
-    batch = GraspBatch.load(args.file)
-    if args.mu is not None:
-        batch = GraspBatch(
-            batch.contacts, batch.normals, args.mu, batch.center_of_mass, batch.torsion
+def _check_file(file: str, command: str) -> Path:
+    """A grasp or batch file named on the command line (a directory is a dataset, which only
+    ``certify --index`` and ``evaluate`` read)."""
+    path = Path(file)
+    if path.is_dir():
+        raise InvalidArgumentError(
+            "file",
+            f"{path} is a directory: {command} reads a grasp or batch file (.json, .npz, .csv); "
+            "a dataset directory is read by certify --index and evaluate",
+        )
+    return path
+
+
+def _read_batch(file: str, command: str) -> GraspBatch:
+    """The batch in ``file`` (JSON, NPZ, or CSV with the claims format's grasp columns: its
+    claims are the audit's to read, which a note on stderr says)."""
+    path = _check_file(file, command)
+    if path.suffix.lower() != ".csv":
+        return GraspBatch.load(path)
+    from .audit.files import CLAIM_COLUMNS
+    from .files import read_csv
+    from .grasp import batch_from_table
+
+    table = read_csv(path)
+    if "Q_lower" in table and "c0_x" not in table:
+        raise InvalidArgumentError(
+            "file",
+            f"{path} holds the results of evaluate (Q_lower, ..), not grasps: give the grasp "
+            "file they were computed from",
+        )
+    batch = batch_from_table(table, ignore=CLAIM_COLUMNS)
+    claims = [c for c in CLAIM_COLUMNS if c in table]
+    if claims:
+        print(
+            f"graspq-verify: note: {path.name} is a claims file; {command} reads its grasps, not "
+            f"its {', '.join(claims)} (graspq-verify audit reads those)",
+            file=sys.stderr,
         )
     return batch
 
 
-def _model_options(parser: argparse.ArgumentParser) -> None:
+def _physics(g: Any, args: argparse.Namespace) -> Any:
+    """``g`` (a ``Grasp`` or ``GraspBatch``) with ``--mu`` and ``--torsion`` applied to every
+    contact where given: the command line overrides the file."""
+    if args.mu is None and args.torsion is None:
+        return g
+    mu = g.mu if args.mu is None else args.mu
+    torsion = g.torsion if args.torsion is None else args.torsion
+    return type(g)(g.contacts, g.normals, mu, g.center_of_mass, torsion, meta=g.meta)
+
+
+def _model_options(
+    parser: argparse.ArgumentParser, physics: bool = True, objects: bool = False
+) -> None:
+    """The model options every command that evaluates a grasp takes, with one meaning each:
+    ``--mu`` and ``--torsion`` override the grasp's physics, ``--metric`` and
+    ``--torque-scale`` choose how wrenches are measured.  ``physics=False`` (min-friction)
+    hides the three that it refuses; ``objects``: the command also takes ``--object``."""
+    with_object = {
+        "mu": "; with --object the object's" if objects else "",
+        "torsion": "; 0 with --object" if objects else "",
+        "scale": "; with --object also graspit (1 / max radius) or dexnet (1 / median extent)"
+        if objects
+        else "; unit is 1",
+    }
+
+    def shown(text: str) -> str:
+        return text if physics else argparse.SUPPRESS
+
+    parser.add_argument(
+        "--mu",
+        type=float,
+        default=None,
+        help=shown(
+            f"friction coefficient of every contact (default: the file's{with_object['mu']})"
+        ),
+    )
+    parser.add_argument(
+        "--torsion",
+        type=float,
+        default=None,
+        metavar="GAMMA",
+        help="soft fingers: torsional friction of every contact, 0 for hard contacts (default: "
+        f"the file's{with_object['torsion']})",
+    )
     parser.add_argument(
         "--metric",
+        type=_metric_value,
         default="L1",
-        help=f"wrench-space metric: {' or '.join(METRICS)} (default L1: sum of normal forces <= "
-        "1; Linf: each normal force <= 1)",
+        metavar="{" + ",".join(METRICS) + "}",
+        help=shown(
+            "wrench-space metric (default L1: sum of normal forces <= 1; Linf: each normal "
+            "force <= 1)"
+        ),
     )
     parser.add_argument(
         "--torque-scale",
         type=_torque_scale_value,
         default=1.0,
-        help="multiply torques by this lambda > 0 (default 1: torques in the contacts' units); "
-        "with --object also graspit (1 / max radius) or dexnet (1 / median extent)",
+        metavar="LAMBDA",
+        help=shown(
+            "multiply torques by this lambda > 0 (default 1: torques in the contacts' units)"
+            + with_object["scale"]
+        ),
     )
 
 
-#: The objects' torque conventions (``objects.mesh.TORQUE_CONVENTIONS``, read without trimesh).
-TORQUE_CONVENTIONS: tuple[str, ...] = ("unit", "graspit", "dexnet")
+def _metric_value(text: str) -> str:
+    """``--metric``: L1 or Linf (``model.check_metric``'s spellings)."""
+    try:
+        return check_metric(text)
+    except InvalidArgumentError:
+        raise argparse.ArgumentTypeError(
+            f"must be one of {', '.join(METRICS)}, got {text!r}"
+        ) from None
 
 
 def _torque_scale_value(text: str) -> float | str:
@@ -80,12 +174,41 @@ def _model(args: argparse.Namespace, obj: Any = None) -> Model:
     torque convention is the object's number (``GraspObject.torque_scale``)."""
     scale = args.torque_scale
     if isinstance(scale, str):
-        if obj is None:
+        if scale == "unit":
+            scale = 1.0
+        elif obj is None:
             raise InvalidArgumentError(
                 "torque_scale", f"{scale!r} is an object's convention: it needs --object"
             )
-        scale = obj.torque_scale(scale)
+        else:
+            scale = obj.torque_scale(scale)
     return Model(args.metric, scale)
+
+
+def _values(values: np.ndarray) -> str:
+    """Per-contact values in one phrase: one number when all agree, else their range."""
+    low, high = float(np.min(values)), float(np.max(values))
+    return f"{low:g}" if low == high else f"{low:g} to {high:g} (per contact)"
+
+
+def model_line(g: Any, model: Model, args: argparse.Namespace | None = None) -> str:
+    """What a command answered for: friction, contact kind, metric and torque scale."""
+    contacts = _contact_kind(g)
+    named = args is not None and isinstance(args.torque_scale, str) and args.torque_scale
+    scale = f"{model.torque_scale:.6g}" + (f" ({named})" if named else "")
+    mu = _values(np.asarray(g.contact_mu))
+    return f"model: mu {mu}, {contacts}, metric {model.metric}, torque scale {scale}"
+
+
+def _contact_kind(g: Any) -> str:
+    torsion = np.asarray(g.contact_torsion)
+    if not np.any(torsion > 0):
+        return "hard contacts"
+    return f"soft fingers, torsion {_values(torsion)}"
+
+
+def _grasps(n: int) -> str:
+    return f"{n} grasp" + ("" if n == 1 else "s")
 
 
 def _object_options(parser: argparse.ArgumentParser) -> None:
@@ -94,9 +217,6 @@ def _object_options(parser: argparse.ArgumentParser) -> None:
         default=None,
         metavar="SOURCE",
         help="a mesh file trimesh reads, or ycb:<name> (needs the objects extra)",
-    )
-    parser.add_argument(
-        "--torsion", type=float, default=0.0, help="soft fingers' torsional friction (default 0)"
     )
 
 
@@ -123,35 +243,39 @@ def _object_grasps(args: argparse.Namespace) -> tuple[Any, GraspBatch]:
     if args.sample is None:
         raise InvalidArgumentError("sample", "--object needs --sample N (grasps to sample)")
     if args.file is not None:
-        raise InvalidArgumentError("file", "give a grasp file or --object, not both")
+        raise InvalidArgumentError("object", "give a grasp file or --object, not both")
     obj = _load_object(args.object)
     mu = obj.mu if args.mu is None else args.mu
+    torsion = 0.0 if args.torsion is None else args.torsion
+    contacts = 3 if args.contacts is None else args.contacts
+    seed = 0 if args.seed is None else args.seed
     if args.jaw:
-        if args.torsion == 0.0:
+        if torsion == 0.0:
             print(
                 "graspq-verify: note: two hard contacts are never force closure (Q = 0 for every "
                 "jaw grasp); pass --torsion for soft fingers",
                 file=sys.stderr,
             )
-        batch = sample_antipodal(obj, args.sample, mu=mu, seed=args.seed, torsion=args.torsion)
+        batch = sample_antipodal(obj, args.sample, mu=mu, seed=seed, torsion=torsion)
     else:
         batch = sample_surface_grasps(
-            obj, args.sample, m=args.contacts, mu=mu, seed=args.seed, torsion=args.torsion
+            obj, args.sample, m=contacts, mu=mu, seed=seed, torsion=torsion
         )
     return obj, batch
 
 
-def _batch_options(parser: argparse.ArgumentParser, file_help: str, optional: bool = False) -> None:
+def _batch_options(
+    parser: argparse.ArgumentParser, file_help: str, optional: bool = False, objects: bool = False
+) -> None:
     parser.add_argument("file", nargs="?" if optional else None, help=file_help)
     parser.add_argument(
         "--edges", type=int, default=8, help="edges per friction cone, l >= 3 (default 8)"
     )
-    parser.add_argument("--mu", type=float, default=None, help="override the friction coefficient")
-    _model_options(parser)
+    _model_options(parser, objects=objects)
 
 
 def _quality(args: argparse.Namespace) -> int:
-    batch = _load_batch(args)
+    batch = _physics(_read_batch(args.file, "quality"), args)
     model = _model(args)
     metric, scale = model.metric, model.torque_scale
     lower = hull_quality(batch, args.edges, metric=metric, torque_scale=scale)
@@ -177,6 +301,7 @@ def _quality(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(rows[0] if len(rows) == 1 else rows, indent=2))
         return EXIT_OK
+    print(model_line(batch, model, args))
     for i, row in enumerate(rows):
         prefix = f"grasp {i}: " if len(rows) > 1 else ""
         note = (
@@ -205,25 +330,24 @@ def _rays_grasp(args: argparse.Namespace) -> tuple[Any, Grasp]:
     from .objects import finger_rays
 
     if args.file is not None:
-        raise InvalidArgumentError("file", "give a grasp file or --object with --rays, not both")
+        raise InvalidArgumentError("object", "give a grasp file or --object with --rays, not both")
     if args.rays is None:
         raise InvalidArgumentError(
             "rays", "--object needs --rays FILE (finger origins, directions)"
         )
-    try:
-        with open(args.rays) as fh:
-            rays = json.load(fh)
-    except OSError as exc:
-        raise InvalidArgumentError("rays", f"cannot read {args.rays}: {exc.strerror}") from None
-    except json.JSONDecodeError as exc:
-        raise InvalidArgumentError("rays", f"{args.rays} is not valid JSON ({exc.msg})") from None
+    from .files import read_json
+
+    rays = read_json(args.rays, "rays")
     if not isinstance(rays, dict) or not {"origins", "directions"} <= set(rays):
         raise InvalidArgumentError("rays", "must be a JSON object with origins and directions")
+    from .files import check_keys
+
+    check_keys(rays, ("origins", "directions", "mu", "torsion"), str(args.rays), field="rays")
     obj = _load_object(args.object)
-    mu = rays.get("mu", obj.mu if args.mu is None else args.mu)
-    g = finger_rays(
-        obj, rays["origins"], rays["directions"], mu=mu, torsion=rays.get("torsion", args.torsion)
-    )
+    # the command line overrides the rays file, which overrides the object's friction
+    mu = args.mu if args.mu is not None else rays.get("mu", obj.mu)
+    torsion = args.torsion if args.torsion is not None else rays.get("torsion", 0.0)
+    g = finger_rays(obj, rays["origins"], rays["directions"], mu=mu, torsion=torsion)
     if not isinstance(g, Grasp):
         raise InvalidArgumentError("rays", "origins and directions must have shape (m, 3)")
     return obj, g
@@ -251,7 +375,7 @@ def _indexed_grasp(file: str, index: int | None) -> Grasp:
         if rows.size != 1:
             raise InvalidArgumentError("dataset", f"chunk {chunk} does not hold grasp {index}")
         return batch[int(rows[0])]
-    batch = GraspBatch.load(path)
+    batch = _read_batch(file, "certify")
     if index is None:
         if len(batch) != 1:
             raise InvalidArgumentError(
@@ -266,13 +390,17 @@ def _indexed_grasp(file: str, index: int | None) -> Grasp:
 def _certify(args: argparse.Namespace) -> int:
     obj = None
     if args.object is not None:
+        if args.file is not None:
+            raise InvalidArgumentError("object", "give a grasp file or --object, not both")
         if args.index is not None:
             raise InvalidArgumentError("index", "picks a grasp of a batch or dataset file")
         obj, g = _rays_grasp(args)
+    elif args.rays is not None:
+        raise InvalidArgumentError("rays", "--rays goes with --object (the mesh the rays hit)")
     elif args.file is None:
         raise InvalidArgumentError("file", "give a grasp file or --object SOURCE --rays FILE")
     else:
-        g = _indexed_grasp(args.file, args.index)
+        g = _physics(_indexed_grasp(args.file, args.index), args)
     model = _model(args, obj)
     # the library checks tol (a positive finite number)
     cert = certify(g, tol=args.tol, metric=model.metric, torque_scale=model.torque_scale)
@@ -280,6 +408,7 @@ def _certify(args: argparse.Namespace) -> int:
     if args.json:
         print(cert.to_json())
     else:
+        print(model_line(g, model, args))
         print(f"verdict: {cert.verdict}" + (f"  ({cert.reason})" if cert.reason else ""))
         reached = "reached" if cert.converged else "not reached"
         print(
@@ -310,13 +439,39 @@ def _certify(args: argparse.Namespace) -> int:
 def _min_friction(args: argparse.Namespace) -> int:
     from .friction import check_min_friction, min_friction
 
-    batch = GraspBatch.load(args.file)
+    for name, option, reason in (
+        (
+            "mu",
+            "--mu",
+            "it finds the friction (every contact's mu scaled together, in the "
+            "ratios of the file's)",
+        ),
+        (
+            "metric",
+            "--metric",
+            "force closure, and so the minimum friction, is the same under every metric",
+        ),
+        (
+            "torque_scale",
+            "--torque-scale",
+            "force closure, and so the minimum friction, is the "
+            "same under every torque scale (a linear change of wrench coordinates)",
+        ),
+    ):
+        if getattr(args, name) != {"mu": None, "metric": "L1", "torque_scale": 1.0}[name]:
+            raise InvalidArgumentError(name, f"{option} does not apply to min-friction: {reason}")
+    batch = _physics(_read_batch(args.file, "min-friction"), args)
     grasps = [batch[k] for k in range(len(batch))]
     results = [min_friction(g, tol=args.tol, rtol=args.rtol) for g in grasps]
     checked = [all(check_min_friction(g, r).values()) for g, r in zip(grasps, results)]
     if args.json:
         items = [json.loads(r.to_json()) for r in results]
         print(json.dumps(items[0] if len(items) == 1 else items, indent=2))
+    else:
+        print(
+            f"model: {_contact_kind(batch)}, every contact's mu scaled together (force closure "
+            "is the same under every metric and torque scale)"
+        )
     for k, (g, r) in enumerate(zip(grasps, results)):
         if args.json:
             break
@@ -344,8 +499,16 @@ def _evaluate_chunks(args: argparse.Namespace) -> int:
     from .dataset import open_dataset
     from .pipeline import evaluate
 
-    if args.mu is not None or args.object is not None:
-        raise InvalidArgumentError("file", "--mu and --object do not apply to a dataset directory")
+    if args.object is not None:
+        raise InvalidArgumentError("object", "give a dataset directory or --object, not both")
+    _object_only(args)
+    for name in ("mu", "torsion"):
+        if getattr(args, name) is not None:
+            raise InvalidArgumentError(
+                name,
+                f"--{name} does not apply to a dataset directory: its chunks hold each grasp's "
+                f"{name} (sample --mu writes them; evaluate a batch file to override)",
+            )
     if args.chunk is not None:
         raise InvalidArgumentError(
             "chunk", "a dataset's chunks are its files (sample --chunk, dataset.write_batch)"
@@ -403,7 +566,14 @@ def _evaluate_chunks(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        print(f"{summary['grasps']} grasps, Q_{args.edges}^- > 0 for {summary['stable']}")
+        print(
+            "model: mu and torsion of each grasp as its chunk holds them, "
+            f"metric {model.metric}, torque scale {model.torque_scale:.6g}"
+        )
+        print(f"{_grasps(summary['grasps'])}, Q_{args.edges}^- > 0 for {summary['stable']}")
+        if args.out is None:
+            for line in _value_lines(result.values, args.edges):
+                print(line)
         print("decided by: " + ", ".join(f"{k} {v}" for k, v in summary["decided_by"].items()))
         if args.certified:
             print("verdicts: " + _verdict_line(summary["verdicts"]))
@@ -417,6 +587,34 @@ def _evaluate_chunks(args: argparse.Namespace) -> int:
         else:
             print(f"seconds: {summary['seconds']}")
     return EXIT_OK
+
+
+def _object_only(args: argparse.Namespace) -> None:
+    """Refuse the sampling options when no ``--object`` is sampled."""
+    for name, option in (
+        ("sample", "--sample"),
+        ("jaw", "--jaw"),
+        ("contacts", "--contacts"),
+        ("seed", "--seed"),
+    ):
+        if getattr(args, name) not in (None, False):
+            raise InvalidArgumentError(
+                name, f"{option} goes with --object (it samples grasps on the object)"
+            )
+
+
+def _value_lines(values: np.ndarray, edges: int, ids: Any = None) -> list[str]:
+    """The values ``evaluate`` computed: each one for up to 20 grasps, else their spread (all
+    of them go to ``--out``)."""
+    name = f"Q_{edges}^-"
+    if len(values) <= 20:
+        labels = [str(k) if ids is None else str(ids[k]) for k in range(len(values))]
+        return [f"  grasp {label}: {name} = {v:.9g}" for label, v in zip(labels, values)]
+    low, mid, high = np.quantile(values, [0.0, 0.5, 1.0])
+    return [
+        f"{name}: min {low:.6g}, median {mid:.6g}, max {high:.6g} "
+        f"(every value: --out FILE.csv or .npz)"
+    ]
 
 
 def _verdict_counts(verdict: np.ndarray) -> dict[str, int]:
@@ -467,7 +665,8 @@ def _evaluate(args: argparse.Namespace) -> int:
     elif args.file is None:
         raise InvalidArgumentError("file", "give a grasp file or --object SOURCE --sample N")
     else:
-        batch = _load_batch(args)
+        _object_only(args)
+        batch = _physics(_read_batch(args.file, "evaluate"), args)
     bar = None
     if len(batch) >= 2000 or args.certified:
         from tqdm import tqdm
@@ -496,6 +695,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     if bar is not None:
         bar.close()
     columns: dict[str, Any] = {
+        "index": np.arange(len(batch)),
         "Q_lower": result.values,
         "decided_by": result.decided_by.astype(str),
     }
@@ -510,19 +710,7 @@ def _evaluate(args: argparse.Namespace) -> int:
         if args.out.endswith(".npz"):
             np.savez(args.out, edges=args.edges, **columns)
         else:
-            names = list(columns)
-            with open(args.out, "w") as fh:
-                fh.write(",".join(names) + "\n")
-                for k in range(len(batch)):
-                    fh.write(
-                        ",".join(
-                            columns[c][k]
-                            if c in ("decided_by", "verdict")
-                            else repr(float(columns[c][k]))
-                            for c in names
-                        )
-                        + "\n"
-                    )
+            _write_results_csv(args.out, columns, len(batch))
     summary = {
         "grasps": len(batch),
         "edges": args.edges,
@@ -537,7 +725,10 @@ def _evaluate(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        print(f"{summary['grasps']} grasps, Q_{args.edges}^- > 0 for {summary['stable']}")
+        print(model_line(batch, model, args))
+        print(f"{_grasps(len(batch))}, Q_{args.edges}^- > 0 for {summary['stable']}")
+        for line in _value_lines(result.values, args.edges, batch.meta.get("id")):
+            print(line)
         print("decided by: " + ", ".join(f"{k} {v}" for k, v in result.counts.items()))
         print("seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in result.timings.items()))
         if args.certified:
@@ -546,6 +737,27 @@ def _evaluate(args: argparse.Namespace) -> int:
         if args.out is not None:
             print(f"wrote {args.out}")
     return EXIT_OK
+
+
+def _write_results_csv(path: str, columns: dict[str, Any], n: int) -> None:
+    """``evaluate --out FILE.csv``: a header and one row per grasp, floats exact (``repr``),
+    ``converged`` as true/false, ``index`` the grasp's row in the input."""
+
+    def cell(name: str, k: int) -> str:
+        value = columns[name][k]
+        if name == "index":
+            return str(int(value))
+        if name == "converged":
+            return "true" if value else "false"
+        if name in ("decided_by", "verdict"):
+            return str(value)
+        return repr(float(value))
+
+    names = list(columns)
+    with open(path, "w") as fh:
+        fh.write(",".join(names) + "\n")
+        for k in range(n):
+            fh.write(",".join(cell(c, k) for c in names) + "\n")
 
 
 def _bench(args: argparse.Namespace) -> int:
@@ -698,7 +910,9 @@ def build_parser() -> argparse.ArgumentParser:
         description="Q_l^- by Qhull on the l-edge cones, Q_l^+ on the circumscribed cones, "
         "Err(r, l) and the Lipschitz constant, for a grasp (.json) or batch (.json/.npz).",
     )
-    _batch_options(q, "grasp JSON or batch NPZ with keys contacts, normals, mu, center_of_mass")
+    _batch_options(
+        q, "grasp JSON, or a batch .npz, .csv or .json (keys contacts, normals, mu, center_of_mass)"
+    )
     q.add_argument("--json", action="store_true", help="machine-readable output")
     q.set_defaults(run=_quality)
     c = sub.add_parser(
@@ -726,10 +940,14 @@ def build_parser() -> argparse.ArgumentParser:
     )
     c.add_argument("--tol", type=float, default=1e-6, help="width of the q bracket (default 1e-6)")
     _object_options(c)
-    c.add_argument("--rays", default=None, help="with --object: JSON of finger origins, directions")
-    c.add_argument("--mu", type=float, default=None, help="with --object: the friction")
+    c.add_argument(
+        "--rays",
+        default=None,
+        help="with --object: JSON of finger origins and directions (optional mu, torsion; "
+        "--mu and --torsion override them)",
+    )
     c.add_argument("--json", action="store_true", help="print the certificate as JSON")
-    _model_options(c)
+    _model_options(c, objects=True)
     c.set_defaults(run=_certify)
     e = sub.add_parser(
         "evaluate",
@@ -738,16 +956,27 @@ def build_parser() -> argparse.ArgumentParser:
         "polytope, Qhull on the rest; values equal the naive Q_l^-.",
     )
     _batch_options(
-        e, "batch .npz or .json with keys contacts, normals, mu, center_of_mass", optional=True
+        e,
+        "batch .npz, .csv or .json with keys contacts, normals, mu, center_of_mass; or a "
+        "dataset directory",
+        optional=True,
+        objects=True,
     )
     _object_options(e)
     e.add_argument("--sample", type=int, default=None, help="with --object: grasps to sample")
     kind = e.add_mutually_exclusive_group()
-    kind.add_argument("--jaw", action="store_true", help="antipodal parallel-jaw grasps")
     kind.add_argument(
-        "--contacts", type=int, default=3, help="contacts per surface grasp (default 3)"
+        "--jaw", action="store_true", help="with --object: antipodal parallel-jaw grasps"
     )
-    e.add_argument("--seed", type=int, default=0, help="seed of the sampling (default 0)")
+    kind.add_argument(
+        "--contacts",
+        type=int,
+        default=None,
+        help="with --object: contacts per surface grasp (default 3)",
+    )
+    e.add_argument(
+        "--seed", type=int, default=None, help="with --object: seed of the sampling (default 0)"
+    )
     e.add_argument(
         "--jobs", type=int, default=None, help="run on Dask: this many local worker processes"
     )
@@ -786,6 +1015,7 @@ def build_parser() -> argparse.ArgumentParser:
         help="or this fraction of the lower end where wider (default 0; 1e-6 closes mu* > ~50)",
     )
     f.add_argument("--json", action="store_true", help="print the result(s) as JSON")
+    _model_options(f, physics=False)
     f.set_defaults(run=_min_friction)
     sm = sub.add_parser(
         "sample",
@@ -823,7 +1053,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--profile",
         choices=("tiny", "quick", "full"),
         default="quick",
-        help="sizes: quick (about 2 minutes), full (the paper's 100 000 grasps; hours), "
+        help="sizes: quick (about 3 minutes), full (the paper's 100 000 grasps; hours), "
         "tiny (seconds)",
     )
     r.add_argument("--out", default=None, help="output directory (default reports/<profile>)")
@@ -874,7 +1104,13 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--normals", choices=("inward", "outward"), default=None, help="override the normals"
     )
-    a.add_argument("--metric", default=None, help="L1 or Linf (default: the convention's, L1)")
+    a.add_argument(
+        "--metric",
+        type=_metric_value,
+        default=None,
+        metavar="{" + ",".join(METRICS) + "}",
+        help="the claimant's metric (default: the convention's, L1)",
+    )
     a.add_argument(
         "--torque-scale",
         default=None,
@@ -906,6 +1142,9 @@ def _logging(args: argparse.Namespace) -> None:
         logger.addHandler(handler)
     if level > logging.DEBUG:
         logging.getLogger("distributed").setLevel(max(level, logging.WARNING))
+        # a task's error reaches the client, which reports it on one line: the worker's own
+        # log of it (with the task's traceback) would say the same thing again
+        logging.getLogger("distributed.worker").setLevel(logging.CRITICAL)
 
 
 def main(argv: Sequence[str] | None = None) -> int:

@@ -63,8 +63,32 @@ def check_metric(metric: Any) -> Metric:
     raise InvalidArgumentError("metric", f"must be one of {', '.join(METRICS)}, got {metric!r}")
 
 
+#: The named torque-scale conventions (``objects.GraspObject.torque_scale`` gives each one's
+#: number for an object): ``"unit"`` is 1, the others depend on the object's size.
+TORQUE_CONVENTIONS: tuple[str, ...] = ("unit", "graspit", "dexnet")
+
+
 def check_torque_scale(torque_scale: Any) -> float:
-    """A finite ``lambda > 0`` (torques are multiplied by it)."""
+    """A finite ``lambda > 0`` (torques are multiplied by it), or ``"unit"`` (1).
+
+    ``"graspit"`` and ``"dexnet"`` are refused with what to pass instead: their number is the
+    object's (``1 / max radius``, ``1 / median extent``), which a grasp does not know.
+    """
+    if isinstance(torque_scale, str):
+        name = torque_scale.strip().lower()
+        if name == "unit":
+            return 1.0
+        if name in TORQUE_CONVENTIONS:
+            raise InvalidArgumentError(
+                "torque_scale",
+                f"{torque_scale!r} is an object's convention, and a grasp does not know its "
+                f"object: pass torque_scale=obj.torque_scale({name!r}) with obj the "
+                "GraspObject the grasp is on (graspq_verify.objects.load_object), or a number",
+            )
+        raise InvalidArgumentError(
+            "torque_scale",
+            f"must be a number > 0 or one of {', '.join(TORQUE_CONVENTIONS)}, got {torque_scale!r}",
+        )
     value = validate.number("torque_scale", torque_scale)
     if value.ndim != 0:
         raise InvalidArgumentError("torque_scale", f"must be one number, got shape {value.shape}")

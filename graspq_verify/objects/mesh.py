@@ -21,6 +21,7 @@ import numpy as np
 
 from .. import validate
 from ..errors import InvalidArgumentError
+from ..model import TORQUE_CONVENTIONS as TORQUE_CONVENTIONS  # the ones torque_scale knows
 from .errors import ObjectError, ObjectWarning
 from .optional import require
 from .raycast import Engine, RayHits, TriangleGrid, cast_with_grid, cast_with_trimesh
@@ -33,8 +34,6 @@ if TYPE_CHECKING:
 CenterSource = Literal["mass properties", "convex hull"]
 CENTER_SOURCES = ("mass properties", "convex hull")
 
-#: The torque-scale conventions ``GraspObject.torque_scale`` knows.
-TORQUE_CONVENTIONS = ("unit", "graspit", "dexnet")
 
 #: The default friction coefficient of an object.
 DEFAULT_MU = 0.5
