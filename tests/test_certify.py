@@ -367,7 +367,9 @@ def test_cli_says_the_verdict_and_whether_the_bracket_reached_tol(capsys) -> Non
     path = str(EXAMPLES / "three_finger_symmetric.json")
     assert main(["certify", path]) == 0
     out = capsys.readouterr().out
-    assert out.startswith("verdict: stable") and "tolerance 1e-06 not reached" in out
+    model, verdict = out.splitlines()[:2]
+    assert model == "model: mu 0.5, hard contacts, metric L1, torque scale 1"
+    assert verdict.startswith("verdict: stable") and "tolerance 1e-06 not reached" in out
     assert main(["certify", path, "--json"]) == 0
     data = json.loads(capsys.readouterr().out)
     assert data["verdict"] == "stable" and data["converged"] is False and data["width"] > 1e-6

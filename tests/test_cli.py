@@ -54,9 +54,7 @@ def test_bad_input_exits_2_with_one_line(args, capsys) -> None:
 
 
 def test_help_lists_the_commands(capsys) -> None:
-    with pytest.raises(SystemExit) as info:
-        main(["--help"])
-    assert info.value.code == 0
+    assert main(["--help"]) == 0  # main returns argparse's exit code, never raises it
     assert "quality" in capsys.readouterr().out
 
 

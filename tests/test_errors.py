@@ -85,7 +85,9 @@ def test_python_m_runs_the_cli() -> None:
         text=True,
         timeout=120,
     )
-    assert run.returncode == 0 and run.stdout.startswith("verdict: stable"), run.stderr
+    assert run.returncode == 0 and run.stdout.splitlines()[1].startswith("verdict: stable"), (
+        run.stderr
+    )
     bad = subprocess.run(
         [sys.executable, "-m", "graspq_verify", "certify", str(EXAMPLES / "missing.json")],
         capture_output=True,

@@ -354,3 +354,57 @@ def test_damaged_datasets_are_refused(tmp_path, capsys, damage) -> None:
         assert main(argv) == 2, argv
         err = _without_progress(capsys.readouterr().err)
         assert len(err.splitlines()) == 1 and "dataset" in err, err
+
+
+def test_errors_name_the_row_by_the_files_own_numbering(tmp_path) -> None:
+    """A bad value names its row: the index along the arrays for NPZ and JSON, the file's line
+    for CSV (comments and the header counted); a contacts/normals mismatch names the shorter."""
+    contacts = BATCH.contacts.copy()
+    contacts[2, 1, 0] = np.nan
+    npz = tmp_path / "nan.npz"
+    np.savez(npz, contacts=contacts, normals=BATCH.normals, mu=BATCH.mu)
+    with pytest.raises(
+        InvalidGraspError, match=r"NaN or infinity \(at index \[2, 1, 0\]\)"
+    ) as info:
+        GraspBatch.load(npz)
+    assert info.value.field == "contacts" and info.value.index == (2, 1, 0)
+    csv = tmp_path / "batch.csv"
+    write_claims(csv, BATCH, claimed_fc=[True, False, True])
+    # a batch CSV is a claims file's grasp columns: drop the claim (the last column)
+    lines = [line.rsplit(",", 1)[0] for line in csv.read_text().splitlines()]
+    header = lines[0].split(",")
+    row = lines[3].split(",")  # data row 2
+    row[header.index("n0_x")] = "0.5"  # no longer of unit length
+    csv.write_text(
+        "\n".join(["# made by hand", lines[0], lines[1], lines[2], ",".join(row)]) + "\n"
+    )
+    with pytest.raises(InvalidGraspError, match="batch.csv line 5: must be unit vectors") as info:
+        GraspBatch.load(csv)
+    assert info.value.field == "normals"
+    short = STABLE.to_dict()
+    short["contacts"] = short["contacts"][:2]
+    with pytest.raises(
+        InvalidGraspError, match=r"contacts have shape \(2, 3\) and normals \(3, 3\)"
+    ) as info:
+        Grasp.from_dict(short)
+    assert info.value.field == "contacts"
+
+
+def test_cli_answers_for_the_friction_it_is_given(capsys) -> None:
+    """``certify FILE --mu 0.1`` certifies the grasp with ``mu = 0.1`` on every contact (the
+    certificate equals the library's for that grasp) and says so; the file's ``mu`` is 0.5."""
+    path = EXAMPLES / "three_finger_stable.json"
+    at_01 = Grasp(STABLE.contacts, STABLE.normals, 0.1, STABLE.center_of_mass)
+    assert main(["certify", str(path), "--mu", "0.1", "--json"]) == 0
+    cert = Certificate.from_json(capsys.readouterr().out)
+    expected = gv.certify(at_01)
+    assert (cert.q_lower, cert.q_upper, cert.verdict) == (
+        expected.q_lower,
+        expected.q_upper,
+        expected.verdict,
+    )
+    assert cert.grasp["mu"] == 0.1 and gv.verify_certificate(at_01, cert)
+    assert main(["certify", str(path), "--mu", "0.1"]) == 0
+    assert capsys.readouterr().out.splitlines()[0] == (
+        "model: mu 0.1, hard contacts, metric L1, torque scale 1"
+    )

@@ -122,7 +122,10 @@ def test_cli_evaluate(tmp_path, capsys) -> None:
         np.testing.assert_array_equal(data["Q_lower"], quality_lower(batch, 6))
     assert main(["evaluate", str(path), "--out", str(out_csv)]) == 0
     lines = out_csv.read_text().splitlines()
-    assert lines[0] == "Q_lower,decided_by" and len(lines) == 51
+    assert lines[0] == "index,Q_lower,decided_by" and len(lines) == 51
+    assert [int(line.split(",")[0]) for line in lines[1:]] == list(range(50))
+    values = [float(line.split(",")[1]) for line in lines[1:]]
+    np.testing.assert_array_equal(values, quality_lower(batch, 8))  # repr: exact
     assert main(["evaluate", str(path), "--out", str(tmp_path / "r.txt")]) == 2
 
 
@@ -135,18 +138,22 @@ def test_cli_evaluate_certified(tmp_path, capsys) -> None:
     assert main(["-q", "evaluate", str(path), "--certified", "--out", str(out), "--json"]) == 0
     summary = json.loads(capsys.readouterr().out)
     lines = out.read_text().splitlines()
-    assert lines[0] == "Q_lower,decided_by,q_lower,q_upper,converged,verdict"
+    assert lines[0] == "index,Q_lower,decided_by,q_lower,q_upper,converged,verdict"
     verdicts = [line.split(",")[-1] for line in lines[1:]]
     certs = [certify(g) for g in batch]
     assert verdicts == [c.verdict for c in certs]
-    assert [float(line.split(",")[2]) for line in lines[1:]] == [c.q_lower for c in certs]
+    assert [float(line.split(",")[3]) for line in lines[1:]] == [c.q_lower for c in certs]
+    assert [line.split(",")[5] for line in lines[1:]] == [  # converged
+        "true" if c.converged else "false" for c in certs
+    ]
     assert summary["verdicts"] == {v: verdicts.count(v) for v in set(verdicts)}
     # the certificate behind a row: ``certify FILE --index K`` gives its bracket and verdict
     for k in (0, 7, 15):
         assert main(["certify", str(path), "--index", str(k), "--json"]) in (0, 1)
         cert = Certificate.from_json(capsys.readouterr().out)
         row = lines[1 + k].split(",")
-        assert (cert.q_lower, cert.q_upper, cert.verdict) == (float(row[2]), float(row[3]), row[5])
+        assert int(row[0]) == k
+        assert (cert.q_lower, cert.q_upper, cert.verdict) == (float(row[3]), float(row[4]), row[6])
         assert verify_certificate(batch[k], cert)
     for args, message in (([], "give --index K"), (["--index", "16"], "below 16")):
         assert main(["certify", str(path), *args]) == 2

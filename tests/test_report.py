@@ -199,9 +199,8 @@ def test_cli_report_and_bad_profile(tiny, capsys) -> None:
     assert main(["report", "--profile", "tiny", "--out", str(out), "--no-progress"]) == 0
     printed = capsys.readouterr().out
     assert "Lemma 3.7" in printed and "index.html" in printed
-    with pytest.raises(SystemExit) as exit_:
-        main(["report", "--profile", "huge"])
-    assert exit_.value.code == 2
+    assert main(["report", "--profile", "huge"]) == 2
+    assert "invalid choice: 'huge'" in capsys.readouterr().err
     assert (
         main(["report", "--profile", "tiny", "--out", str(out), "--seed", "-1", "--no-progress"])
         == 2
