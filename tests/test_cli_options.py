@@ -25,12 +25,11 @@ from typing import Any
 import numpy as np
 import pytest
 
-from graspq_verify import Grasp, GraspBatch, sample_grasps
+from graspq_verify import GraspBatch, sample_grasps
 from graspq_verify.audit import write_claims
 from graspq_verify.cli import build_parser, main
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
-STABLE = EXAMPLES / "three_finger_stable.json"
 
 #: Options that leave the answer unchanged by design, each with its reason.
 SAME_ANSWER = {
@@ -62,7 +61,7 @@ TRIALS: dict[tuple[str, str], str | None] = {
     ("certify", "--object"): "MESH2",
     ("certify", "--rays"): "RAYS2",
     ("certify", "--mu"): "0.1",
-    ("certify", "--torsion"): "0.3",  # soft certificates take seconds; 0.3 is among the fast
+    ("certify", "--torsion"): "0.3",
     ("certify", "--metric"): "Linf",
     ("certify", "--torque-scale"): "0.5",
     ("evaluate", "--edges"): "6",
@@ -169,15 +168,17 @@ def test_every_option_is_tried_or_excused() -> None:
 
 @pytest.fixture(scope="module")
 def inputs(tmp_path_factory) -> dict[str, Any]:
-    """One file of each kind; the batch's grasp 0 is the stable example, so every model change
-    moves its value."""
+    """One file of each kind; the batch's grasp 0 is force closure, so every model change moves
+    its value."""
     root = tmp_path_factory.mktemp("inputs")
-    g = Grasp.load(STABLE)
+    # a force-closure grasp (Q_8^- = 0.069) whose certificates are fast under every model
+    # (0.15 s hard, 0.5 s soft, 2.7 s Linf): the stable example's soft ones take 5-30 s
+    g = sample_grasps(40, m=3, r=1.0, mu=1.0, seed=11)[0]
+    g.save(root / "grasp.json")
     others = sample_grasps(2, m=3, r=1.0, mu=1.0, seed=4)
     batch = GraspBatch.from_grasps([g, others[0], others[1]])
-    files: dict[str, Any] = {"root": root, "json": str(STABLE)}
-    # the stable example's minimum friction does not depend on torsion (its normals meet at the
-    # centre): min-friction's grasp JSON is one whose does
+    files: dict[str, Any] = {"root": root, "json": str(root / "grasp.json")}
+    # min-friction's grasp JSON: one whose minimum friction depends on the torsion
     others[0].save(root / "random.json")
     files["random_json"] = str(root / "random.json")
     batch.save(root / "batch.npz")
