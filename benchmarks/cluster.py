@@ -19,7 +19,7 @@ import tempfile
 import time
 from pathlib import Path
 
-from graspq_verify import evaluate
+from graspq_verify import evaluate, evaluate_dataset
 from graspq_verify.dataset import sample_dataset
 
 
@@ -51,10 +51,12 @@ def main() -> None:
         for workers in (1, 2):
             cluster, client = _cluster(workers)
             try:
-                evaluate(data, 8, client=client, out=work / f"warm{workers}")  # start-up paid
+                evaluate_dataset(
+                    data, 8, client=client, out=work / f"warm{workers}"
+                )  # start-up paid
                 shutil.rmtree(work / f"warm{workers}")
                 start = time.perf_counter()
-                result = evaluate(data, 8, client=client, out=work / f"r{workers}")
+                result = evaluate_dataset(data, 8, client=client, out=work / f"r{workers}")
                 walls[workers] = time.perf_counter() - start
             finally:
                 client.close()
@@ -72,9 +74,9 @@ def main() -> None:
         cluster, client = _cluster(1)
         try:
             one = sample_dataset(work / "one", len(chunk), chunk=len(chunk), seed=args.seed)
-            evaluate(one, 8, client=client)  # warm
+            evaluate_dataset(one, 8, client=client)  # warm
             start = time.perf_counter()
-            evaluate(one, 8, client=client)
+            evaluate_dataset(one, 8, client=client)
             dask = time.perf_counter() - start
         finally:
             client.close()
@@ -91,7 +93,7 @@ def main() -> None:
             cluster, client = _cluster(2)
             try:
                 start = time.perf_counter()
-                summary = evaluate(big, 8, client=client, out=work / "bigr")
+                summary = evaluate_dataset(big, 8, client=client, out=work / "bigr")
                 wall = time.perf_counter() - start
                 peaks = client.run(_peak_mb)
             finally:

@@ -13,6 +13,7 @@ from .bounds import contact_radius, error_bound, grasp_distance, lipschitz_const
 from .bracket import Bracket, exact_bracket
 from .certify import Certificate, certify, check_certificate, verify_certificate
 from .cones import friction_edges, rotation_to_normal
+from .distributed import ChunkSummary, evaluate_dataset
 from .errors import (
     CertificateError,
     GraspqError,
@@ -44,6 +45,8 @@ __all__ = [
     "hull_quality",
     "evaluate",
     "Evaluation",
+    "evaluate_dataset",
+    "ChunkSummary",
     "reject_unstable",
     "upper_bound",
     "RejectionResult",

@@ -491,13 +491,13 @@ def _min_friction(args: argparse.Namespace) -> int:
     return EXIT_OK if closed and all(checked) else EXIT_NOT_STABLE
 
 
-def _evaluate_chunks(args: argparse.Namespace) -> int:
+def _evaluate_dataset(args: argparse.Namespace) -> int:
     """``evaluate DIR``: the chunked dataset on Dask (``--jobs`` local processes or
     ``--scheduler`` an address), results per chunk in ``--out`` (a directory) if given."""
     from tqdm import tqdm
 
     from .dataset import open_dataset
-    from .pipeline import evaluate
+    from .distributed import evaluate_dataset
 
     if args.object is not None:
         raise InvalidArgumentError("object", "give a dataset directory or --object, not both")
@@ -536,9 +536,9 @@ def _evaluate_chunks(args: argparse.Namespace) -> int:
             "jobs": args.jobs,
         }
         if args.out is None:
-            result = evaluate(data, args.edges, **options)
+            result = evaluate_dataset(data, args.edges, **options)
         else:
-            written = evaluate(data, args.edges, out=args.out, **options)
+            written = evaluate_dataset(data, args.edges, out=args.out, **options)
     if args.out is None:
         summary: dict[str, Any] = {
             "grasps": len(result.values),
@@ -653,7 +653,7 @@ def _evaluate(args: argparse.Namespace) -> int:
     from .pipeline import evaluate
 
     if args.file is not None and os.path.isdir(args.file):
-        return _evaluate_chunks(args)
+        return _evaluate_dataset(args)
     dask = args.jobs is not None or args.scheduler is not None
     if args.chunk is not None and not dask:
         raise InvalidArgumentError("chunk", "--chunk goes with --jobs or --scheduler")
@@ -680,18 +680,30 @@ def _evaluate(args: argparse.Namespace) -> int:
             disable=args.quiet,
         )
     model = _model(args, obj)
-    # with --jobs or --scheduler the batch runs in chunks of --chunk grasps as Dask tasks
-    result = evaluate(
-        batch,
-        args.edges,
-        certified=args.certified,
-        progress=None if bar is None else bar.update,
-        metric=model.metric,
-        torque_scale=model.torque_scale,
-        jobs=args.jobs,
-        scheduler=args.scheduler,
-        chunk=args.chunk,
-    )
+    progress = None if bar is None else bar.update
+    if dask:  # the batch runs in chunks of --chunk grasps as Dask tasks: the same values
+        from .distributed import evaluate_dataset
+
+        result = evaluate_dataset(
+            batch,
+            args.edges,
+            certified=args.certified,
+            progress=progress,
+            metric=model.metric,
+            torque_scale=model.torque_scale,
+            jobs=args.jobs,
+            scheduler=args.scheduler,
+            chunk=args.chunk,
+        )
+    else:
+        result = evaluate(
+            batch,
+            args.edges,
+            certified=args.certified,
+            progress=progress,
+            metric=model.metric,
+            torque_scale=model.torque_scale,
+        )
     if bar is not None:
         bar.close()
     columns: dict[str, Any] = {

@@ -1,6 +1,6 @@
 """The batch pipeline on Dask: one task per chunk, from a laptop's cores to a cluster.
 
-``evaluate_chunks(dataset, ...)`` runs ``pipeline.evaluate`` on every chunk of a chunked dataset
+``evaluate_dataset(dataset, ...)`` runs ``pipeline.evaluate`` on every chunk of a chunked dataset
 (``dataset.py``) as one Dask task, with one thread per task (``workers=1``: the library's own
 thread pool does not oversubscribe the cores Dask already uses).  The values are the ones the
 single-process pipeline gives (every stage decides each grasp on its own; Qhull sees the same
@@ -32,7 +32,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, Union, overload
 
 import numpy as np
 
@@ -57,7 +57,7 @@ COMMITS = "_commits.log"
 
 @dataclass(frozen=True)
 class ChunkSummary:
-    """What ``evaluate_chunks(out=...)`` did: per-stage counts, the stable grasps, the chunks
+    """What ``evaluate_dataset(out=...)`` did: per-stage counts, the stable grasps, the chunks
     computed now and those found done, the seconds (wall time and summed task time), and with
     ``certified`` the grasps per certificate verdict."""
 
@@ -244,8 +244,49 @@ def make_client(jobs: int | None = None, scheduler: str | None = None) -> tuple[
     return _client(None, scheduler, jobs)
 
 
-def evaluate_chunks(
-    dataset: str | os.PathLike[str] | Dataset | GraspBatch,
+DatasetSource = Union[str, "os.PathLike[str]", Dataset, GraspBatch]
+
+
+@overload
+def evaluate_dataset(
+    dataset: DatasetSource,
+    edges: int = 8,
+    *,
+    certified: bool = False,
+    metric: str = "L1",
+    torque_scale: float = 1.0,
+    max_iter: int = 400,
+    client: Any = None,
+    scheduler: str | None = None,
+    jobs: int | None = None,
+    out: None = None,
+    progress: Callable[[int], object] | None = None,
+    retries: int = 2,
+    chunk: int | None = None,
+) -> Evaluation: ...
+
+
+@overload
+def evaluate_dataset(
+    dataset: DatasetSource,
+    edges: int = 8,
+    *,
+    certified: bool = False,
+    metric: str = "L1",
+    torque_scale: float = 1.0,
+    max_iter: int = 400,
+    client: Any = None,
+    scheduler: str | None = None,
+    jobs: int | None = None,
+    out: str | os.PathLike[str],
+    progress: Callable[[int], object] | None = None,
+    retries: int = 2,
+    chunk: int | None = None,
+) -> ChunkSummary: ...
+
+
+def evaluate_dataset(
+    dataset: DatasetSource,
     edges: int = 8,
     *,
     certified: bool = False,
@@ -260,12 +301,15 @@ def evaluate_chunks(
     retries: int = 2,
     chunk: int | None = None,
 ) -> Evaluation | ChunkSummary:
-    """``pipeline.evaluate`` on every chunk of ``dataset`` as Dask tasks (module doc).
+    """``pipeline.evaluate`` on every chunk of ``dataset`` as Dask tasks (module doc): an
+    ``Evaluation`` of the whole dataset, or with ``out`` a ``ChunkSummary`` of the chunks
+    written there.
 
-    ``progress``, if given, is called with each finished chunk's number of grasps.  ``retries``:
-    how often a task that raised is tried again (a task whose worker died is rescheduled by
-    Dask itself).  ``dataset`` may also be a ``GraspBatch`` in memory, cut into tasks of
-    ``chunk`` grasps (default ``dataset.CHUNK``; its results keep the batch's order).
+    ``dataset`` is a chunked dataset (a directory or a ``Dataset``) or a ``GraspBatch`` in
+    memory, cut into tasks of ``chunk`` grasps (default ``dataset.CHUNK``; its results keep the
+    batch's order).  ``progress``, if given, is called with each finished chunk's number of
+    grasps.  ``retries``: how often a task that raised is tried again (a task whose worker died
+    is rescheduled by Dask itself).
     """
     from .dataset import CHUNK
 
@@ -397,3 +441,15 @@ def evaluate_chunks(
         {k: v for k, v in counts.items() if v},
         extra.get("verdict"),
     )
+
+
+def evaluate_chunks(*args: Any, **kwargs: Any) -> Evaluation | ChunkSummary:
+    """The name of ``evaluate_dataset`` in 0.2.0 (deprecated; removed in the next release)."""
+    import warnings
+
+    warnings.warn(
+        "distributed.evaluate_chunks is now graspq_verify.evaluate_dataset",
+        DeprecationWarning,
+        stacklevel=2,
+    )
+    return evaluate_dataset(*args, **kwargs)

@@ -22,7 +22,7 @@ from __future__ import annotations
 import os
 import time
 from dataclasses import dataclass, field
-from typing import TYPE_CHECKING, Any, Callable, Literal, overload
+from typing import Any, Callable, Literal
 
 import numpy as np
 
@@ -35,13 +35,12 @@ from .hull import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches, roun
 from .model import Metric, Model, check_scale, contact_points, model_of, split_by_kind
 from .subgradient import pinch_support, reject_polytope, reject_unstable
 
-if TYPE_CHECKING:
-    from .dataset import Dataset
-    from .distributed import ChunkSummary
-
 METHODS = ("pipeline", "naive")
 #: The evaluation methods of ``evaluate`` (``METHODS``).
 EvaluationMethod = Literal["pipeline", "naive"]
+#: The keywords of ``distributed.evaluate_dataset`` that ``evaluate`` refuses by name (they
+#: were ``evaluate``'s in 0.2.0: a call that still passes one is told where they went).
+CLUSTER_KEYWORDS = ("client", "scheduler", "jobs", "chunk", "out")
 #: How each grasp was decided.
 DECIDED_BY = ("witness", "pinch", "polytope", "qhull")
 
@@ -71,9 +70,8 @@ class Evaluation:
     verdict: np.ndarray | None = None
 
 
-@overload
 def evaluate(
-    g: AnyGrasp | Dataset | str | os.PathLike[str],
+    g: AnyGrasp,
     edges: int = 8,
     method: EvaluationMethod = "pipeline",
     certified: bool = False,
@@ -83,61 +81,14 @@ def evaluate(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
-    client: Any = None,
-    scheduler: str | None = None,
-    jobs: int | None = None,
-    chunk: int | None = None,
-    out: None = None,
-) -> Evaluation: ...
+    **cluster: Any,
+) -> Evaluation:
+    """``Q_l^-`` for every grasp of a batch in memory, equal to the naive value (module doc).
 
-
-@overload
-def evaluate(
-    g: AnyGrasp | Dataset | str | os.PathLike[str],
-    edges: int = 8,
-    method: EvaluationMethod = "pipeline",
-    certified: bool = False,
-    max_iter: int = 400,
-    workers: int | None = None,
-    progress: Callable[[int], object] | None = None,
-    *,
-    metric: Metric | str = "L1",
-    torque_scale: float = 1.0,
-    client: Any = None,
-    scheduler: str | None = None,
-    jobs: int | None = None,
-    chunk: int | None = None,
-    out: str | os.PathLike[str],
-) -> ChunkSummary: ...
-
-
-def evaluate(
-    g: AnyGrasp | Dataset | str | os.PathLike[str],
-    edges: int = 8,
-    method: EvaluationMethod = "pipeline",
-    certified: bool = False,
-    max_iter: int = 400,
-    workers: int | None = None,
-    progress: Callable[[int], object] | None = None,
-    *,
-    metric: Metric | str = "L1",
-    torque_scale: float = 1.0,
-    client: Any = None,
-    scheduler: str | None = None,
-    jobs: int | None = None,
-    chunk: int | None = None,
-    out: str | os.PathLike[str] | None = None,
-) -> Evaluation | ChunkSummary:
-    """``Q_l^-`` for every grasp of a batch, equal to the naive value; see the module doc.
-
-    Chunks on Dask (``distributed.evaluate_chunks``, the ``distributed`` extra): ``g`` may be a
-    chunked dataset (a directory of Parquet chunks, ``dataset.py``), and ``client=`` (a
-    ``distributed.Client``), ``scheduler=`` (its address) or ``jobs=`` (a local cluster of that
-    many processes) run the chunks as tasks, ``chunk`` grasps each for a batch in memory.
-    Without ``out`` the result is this ``Evaluation`` for the whole dataset (values bitwise
-    equal to this function on ``dataset.load_dataset``); with ``out`` every chunk's results are
-    written there as Parquet, finished chunks are skipped when run again, and a
-    ``distributed.ChunkSummary`` is returned.
+    A chunked dataset, a Dask cluster and results written per chunk are the distributed layer's
+    (``distributed.evaluate_dataset``, the same values): a path or ``Dataset`` given here, or
+    one of its keywords (``client``, ``scheduler``, ``jobs``, ``chunk``, ``out``), is refused
+    naming it.
 
     ``method="naive"`` runs Qhull on every grasp (the baseline).  ``certified=True`` certifies
     every grasp (``certify``, one grasp at a time): the bracket on ``q`` and the verdict of a
@@ -150,32 +101,24 @@ def evaluate(
     L1 question, which settles ``Q_inf = 0`` too; Qhull then builds the Minkowski sums only for
     the survivors, ``hull.MAX_LINF_POINTS``).
     """
-    from .dataset import Dataset  # no optional import: pyarrow only when a chunk is read
-
-    chunked = isinstance(g, (str, os.PathLike, Dataset))
-    if chunked or any(x is not None for x in (client, scheduler, jobs, out)):
-        if method != "pipeline":
-            raise InvalidArgumentError("method", "chunked evaluation runs the pipeline only")
-        # inside a task ``workers`` is 1: Dask already runs one task per core
-        from .distributed import evaluate_chunks
-
-        return evaluate_chunks(
-            g,  # type: ignore[arg-type]  # a Dataset, a path or a batch
-            edges,
-            certified=certified,
-            metric=str(metric),
-            torque_scale=torque_scale,
-            max_iter=max_iter,
-            client=client,
-            scheduler=scheduler,
-            jobs=jobs,
-            out=out,
-            progress=progress,
-            chunk=chunk,
+    for name in cluster:
+        if name not in CLUSTER_KEYWORDS:
+            raise TypeError(f"evaluate() got an unexpected keyword argument {name!r}")
+        if cluster[name] is not None:
+            raise InvalidArgumentError(
+                name,
+                f"evaluate works on grasps in memory; {name}= goes to "
+                "graspq_verify.evaluate_dataset (the distributed layer: the same values)",
+            )
+    if isinstance(g, (str, os.PathLike)) or type(g).__name__ == "Dataset":
+        raise InvalidArgumentError(
+            "grasp",
+            "evaluate works on grasps in memory; a dataset directory goes to "
+            "graspq_verify.evaluate_dataset (or dataset.load_dataset to read it whole)",
         )
     if method not in METHODS:
         raise InvalidArgumentError("method", f"must be one of {METHODS}, got {method!r}")
-    batch = as_batch(g)  # type: ignore[arg-type]  # a path or a Dataset went to Dask above
+    batch = as_batch(g)
     edges = check_edges(edges)
     max_iter, workers = validate.integer("max_iter", max_iter), validate.workers(workers)
     certified = validate.flag("certified", certified)

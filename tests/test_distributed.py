@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from graspq_verify import Certificate, evaluate
+from graspq_verify import Certificate, evaluate, evaluate_dataset
 from graspq_verify.cli import main
 from graspq_verify.dataset import (
     chunk_name,
@@ -66,9 +66,10 @@ def test_chunks_are_reproducible_on_their_own(tmp_path) -> None:
 
 
 def test_values_are_bitwise_the_single_process_ones(data, client) -> None:
-    """``evaluate(dataset, client=...)`` returns the ``Evaluation`` of the whole dataset, equal
-    bit for bit to ``evaluate(load_dataset(...))`` in this process, stage by stage."""
-    chunked = evaluate(data, 8, client=client)
+    """``evaluate_dataset(dataset, client=...)`` returns the ``Evaluation`` of the whole
+    dataset, equal bit for bit to ``evaluate(load_dataset(...))`` in this process, stage by
+    stage."""
+    chunked = evaluate_dataset(data, 8, client=client)
     single = evaluate(load_dataset(data), 8)
     assert np.array_equal(chunked.values, single.values)
     assert np.array_equal(chunked.decided_by, single.decided_by)
@@ -79,7 +80,7 @@ def test_results_per_chunk_and_resumption(data, client, tmp_path) -> None:
     """With ``out`` every chunk is a Parquet file of its grasps' results; a run that stopped
     part-way (two chunks missing, a temporary file left behind) resumes to the same files."""
     out = tmp_path / "r"
-    first = evaluate(data, 8, client=client, out=out)
+    first = evaluate_dataset(data, 8, client=client, out=out)
     assert isinstance(first, ChunkSummary) and first.computed == 9 and first.grasps == 9000
     single = evaluate(load_dataset(data), 8)
     table = pq.read_table(out)  # the directory reads as one table
@@ -89,13 +90,13 @@ def test_results_per_chunk_and_resumption(data, client, tmp_path) -> None:
     (out / chunk_name(3)).unlink()
     (out / chunk_name(7)).unlink()
     (out / ".part-00003.parquet.1.2.tmp").write_bytes(b"half a file")
-    again = evaluate(data, 8, client=client, out=out)
+    again = evaluate_dataset(data, 8, client=client, out=out)
     assert (again.computed, again.skipped) == (2, 7)
     assert again.stable == first.stable and again.counts == first.counts
     for c in range(9):
         assert pq.read_table(out / chunk_name(c)).equals(reference[c])
     with pytest.raises(InvalidArgumentError, match="out"):
-        evaluate(data, 20, client=client, out=out)  # other settings: refused, not mixed
+        evaluate_dataset(data, 20, client=client, out=out)  # other settings: refused, not mixed
 
 
 def test_a_killed_worker_loses_no_chunk(client, tmp_path) -> None:
@@ -107,7 +108,7 @@ def test_a_killed_worker_loses_no_chunk(client, tmp_path) -> None:
     result: dict[str, object] = {}
 
     def run() -> None:
-        result["summary"] = evaluate(root, 8, client=client, out=out)
+        result["summary"] = evaluate_dataset(root, 8, client=client, out=out)
 
     worker = threading.Thread(target=run)
     worker.start()
@@ -136,7 +137,7 @@ def test_certified_results_carry_the_verdicts(client, tmp_path, capsys) -> None:
     chunks are found done and counted from their files."""
     root, out = tmp_path / "d", tmp_path / "r"
     sample_dataset(root, 90, chunk=30, seed=13)
-    summary = evaluate(root, 8, client=client, out=out, certified=True)
+    summary = evaluate_dataset(root, 8, client=client, out=out, certified=True)
     single = evaluate(load_dataset(root), 8, certified=True)
     assert single.verdict is not None and {"stable", "unstable"} <= set(single.verdict)
     table = pq.read_table(out)
@@ -151,7 +152,7 @@ def test_certified_results_carry_the_verdicts(client, tmp_path, capsys) -> None:
     assert np.array_equal(verdict, single.verdict)
     counts = {k: int(np.sum(single.verdict == k)) for k in set(single.verdict)}
     assert isinstance(summary, ChunkSummary) and summary.verdicts == counts
-    again = evaluate(root, 8, client=client, out=out, certified=True)
+    again = evaluate_dataset(root, 8, client=client, out=out, certified=True)
     assert again.skipped == 3 and again.verdicts == counts
     # the certificate behind a row: ``certify DIR --index K`` gives its bracket and verdict
     index = np.asarray(table.column("index"))
@@ -173,15 +174,15 @@ def test_a_batch_in_memory_runs_in_chunks(client, tmp_path) -> None:
     """Values equal to the plain run; with ``out``, a resumed run must bring the same grasps
     cut the same way: another batch of the same size, or another chunk size, is refused."""
     batch = sample_grasps(2500, seed=4)
-    chunked = evaluate(batch, 8, client=client, chunk=600)
+    chunked = evaluate_dataset(batch, 8, client=client, chunk=600)
     assert np.array_equal(chunked.values, evaluate(batch, 8).values)
     out = tmp_path / "r"
-    first = evaluate(batch, 8, client=client, chunk=600, out=out)
+    first = evaluate_dataset(batch, 8, client=client, chunk=600, out=out)
     assert first.computed == 5
-    assert evaluate(batch, 8, client=client, chunk=600, out=out).skipped == 5
+    assert evaluate_dataset(batch, 8, client=client, chunk=600, out=out).skipped == 5
     for other, size in ((sample_grasps(2500, seed=5), 600), (batch, 500)):
         with pytest.raises(InvalidArgumentError, match="^out"):
-            evaluate(other, 8, client=client, chunk=size, out=out)
+            evaluate_dataset(other, 8, client=client, chunk=size, out=out)
 
 
 def test_write_batch_round_trips_every_field(tmp_path) -> None:
@@ -224,6 +225,10 @@ def test_the_core_works_without_the_extra() -> None:
         "import graspq_verify as gq\n"
         "from graspq_verify.errors import MissingExtraError\n"
         "gq.evaluate(gq.sample_grasps(5), 8)\n"
+        "try:\n"
+        "    gq.evaluate_dataset(gq.sample_grasps(5), 8, jobs=1)\n"
+        "except MissingExtraError as e:\n"
+        "    print('dataset extra', e.extra)\n"
         "from graspq_verify.dataset import sample_dataset\n"
         "try:\n"
         "    sample_dataset('/nonexistent-dir-for-test', 10)\n"
@@ -231,7 +236,26 @@ def test_the_core_works_without_the_extra() -> None:
         "    print('extra', e.extra)\n"
     )
     out = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True)
-    assert "extra distributed" in out.stdout
+    assert "extra distributed" in out.stdout and "dataset extra distributed" in out.stdout
+
+
+def test_evaluate_in_memory_refuses_the_distributed_layers_work(tmp_path) -> None:
+    """``evaluate`` works on grasps in memory: a dataset directory or a cluster keyword is
+    refused naming it and pointing to ``evaluate_dataset`` (never silently run or dropped)."""
+    batch = sample_grasps(4, seed=1)
+    for keyword in ("client", "scheduler", "jobs", "chunk", "out"):
+        with pytest.raises(InvalidArgumentError, match="evaluate_dataset") as info:
+            evaluate(batch, 8, **{keyword: 1})
+        assert info.value.field == keyword
+    with pytest.raises(InvalidArgumentError, match="evaluate_dataset"):
+        evaluate(str(tmp_path), 8)
+    with pytest.raises(TypeError, match="clients"):
+        evaluate(batch, 8, clients=1)
+    with pytest.warns(DeprecationWarning, match="evaluate_dataset"):
+        from graspq_verify.distributed import evaluate_chunks
+
+        with pytest.raises(InvalidArgumentError):
+            evaluate_chunks(str(tmp_path / "none"), 8)
 
 
 def test_the_command_line(tmp_path, capsys, monkeypatch) -> None:
