@@ -1,9 +1,10 @@
 """The one Qhull wrapper: options and retries, wrench scaling, the supporting-facet check.
 
 Every convex hull of the library is built here (``hull`` for ``Q_l^-``, ``bracket`` and
-``certify`` for inner polytopes).  One retry policy (``OPTIONS``): scipy's default options,
-then option sets that keep facets exact or merge within 1e-12, then (only for callers that
-accept approximate facets: ``exact=False``) Qhull's wide merges ``Q12`` and the joggle ``QJ``.
+``certify`` for inner polytopes, ``solid_hull`` for the objects' 3-D mass properties).  One
+retry policy (``OPTIONS``): scipy's default options, then option sets that keep facets exact or
+merge within 1e-12, then (only for callers that accept approximate facets: ``exact=False``)
+Qhull's wide merges ``Q12`` and the joggle ``QJ``.
 A flat input (``QH6154``) is reported as ``None``, never as an error; a failure under every
 allowed option set raises ``HullError``.
 
@@ -32,6 +33,16 @@ APPROXIMATE_OPTIONS: Sequence[str | None] = ("Qx Q12", "Qx Q12 C-0", "QJ")
 OPTIONS: Sequence[str | None] = tuple(EXACT_OPTIONS) + tuple(APPROXIMATE_OPTIONS)
 #: A facet may miss a point by at most this fraction of ``1 + max |p|`` (``supporting``).
 SUPPORT_SLACK = 1e-9
+
+
+def solid_hull(points: np.ndarray) -> ConvexHull | None:
+    """The convex hull of 3-D points under scipy's default options (``volume``, ``vertices``,
+    ``simplices``), or None when Qhull finds none (a flat or degenerate point set): the mass
+    properties of a mesh that is not watertight (``objects.mesh``)."""
+    try:
+        return ConvexHull(np.asarray(points, dtype=float))
+    except (QhullError, ValueError):
+        return None
 
 
 @dataclass(frozen=True)

@@ -11,8 +11,8 @@ model's wrench matrix (``model.wrench_matrix``: the torque rows multiplied by ``
 - ``metric="Linf"``: ``S_inf = {G x : x in prod K_i, <F_i, n_i> <= 1 for every i}``, with
   ``h_inf(u) = sum_i max(0, h_i(u))``; ``0 in S_inf`` always and ``S ⊆ S_inf``.
 
-(DESIGN.md, "Exact convex formulations"; with the defaults, hard contacts and one ``mu``, every
-matrix is the one of the first round.)
+(``docs/theory.md`` states what each program certifies; with the defaults, hard contacts and
+one ``mu``, every matrix is the one of the first round.)
 
 ===========================  ================================================  =====================
 function                     program                                           certifies

@@ -95,3 +95,20 @@ def test_the_cycle_finder_finds_a_planted_cycle() -> None:
     real = import_graph()
     real["graspq_verify.grasp"].add("graspq_verify.pipeline")  # grasp <- ... <- pipeline
     assert any("graspq_verify.pipeline" in c for c in cycles(real))
+
+
+def test_every_qhull_call_goes_through_the_one_wrapper() -> None:
+    """``scipy.spatial`` (Qhull) is imported by ``qhull.py`` only: one retry policy, one place
+    that knows Qhull's options."""
+    found = []
+    for path in PACKAGE.rglob("*.py"):
+        if path.name == "qhull.py" and path.parent == PACKAGE:
+            continue
+        for node in ast.walk(ast.parse(path.read_text())):
+            names = []
+            if isinstance(node, ast.Import):
+                names = [alias.name for alias in node.names]
+            elif isinstance(node, ast.ImportFrom):
+                names = [node.module or ""]
+            found += [f"{path.name}: {n}" for n in names if n.startswith("scipy.spatial")]
+    assert not found, found

@@ -1,7 +1,8 @@
 """How other implementations state ``Q``: the adapters an audit reads a claim through.
 
-A claimed number means something only under its implementation's conventions (``PEERS.md``,
-the README's conventions table).  A ``Convention`` names the four that differ between peers:
+A claimed number means something only under its implementation's conventions (the README's
+conventions table, each row shown in ``tests/test_model_layers.py``).  A ``Convention`` names
+the four that differ between peers:
 
 * ``normals``: ``"inward"`` (this project, GraspIt!, Simox) or ``"outward"`` (Dex-Net's
   ``contacts.py``): outward normals are flipped before anything is computed;

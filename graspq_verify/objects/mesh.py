@@ -22,6 +22,7 @@ import numpy as np
 from .. import validate
 from ..errors import InvalidArgumentError
 from ..model import TORQUE_CONVENTIONS as TORQUE_CONVENTIONS  # the ones torque_scale knows
+from ..qhull import solid_hull
 from .errors import ObjectError, ObjectWarning
 from .optional import require
 from .raycast import Engine, RayHits, TriangleGrid, cast_with_grid, cast_with_trimesh
@@ -312,14 +313,9 @@ def _hull(mesh: Any, label: str) -> tuple[float, np.ndarray]:
 
     A hull of no volume (the points lie in a plane) raises ``ObjectError``.
     """
-    from scipy.spatial import ConvexHull, QhullError
-
     points = np.asarray(mesh.vertices, dtype=float)
     diag = float(np.linalg.norm(np.ptp(points, axis=0)))
-    try:
-        hull = ConvexHull(points)
-    except (QhullError, ValueError):
-        hull = None
+    hull = solid_hull(points)
     if hull is None or not hull.volume > DEGENERATE * diag**3:
         raise ObjectError(f"{label} is degenerate: its points lie in a plane (a flat hull)")
     inner = points[hull.vertices].mean(axis=0)
