@@ -8,6 +8,11 @@ from hypothesis import strategies as st
 
 from graspq_verify import Grasp, GraspBatch
 
+# the package's own strategies (audit_callable draws from them): one definition of each
+from graspq_verify.audit.strategies import points_in_ball, unit_vectors
+
+__all__ = ["points_in_ball", "unit_vectors"]  # re-exported for the test modules
+
 #: Examples per test under the ``dev`` and ``thorough`` profiles (registered in conftest.py).
 DEV_EXAMPLES, THOROUGH_EXAMPLES = 60, 1000
 
@@ -22,23 +27,6 @@ def examples(n: int) -> int:
     if settings.get_current_profile_name() == "thorough":
         return max(n, round(n * THOROUGH_EXAMPLES / DEV_EXAMPLES))
     return n
-
-
-@st.composite
-def unit_vectors(draw, min_z: float = -1.0) -> np.ndarray:
-    """A unit vector in R^3: ``z`` uniform in ``[min_z, 1]`` and an azimuth (area-uniform for
-    ``min_z = -1``)."""
-    z = draw(st.floats(min_z, 1.0, allow_nan=False))
-    phi = draw(st.floats(0.0, 2.0 * np.pi, allow_nan=False))
-    s = np.sqrt(max(0.0, 1.0 - z * z))
-    v = np.array([s * np.cos(phi), s * np.sin(phi), z])
-    return v / np.linalg.norm(v)
-
-
-@st.composite
-def points_in_ball(draw, r: float = 2.0) -> np.ndarray:
-    """A point of the closed ball ``B(r)``: a direction times a radius in ``[0, r]``."""
-    return draw(unit_vectors()) * draw(st.floats(0.0, r, allow_nan=False))
 
 
 @st.composite

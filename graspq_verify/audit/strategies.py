@@ -38,9 +38,10 @@ _FRICTION = st.floats(0.1, 2.0, allow_nan=False)
 
 
 @st.composite
-def unit_vectors(draw: Any) -> np.ndarray:
-    """A unit vector of R^3 (``z`` uniform in ``[-1, 1]`` and an azimuth: area-uniform)."""
-    z = draw(st.floats(-1.0, 1.0, allow_nan=False))
+def unit_vectors(draw: Any, min_z: float = -1.0) -> np.ndarray:
+    """A unit vector of R^3: ``z`` uniform in ``[min_z, 1]`` and an azimuth (area-uniform for
+    ``min_z = -1``).  The one definition, which the test suite's strategies use too."""
+    z = draw(st.floats(min_z, 1.0, allow_nan=False))
     phi = draw(st.floats(0.0, 2.0 * math.pi, allow_nan=False))
     s = math.sqrt(max(0.0, 1.0 - z * z))
     v = np.array([s * math.cos(phi), s * math.sin(phi), z])
@@ -49,6 +50,7 @@ def unit_vectors(draw: Any) -> np.ndarray:
 
 @st.composite
 def points_in_ball(draw: Any, r: float = 2.0) -> np.ndarray:
+    """A point of the closed ball ``B(r)``: a direction times a radius in ``[0, r]``."""
     return draw(unit_vectors()) * draw(st.floats(0.0, r, allow_nan=False))
 
 
