@@ -159,8 +159,8 @@ def _metric_value(text: str) -> str:
 
 def _torque_scale_value(text: str) -> float | str:
     """``--torque-scale``: a number, or an object's convention (``TORQUE_CONVENTIONS``)."""
-    if text in TORQUE_CONVENTIONS:
-        return text
+    if text.strip().lower() in TORQUE_CONVENTIONS:
+        return text.strip().lower()
     try:
         return float(text)
     except ValueError:
@@ -178,7 +178,9 @@ def _model(args: argparse.Namespace, obj: Any = None) -> Model:
             scale = 1.0
         elif obj is None:
             raise InvalidArgumentError(
-                "torque_scale", f"{scale!r} is an object's convention: it needs --object"
+                "torque_scale",
+                f"{scale!r} is an object's convention: give a number, or --object SOURCE "
+                "(certify and evaluate take it)",
             )
         else:
             scale = obj.torque_scale(scale)
@@ -249,6 +251,8 @@ def _object_grasps(args: argparse.Namespace) -> tuple[Any, GraspBatch]:
     torsion = 0.0 if args.torsion is None else args.torsion
     contacts = 3 if args.contacts is None else args.contacts
     seed = 0 if args.seed is None else args.seed
+    if seed < 0:
+        raise InvalidArgumentError("seed", f"must be a non-negative integer, got {seed}")
     if args.jaw:
         if torsion == 0.0:
             print(
@@ -739,7 +743,9 @@ def _evaluate(args: argparse.Namespace) -> int:
     else:
         print(model_line(batch, model, args))
         print(f"{_grasps(len(batch))}, Q_{args.edges}^- > 0 for {summary['stable']}")
-        for line in _value_lines(result.values, args.edges, batch.meta.get("id")):
+        ids = batch.meta.get("id")  # labels only from a per-grasp array (meta of n rows)
+        ids = ids if isinstance(ids, np.ndarray) and ids.shape == (len(batch),) else None
+        for line in _value_lines(result.values, args.edges, ids):
             print(line)
         print("decided by: " + ", ".join(f"{k} {v}" for k, v in result.counts.items()))
         print("seconds: " + ", ".join(f"{k} {v:.3f}" for k, v in result.timings.items()))
@@ -891,6 +897,14 @@ def _audit(args: argparse.Namespace) -> int:
     if args.json:
         print(json.dumps({**result.summary(), "out": str(out)}, indent=2))
     else:
+        audited_scale = _values(np.asarray(result.torque_scale, dtype=float)).replace(
+            "(per contact)", "(per grasp)"
+        )
+        print(
+            f"model: convention {conv.name}, {conv.normals} normals as read, metric "
+            f"{result.metric}, torque scale "
+            f"{audited_scale}, edges {edges if edges is not None else 'not stated'}"
+        )
         print(f"{len(result)} claims: " + ", ".join(f"{k} {v}" for k, v in counts.items()))
         for i in result.worst(5):
             label = claims.ids[i] if claims.ids is not None else str(i)
@@ -1163,6 +1177,8 @@ def main(argv: Sequence[str] | None = None) -> int:
     parser = build_parser()
     try:
         args = parser.parse_args(argv)
+        if getattr(args, "out", None) == "":
+            parser.error("argument --out: must not be empty (it would write into '.')")
     except SystemExit as exc:  # a usage error (2, printed on one line), --help or --version (0)
         return exc.code if isinstance(exc.code, int) else EXIT_BAD_INPUT
     _logging(args)

@@ -66,8 +66,34 @@ class Dataset:
         return self.root / chunk_name(index)
 
     def read(self, index: int) -> tuple[np.ndarray, GraspBatch]:
-        """Chunk ``index``: the grasps' global indices and the grasps (validated)."""
-        return read_chunk(self.path(index), self.m)
+        """Chunk ``index``: the grasps' global indices and the grasps (validated): exactly the
+        indices ``index * chunk ..`` the manifest says, each once."""
+        indices, batch = read_chunk(self.path(index), self.m)
+        start = index * self.chunk
+        expected = np.arange(start, min(start + self.chunk, self.n), dtype=np.int64)
+        if not np.array_equal(indices, expected):
+            raise InvalidArgumentError(
+                "dataset",
+                f"{self.path(index)} holds grasps {_span(indices)}, the manifest says "
+                f"{_span(expected)} (n = {self.n}, chunk = {self.chunk})",
+            )
+        return indices, batch
+
+
+#: The keys a manifest may hold: the layout, and what made it (``write_batch``, or
+#: ``sample_dataset`` with its distribution and seed).
+MANIFEST_KEYS = ("m", "chunk", "n", "made_by", "distribution", "r", "mu", "seed")
+#: The columns of a chunk file.
+CHUNK_COLUMNS = ("index", "contacts", "normals", "mu", "torsion", "center_of_mass")
+
+
+def _span(indices: np.ndarray) -> str:
+    if indices.size == 0:
+        return "none"
+    unique = np.unique(indices).size == indices.size
+    return f"{indices.size} rows, {indices.min()}..{indices.max()}" + (
+        "" if unique else ", repeated"
+    )
 
 
 def open_dataset(root: str | os.PathLike[str]) -> Dataset:
@@ -86,10 +112,11 @@ def open_dataset(root: str | os.PathLike[str]) -> Dataset:
     info = files.read_json(manifest, "dataset")
     if not isinstance(info, dict):
         raise InvalidArgumentError("dataset", f"{manifest} must be a JSON object")
-    try:
-        m, chunk, n = (int(info[k]) for k in ("m", "chunk", "n"))
-    except (KeyError, TypeError, ValueError):
-        raise InvalidArgumentError("dataset", f"{manifest} needs integers m, chunk and n") from None
+    files.check_keys(info, MANIFEST_KEYS, str(manifest), field="dataset")
+    values = [info.get(k) for k in ("m", "chunk", "n")]
+    if not all(isinstance(v, int) and not isinstance(v, bool) for v in values):
+        raise InvalidArgumentError("dataset", f"{manifest} needs integers m, chunk and n")
+    m, chunk, n = (int(v) for v in values)  # type: ignore[arg-type]
     if m < 1 or chunk < 1 or n < 1:
         raise InvalidArgumentError("dataset", f"{manifest}: m, chunk and n must be positive")
     chunks = -(-n // chunk)
@@ -149,6 +176,7 @@ def read_chunk(path: Path, m: int) -> tuple[np.ndarray, GraspBatch]:
                 "dataset", f"{path}: column {name!r} is not {width or 1} numbers per grasp"
             ) from None
 
+    files.check_keys(table.column_names, CHUNK_COLUMNS, str(path), field="dataset")
     if "index" not in table.column_names:
         raise InvalidArgumentError("dataset", f"{path} has no column 'index'")
     try:
@@ -233,8 +261,8 @@ def sample_dataset(
     info.update(distribution=f"D({r:g})", r=r, mu=mu, seed=seed)
     manifest = path / MANIFEST
     if manifest.is_file():
-        old = json.loads(manifest.read_text())
-        if {k: old.get(k) for k in info} != info:
+        old = files.read_json(manifest, "out")
+        if not isinstance(old, dict) or {k: old.get(k) for k in info} != info:
             raise InvalidArgumentError(
                 "out", f"{path} holds another dataset ({old}); choose an empty directory"
             )

@@ -39,8 +39,9 @@ import numpy as np
 from . import validate
 from .atomic import write_once
 from .certify import VERDICTS, verdict_counts
-from .dataset import Dataset, chunk_name, open_dataset, read_chunk, require
-from .errors import InvalidArgumentError
+from .cones import check_edges
+from .dataset import Dataset, chunk_name, open_dataset, require
+from .errors import GraspqError, InvalidArgumentError
 from .grasp import GraspBatch
 from .model import model_of
 from .pipeline import DECIDED_BY, Evaluation, evaluate
@@ -116,7 +117,26 @@ def run_chunk(
     """One task: evaluate chunk ``index`` of the dataset at ``root`` (or ``root`` itself, a
     batch whose first grasp has the global index ``first``) with one
     thread, commit its results when ``out`` is given; returns the counts (and the values when
-    ``out`` is None)."""
+    ``out`` is None).  Bad input (a ``GraspqError``: a damaged chunk, a bad value) comes back as
+    ``{"error": err}`` for the client to raise: a worker would otherwise log it with its
+    traceback before the client reports it on one line."""
+    try:
+        return _run_chunk(root, index, edges, certified, metric, torque_scale, max_iter, out, first)
+    except GraspqError as exc:
+        return {"index": index, "error": exc}
+
+
+def _run_chunk(
+    root: str | GraspBatch,
+    index: int,
+    edges: int,
+    certified: bool,
+    metric: str,
+    torque_scale: float,
+    max_iter: int,
+    out: str | None,
+    first: int,
+) -> dict[str, Any]:
     start = time.perf_counter()
     if out is not None and (Path(out) / chunk_name(index)).is_file():
         found = _counted(Path(out) / chunk_name(index))
@@ -125,7 +145,7 @@ def run_chunk(
         batch = root
         grasp_index = first + np.arange(len(batch), dtype=np.int64)
     else:
-        grasp_index, batch = read_chunk(Path(root) / chunk_name(index), m)
+        grasp_index, batch = open_dataset(root).read(index)  # the rows the manifest says
     result = evaluate(
         batch,
         edges,
@@ -327,9 +347,12 @@ def evaluate_dataset(
         root_name = str(data.root.resolve())
         chunks = data.chunks
     model = model_of(metric, torque_scale)
+    edges = check_edges(edges)  # before any task: a bad argument is the caller's, not a chunk's
     certified = validate.flag("certified", certified)
     settings = _settings(int(edges), certified, model.metric, model.torque_scale)
     out_path = None if out is None else Path(out)
+    if out_path is not None and data is not None and out_path.resolve() == data.root.resolve():
+        raise InvalidArgumentError("out", f"{out_path} is the dataset itself: choose another one")
     todo = list(range(chunks))
     results: list[dict[str, Any]] = []
     if out_path is not None:
@@ -386,6 +409,8 @@ def evaluate_dataset(
         ]
         for future in distributed.as_completed(futures):
             part = future.result()
+            if "error" in part:
+                raise part["error"]
             results.append(part)
             log.debug(
                 "chunk %d: %d grasps%s",

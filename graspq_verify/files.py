@@ -44,7 +44,7 @@ def read_text(path: str | Path, field: str = "file") -> str:
     if not path.is_file():
         raise validate.error(field, f"{path} {describe(path)}")
     try:
-        return path.read_bytes().decode("utf-8")
+        return path.read_bytes().decode("utf-8-sig")  # a byte-order mark is not content
     except OSError as exc:
         raise validate.error(field, f"cannot read {path}: {exc.strerror}") from None
     except UnicodeDecodeError as exc:
@@ -53,10 +53,28 @@ def read_text(path: str | Path, field: str = "file") -> str:
         ) from None
 
 
+def _no_duplicates(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object's pairs, refused when a key appears twice (the parser would keep the last
+    and drop the first without a word)."""
+    seen: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in seen:
+            raise _DuplicateKey(key)
+        seen[key] = value
+    return seen
+
+
+class _DuplicateKey(ValueError):
+    pass
+
+
 def parse_json(text: str | bytes | bytearray, field: str, where: str) -> Any:
-    """``json.loads(text)``; ``where`` names the document in the message."""
+    """``json.loads(text)``; ``where`` names the document in the message.  A key given twice
+    in one object is refused."""
     try:
-        return json.loads(text)
+        return json.loads(text, object_pairs_hook=_no_duplicates)
+    except _DuplicateKey as exc:
+        raise validate.error(field, f"{where} gives the key {exc.args[0]!r} twice") from None
     except json.JSONDecodeError as exc:
         raise validate.error(
             field, f"{where} is not valid JSON ({exc.msg}, line {exc.lineno})"
@@ -157,6 +175,8 @@ class CsvTable:
         out = np.empty(len(self.rows))
         for r, cell in enumerate(self.text(name)):
             try:
+                if "_" in cell:  # Python's float() reads "1_0" as 10; a CSV cell means no such
+                    raise ValueError(cell)
                 out[r] = float(cell)
             except ValueError:
                 what = "empty" if not cell else f"{cell!r}, not a number"

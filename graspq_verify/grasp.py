@@ -775,7 +775,11 @@ def batch_from_table(table: files.CsvTable, ignore: Sequence[str] = ()) -> Grasp
     contacts = np.stack([triple(f"c{i}") for i in range(m)], axis=1)
     normals = np.stack([triple(f"n{i}") for i in range(m)], axis=1)
     mu = per_contact("mu", None)
-    com = triple("com") if "com_x" in table else np.zeros((len(table), 3))
+    given = [f"com_{axis}" for axis in "xyz" if f"com_{axis}" in table]
+    if given and len(given) < 3:
+        lacking = next(f"com_{axis}" for axis in "xyz" if f"com_{axis}" not in table)
+        raise InvalidGraspError(lacking, f"missing from {where} (give com_x, com_y and com_z)")
+    com = triple("com") if given else np.zeros((len(table), 3))
     torsion = per_contact("torsion", 0.0)
     meta = {"id": np.asarray(table.text("id"), dtype=str)} if "id" in table else None
     try:

@@ -59,8 +59,15 @@ MAX_MAGNITUDE = 1e100
 def number(field: str, value: Any, positive: bool = False, nonnegative: bool = False) -> np.ndarray:
     """A finite number or array of numbers up to ``MAX_MAGNITUDE``, optionally ``> 0`` or ``>= 0``
     (bools are refused)."""
-    if isinstance(value, (bool, np.bool_)):
+    if isinstance(value, (bool, np.bool_)) or value is None:
         raise error(field, f"must be a number, got {value!r}")
+    try:
+        raw = np.asarray(value)
+    except (TypeError, ValueError):
+        raw = None  # ragged: the conversion below says so
+    if raw is not None and raw.dtype.kind in "bUSc":  # text, booleans, complex: not read as
+        kind = {"b": "booleans", "U": "text", "S": "text", "c": "complex numbers"}[raw.dtype.kind]
+        raise error(field, f"must be real numbers, got {kind}")
     try:
         arr = np.asarray(value, dtype=float)
     except (TypeError, ValueError):

@@ -122,7 +122,7 @@ def test_evaluate_on_an_object(box_file, tmp_path, capsys) -> None:
     assert main(["evaluate", "--object", str(box_file), "--sample", "30", "--contacts", "4"]) == 0
     assert "30 grasps" in capsys.readouterr().out
     assert main(["quality", str(EXAMPLES / "pinch_marginal.json"), "--torque-scale", "dexnet"]) == 2
-    assert "needs --object" in capsys.readouterr().err
+    assert "or --object SOURCE (certify and evaluate take it)" in capsys.readouterr().err
 
 
 def test_certify_finger_rays(box_file, tmp_path, capsys) -> None:

@@ -408,3 +408,82 @@ def test_cli_answers_for_the_friction_it_is_given(capsys) -> None:
     assert capsys.readouterr().out.splitlines()[0] == (
         "model: mu 0.1, hard contacts, metric L1, torque scale 1"
     )
+
+
+def test_what_an_adversary_found_is_refused_or_right(tmp_path, capsys) -> None:
+    """Each input a review found silently misread: now refused naming the field, or read right.
+
+    A shared ``meta`` "id" labels no grasp; ``com_y`` without ``com_x``, a key given twice, a
+    number written as text, a CSV cell ``1_0`` (Python reads 10) and an empty ``--out`` are
+    refused; a byte-order mark is not part of the first column's name."""
+    data = BATCH.to_dict()
+    data["meta"] = {"shared": {"id": "ab"}}
+    path = tmp_path / "shared-id.json"
+    path.write_text(json.dumps(data))
+    assert main(["evaluate", str(path)]) == 0
+    out = capsys.readouterr().out
+    assert "grasp 0:" in out and "grasp a:" not in out
+    csv = tmp_path / "b.csv"
+    write_claims(csv, BATCH, claimed_fc=[True, False, True])
+    lines = [line.rsplit(",", 1)[0] for line in csv.read_text().splitlines()]
+    header = lines[0].split(",")
+    k = header.index("com_x")
+    dropped = [",".join(c for j, c in enumerate(line.split(",")) if j != k) for line in lines]
+    csv.write_text("\n".join(dropped) + "\n")
+    with pytest.raises(InvalidGraspError, match="give com_x, com_y and com_z") as info:
+        GraspBatch.load(csv)
+    assert info.value.field == "com_x"
+    csv.write_text("\ufeff" + "\n".join(lines) + "\n")
+    assert len(GraspBatch.load(csv)) == len(BATCH)  # the BOM is not part of c0_x
+    row = lines[1].split(",")
+    row[header.index("c0_x")] = "1_0"
+    csv.write_text("\n".join([lines[0], ",".join(row), *lines[2:]]) + "\n")
+    with pytest.raises(InvalidArgumentError, match="line 2 is '1_0', not a number"):
+        GraspBatch.load(csv)
+    twice = tmp_path / "twice.json"
+    twice.write_text(STABLE.to_json().replace('"mu": 0.5', '"mu": 1.0, "mu": 0.5'))
+    with pytest.raises(InvalidGraspError, match="gives the key 'mu' twice"):
+        Grasp.load(twice)
+    for key, value in (("mu", "0.5"), ("contacts", [[0, 0, "1"]] * 3), ("mu", True)):
+        data = STABLE.to_dict()
+        data[key] = value
+        with pytest.raises(InvalidGraspError) as info:
+            Grasp.from_dict(data)
+        assert info.value.field == key, str(info.value)
+    for argv in (["sample", "--n", "3", "--out", ""], ["audit", str(csv), "--out", ""]):
+        assert main(argv) == 2
+        assert "--out: must not be empty" in capsys.readouterr().err
+
+
+def test_datasets_are_read_strictly(tmp_path, capsys) -> None:
+    """A dataset's manifest and chunks: unknown keys or columns, a row count or indices other
+    than the manifest's, and results written into the dataset itself are refused."""
+    pytest.importorskip("pyarrow")
+    import pyarrow as pa
+    import pyarrow.parquet as pq
+
+    from graspq_verify.dataset import MANIFEST, open_dataset, write_batch
+
+    data = write_batch(BATCH, tmp_path / "d", chunk=2)
+    assert main(["evaluate", str(data.root), "--out", str(data.root)]) == 2
+    assert "the dataset itself" in capsys.readouterr().err
+    manifest = data.root / MANIFEST
+    info = json.loads(manifest.read_text())
+    manifest.write_text(json.dumps({**info, "torque_scale": 0.5}))
+    with pytest.raises(InvalidArgumentError, match="unknown key 'torque_scale'"):
+        open_dataset(data.root)
+    for bad in ({"n": 1e400}, {"n": True}, {"m": 3.7}, {"n": "3"}):
+        manifest.write_text(json.dumps({**info, **bad}).replace("Infinity", "1e400"))
+        with pytest.raises(InvalidArgumentError, match="needs integers"):
+            open_dataset(data.root)
+    manifest.write_text(json.dumps({**info, "n": 2}))  # the chunks hold 3 grasps
+    open_dataset(data.root).read(0)  # rows 0, 1: as the manifest says
+    with pytest.raises(InvalidArgumentError, match="the manifest says"):
+        open_dataset(data.root).read(1)  # holds grasp 2, beyond n
+    manifest.write_text(json.dumps(info))
+    table = pq.read_table(data.path(0))
+    pq.write_table(
+        table.append_column("centre_of_mass", pa.array([0.0] * len(table))), data.path(0)
+    )
+    with pytest.raises(InvalidArgumentError, match="unknown key 'centre_of_mass'"):
+        open_dataset(data.root).read(0)

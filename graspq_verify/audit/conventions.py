@@ -34,7 +34,7 @@ import numpy as np
 from ..bounds import contact_radius
 from ..errors import InvalidArgumentError
 from ..grasp import GraspBatch
-from ..model import Metric, check_metric, check_torque_scale
+from ..model import TORQUE_CONVENTIONS, Metric, check_metric, check_torque_scale
 
 #: Which way a claimant's normals point.
 Normals = Literal["inward", "outward"]
@@ -156,13 +156,16 @@ def torque_scales(batch: GraspBatch, conv: Convention, torque_scale: Any = None)
     n = len(batch)
     if value is None:
         return np.ones(n)
+    if isinstance(value, str) and value.strip().lower() != "max_radius":
+        # "unit" is 1; "graspit" and "dexnet" need the object (check_torque_scale says so)
+        if value.strip().lower() in TORQUE_CONVENTIONS:
+            return np.full(n, check_torque_scale(value))
+        raise InvalidArgumentError(
+            "torque_scale",
+            f"must be a number, one per grasp, unit, or one of {', '.join(TORQUE_RULES)}, "
+            f"got {value!r}",
+        )
     if isinstance(value, str):
-        if value.strip().lower() != "max_radius":
-            raise InvalidArgumentError(
-                "torque_scale",
-                f"must be a number, one per grasp, or one of {', '.join(TORQUE_RULES)}, "
-                f"got {value!r}",
-            )
         r = np.asarray(contact_radius(batch), dtype=float)
         if np.any(r <= 0):
             k = int(np.flatnonzero(r <= 0)[0])
