@@ -684,30 +684,19 @@ def _evaluate(args: argparse.Namespace) -> int:
             disable=args.quiet,
         )
     model = _model(args, obj)
-    progress = None if bar is None else bar.update
+    options: dict[str, Any] = {
+        "certified": args.certified,
+        "progress": None if bar is None else bar.update,
+        "metric": model.metric,
+        "torque_scale": model.torque_scale,
+    }
     if dask:  # the batch runs in chunks of --chunk grasps as Dask tasks: the same values
         from .distributed import evaluate_dataset
 
-        result = evaluate_dataset(
-            batch,
-            args.edges,
-            certified=args.certified,
-            progress=progress,
-            metric=model.metric,
-            torque_scale=model.torque_scale,
-            jobs=args.jobs,
-            scheduler=args.scheduler,
-            chunk=args.chunk,
-        )
+        cluster = {"jobs": args.jobs, "scheduler": args.scheduler, "chunk": args.chunk}
+        result = evaluate_dataset(batch, args.edges, **options, **cluster)
     else:
-        result = evaluate(
-            batch,
-            args.edges,
-            certified=args.certified,
-            progress=progress,
-            metric=model.metric,
-            torque_scale=model.torque_scale,
-        )
+        result = evaluate(batch, args.edges, **options)
     if bar is not None:
         bar.close()
     columns: dict[str, Any] = {
