@@ -112,7 +112,6 @@ def run_chunk(
     max_iter: int,
     out: str | None,
     first: int = 0,
-    m: int = 0,
 ) -> dict[str, Any]:
     """One task: evaluate chunk ``index`` of the dataset at ``root`` (or ``root`` itself, a
     batch whose first grasp has the global index ``first``) with one
@@ -400,7 +399,6 @@ def evaluate_dataset(
                 int(max_iter),
                 None if out_path is None else str(out_path),
                 0 if data is not None else starts[c],
-                0 if data is None else data.m,
                 key=f"graspq-chunk-{c}-{time.monotonic_ns()}",
                 retries=retries,
                 pure=False,
