@@ -24,11 +24,11 @@ from .errors import (
 from .friction import MinFriction, min_friction, verify_min_friction
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality, quality_lower, quality_outer
-from .model import METRICS, Model, error_bounds, lipschitz_constants
+from .model import METRICS, Model, error_bounds, lipschitz_constants, support_function
 from .pipeline import Evaluation, evaluate
 from .sampling import sample_grasps
 from .subgradient import RejectionResult, UpperBoundResult, reject_unstable, upper_bound
-from .wrench import grasp_matrix, support_function, support_subgradient
+from .wrench import grasp_matrix, support_subgradient
 
 __version__ = "0.2.0"
 

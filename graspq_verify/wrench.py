@@ -12,15 +12,48 @@ directions ``(n, k, 6)``.
 
 from __future__ import annotations
 
-from typing import overload
-
 import numpy as np
 import numpy.typing as npt
 
 from . import validate
+from .cones import rotation_of_unit
 from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
-from .model import Frames, frame_rows, grasp_matrix_of
+
+
+def grasp_matrix_of(offsets: np.ndarray) -> np.ndarray:
+    """``G`` from contact offsets ``c_i - z`` of shape ``(..., m, 3)``: ``(..., 6, 3m)``."""
+    r = np.asarray(offsets, dtype=float)
+    m = r.shape[-2]
+    G = np.zeros(r.shape[:-2] + (6, m, 3))
+    eye = np.arange(3)
+    G[..., eye, :, eye] = 1.0  # force rows: F_i itself
+    G[..., 3, :, 1], G[..., 3, :, 2] = -r[..., 2], r[..., 1]  # torque rows: [r_i]_x F_i
+    G[..., 4, :, 0], G[..., 4, :, 2] = r[..., 2], -r[..., 0]
+    G[..., 5, :, 0], G[..., 5, :, 1] = -r[..., 1], r[..., 0]
+    return G.reshape(r.shape[:-2] + (6, 3 * m))
+
+
+def frame_rows(arm: np.ndarray, normals: np.ndarray) -> np.ndarray:
+    """Rows ``e_i = (n_i, a_i x n_i)``, ``T1_i``, ``T2_i`` per contact, ``(n, m, 3, 6)``.
+
+    ``a_i`` are the moment arms (``arms``); ``t1, t2 = R(n_i) e1, R(n_i) e2``.  With ``y = Z_i u``
+    the support function of a hard contact is ``y_0 + mu |(y_1, y_2)|`` (Lemma 3.5), since
+    ``<x, v_i> = <w_i(x), u>``.
+    """
+    rot = rotation_of_unit(normals)  # (n, m, 3, 3); a grasp's normals are checked already
+    frames = np.empty(normals.shape[:-1] + (3, 6))
+    frames[..., 0, :3], frames[..., 1, :3], frames[..., 2, :3] = (
+        rot[..., :, 2],
+        rot[..., :, 0],
+        rot[..., :, 1],
+    )
+    axes = frames[..., :3]
+    r = arm[..., None, :]
+    frames[..., 3] = r[..., 1] * axes[..., 2] - r[..., 2] * axes[..., 1]
+    frames[..., 4] = r[..., 2] * axes[..., 0] - r[..., 0] * axes[..., 2]
+    frames[..., 5] = r[..., 0] * axes[..., 1] - r[..., 1] * axes[..., 0]
+    return frames
 
 
 def wrenches(offsets: np.ndarray, forces: np.ndarray) -> np.ndarray:
@@ -58,7 +91,7 @@ def contact_support(
 def contact_frames(offsets: np.ndarray, normals: np.ndarray) -> np.ndarray:
     """Rows ``(n_i, r_i x n_i)``, ``(t1_i, r_i x t1_i)``, ``(t2_i, r_i x t2_i)`` per contact.
 
-    The result has shape ``(n, m, 3, 6)``: ``model.frame_rows`` with the offsets as moment arms
+    The result has shape ``(n, m, 3, 6)``: ``frame_rows`` with the offsets as moment arms
     (the paper's model).  With ``t1, t2 = R(n_i) e1, R(n_i) e2`` and ``y = Z_i u`` these give
     Lemma 3.5 as ``h_i(u) = y_0 + mu sqrt(y_1^2 + y_2^2)``, since ``<x, v_i> = <w_i(x), u>``.
     """
@@ -77,11 +110,40 @@ def frame_support(
     tangential part vanishes, the subgradient is the disc centre's wrench when ``centre`` (the
     paper's choice), else the circle point ``n + mu t1``.  The frame is orthonormal, so the
     point lies on the circle to round-off even when ``v`` is nearly parallel to ``n``.
-    (``model.Frames.support`` of the paper's model: the same numbers, bit for bit.)
+    (``model.Frames.support`` of the paper's model: the same numbers, bit for bit; both call
+    ``disc_point``.)
     """
     k, m = frames.shape[:2]
-    paper = Frames(frames, np.broadcast_to(mu[:, None], (k, m)), np.zeros((k, m)), None, "L1")
-    return paper.support(u, centre)
+    y = np.einsum("nmkj,nj->nmk", frames, u)
+    y0, yt = y[..., 0], y[..., 1:]
+    tangential = np.sqrt(yt[..., 0] * yt[..., 0] + yt[..., 1] * yt[..., 1])
+    mu_rows = np.broadcast_to(mu[:, None], (k, m))
+    per_contact = y0 + mu_rows * tangential
+    best = np.argmax(per_contact, axis=1)
+    rows = np.arange(len(u))
+    yb = np.concatenate([y0[rows, best][:, None], yt[rows, best]], axis=1)
+    point = disc_point(frames[rows, best], yb, tangential[rows, best], mu_rows[rows, best], centre)
+    return per_contact[rows, best], point
+
+
+def disc_point(
+    frames: np.ndarray, y: np.ndarray, tangential: np.ndarray, mu: np.ndarray, centre: bool
+) -> np.ndarray:
+    """The wrench of the maximiser of ``<w_i(x), u>`` over one contact's disc (Lemma 3.5).
+
+    ``frames`` are the contact's rows ``(k, 3, 6)``, ``y = Z_i u`` ``(k, 3)``, ``tangential`` is
+    ``|(y_1, y_2)|`` and ``mu`` the friction ``(k,)``.  The maximiser is the force ``n_i + mu (y_1
+    t1_i + y_2 t2_i) / |(y_1, y_2)|``; where the tangential part vanishes (to round-off), the
+    disc centre ``n_i`` when ``centre``, else the circle point ``n_i + mu t1_i``.
+    """
+    t = tangential
+    smooth = t > 1e-13 * (np.abs(y[:, 0]) + t + 1e-300)
+    coef = np.empty_like(y)  # the force n + mu t in the frame (n, t1, t2)
+    coef[:, 0] = 1.0
+    safe_mu = mu / np.where(smooth, t, 1.0)
+    coef[:, 1] = np.where(smooth, safe_mu * y[:, 1], 0.0 if centre else mu)
+    coef[:, 2] = np.where(smooth, safe_mu * y[:, 2], 0.0)
+    return np.asarray(np.einsum("nk,nkj->nj", coef, frames))
 
 
 def circle_wrenches(
@@ -96,7 +158,9 @@ def circle_wrenches(
     return z[:, 0] + mu * (np.cos(angle)[:, None] * z[:, 1] + np.sin(angle)[:, None] * z[:, 2])
 
 
-def _directions(g: AnyGrasp, u: npt.ArrayLike) -> tuple[GraspBatch, np.ndarray, tuple[int, ...]]:
+def batch_directions(
+    g: AnyGrasp, u: npt.ArrayLike
+) -> tuple[GraspBatch, np.ndarray, tuple[int, ...]]:
     """Validate directions for a grasp or batch.
 
     Returns the batch, the directions as ``(n, k, 6)`` and the shape of the output.
@@ -121,47 +185,6 @@ def _directions(g: AnyGrasp, u: npt.ArrayLike) -> tuple[GraspBatch, np.ndarray, 
     return batch, arr.reshape(n, -1, 6), arr.shape[:-1]
 
 
-@overload
-def support_function(
-    g: GraspBatch, u: npt.ArrayLike, *, metric: str = "L1", torque_scale: float = 1.0
-) -> np.ndarray: ...
-
-
-@overload
-def support_function(
-    g: Grasp, u: npt.ArrayLike, *, metric: str = "L1", torque_scale: float = 1.0
-) -> float | np.ndarray: ...
-
-
-def support_function(
-    g: AnyGrasp, u: npt.ArrayLike, *, metric: str = "L1", torque_scale: float = 1.0
-) -> float | np.ndarray:
-    """``h_S(u) = max_i <n_i, v_i> + mu ||n_i x v_i||`` (Lemma 3.5), for a grasp or a batch.
-
-    One grasp: ``u`` of shape ``(6,)`` gives a float, ``(k, 6)`` an array ``(k,)``.  A batch of
-    ``n``: ``u`` of shape ``(n, 6)`` gives ``(n,)``, ``(n, k, 6)`` gives ``(n, k)``.
-
-    Other models (``model.py``: per-contact ``mu``, soft fingers, ``torque_scale``, ``metric``)
-    give ``h_i = <n_i, v> + sqrt(mu_i^2 |n_i x v|^2 + gamma_i^2 lambda^2 <n_i, b>^2)`` with
-    ``v = a + lambda b x (c_i - z)``, aggregated as ``max_i h_i`` (L1) or ``sum_i max(0, h_i)``
-    (Linf, the support function of ``S_inf``; 0 where every ``h_i <= 0``).
-    """
-    from .model import check_scale, frames_of, model_of
-
-    batch, dirs, shape = _directions(g, u)
-    model = model_of(metric, torque_scale)
-    if model.is_default and batch.mu.ndim == 1 and not batch.has_torsion:
-        h = contact_support(batch.offsets, batch.normals, batch.mu, dirs).max(axis=-1)
-    else:
-        check_scale(batch, model)
-        n, k = dirs.shape[:2]
-        per = frames_of(batch, model).repeat(k).contact_support(dirs.reshape(n * k, 6))
-        h = per.max(axis=-1) if model.metric == "L1" else np.maximum(per, 0.0).sum(axis=-1)
-        h = h.reshape(n, k)
-    out = h.reshape(shape)
-    return float(out) if out.ndim == 0 else out
-
-
 def support_subgradient(g: AnyGrasp, u: npt.ArrayLike) -> np.ndarray:
     """A subgradient of ``h_S`` at ``u`` (the gradient where smooth), shaped like ``u``.
 
@@ -169,7 +192,7 @@ def support_subgradient(g: AnyGrasp, u: npt.ArrayLike) -> np.ndarray:
     ``x = n_i + mu t`` on the friction circle of the first maximising contact; the paper's
     ``(n_i, (c_i - z) x n_i)`` where ``n_i x v_i = 0``.
     """
-    batch, dirs, shape = _directions(g, u)
+    batch, dirs, shape = batch_directions(g, u)
     n, k = dirs.shape[:2]
     frames = np.repeat(contact_frames(batch.offsets, batch.normals), k, axis=0)
     _, grad = frame_support(frames, np.repeat(batch.mu, k), dirs.reshape(n * k, 6), centre=True)

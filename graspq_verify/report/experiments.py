@@ -25,10 +25,11 @@ from ..cones import edge_angles, friction_edges, rotation_to_normal
 from ..friction import MinFriction, min_friction, verify_min_friction
 from ..grasp import Grasp, GraspBatch
 from ..hull import facet_margins, polytope_wrenches, quality_lower, quality_outer
+from ..model import support_function
 from ..pipeline import DECIDED_BY, evaluate
 from ..sampling import fig3_grasp, perturb, points_in_ball, sample_grasps, unit_vectors
 from ..subgradient import RejectionMethod, reject_unstable, upper_bound
-from ..wrench import adjoint, support_function
+from ..wrench import adjoint
 from .profiles import Profile
 from .store import Job, Store, Tick, checkpoint, chunk_jobs, join
 

@@ -1,0 +1,123 @@
+"""The contacts' wrench sets sampled for Qhull: the paper's ``l``-gons and the soft fingers' rings.
+
+Discretisations for Qhull (``unit_points``): a hard contact keeps the paper's ``l``-gon on its
+circle (inradius ``cos(pi / l)``); a soft finger's ball is sampled on ``2 ceil(l / 4) - 1``
+latitude rings of ``l`` points and the two poles, the equator being the ``l``-gon, with the
+inradius of their hull in closed form (``unit_inradius``).  Scaling the points by
+``1 / inradius`` gives a set whose hull contains the ball: the circumscribed discretisation.
+"""
+
+from __future__ import annotations
+
+import math
+from functools import cache
+
+import numpy as np
+
+from ..cones import check_edges, friction_edges, rotation_of_unit
+from ..errors import InvalidGraspError
+from ..grasp import GraspBatch
+from .scale import arms
+from .spec import Model
+
+
+def latitude_rings(edges: int) -> int:
+    """Number of latitude steps of a soft finger's sampled ball: ``K = 2 ceil(l / 4)``.
+
+    ``K`` is even, so the equator (the friction circle: no moment) is one of the rings, and the
+    latitude step ``pi / K`` is about the azimuth step ``2 pi / l``.
+    """
+    return 2 * math.ceil(edges / 4)
+
+
+@cache
+def unit_points(edges: int, soft: bool) -> np.ndarray:
+    """Points ``s`` of the unit ball's boundary sampled for ``l = edges`` (read-only ``(N, 3)``).
+
+    Hard: the paper's ``(cos 2 pi j / l, sin 2 pi j / l, 0)``, ``j = 1..l``.  Soft: rings at
+    polar angles ``theta_k = k pi / K`` (``K = latitude_rings(l)``, ``k = 1..K-1``) of ``l``
+    points at the same azimuths, then the two poles ``(0, 0, +-1)``; the equator ring is the
+    ``l``-gon.
+    """
+    edges = check_edges(edges, most=None)
+    phi = 2.0 * np.pi * np.arange(1, edges + 1) / edges
+    if not soft:
+        pts = np.stack([np.cos(phi), np.sin(phi), np.zeros(edges)], axis=1)
+    else:
+        k = latitude_rings(edges)
+        theta = np.pi * np.arange(1, k) / k
+        ring = [
+            np.stack(
+                [np.sin(t) * np.cos(phi), np.sin(t) * np.sin(phi), np.full(edges, np.cos(t))], 1
+            )
+            for t in theta
+        ]
+        pts = np.concatenate(ring + [np.array([[0.0, 0.0, 1.0], [0.0, 0.0, -1.0]])])
+    pts.setflags(write=False)
+    return pts
+
+
+@cache
+def unit_inradius(edges: int, soft: bool) -> float:
+    """Inradius of ``conv(unit_points(l, soft))`` about the origin (closed form).
+
+    Hard: ``cos(pi / l)``.  Soft: every facet of the rings' hull is the trapezoid (or, at a pole,
+    the triangle) spanned by two adjacent rings ``theta_1 < theta_2`` over two adjacent azimuths;
+    by the symmetry about the mid-azimuth its plane is at distance
+    ``c sin(theta_2 - theta_1) / sqrt(c^2 (sin theta_1 - sin theta_2)^2 + (cos theta_1 - cos
+    theta_2)^2)`` with ``c = cos(pi / l)``; the inradius is the least of these.  It is also the
+    Hausdorff distance's complement: ``B(0, rho) ⊆ conv ⊆ B(0, 1)``.
+    """
+    edges = check_edges(edges, most=None)
+    c = math.cos(math.pi / edges)
+    if not soft:
+        return c
+    k = latitude_rings(edges)
+    theta = [math.pi * j / k for j in range(k + 1)]
+    dist = []
+    for t1, t2 in zip(theta[:-1], theta[1:]):
+        s1, s2, c1, c2 = math.sin(t1), math.sin(t2), math.cos(t1), math.cos(t2)
+        dist.append(c * math.sin(t2 - t1) / math.hypot(c * (s1 - s2), c1 - c2))
+    return min(dist)
+
+
+def split_by_kind(batch: GraspBatch) -> np.ndarray:
+    """Boolean mask of the grasps with a soft finger (their contacts are all sampled as balls)."""
+    return np.asarray(np.any(batch.contact_torsion > 0, axis=1))
+
+
+def contact_points(
+    batch: GraspBatch, model: Model, edges: int, circumscribed: bool = False
+) -> np.ndarray:
+    """The discretised ``W_i`` of every contact as wrench points, ``(n, m, N, 6)``.
+
+    Grasps without torsion: the paper's edges ``f_ij`` (``cones.friction_edges``; the
+    circumscribed polygon has radius ``mu / cos(pi / l)``) and their wrenches; the arrays are
+    today's exactly.  A batch with torsion must be all-soft or all-hard (``split_by_kind``): then
+    every contact is sampled with ``unit_points(l, soft=True)`` (a hard contact's samples fall in
+    its disc, its equator being the ``l``-gon), scaled by ``1 / unit_inradius`` when
+    circumscribed.
+    """
+    arm = arms(batch, model)
+    soft = split_by_kind(batch)
+    if not np.any(soft):
+        f = friction_edges(batch.normals, batch.mu, edges, circumscribed)  # (n, m, l, 3)
+        torques = np.cross(arm[..., None, :], f)
+        return np.concatenate([f, torques], axis=-1)
+    if not np.all(soft):
+        raise InvalidGraspError(
+            "torsion", "contact_points needs a batch of one kind (split_by_kind)"
+        )
+    s = unit_points(edges, True)
+    if circumscribed:
+        s = s / unit_inradius(edges, True)
+    rot = rotation_of_unit(batch.normals)  # (n, m, 3, 3)
+    t1, t2, nz = rot[..., :, 0], rot[..., :, 1], rot[..., :, 2]
+    mu = batch.contact_mu[..., None, None]
+    f = nz[..., None, :] + mu * (
+        s[:, 0, None] * t1[..., None, :] + s[:, 1, None] * t2[..., None, :]
+    )
+    torques = np.cross(arm[..., None, :], f)
+    moment = (batch.contact_torsion[..., None] * s[:, 2]) * model.torque_scale  # (n, m, N)
+    torques = torques + moment[..., None] * batch.normals[..., None, :]
+    return np.concatenate([f, torques], axis=-1)

@@ -1,0 +1,152 @@
+"""The metrics: how the contacts' wrench sets ``W_i`` are combined into the grasp's set.
+
+- ``"L1"`` (the paper's ``S(g)``): ``S = conv(W_1 ∪ .. ∪ W_m)``, ``h_S = max_i h_i``; the normal
+  forces sum to 1.
+- ``"Linf"``: ``S_inf = conv({0} ∪ W_1) ⊕ .. ⊕ conv({0} ∪ W_m)``, ``h_inf = sum_i max(0, h_i)``;
+  each normal force is at most 1.  ``0 ∈ S_inf`` always, so the signed value used by the library
+  (``signed_support``) is ``max_i h_i`` where every ``h_i < 0`` and ``h_inf`` elsewhere
+  (``docs/theory.md``, "Contact models").
+
+Each metric is one ``MetricRule`` object in ``RULES``; the other layers call its methods and never
+compare a metric's name.  A third metric is one more subclass registered in ``RULES`` (the README's
+"Extending" shows one).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from typing import Literal
+
+import numpy as np
+
+#: The metrics: ``"L1"`` (sum of normal forces at most 1) and ``"Linf"`` (each at most 1).
+Metric = Literal["L1", "Linf"]
+METRICS: tuple[Metric, ...] = ("L1", "Linf")
+
+#: ``point_of(rows, contact)``: the support points ``(k, 6)`` of contact ``contact[j]`` for row
+#: ``rows[j]`` (the contacts' own support points, ``Frames._point``).
+PointOf = Callable[[np.ndarray, np.ndarray], np.ndarray]
+
+
+def minkowski_points(points: np.ndarray) -> np.ndarray:
+    """The Linf polytope's generators ``sum_i x_i``, ``x_i ∈ {0} ∪ P_i``: ``((N + 1)^m, 6)``.
+
+    ``points`` is one grasp's ``(m, N, 6)``; ``conv`` of the result is
+    ``conv({0} ∪ P_1) ⊕ .. ⊕ conv({0} ∪ P_m)``.
+    """
+    total = np.zeros((1, 6))
+    for p in points:
+        choice = np.concatenate([np.zeros((1, 6)), p])
+        total = (total[:, None, :] + choice[None, :, :]).reshape(-1, 6)
+    return total
+
+
+class MetricRule:
+    """One metric's operations, as the layers need them (the base class states the contract).
+
+    ``grouped``: an evidence point of the set is a sum of atoms over distinct contacts (one
+    group per point) rather than one atom.  ``holds_origin``: the set always contains the
+    origin, so ``conv({0} ∪ set)`` is the set itself.  ``decided_by_l1``: the facet margins are
+    positive exactly where the L1 ones are, and the signed value is the L1 one elsewhere (the
+    hull computes the L1 margins first).
+    """
+
+    name: Metric
+    grouped: bool = False
+    holds_origin: bool = False
+    decided_by_l1: bool = False
+
+    def aggregate(self, per_contact: np.ndarray) -> np.ndarray:
+        """The set's support value from the contacts' ``h_i`` (last axis): unsigned."""
+        raise NotImplementedError
+
+    def support(self, per_contact: np.ndarray, point_of: PointOf) -> tuple[np.ndarray, np.ndarray]:
+        """The signed support value ``(k,)`` from ``per_contact`` ``(k, m)`` and a support point
+        (a subgradient of the value) ``(k, 6)``."""
+        raise NotImplementedError
+
+    def total(self, per_contact: np.ndarray) -> np.ndarray:
+        """Lemma 3.2's error of the set from the contacts' errors ``(n, m)`` (non-negative)."""
+        raise NotImplementedError
+
+    def polytope_size(self, m: int, n_points: int) -> int:
+        """Number of points Qhull gets for one grasp of ``m`` contacts of ``n_points`` each."""
+        raise NotImplementedError
+
+    def polytope(self, points: np.ndarray) -> np.ndarray:
+        """Qhull's input for one grasp's discretised contacts ``(m, N, 6)``."""
+        raise NotImplementedError
+
+
+class L1(MetricRule):
+    """``S = conv(∪ W_i)``: the paper's metric."""
+
+    name: Metric = "L1"
+
+    def aggregate(self, per_contact: np.ndarray) -> np.ndarray:
+        return np.asarray(per_contact.max(axis=-1))
+
+    def support(self, per_contact: np.ndarray, point_of: PointOf) -> tuple[np.ndarray, np.ndarray]:
+        """``max_i h_i`` and the support point of the first maximising contact (Algorithm 1)."""
+        best = np.argmax(per_contact, axis=1)
+        rows = np.arange(len(per_contact))
+        return per_contact[rows, best], point_of(rows, best)
+
+    def total(self, per_contact: np.ndarray) -> np.ndarray:
+        return np.asarray(per_contact.max(axis=1))
+
+    def polytope_size(self, m: int, n_points: int) -> int:
+        return m * n_points
+
+    def polytope(self, points: np.ndarray) -> np.ndarray:
+        return points.reshape(-1, points.shape[-1])
+
+
+class Linf(MetricRule):
+    """``S_inf = ⊕ conv({0} ∪ W_i)``: every normal force at most 1."""
+
+    name: Metric = "Linf"
+    grouped = True
+    holds_origin = True
+    decided_by_l1 = True
+
+    def aggregate(self, per_contact: np.ndarray) -> np.ndarray:
+        return np.asarray(np.maximum(per_contact, 0.0).sum(axis=-1))
+
+    def support(self, per_contact: np.ndarray, point_of: PointOf) -> tuple[np.ndarray, np.ndarray]:
+        """``sum_i max(0, h_i)`` and the sum of the support points of the contacts with
+        ``h_i > 0``; where every ``h_i <= 0``, the L1 value and point (the signed extension)."""
+        best = np.argmax(per_contact, axis=1)
+        rows = np.arange(len(per_contact))
+        h_max = per_contact[rows, best]
+        positive = per_contact > 0
+        h = np.where(positive, per_contact, 0.0).sum(axis=1)
+        point = np.zeros((len(per_contact), 6))
+        for i in range(per_contact.shape[1]):
+            on = positive[:, i]
+            if np.any(on):
+                p = point_of(rows, np.full(len(per_contact), i))
+                point[on] += p[on]
+        none = ~positive.any(axis=1)
+        if np.any(none):
+            h[none] = h_max[none]
+            point[none] = point_of(rows, best)[none]
+        return h, point
+
+    def total(self, per_contact: np.ndarray) -> np.ndarray:
+        return np.asarray(per_contact.sum(axis=1))
+
+    def polytope_size(self, m: int, n_points: int) -> int:
+        return (n_points + 1) ** m
+
+    def polytope(self, points: np.ndarray) -> np.ndarray:
+        return minkowski_points(points)
+
+
+#: Every metric's rule, by name.
+RULES: dict[str, MetricRule] = {"L1": L1(), "Linf": Linf()}
+
+
+def polytope_size(m: int, n_points: int, metric: Metric) -> int:
+    """Number of points Qhull gets for one grasp: ``m N`` (L1) or ``(N + 1)^m`` (Linf)."""
+    return RULES[metric].polytope_size(m, n_points)

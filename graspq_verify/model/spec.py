@@ -1,0 +1,96 @@
+"""The measuring choices: the metric and the torque scale, checked once, as a ``Model``."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+from .. import validate
+from ..errors import InvalidArgumentError
+from .metrics import METRICS, RULES, Metric, MetricRule
+
+
+def check_metric(metric: Any) -> Metric:
+    """``"L1"`` or ``"Linf"`` (``"L∞"``, ``"linf"``, ``"inf"`` are accepted for the latter)."""
+    if isinstance(metric, str):
+        key = metric.strip().lower()
+        if key == "l1":
+            return "L1"
+        if key in ("linf", "l∞", "inf", "l_inf"):
+            return "Linf"
+    raise InvalidArgumentError("metric", f"must be one of {', '.join(METRICS)}, got {metric!r}")
+
+
+#: The named torque-scale conventions (``objects.GraspObject.torque_scale`` gives each one's
+#: number for an object): ``"unit"`` is 1, the others depend on the object's size.
+TORQUE_CONVENTIONS: tuple[str, ...] = ("unit", "graspit", "dexnet")
+
+
+def check_torque_scale(torque_scale: Any) -> float:
+    """A finite ``lambda > 0`` (torques are multiplied by it), or ``"unit"`` (1).
+
+    ``"graspit"`` and ``"dexnet"`` are refused with what to pass instead: their number is the
+    object's (``1 / max radius``, ``1 / median extent``), which a grasp does not know.
+    """
+    if isinstance(torque_scale, str):
+        name = torque_scale.strip().lower()
+        if name == "unit":
+            return 1.0
+        if name in TORQUE_CONVENTIONS:
+            raise InvalidArgumentError(
+                "torque_scale",
+                f"{torque_scale!r} is an object's convention, and a grasp does not know its "
+                f"object: pass torque_scale=obj.torque_scale({name!r}) with obj the "
+                "GraspObject the grasp is on (graspq_verify.objects.load_object), or a number",
+            )
+        raise InvalidArgumentError(
+            "torque_scale",
+            f"must be a number > 0 or one of {', '.join(TORQUE_CONVENTIONS)}, got {torque_scale!r}",
+        )
+    value = validate.number("torque_scale", torque_scale)
+    if value.ndim != 0:
+        raise InvalidArgumentError("torque_scale", f"must be one number, got shape {value.shape}")
+    if not value > 0:
+        raise InvalidArgumentError("torque_scale", f"must be > 0, got {float(value)!r}")
+    return float(value)
+
+
+@dataclass(frozen=True)
+class Model:
+    """How wrenches are measured: the metric and the torque scale ``lambda``.
+
+    ``Model()`` is the paper's: L1 and torques in the units of the contacts.  The contact
+    physics (per-contact ``mu``, soft-finger ``torsion``) comes from the grasp.
+    """
+
+    metric: Metric = "L1"
+    torque_scale: float = 1.0
+
+    def __post_init__(self) -> None:
+        object.__setattr__(self, "metric", check_metric(self.metric))
+        object.__setattr__(self, "torque_scale", check_torque_scale(self.torque_scale))
+
+    @property
+    def is_default(self) -> bool:
+        return self.metric == "L1" and self.torque_scale == 1.0
+
+    @property
+    def rule(self) -> MetricRule:
+        """The metric's operations (``metrics.py``): what every layer asks instead of the name."""
+        return RULES[self.metric]
+
+    def to_dict(self) -> dict[str, Any]:
+        return {"metric": self.metric, "torque_scale": self.torque_scale}
+
+
+DEFAULT = Model()
+
+
+def model_of(metric: Any = "L1", torque_scale: Any = 1.0) -> Model:
+    """The ``Model`` of a quality function's ``metric=`` and ``torque_scale=`` arguments."""
+    if isinstance(metric, Model):
+        return metric
+    if isinstance(metric, str) and metric == "L1" and type(torque_scale) is float:
+        if torque_scale == 1.0:
+            return DEFAULT
+    return Model(metric, torque_scale)
