@@ -29,14 +29,17 @@ from .errors import HullError, InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
 from .model import (
     DEFAULT,
+    Atoms,
     Frames,
     Metric,
     Model,
-    evidence_points,
+    first_atoms,
+    force_wrench,
     frames_of,
+    into_cone_set,
     model_of,
-    support_atoms,
-    wrench_matrix,
+    support_cuts,
+    wide_faces,
 )
 from .subgradient import pinch_support, reject_unstable
 from .tolerances import tol
@@ -107,53 +110,6 @@ class Bracket:
         return self.upper - self.lower
 
 
-def into_cones(g: Grasp, forces: np.ndarray) -> np.ndarray:
-    """Contact forces moved exactly into the cones, ``sum <F_i, n_i> = 1`` (``into_cone_set``
-    without moments)."""
-    return into_cone_set(g, forces, None)[0]
-
-
-def into_cone_set(
-    g: Grasp, forces: np.ndarray, moments: np.ndarray | None = None
-) -> tuple[np.ndarray, np.ndarray | None]:
-    """Contact forces (and soft fingers' moments) moved exactly into the cones and rescaled to
-    ``sum <F_i, n_i> = 1``.
-
-    A solver's forces satisfy the cones only to its tolerance; shrinking each tangential part
-    (with the moment, for a soft finger) onto the cone (and a negative normal part to zero)
-    makes ``G F`` a point of the L1 set itself.  Hard contacts' moments are set to zero.
-    """
-    F = np.asarray(forces, dtype=float).reshape(g.m, 3)
-    mu = g.contact_mu
-    fn = np.maximum(np.sum(F * g.normals, axis=1), 0.0)
-    ft = F - np.sum(F * g.normals, axis=1)[:, None] * g.normals
-    norm_t = np.linalg.norm(ft, axis=1)
-    tau = None
-    if moments is None or not g.has_torsion:
-        scale = np.where(norm_t > mu * fn, mu * fn / np.where(norm_t > 0, norm_t, 1.0), 1.0)
-    else:
-        gamma = g.contact_torsion
-        tau = np.where(gamma > 0, np.asarray(moments, dtype=float).reshape(g.m), 0.0)
-        ratio = np.where(gamma > 0, tau / np.where(gamma > 0, gamma, 1.0), 0.0)
-        ellipse = np.hypot(norm_t / mu, ratio)  # the cone needs ellipse <= f_n
-        scale = np.where(ellipse > fn, fn / np.where(ellipse > 0, ellipse, 1.0), 1.0)
-        tau = scale * tau
-    F = fn[:, None] * g.normals + scale[:, None] * ft
-    total = np.sum(fn)
-    if not total > 0:
-        raise ValueError("forces with no normal component")
-    return F / total, None if tau is None else tau / total
-
-
-def _wrench(g: Grasp, model: Model, forces: np.ndarray, moments: np.ndarray | None) -> np.ndarray:
-    """``G F`` (with the soft fingers' moment columns) under the model."""
-    G, soft = wrench_matrix(g.as_batch(), model)
-    x = forces.ravel()
-    if len(soft):
-        x = np.concatenate([x, np.zeros(len(soft)) if moments is None else moments[soft]])
-    return np.asarray(G[0] @ x)
-
-
 def _unit(v: np.ndarray) -> np.ndarray:
     return v / np.linalg.norm(v)
 
@@ -183,7 +139,7 @@ def _negative_bracket(
         )
     assert res.forces is not None  # an optimal solve has forces
     forces, moments = into_cone_set(g, res.forces, res.extra.get("moments"))
-    lower = -float(np.linalg.norm(_wrench(g, model, forces, moments)))
+    lower = -float(np.linalg.norm(force_wrench(g, model, forces, moments)))
     direction, upper = _unit(witness), h_witness
     if res.dual is not None:
         h_dual = _support(g, frames, res.dual)
@@ -273,110 +229,15 @@ class _InnerHull:
         return self.lam[order], self.normals[order]
 
 
-@dataclass
-class _Atoms:
-    """The inner polytope's evidence: atoms ``(contact, angle, elevation)`` and, for Linf, the
-    group (point) of each atom (``model.evidence_points``)."""
-
-    contact: np.ndarray
-    angle: np.ndarray
-    elevation: np.ndarray | None
-    group: np.ndarray | None
-
-    def prefix(self, points: int) -> _Atoms:
-        """The atoms of the first ``points`` evidence points."""
-        if self.group is None:
-            cut = points
-        else:
-            cut = int(np.searchsorted(self.group, points))  # groups are numbered in order
-        return _Atoms(
-            self.contact[:cut],
-            self.angle[:cut],
-            None if self.elevation is None else self.elevation[:cut],
-            None if self.group is None else self.group[:cut],
-        )
-
-    def extend(self, other: _Atoms) -> _Atoms:
-        group = None
-        if self.group is not None and other.group is not None:
-            group = np.concatenate([self.group, other.group + int(self.group.max()) + 1])
-        return _Atoms(
-            np.concatenate([self.contact, other.contact]),
-            np.concatenate([self.angle, other.angle]),
-            _joined(self.elevation, other.elevation),
-            group,
-        )
-
-
-def _joined(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
-    return None if a is None or b is None else np.concatenate([a, b])
-
-
-def _first_polytope(g: Grasp, frames: Frames) -> tuple[_Atoms, _InnerHull | None, HullError | None]:
-    """The first inner polytope: ``INITIAL_ANGLES`` circle points per contact and, for soft
-    fingers, the two pure moments (poles of the ball); or the Qhull error."""
+def _first_polytope(g: Grasp, frames: Frames) -> tuple[Atoms, _InnerHull | None, HullError | None]:
+    """The first inner polytope: ``INITIAL_ANGLES`` circle points per contact and what the model
+    adds to them (``model.first_atoms``); or the Qhull error."""
     contact, angle = _initial_angles(g.m, INITIAL_ANGLES)
-    elevation = None
-    if g.has_torsion:
-        elevation = np.full(len(contact), np.pi / 2)
-        soft = np.flatnonzero(g.contact_torsion > 0)
-        contact = np.concatenate([contact, np.repeat(soft, 2)])
-        angle = np.concatenate([angle, np.zeros(2 * len(soft))])
-        elevation = np.concatenate([elevation, np.tile([0.0, np.pi], len(soft))])
-    atoms = _Atoms(contact, angle, elevation, None)
-    if frames.metric == "Linf":
-        # the atoms, and S_inf's support points at +-e_k: its extent along every axis (the atoms
-        # alone span only the L1 set, up to m times smaller: 20-round stalls were seen)
-        atoms.group = np.arange(len(contact))
-        axes = np.concatenate([np.eye(6), -np.eye(6)])
-        _, _, extent = _new_points(g, frames, axes, np.full(12, -np.inf))
-        atoms = atoms.extend(extent)
+    atoms = first_atoms(frames, contact, angle)
     try:
-        points = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, atoms.group)
-        return atoms, _InnerHull(points), None
+        return atoms, _InnerHull(atoms.points(frames)), None
     except HullError as exc:
         return atoms, None, exc
-
-
-def _new_points(
-    g: Grasp, frames: Frames, normals: np.ndarray, radii: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, _Atoms]:
-    """The support value at each unit normal (upper bounds on ``q``) and the support points that
-    cut their facet, with their atoms: L1, each contact's support point; Linf, the sum over the
-    contacts with ``h_i > 0`` (the support point of ``S_inf``)."""
-    h, per, angle, elevation = support_atoms(frames, normals)
-    k, m = per.shape
-    contact = np.broadcast_to(np.arange(m), (k, m))
-    soft = g.has_torsion
-    if frames.metric == "L1":
-        atoms = _Atoms(contact.ravel(), angle.ravel(), elevation.ravel() if soft else None, None)
-        new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, None)
-        cuts = np.einsum("fmj,fj->fm", new.reshape(k, m, 6), normals) > radii[:, None] + 1e-12
-        cuts = cuts.ravel()
-        atoms = _Atoms(
-            atoms.contact[cuts],
-            atoms.angle[cuts],
-            None if atoms.elevation is None else atoms.elevation[cuts],
-            None,
-        )
-        return h, new[cuts], atoms
-    on = per > 0
-    group = np.broadcast_to(np.arange(k)[:, None], (k, m))[on]
-    atoms = _Atoms(contact[on], angle[on], elevation[on] if soft else None, group)
-    if len(group) == 0:
-        return h, np.zeros((0, 6)), atoms
-    new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, atoms.group)
-    present = np.unique(group)
-    cuts = np.einsum("fj,fj->f", new, normals[present]) > radii[present] + 1e-12
-    keep = np.isin(group, present[cuts])
-    renumber = np.cumsum(np.isin(np.arange(k), present[cuts])) - 1
-    atoms = _Atoms(
-        atoms.contact[keep],
-        atoms.angle[keep],
-        None if atoms.elevation is None else atoms.elevation[keep],
-        renumber[group[keep]],
-    )
-    return h, new[cuts], atoms
 
 
 def _stalled(gaps: list[float], max_rounds: int, tol: float) -> str:
@@ -410,7 +271,7 @@ def _cutting_plane(
     floor: float,
     max_rounds: int,
     frames: Frames,
-    first: tuple[_Atoms, _InnerHull | None, HullError | None],
+    first: tuple[Atoms, _InnerHull | None, HullError | None],
     model: Model = DEFAULT,
 ) -> Bracket:
     """Cutting planes on an inner polytope of exact points of ``S`` (``q`` near or above zero).
@@ -424,7 +285,7 @@ def _cutting_plane(
     upper, direction = np.inf, None
     lower, rounds = min(floor, 0.0), 0
 
-    def bracket(converged: bool, reason: str, method: str, rounds: int, kept: _Atoms) -> Bracket:
+    def bracket(converged: bool, reason: str, method: str, rounds: int, kept: Atoms) -> Bracket:
         return Bracket(
             lower,
             upper,
@@ -452,7 +313,7 @@ def _cutting_plane(
     for rounds in range(1, max_rounds + 1):
         gap = upper - lower if np.isfinite(upper - lower) else np.inf
         radii, normals = inner.nearest_facets(min(0.5 * gap, 1.0), _facets_per_round(g, frames))
-        h, new, new_atoms = _new_points(g, frames, normals, radii)  # h: upper bounds on q
+        h, new, new_atoms = support_cuts(frames, normals, radii)  # h: upper bounds on q
         best = int(np.argmin(h))
         if h[best] < upper:
             upper, direction = float(h[best]), normals[best]
@@ -477,7 +338,7 @@ def _cutting_plane(
         except HullError as exc:
             # the evidence stays the polytope whose checked facets gave ``lower``
             return bracket(False, str(exc), "cutting-plane", rounds, atoms.prefix(evidence))
-        atoms = atoms.extend(_select(new_atoms, fresh))
+        atoms = atoms.extend(new_atoms.select(fresh))
         n_points = len(inner.points)
     return bracket(
         False,
@@ -485,22 +346,6 @@ def _cutting_plane(
         "cutting-plane",
         rounds,
         atoms.prefix(evidence),
-    )
-
-
-def _select(atoms: _Atoms, fresh: np.ndarray) -> _Atoms:
-    """The atoms of the evidence points kept (``fresh``, one flag per point)."""
-    if atoms.group is None:
-        keep = fresh
-        group = None
-    else:
-        keep = fresh[atoms.group]
-        group = (np.cumsum(fresh) - 1)[atoms.group[keep]]
-    return _Atoms(
-        atoms.contact[keep],
-        atoms.angle[keep],
-        None if atoms.elevation is None else atoms.elevation[keep],
-        group,
     )
 
 
@@ -562,7 +407,7 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
     if pinch.pinched[0] and pinch.h[0] <= 0.5 * tol:
         # q = 0 in closed form: the pinch forces balance (q >= -|G F| ~ 0) and u supports S at 0
         forces = pinch.forces[0]
-        lower = 0.0 - float(np.linalg.norm(_wrench(g, model, forces, None)))  # no -0.0
+        lower = 0.0 - float(np.linalg.norm(force_wrench(g, model, forces, None)))  # no -0.0
         # h(u) >= <u, G F> >= lower in exact arithmetic; at tiny scales round-off can put the
         # computed h(u) (e.g. -3e-203) below the computed lower end: the bracket stays ordered
         upper = max(_support(g, frames, pinch.direction[0]), lower)
@@ -601,7 +446,7 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
         )
     assert res.forces is not None  # an optimal solve has forces
     forces, moments = into_cone_set(g, res.forces, res.extra.get("moments"))
-    lower = -float(np.linalg.norm(_wrench(g, model, forces, moments)))
+    lower = -float(np.linalg.norm(force_wrench(g, model, forces, moments)))
     converged = result.upper - lower <= tol
     reason = (
         ""
@@ -628,8 +473,6 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
 
 
 def _facets_per_round(g: Grasp, frames: Frames) -> int:
-    """``FACETS_PER_ROUND`` for hard contacts under L1; ``FACETS_PER_ROUND_MODELS`` for soft
-    fingers and Linf, whose bodies have wide flat or symmetric faces near the origin."""
-    if frames.metric == "L1" and not g.has_torsion:
-        return FACETS_PER_ROUND
-    return FACETS_PER_ROUND_MODELS
+    """``FACETS_PER_ROUND``; ``FACETS_PER_ROUND_MODELS`` for bodies with wide flat or symmetric
+    faces near the origin (``model.wide_faces``: soft fingers, Linf)."""
+    return FACETS_PER_ROUND_MODELS if wide_faces(frames) else FACETS_PER_ROUND

@@ -46,14 +46,19 @@ from .model import (
     Metric,
     Model,
     check_metric,
+    cone_excess,
+    cone_margins,
     error_bounds,
+    evidence_matches,
     evidence_points,
+    flat_by_count,
+    force_vector,
     frames_of,
     lipschitz_constants,
-    minkowski_points,
     model_of,
-    polytope_size,
-    unit_points,
+    moment_vector,
+    stated_edges,
+    store_moments,
     wrench_matrix,
     wrench_scale,
 )
@@ -349,24 +354,10 @@ def lower_from_forces(
     total = float(np.sum(fn))
     if not (np.all(fn >= 0) and total > 0):
         return -np.inf
-    lam = model.torque_scale
-    ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
-    mu = g.contact_mu
-    arm = np.linalg.norm(g.offsets, axis=1)
-    lever = 1.0 + (arm if lam == 1.0 else lam * arm)
-    tau = np.zeros(g.m) if moments is None else np.asarray(moments, dtype=float).reshape(g.m)
-    gamma = g.contact_torsion
-    soft = gamma > 0
-    excess = np.maximum(ft - mu * fn, 0.0) * lever
-    if np.any(soft) or np.any(tau != 0):
-        ratio = np.where(soft, tau / np.where(soft, gamma, 1.0), 0.0)
-        ellipse = np.hypot(ft / mu, ratio)
-        shrink = np.where(ellipse > fn, 1.0 - fn / np.where(ellipse > 0, ellipse, 1.0), 0.0)
-        soft_excess = shrink * (ft * lever + lam * np.abs(tau))
-        excess = np.where(soft, soft_excess, excess + lam * np.abs(tau))
-    moved = float(np.sum(excess))
+    tau = moment_vector(g, moments)
+    moved = float(np.sum(cone_excess(g, F, fn, tau, model.torque_scale)))
     G, cols = wrench_matrix(g.as_batch(), model)
-    x = np.concatenate([F.ravel(), tau[cols]]) if len(cols) else F.ravel()
+    x = force_vector(F, tau, cols)
     # round-off: |G x| and the excess err by at most B per unit of sum_i |(F_i, tau_i)|; twice that
     size = float(np.sum(np.linalg.norm(F, axis=1)) + np.sum(np.abs(tau)))
     charge = 2.0 * float_bound(g, model) * size
@@ -414,7 +405,7 @@ def _lower_evidence(
         elevation = _optional(evidence, "inner_elevation", contact.shape)
         group = evidence.get("inner_group")
         groups = None if group is None else _indices(group)
-        if (elevation is None) == g.has_torsion or (groups is None) == (model.metric == "Linf"):
+        if not evidence_matches(frames_of(g.as_batch(), model), elevation, groups):
             raise ValueError("inner_elevation goes with soft fingers, inner_group with Linf")
         points = inner_points(g, contact, angle, elevation, groups, model)
         if len(points) < 7:
@@ -432,9 +423,7 @@ def classical_points(g: Grasp, edges: int, model: Model = DEFAULT) -> np.ndarray
     """The inscribed discretisation's points: the ``m l`` edge wrenches (L1) or their Linf
     Minkowski sums (``model.minkowski_points``)."""
     points = polytope_wrenches(g, edges, metric=model.metric, torque_scale=model.torque_scale)[0]
-    if model.metric == "L1":
-        return points
-    return minkowski_points(points.reshape(g.m, -1, 6))
+    return model.rule.polytope(points.reshape(g.m, -1, 6))
 
 
 def _check_witness(g: Grasp, cert: Certificate, model: Model = DEFAULT) -> bool:
@@ -479,7 +468,7 @@ def internal_forces_hold(
     if F is None or not big > 0:
         return False
     F = F / big  # the test is positively homogeneous; tiny forces would underflow when squared
-    tau = np.zeros(g.m) if tau is None else tau / big
+    tau = moment_vector(g, None if tau is None else tau / big)
     G, cols = wrench_matrix(g.as_batch(), model)
     G = G[0]
     sigma = np.linalg.svd(G, compute_uv=False)
@@ -492,18 +481,11 @@ def internal_forces_hold(
     sigma_low = sigma[5] - 2.0 * tol.float_units * g.m * eps * float(np.linalg.norm(G))
     if sigma[5] <= 1e-12 * sigma[0] or not sigma_low > 0:
         return False
-    mu, gamma = g.contact_mu, g.contact_torsion
-    soft = gamma > 0
-    if np.any(tau[~soft] != 0):
+    margin = cone_margins(g, F, tau)
+    if margin is None:  # a moment at a hard contact: not in its cone
         return False
-    fn = np.sum(F * g.normals, axis=1)
-    ft = np.linalg.norm(F - fn[:, None] * g.normals, axis=1)
-    margin = (mu * fn - ft) / np.sqrt(1.0 + mu**2)  # distance to the cone's boundary
-    if np.any(soft):
-        ellipse = np.hypot(ft / mu, np.where(soft, tau / np.where(soft, gamma, 1.0), 0.0))
-        stretch = np.maximum(1.0, np.maximum(1.0 / mu, 1.0 / np.where(soft, gamma, 1.0)))
-        margin = np.where(soft, (fn - ellipse) / (np.sqrt(2.0) * stretch), margin)
-    x = np.concatenate([F.ravel(), tau[cols]]) if len(cols) else F.ravel()
+    mu = g.contact_mu
+    x = force_vector(F, tau, cols)
     size = np.linalg.norm(F, axis=1) + np.abs(tau)
     margin = margin - 2.0 * tol.float_units * eps * (1.0 + mu) * size
     residual = float(np.linalg.norm(G @ x)) + 2.0 * bound * float(np.sum(size))
@@ -536,14 +518,7 @@ def classical_edges(g: Grasp, model: Model = DEFAULT) -> tuple[int, ...]:
     """The edge counts of ``EDGES`` whose ``Q_l^-`` a certificate states: all of them for hard
     contacts under L1 (``m l`` points), else those whose Qhull input has at most
     ``CLASSICAL_POINTS`` points (``model.polytope_size``)."""
-    if model.metric == "L1" and not g.has_torsion:
-        return EDGES
-    per_contact = {l: len(unit_points(l, g.has_torsion)) for l in EDGES}
-    return tuple(
-        l
-        for l in EDGES
-        if polytope_size(g.m, per_contact[l], model.metric) <= CLASSICAL_POINTS[model.metric]
-    )
+    return stated_edges(g.as_batch(), model, EDGES, CLASSICAL_POINTS)
 
 
 def _classical_values(g: Grasp, cert: Certificate, model: Model = DEFAULT) -> bool:
@@ -684,8 +659,7 @@ def _bounds(
         **dict.fromkeys(LOWER_KEYS),
         "internal_forces": None,
     }
-    if g.has_torsion:
-        evidence["internal_moments"] = None
+    store_moments(g, evidence, "internal_moments", None)
     upper = np.inf
     if bracket.direction is not None and np.isfinite(bracket.upper):
         upper = upper_from_direction(g, np.asarray(bracket.direction), model)
@@ -774,7 +748,7 @@ def _reasons(
     g: Grasp, verdict: str, lower: float, upper: float, bracket: Bracket, tol: float
 ) -> list[str]:
     reasons: list[str] = []
-    if g.m == 1 or (g.m == 2 and not g.has_torsion):
+    if flat_by_count(g):
         axis = "any axis through the contact" if g.m == 1 else "the line through the contacts"
         reasons.append(
             f"{g.m} contact{'s' if g.m > 1 else ''}: no torque about {axis} can be resisted, "
@@ -839,8 +813,7 @@ def witness_certificate(
         **dict.fromkeys(LOWER_KEYS),
         "internal_forces": None,
     }
-    if g.has_torsion:
-        evidence["internal_moments"] = None
+    store_moments(g, evidence, "internal_moments", None)
     cert = Certificate(
         verdict="unstable",
         q_lower=-np.inf,
@@ -926,8 +899,7 @@ def certify(
         margin = socp.force_closure_margin(g, metric=model.metric, torque_scale=model.torque_scale)
         if margin.extra["sign"] == "positive":
             evidence["internal_forces"] = margin.forces
-            if g.has_torsion:
-                evidence["internal_moments"] = margin.extra.get("moments")
+            store_moments(g, evidence, "internal_moments", margin.extra.get("moments"))
         else:
             verdict = "undecided"
             extra.append(

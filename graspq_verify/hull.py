@@ -25,17 +25,9 @@ import numpy as np
 
 from . import qhull, validate
 from .cones import check_edges
-from .errors import InvalidArgumentError, InvalidGraspError
+from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
-from .model import (
-    Metric,
-    check_scale,
-    contact_points,
-    minkowski_points,
-    model_of,
-    polytope_size,
-    split_by_kind,
-)
+from .model import Metric, MetricRule, check_scale, contact_points, kind_parts, model_of
 from .qhull import roundoff_scale, scaled_equations, wrench_scaling
 from .tolerances import tol
 
@@ -66,7 +58,7 @@ QHULL_OPTIONS = qhull.OPTIONS
 #: 6-D grows fast with them (3 hard contacts, l = 8: 729 points, 0.4 s; 4 contacts: 6561
 #: points, 6 s; 3 soft fingers, l = 8: 19683 points, 18 s).  Beyond it ``exact_bracket`` gives
 #: ``Q_inf`` to 1e-6 from support points alone.
-MAX_LINF_POINTS = 20_000
+MAX_POLYTOPE_POINTS = 20_000
 
 T = TypeVar("T")
 
@@ -105,13 +97,6 @@ def polytope_wrenches(
     batch = as_batch(g)
     mod = model_of(metric, torque_scale)
     check_scale(batch, mod)
-    soft = split_by_kind(batch)
-    if np.any(soft) and not np.all(soft):
-        raise InvalidGraspError(
-            "torsion",
-            "grasps with and without torsion have different point counts; pass each kind "
-            "separately (model.split_by_kind)",
-        )
     w = contact_points(batch, mod, edges, circumscribed)  # (n, m, N, 6)
     return w.reshape(len(batch), -1, 6)
 
@@ -195,48 +180,45 @@ def hull_quality(
     L1: Qhull on the union of the contacts' points.  Linf: the L1 polytope decides first (its
     margin is ``> 0`` exactly when the Linf polytope's is: both contain the origin in their
     interior iff the points' cone is all of R^6); where it is, Qhull on the
-    ``(N + 1)^m`` Minkowski-sum points (``MAX_LINF_POINTS``).  Signed Linf values are the L1
+    ``(N + 1)^m`` Minkowski-sum points (``MAX_POLYTOPE_POINTS``).  Signed Linf values are the L1
     ones where those are ``<= 0`` (``model.py``: the signed extension).
     """
     edges = check_edges(edges)
     batch = as_batch(g)
     mod = model_of(metric, torque_scale)
     check_scale(batch, mod)
-    soft = split_by_kind(batch)
+    rule = mod.rule
     n = len(batch)
     value, rank = np.zeros(n), np.zeros(n, dtype=int)
     method = np.empty(n, dtype=object)
-    groups = [np.flatnonzero(~soft), np.flatnonzero(soft)]
-    for idx in groups:
-        if len(idx) == 0:
-            continue
+    for idx in kind_parts(batch):  # the kinds are sampled apart (their point counts differ)
         part = batch if len(idx) == n else batch.subset(idx)
         points = contact_points(part, mod, edges, circumscribed)  # (k, m, N, 6)
         union = points.reshape(len(part), -1, 6)
-        res = facet_margins(union, signed or mod.metric == "Linf", workers, progress)
+        res = facet_margins(union, signed or rule.decided_by_l1, workers, progress)
         value[idx], rank[idx], method[idx] = res.value, res.rank, res.method
-        if mod.metric == "Linf":
-            value[idx] = _linf_margins(points, res.value, signed, workers)
+        value[idx] = _own_margins(rule, points, res.value, signed, workers)
     return HullResult(value, rank, method)
 
 
-def _linf_margins(
-    points: np.ndarray, l1: np.ndarray, signed: bool, workers: int | None
+def _own_margins(
+    rule: MetricRule, points: np.ndarray, l1: np.ndarray, signed: bool, workers: int | None
 ) -> np.ndarray:
-    """Linf facet margins where the L1 ones (signed, round-off rule applied) are positive."""
-    size = polytope_size(points.shape[1], points.shape[2], "Linf")
-    closed = np.flatnonzero(l1 > 0)
-    if len(closed) and size > MAX_LINF_POINTS:
+    """The metric's facet margins from the L1 ones (``facet_margins`` of the union), with Qhull
+    on the metric's own polytope where it asks for it (Linf: where the L1 margin is positive)."""
+    size = rule.polytope_size(points.shape[1], points.shape[2])
+    closed = rule.own_polytope(l1)
+    if len(closed) and size > MAX_POLYTOPE_POINTS:
         raise InvalidArgumentError(
             "edges",
-            f"the naive Linf hull needs (N + 1)^m = {size} points per grasp (N = "
-            f"{points.shape[2]} per contact, m = {points.shape[1]}), beyond {MAX_LINF_POINTS}; "
+            f"the naive {rule.name} hull needs {size} points per grasp (N = "
+            f"{points.shape[2]} per contact, m = {points.shape[1]}), beyond {MAX_POLYTOPE_POINTS}; "
             "use fewer edges, or exact_bracket / certify (support points only)",
         )
-    out = l1.copy() if signed else np.maximum(l1, 0.0)
+    out = rule.from_l1(l1, signed)
 
     def one(k: int) -> float:
-        sums = minkowski_points(points[closed[k]])
+        sums = rule.polytope(points[closed[k]])
         return float(facet_margins(sums[None], signed=True, workers=1).value[0])
 
     values = thread_map(one, len(closed), workers)

@@ -32,7 +32,7 @@ from .cones import check_edges
 from .errors import CertificateError, HullError, InvalidArgumentError
 from .grasp import AnyGrasp, GraspBatch, as_batch
 from .hull import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches, roundoff_scale
-from .model import Metric, Model, check_scale, contact_points, model_of, split_by_kind
+from .model import Metric, Model, check_scale, contact_points, is_paper, model_of, split_by_kind
 from .subgradient import pinch_support, reject_polytope, reject_unstable
 
 METHODS = ("pipeline", "naive")
@@ -99,7 +99,7 @@ def evaluate(
     all, ``2 n`` with ``certified``), e.g. ``tqdm.update``.  ``metric`` and ``torque_scale``
     choose the model (``model.py``); every stage runs under it (Linf: the rejections decide the
     L1 question, which settles ``Q_inf = 0`` too; Qhull then builds the Minkowski sums only for
-    the survivors, ``hull.MAX_LINF_POINTS``).
+    the survivors, ``hull.MAX_POLYTOPE_POINTS``).
     """
     for name in cluster:
         if name not in CLUSTER_KEYWORDS:
@@ -127,8 +127,7 @@ def evaluate(
     check_scale(batch, model)
     # the paper's model keeps its one Qhull input for both methods; other models go through
     # hull_quality, which builds each grasp's points the same way for any subset
-    paper = model.is_default and batch.mu.ndim == 1 and not batch.has_torsion
-    points = polytope_wrenches(batch, edges) if paper else None
+    points = polytope_wrenches(batch, edges) if is_paper(batch, model) else None
 
     def qhull_values(idx: np.ndarray | None) -> np.ndarray:
         if points is not None:

@@ -43,8 +43,8 @@ from .model import (
     check_scale,
     contact_points,
     frames_of,
+    kind_parts,
     model_of,
-    split_by_kind,
     wrench_scale,
 )
 from .tolerances import tol
@@ -121,7 +121,7 @@ def _rejection_model(model: Model) -> Model:
     sums over contacts, are not points of ``S``), and the L1 value is the one a witness must make
     negative.
     """
-    return model if model.metric == "L1" else model_of("L1", model.torque_scale)
+    return model.l1
 
 
 def _hard_frames(rows: np.ndarray, mu: np.ndarray) -> Frames:
@@ -133,8 +133,7 @@ def _hard_frames(rows: np.ndarray, mu: np.ndarray) -> Frames:
 
 def _whitened(frames: Frames, rows: np.ndarray, w: Whitening) -> Frames:
     """``frames`` in whitened direction coordinates: rows ``Z_i B`` (given), twists ``T3_i B``."""
-    twist = None if frames.twist is None else w.rows(frames.twist)
-    return Frames(rows, frames.mu, frames.torsion, twist, frames.metric)
+    return frames.with_rows(rows, w.rows)
 
 
 def _norms(x: np.ndarray) -> np.ndarray:
@@ -642,9 +641,8 @@ def reject_polytope(
     model = model_of(metric, torque_scale)
     check_scale(batch, model)
     n = len(batch)
-    soft = split_by_kind(batch)
-    if np.any(soft) and not np.all(soft):  # sampled apart: their point sets differ in size
-        parts = [np.flatnonzero(~soft), np.flatnonzero(soft)]
+    parts = kind_parts(batch)
+    if len(parts) > 1:  # sampled apart: their point sets differ in size
         done = [reject_polytope(batch.subset(idx), edges, max_iter, model) for idx in parts]
         fields: dict[str, Any] = {}
         for name in ("unstable", "witness", "q_upper", "q_lower", "iterations"):

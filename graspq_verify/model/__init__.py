@@ -37,7 +37,8 @@ The package's modules, one concept each (every other layer imports from ``graspq
 - ``discretise``: the point sets Qhull gets (``l``-gons, soft fingers' rings);
 - ``bounds``: Lemma 3.2's error bound and Theorem 3.6's Lipschitz constant per model;
 - ``matrix``: the grasp matrix with the soft fingers' moment columns (the SOCP's data);
-- ``evidence``: exact points of the set named by contact and angles (brackets, certificates).
+- ``evidence``: exact points of the set named by contact and angles (brackets, certificates);
+- ``forces``: contact forces and moments moved into the cones, and their wrench.
 """
 
 from __future__ import annotations
@@ -46,16 +47,34 @@ from ..wrench import frame_rows, grasp_matrix_of
 from .bounds import error_bounds, lipschitz_constants
 from .discretise import (
     contact_points,
+    kind_parts,
     latitude_rings,
     split_by_kind,
+    stated_edges,
     unit_inradius,
     unit_points,
 )
 from .evidence import (
+    Atoms,
     atom_points,
+    evidence_matches,
     evidence_points,
+    first_atoms,
     support_atoms,
+    support_cuts,
     unit_of,
+    wide_faces,
+)
+from .forces import (
+    cone_excess,
+    cone_margins,
+    flat_by_count,
+    force_vector,
+    force_wrench,
+    into_cone_set,
+    into_cones,
+    moment_vector,
+    store_moments,
 )
 from .frames import Frames, frames_of
 from .matrix import wrench_matrix
@@ -84,6 +103,21 @@ from .spec import (
 from .support import is_paper, support_function
 
 __all__ = [
+    "evidence_matches",
+    "stated_edges",
+    "store_moments",
+    "moment_vector",
+    "force_vector",
+    "flat_by_count",
+    "cone_margins",
+    "cone_excess",
+    "into_cones",
+    "into_cone_set",
+    "force_wrench",
+    "wide_faces",
+    "support_cuts",
+    "first_atoms",
+    "Atoms",
     "DEFAULT",
     "Frames",
     "METRICS",
@@ -104,6 +138,7 @@ __all__ = [
     "frame_rows",
     "frames_of",
     "grasp_matrix_of",
+    "kind_parts",
     "is_paper",
     "latitude_rings",
     "lipschitz_constants",

@@ -45,4 +45,4 @@ def error_bounds(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:
     per = batch.contact_mu * (1.0 + lr) * gap
     if batch.has_torsion:
         per = per + lam * batch.contact_torsion * gap
-    return np.asarray(per.max(axis=1) if model.metric == "L1" else per.sum(axis=1)) + 0.0
+    return model.rule.total(per) + 0.0

@@ -86,6 +86,13 @@ def split_by_kind(batch: GraspBatch) -> np.ndarray:
     return np.asarray(np.any(batch.contact_torsion > 0, axis=1))
 
 
+def kind_parts(batch: GraspBatch) -> list[np.ndarray]:
+    """The batch's grasps split by kind (``split_by_kind``): the indices of each kind present,
+    hard first.  The kinds are sampled apart (their point counts differ)."""
+    soft = split_by_kind(batch)
+    return [idx for idx in (np.flatnonzero(~soft), np.flatnonzero(soft)) if len(idx)]
+
+
 def contact_points(
     batch: GraspBatch, model: Model, edges: int, circumscribed: bool = False
 ) -> np.ndarray:
@@ -106,7 +113,9 @@ def contact_points(
         return np.concatenate([f, torques], axis=-1)
     if not np.all(soft):
         raise InvalidGraspError(
-            "torsion", "contact_points needs a batch of one kind (split_by_kind)"
+            "torsion",
+            "grasps with and without torsion have different point counts; pass each kind "
+            "separately (model.split_by_kind)",
         )
     s = unit_points(edges, True)
     if circumscribed:
@@ -121,3 +130,20 @@ def contact_points(
     moment = (batch.contact_torsion[..., None] * s[:, 2]) * model.torque_scale  # (n, m, N)
     torques = torques + moment[..., None] * batch.normals[..., None, :]
     return np.concatenate([f, torques], axis=-1)
+
+
+def stated_edges(
+    batch: GraspBatch, model: Model, edges: tuple[int, ...], most: dict[str, int]
+) -> tuple[int, ...]:
+    """The edge counts whose ``Q_l^-`` is stated for a one-grasp ``batch``: all of them for hard
+    contacts under L1 (the paper's ``m l`` points), else those whose Qhull input has at most
+    ``most[metric]`` points (``MetricRule.polytope_size``)."""
+    soft = bool(batch.has_torsion)
+    if model.metric == "L1" and not soft:
+        return edges
+    m = batch.contacts.shape[1]
+    return tuple(
+        l
+        for l in edges
+        if model.rule.polytope_size(m, len(unit_points(l, soft))) <= most[model.metric]
+    )

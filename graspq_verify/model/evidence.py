@@ -4,6 +4,8 @@ and certificates.
 
 from __future__ import annotations
 
+from dataclasses import dataclass
+
 import numpy as np
 
 from .frames import Frames
@@ -85,3 +87,140 @@ def support_atoms(
         tangential = rep.mu * np.sqrt(yt[..., 0] * yt[..., 0] + yt[..., 1] * yt[..., 1])
         elevation = np.where(rep.torsion > 0, np.arctan2(tangential, rep.torsion * y3), np.pi / 2)
     return h, per, angle, elevation
+
+
+@dataclass
+class Atoms:
+    """An inner polytope's evidence: atoms ``(contact, angle, elevation)`` and, for Linf, the
+    group (point) of each atom (``evidence_points``).  ``elevation`` is None without soft fingers,
+    ``group`` None unless the metric's points are groups (``MetricRule.grouped``)."""
+
+    contact: np.ndarray
+    angle: np.ndarray
+    elevation: np.ndarray | None
+    group: np.ndarray | None
+
+    def prefix(self, points: int) -> Atoms:
+        """The atoms of the first ``points`` evidence points."""
+        if self.group is None:
+            cut = points
+        else:
+            cut = int(np.searchsorted(self.group, points))  # groups are numbered in order
+        return Atoms(
+            self.contact[:cut],
+            self.angle[:cut],
+            None if self.elevation is None else self.elevation[:cut],
+            None if self.group is None else self.group[:cut],
+        )
+
+    def extend(self, other: Atoms) -> Atoms:
+        group = None
+        if self.group is not None and other.group is not None:
+            group = np.concatenate([self.group, other.group + int(self.group.max()) + 1])
+        return Atoms(
+            np.concatenate([self.contact, other.contact]),
+            np.concatenate([self.angle, other.angle]),
+            _joined(self.elevation, other.elevation),
+            group,
+        )
+
+    def points(self, frames: Frames) -> np.ndarray:
+        """The evidence points these atoms name (``evidence_points``)."""
+        return evidence_points(frames, self.contact, self.angle, self.elevation, self.group)
+
+    def select(self, fresh: np.ndarray) -> Atoms:
+        """The atoms of the evidence points kept (``fresh``, one flag per point)."""
+        if self.group is None:
+            keep = fresh
+            group = None
+        else:
+            keep = fresh[self.group]
+            group = (np.cumsum(fresh) - 1)[self.group[keep]]
+        return Atoms(
+            self.contact[keep],
+            self.angle[keep],
+            None if self.elevation is None else self.elevation[keep],
+            group,
+        )
+
+
+def _joined(a: np.ndarray | None, b: np.ndarray | None) -> np.ndarray | None:
+    return None if a is None or b is None else np.concatenate([a, b])
+
+
+def first_atoms(frames: Frames, contact: np.ndarray, angle: np.ndarray) -> Atoms:
+    """The first inner polytope's atoms: the given circle points of every contact, the two pure
+    moments (poles of the ball) of each soft finger and, when the metric's points are groups
+    (Linf), the support points at ``+-e_k``: the set's extent along every axis (the atoms alone
+    span only the L1 set, up to ``m`` times smaller: 20-round stalls were seen)."""
+    elevation = None
+    if frames.twist is not None:
+        elevation = np.full(len(contact), np.pi / 2)
+        soft = np.flatnonzero(frames.torsion[0] > 0)
+        contact = np.concatenate([contact, np.repeat(soft, 2)])
+        angle = np.concatenate([angle, np.zeros(2 * len(soft))])
+        elevation = np.concatenate([elevation, np.tile([0.0, np.pi], len(soft))])
+    atoms = Atoms(contact, angle, elevation, None)
+    if frames.rule.grouped:
+        atoms.group = np.arange(len(contact))
+        axes = np.concatenate([np.eye(6), -np.eye(6)])
+        _, _, extent = support_cuts(frames, axes, np.full(12, -np.inf))
+        atoms = atoms.extend(extent)
+    return atoms
+
+
+def wide_faces(frames: Frames) -> bool:
+    """Whether the set's body has wide flat or symmetric faces near the origin (soft fingers,
+    grouped metrics such as Linf): a cutting-plane round then cuts several facets at once."""
+    return frames.twist is not None or frames.rule.grouped
+
+
+def support_cuts(
+    frames: Frames, normals: np.ndarray, radii: np.ndarray
+) -> tuple[np.ndarray, np.ndarray, Atoms]:
+    """The support value at each unit normal (upper bounds on ``q``) and the support points that
+    cut their facet, with their atoms: L1, each contact's support point; Linf, the sum over the
+    contacts with ``h_i > 0`` (the support point of ``S_inf``)."""
+    h, per, angle, elevation = support_atoms(frames, normals)
+    k, m = per.shape
+    contact = np.broadcast_to(np.arange(m), (k, m))
+    soft = frames.twist is not None
+    if not frames.rule.grouped:
+        atoms = Atoms(contact.ravel(), angle.ravel(), elevation.ravel() if soft else None, None)
+        new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, None)
+        cuts = np.einsum("fmj,fj->fm", new.reshape(k, m, 6), normals) > radii[:, None] + 1e-12
+        cuts = cuts.ravel()
+        atoms = Atoms(
+            atoms.contact[cuts],
+            atoms.angle[cuts],
+            None if atoms.elevation is None else atoms.elevation[cuts],
+            None,
+        )
+        return h, new[cuts], atoms
+    on = per > 0
+    group = np.broadcast_to(np.arange(k)[:, None], (k, m))[on]
+    atoms = Atoms(contact[on], angle[on], elevation[on] if soft else None, group)
+    if len(group) == 0:
+        return h, np.zeros((0, 6)), atoms
+    new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, atoms.group)
+    present = np.unique(group)
+    cuts = np.einsum("fj,fj->f", new, normals[present]) > radii[present] + 1e-12
+    keep = np.isin(group, present[cuts])
+    renumber = np.cumsum(np.isin(np.arange(k), present[cuts])) - 1
+    atoms = Atoms(
+        atoms.contact[keep],
+        atoms.angle[keep],
+        None if atoms.elevation is None else atoms.elevation[keep],
+        renumber[group[keep]],
+    )
+    return h, new[cuts], atoms
+
+
+def evidence_matches(
+    frames: Frames, elevation: np.ndarray | None, group: np.ndarray | None
+) -> bool:
+    """Whether stored atoms have the fields the model's points need: elevations exactly with
+    soft fingers, groups exactly with a grouped metric (Linf)."""
+    return (elevation is not None) == (frames.twist is not None) and (group is not None) == (
+        frames.rule.grouped
+    )

@@ -7,6 +7,7 @@ models"); the metric's aggregation over the contacts is ``metrics.py``'s.
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from typing import Any, cast
 
@@ -51,6 +52,12 @@ class Frames:
             None if self.twist is None else self.twist[idx],
             self.metric,
         )
+
+    def with_rows(self, rows: np.ndarray, transform: Callable[[np.ndarray], np.ndarray]) -> Frames:
+        """The same contacts with new ``rows`` (e.g. in whitened coordinates), the twist rows
+        mapped by ``transform`` (soft fingers' ``T3_i``)."""
+        twist = None if self.twist is None else transform(self.twist)
+        return Frames(rows, self.mu, self.torsion, twist, self.metric)
 
     def repeat(self, k: int) -> Frames:
         """Each grasp ``k`` times in a row (for ``k`` directions per grasp)."""

@@ -77,6 +77,16 @@ class MetricRule:
         """Qhull's input for one grasp's discretised contacts ``(m, N, 6)``."""
         raise NotImplementedError
 
+    def own_polytope(self, l1: np.ndarray) -> np.ndarray:
+        """The grasps (indices) whose facet margin needs the metric's own polytope, given the
+        L1 polytope's signed margins ``l1`` (none for L1: the union is its polytope)."""
+        raise NotImplementedError
+
+    def from_l1(self, l1: np.ndarray, signed: bool) -> np.ndarray:
+        """The margins of the grasps not in ``own_polytope``, from the L1 ones (signed when
+        ``decided_by_l1``; for L1, as ``facet_margins`` returned them)."""
+        raise NotImplementedError
+
 
 class L1(MetricRule):
     """``S = conv(∪ W_i)``: the paper's metric."""
@@ -100,6 +110,12 @@ class L1(MetricRule):
 
     def polytope(self, points: np.ndarray) -> np.ndarray:
         return points.reshape(-1, points.shape[-1])
+
+    def own_polytope(self, l1: np.ndarray) -> np.ndarray:
+        return np.zeros(0, dtype=np.intp)
+
+    def from_l1(self, l1: np.ndarray, signed: bool) -> np.ndarray:
+        return l1
 
 
 class Linf(MetricRule):
@@ -141,6 +157,14 @@ class Linf(MetricRule):
 
     def polytope(self, points: np.ndarray) -> np.ndarray:
         return minkowski_points(points)
+
+    def own_polytope(self, l1: np.ndarray) -> np.ndarray:
+        """Where the L1 margin is positive: elsewhere the origin is on or outside both sets."""
+        return np.flatnonzero(l1 > 0)
+
+    def from_l1(self, l1: np.ndarray, signed: bool) -> np.ndarray:
+        """The signed extension: the L1 value where it is ``<= 0`` (its positive part unsigned)."""
+        return l1.copy() if signed else np.maximum(l1, 0.0)
 
 
 #: Every metric's rule, by name.

@@ -79,6 +79,12 @@ class Model:
         """The metric's operations (``metrics.py``): what every layer asks instead of the name."""
         return RULES[self.metric]
 
+    @property
+    def l1(self) -> Model:
+        """The same torque scale under L1: the model of ``S`` itself, whose sign of ``q`` and
+        distance ``dist(0, S)`` every metric shares (rejection, the distance program)."""
+        return self if self.metric == "L1" else Model("L1", self.torque_scale)
+
     def to_dict(self) -> dict[str, Any]:
         return {"metric": self.metric, "torque_scale": self.torque_scale}
 
