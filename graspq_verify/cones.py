@@ -11,6 +11,7 @@ import numpy as np
 
 from . import validate
 from .errors import InvalidArgumentError, InvalidGraspError
+from .tolerances import tol
 
 
 def rotation_to_normal(normals: np.ndarray) -> np.ndarray:
@@ -36,7 +37,7 @@ def rotation_of_unit(n: np.ndarray) -> np.ndarray:
     # Within 1e-75 of the south pole s2 loses precision, underflows or makes f overflow: there
     # ``f x x = (1 - c) xh^2`` etc. with the unit direction ``(xh, yh)`` of ``(x, y)``
     # (the same values in exact arithmetic; elsewhere the original expressions are kept).
-    near = (c < 0) & (s2 < 1e-150) & ~pole
+    near = (c < 0) & (s2 < tol.pole) & ~pole
     if np.any(near):
         big = np.maximum(np.abs(x[near]), np.abs(y[near]))  # subnormals: scale to 1 first
         xs, ys = x[near] / big, y[near] / big

@@ -22,6 +22,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from .errors import HullError
+from .tolerances import tol
 
 #: Option sets whose facets are exact (or merged within 1e-12), tried in turn.
 EXACT_OPTIONS: Sequence[str | None] = (None, "Qx C-0", "C-0", "Qs", "Qx Q14", "Q9", "Qx C-1e-12")
@@ -31,8 +32,9 @@ EXACT_OPTIONS: Sequence[str | None] = (None, "Qx C-0", "C-0", "Qs", "Qx Q14", "Q
 APPROXIMATE_OPTIONS: Sequence[str | None] = ("Qx Q12", "Qx Q12 C-0", "QJ")
 #: The retry policy: every option set, in order.
 OPTIONS: Sequence[str | None] = tuple(EXACT_OPTIONS) + tuple(APPROXIMATE_OPTIONS)
-#: A facet may miss a point by at most this fraction of ``1 + max |p|`` (``supporting``).
-SUPPORT_SLACK = 1e-9
+#: A facet may miss a point by at most this fraction of ``1 + max |p|`` (``supporting``): an
+#: alias of ``tol.support_slack``.
+SUPPORT_SLACK = tol.support_slack
 
 
 def solid_hull(points: np.ndarray) -> ConvexHull | None:
@@ -66,13 +68,15 @@ def wrench_scaling(points: np.ndarray) -> np.ndarray:
 
     With contacts at ``1e9`` (or ``1e-9``) the torque coordinates dwarf (or vanish beside) the
     forces and Qhull loses the small directions.  Scaling is applied only when the ratio leaves
-    ``[1e-3, 1e3]``, so ordinary input goes to Qhull unchanged.
+    ``[tol.torque_ratio_min, tol.torque_ratio_max]`` (``[1e-3, 1e3]``), so ordinary input goes to
+    Qhull unchanged.
     """
     force = np.linalg.norm(points[..., :3], axis=-1).max(axis=-1)
     torque = np.linalg.norm(points[..., 3:], axis=-1).max(axis=-1)
     with np.errstate(divide="ignore", invalid="ignore"):
         ratio = np.where(force > 0, torque / force, 1.0)
-    ratio = np.where((ratio > 1e3) | ((ratio < 1e-3) & (ratio > 0)), ratio, 1.0)
+    low, high = tol.torque_ratio_min, tol.torque_ratio_max
+    ratio = np.where((ratio > high) | ((ratio < low) & (ratio > 0)), ratio, 1.0)
     diag = np.ones(np.shape(ratio) + (6,))
     diag[..., 3:] = 1.0 / ratio[..., None]
     return diag
@@ -135,7 +139,7 @@ def supporting(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     ``max_j <p_j, v_k>`` (a facet reported beyond every point), so that ``min_k lambda_k`` stays a
     lower bound of the inscribed radius as long as Qhull lists every facet.  Returns None for a
     flat point set; raises ``HullError`` if Qhull fails or a facet is off by more than
-    ``SUPPORT_SLACK`` of the points' scale.
+    ``tol.support_slack`` of the points' scale.
     """
     found = facets(points, wrench_scaling(points), exact=True)
     if found is None:
@@ -143,6 +147,6 @@ def supporting(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     normals, lam = found.normals, found.offsets
     support = np.max(points @ normals.T, axis=0)  # h_P(v_k)
     slack = float(np.max(support - lam))
-    if slack > SUPPORT_SLACK * (1.0 + float(np.max(np.linalg.norm(points, axis=1)))):
+    if slack > tol.support_slack * (1.0 + float(np.max(np.linalg.norm(points, axis=1)))):
         raise HullError(f"a Qhull facet misses a point by {slack:.3g}: the hull is not reliable")
     return np.minimum(lam - max(slack, 0.0), support), normals

@@ -39,7 +39,9 @@ class Tolerances:
     margin: float = 1e-8
     #: ``rank G`` counts singular values above this fraction of the largest (socp).
     grasp_rank: float = 1e-10
-    #: Default width of the certified bracket on ``q`` (bracket, certify).
+    #: Default width of the certified bracket on ``q`` (bracket, certify); the report's brackets
+    #: are closed to it, so it is also the report's resolution: certified ``q > bracket`` is
+    #: stable, ``|q| <= bracket`` marginal (report.claims, report.compare, report.experiments).
     bracket: float = 1e-6
     #: Slack when a check re-evaluates a stored number, relative to its size and never below
     #: this: round-off of the closed forms (certify).
@@ -53,6 +55,98 @@ class Tolerances:
     #: ``W``, a square root, the rotation's few ulps); certificates keep twice this margin and
     #: checks allow once (certify).
     float_units: float = 32.0
+
+    # --- Qhull, cones, whitening -------------------------------------------------------------
+    #: A facet of ``supporting`` may miss a point by at most this fraction of ``1 + max |p|``,
+    #: else the hull is refused (``HullError``): exact option sets leave facets within Qhull's
+    #: round-off (~1e-15 of the scale), so a larger miss is a broken hull, not noise (qhull).
+    support_slack: float = 1e-9
+    #: Torques are rescaled to the forces' scale for Qhull only when the ratio of their largest
+    #: norms is below this ...: within ``[1e-3, 1e3]`` Qhull keeps both, and ordinary input goes
+    #: to Qhull unchanged (qhull).
+    torque_ratio_min: float = 1e-3
+    #: ... or above this (qhull).
+    torque_ratio_max: float = 1e3
+    #: ``R(n)`` of a normal with ``n_z < 0`` and ``n_x^2 + n_y^2`` below this (within ~1e-75 of
+    #: ``-e3``) is computed from the unit direction of ``(n_x, n_y)``: there the square loses
+    #: precision, underflows or makes ``(1 - c) / s2`` overflow; both forms are equal in exact
+    #: arithmetic, so this decides only which rounding is used (cones).
+    pole: float = 1e-150
+    #: Whitening is skipped when the contacts' centroid is farther than this many times their
+    #: spread from the centre of mass: torques about the centroid would cancel to round-off
+    #: (whitening).
+    whiten_far: float = 1e6
+    #: Whitening is skipped when the contacts' RMS distance from their centroid is below this
+    #: ...: ``B`` would stretch some directions by more than 1e4, and the witnesses of the
+    #: whitened search would have margins too small, in the original units, for
+    #: ``reject_margin`` (whitening).
+    whiten_spread_min: float = 1e-4
+    #: ... or above this (whitening).
+    whiten_spread_max: float = 1e4
+    #: A positive floor far below every magnitude the library meets, added where a scale of
+    #: all-zero data must stay positive (a zero-size grid pad): it decides only the all-zero
+    #: case, as ``x + tiny == x`` for every ``|x| >= 1e-283`` (objects.raycast).
+    tiny: float = 1e-300
+
+    # --- Objects: meshes and ray casting -------------------------------------------------------
+    #: A mesh whose area is at most this times its bounding-box diagonal squared, or whose
+    #: convex hull's volume is at most this times the diagonal cubed, is degenerate; a
+    #: watertight mesh whose volume is at most this times its hull's has no volume: far below
+    #: any real object's ratio (>= ~1e-3), far above the round-off of the sums (objects.mesh).
+    degenerate: float = 1e-12
+    #: Hits of one line closer than this times the object's size are one surface crossing (the
+    #: faces of an edge), and a contact within it of a jaw touches it: ray-triangle distances
+    #: carry round-off ~1e-16 of the size, and no real surface has two walls that close
+    #: (objects.contacts, objects.samplers).
+    surface: float = 1e-9
+    #: A ray cast from a surface point ignores hits closer than this times the object's size
+    #: (its own face): above the ``surface`` merge distance, below any real wall thickness
+    #: (objects.samplers).
+    self_hit: float = 1e-7
+    #: A hit this far (in barycentric units) outside a triangle still counts, so that a ray
+    #: through a shared edge or vertex hits both triangles instead of slipping between them
+    #: (barycentric round-off is ~1e-16) (objects.raycast).
+    barycentric: float = 1e-9
+    #: A ray whose direction makes ``|cos| <= parallel`` with a triangle's plane (relative to
+    #: the triangle's size) misses it: it grazes the plane, and the neighbouring triangles
+    #: catch a ray along a crease (objects.raycast).
+    parallel: float = 1e-12
+    #: The ray-casting grid's box is the mesh's bounding box padded by this fraction of its
+    #: diagonal, so that no vertex lies on the grid's outer boundary (objects.raycast).
+    grid_pad: float = 1e-6
+    #: A triangle is binned by its bounding box widened by this fraction of the mesh's
+    #: diagonal, so that one lying on a cell boundary is in both cells (objects.raycast).
+    grid_slack: float = 1e-9
+
+    # --- The report's checks (report.claims, report.experiments) --------------------------------
+    #: The spread of Fig. 3's limits is floored at this (``max - min + report_spread``): on the
+    #: exact-pinch limits the spread is 0 and the checks compare against 100x it; 1e-12 is
+    #: above the round-off of ``Q_3`` values of order 1 (~1e-16) (report.claims).
+    report_spread: float = 1e-12
+    #: Theorem 3.3: along one approach to ``-e3`` the first cone edge settles, ``|f(eps) -
+    #: f(eps/10)| <=`` this at the smallest ``eps`` (1e-8): the edge moves by ``O(eps)`` there,
+    #: the jump between approaches is of order 1 (report.claims).
+    report_settle: float = 1e-6
+    #: Lemma 3.4: the difference quotients of ``R(n)`` at two step sizes agree to this relative
+    #: difference away from the pole: their truncation error is ``O(step)`` (1e-5) and their
+    #: round-off ~1e-9, so a larger difference is a discontinuity (report.claims).
+    report_quotient: float = 1e-3
+    #: ... relative to the quotient or to this, whichever is larger (a quotient near 0 is
+    #: compared absolutely; away from the pole they are of order 1) (report.experiments).
+    report_quotient_floor: float = 1e-3
+    #: Closed-form and Qhull values of D(2) grasps (of order 1) that are equal in exact
+    #: arithmetic agree to this: Lemma 3.5's closed form against sampled circle points, the
+    #: torque-scale identity (signed ``Q_l^-`` scaled against moved contacts); round-off is
+    #: ~1e-15 (report.claims).
+    report_roundoff: float = 1e-12
+    #: Clarabel's values (support function, distance to the wrench set) agree with the closed
+    #: forms and the certified brackets to this: at its 1e-9 tolerances it returns up to ~1e-8
+    #: off (as ``membership``) (report.claims).
+    report_socp: float = 1e-7
+    #: Translation invariance: ``Q_8^-`` and ``h_S`` of a grasp and of its translate (by up to
+    #: 3 per coordinate) agree to this, the round-off of Qhull and of the closed form on
+    #: coordinates of a few units (~1e-14) (report.claims).
+    report_translation: float = 1e-9
 
 
 #: The tolerances every module uses.

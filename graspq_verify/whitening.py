@@ -44,13 +44,15 @@ from .tolerances import tol
 #: Relative ridge added to ``J`` before its Cholesky factor is taken (collinear contacts).
 RIDGE = tol.ridge
 #: Whitening is skipped when the contacts' centroid is farther than this many times their
-#: spread from the centre of mass (torques about the centroid would cancel to round-off).
-FAR = 1e6
+#: spread from the centre of mass (torques about the centroid would cancel to round-off):
+#: ``tol.whiten_far``.
+FAR = tol.whiten_far
 #: ... and when the contacts' RMS distance from their centroid leaves this range.  ``B`` then
 #: stretches some directions by more than 1e4, and the witnesses the whitened search prefers
 #: would have margins too small, in the original units, for the rejection's threshold
-#: (``REJECT_MARGIN (1 + mu)(1 + r)``); the original coordinates do better there.
-SPREAD_RANGE = (1e-4, 1e4)
+#: (``REJECT_MARGIN (1 + mu)(1 + r)``); the original coordinates do better there:
+#: ``(tol.whiten_spread_min, tol.whiten_spread_max)``.
+SPREAD_RANGE = (tol.whiten_spread_min, tol.whiten_spread_max)
 
 
 @dataclass(frozen=True)

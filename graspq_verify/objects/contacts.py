@@ -20,14 +20,15 @@ import numpy.typing as npt
 
 from ..errors import InvalidArgumentError, InvalidGraspError
 from ..grasp import Grasp, GraspBatch
+from ..tolerances import tol
 from ..validate import number
 from .errors import ContactError
 from .mesh import GraspObject, ObjectSource, load_object
 from .raycast import Engine, RayHits, check_engine, unit_directions
 
 #: Hits of one line closer than this times the object's size are one surface crossing (the
-#: faces of an edge), and a contact within it of a jaw counts as touching it.
-SURFACE_TOL = 1e-9
+#: faces of an edge), and a contact within it of a jaw counts as touching it (``tol.surface``).
+SURFACE_TOL = tol.surface
 
 AnyGrasp = Union[Grasp, GraspBatch]
 
@@ -170,11 +171,11 @@ def jaw_contacts(
     if len(idx):
         a, w = unit[idx], widths[idx]
         jaw0 = centers[idx] - 0.5 * w[:, None] * a
-        tol = SURFACE_TOL * obj.scale
+        near = tol.surface * obj.scale
         hits = obj.cast(jaw0, a, np.full(len(idx), -np.inf), np.full(len(idx), np.inf))
-        hits = hits.surfaces(tol)
+        hits = hits.surfaces(near)
         s, reach = hits.distance, w[hits.ray]
-        before, after = s < -tol, s > reach + tol
+        before, after = s < -near, s > reach + near
         inside0 = np.zeros(k, dtype=bool)
         inside1 = np.zeros(k, dtype=bool)
         inside0[idx] = hits.count(before) % 2 == 1
@@ -219,8 +220,8 @@ def ray_contacts(
     idx = np.flatnonzero(fail.ok)
     if len(idx):
         o, d = origins[idx].reshape(-1, 3), unit[idx].reshape(-1, 3)
-        tol = SURFACE_TOL * obj.scale
-        hits = obj.cast(o, d, np.full(len(o), -tol), np.full(len(o), max_distance))
+        near = tol.surface * obj.scale
+        hits = obj.cast(o, d, np.full(len(o), -near), np.full(len(o), max_distance))
         first = hits.first().reshape(len(idx), m)
         for i in range(m):
             missed = np.zeros(k, dtype=bool)

@@ -16,7 +16,7 @@ Trumbore's).  ``cast_rays(..., engine="trimesh")`` runs trimesh's own intersecto
 
 A ray is ``o + t d`` with ``d`` of unit length, so ``t`` is a signed distance; a cast reports every
 hit with ``t_min <= t <= t_max`` (``t_min = -inf`` casts the whole line).  A hit within
-``BARYCENTRIC_SLACK`` of a triangle's edge counts, so a ray through a shared edge or vertex
+``tol.barycentric`` of a triangle's edge counts, so a ray through a shared edge or vertex
 hits both triangles (at the same ``t``) and never slips between them.
 """
 
@@ -28,6 +28,7 @@ from typing import Any, Literal
 import numpy as np
 
 from ..errors import InvalidArgumentError
+from ..tolerances import tol
 from .optional import require
 
 #: Cell width in mean triangle-edge lengths: each cell then holds a handful of triangles.
@@ -38,11 +39,11 @@ MAX_CELLS = 1 << 21
 #: triangles differ wildly in size), cells are widened.
 MAX_ENTRIES_PER_FACE = 27
 #: A hit this far (in barycentric units) outside a triangle still counts: rays through shared
-#: edges hit both triangles instead of neither.
-BARYCENTRIC_SLACK = 1e-9
+#: edges hit both triangles instead of neither (``tol.barycentric``).
+BARYCENTRIC_SLACK = tol.barycentric
 #: A ray whose direction makes ``|cos| <= PARALLEL`` with a triangle's plane misses it (it
-#: grazes the plane; the neighbouring triangles catch a ray along a crease).
-PARALLEL = 1e-12
+#: grazes the plane; the neighbouring triangles catch a ray along a crease): ``tol.parallel``.
+PARALLEL = tol.parallel
 #: (ray, triangle) pairs tested at a time: small enough for the arrays to stay in cache.
 PAIRS_PER_CHUNK = 1 << 16
 
@@ -132,7 +133,7 @@ class TriangleGrid:
         t_lo, t_hi = tri.min(axis=1), tri.max(axis=1)
         lo, hi = t_lo.min(axis=0), t_hi.max(axis=0)
         diag = float(np.linalg.norm(hi - lo))
-        pad = 1e-6 * diag + 1e-300
+        pad = tol.grid_pad * diag + tol.tiny
         lo, hi = lo - pad, hi + pad
         span = hi - lo
         edges = np.linalg.norm(tri - np.roll(tri, 1, axis=1), axis=2)
@@ -140,7 +141,7 @@ class TriangleGrid:
         cell = max(cell, float(np.max(span)) / 1024)
         # a triangle is binned by its bounding box, widened a little so that one lying on a
         # cell boundary is in both cells
-        slack = 1e-9 * diag
+        slack = tol.grid_slack * diag
         while True:
             shape = np.maximum(1, np.ceil(span / cell)).astype(np.int64)
             i_lo = np.clip(np.floor((t_lo - slack - lo) / cell), 0, shape - 1).astype(np.int64)
@@ -264,12 +265,12 @@ class TriangleGrid:
         ox, oy, oz, dx, dy, dz = rays
         wx, wy, wz = v0x - ox, v0y - oy, v0z - oz
         nd = nx * dx + ny * dy + nz * dz
-        ok = np.abs(nd) > PARALLEL * size
+        ok = np.abs(nd) > tol.parallel * size
         t = (nx * wx + ny * wy + nz * wz) / np.where(ok, nd, 1.0)
         qx, qy, qz = t * dx - wx, t * dy - wy, t * dz - wz
         u = qx * b1x + qy * b1y + qz * b1z
         v = qx * b2x + qy * b2y + qz * b2z
-        slack = BARYCENTRIC_SLACK
+        slack = tol.barycentric
         return t, ok & (u >= -slack) & (v >= -slack) & (u + v <= 1.0 + slack)
 
 

@@ -18,7 +18,8 @@ import numpy.typing as npt
 from .. import validate
 from ..errors import InvalidArgumentError
 from ..grasp import GraspBatch
-from .contacts import SURFACE_TOL, as_object, jaw_contacts
+from ..tolerances import tol
+from .contacts import as_object, jaw_contacts
 from .errors import ContactError, ObjectWarning
 from .mesh import ObjectSource
 
@@ -26,8 +27,8 @@ from .mesh import ObjectSource
 #: fraction of the object's largest radius (1 mm for a 10 cm object).
 CLEARANCE = 0.01
 #: A ray cast from a surface point ignores hits closer than this times the object's size (its
-#: own face).
-SELF_HIT = 1e-7
+#: own face): ``tol.self_hit``.
+SELF_HIT = tol.self_hit
 
 
 def _generator(seed: Any) -> np.random.Generator:
@@ -113,7 +114,7 @@ def sample_antipodal(
         gap = float(validate.number("clearance", clearance, nonnegative=True))
     rng = _generator(seed)
     cos_cone = 1.0 / math.sqrt(1.0 + mu_value**2)
-    self_hit = SELF_HIT * obj.scale
+    self_hit = tol.self_hit * obj.scale
     kept: list[tuple[np.ndarray, ...]] = []
     got, drawn = 0, 0
     for _ in range(max_rounds):
@@ -141,7 +142,7 @@ def sample_antipodal(
         c0, c1 = jaws.contacts[:, 0], jaws.contacts[:, 1]
         ok[ok] &= np.einsum("ij,ij->i", jaws.normals[ok, 0], a[ok]) >= cos_cone
         ok[ok] &= np.einsum("ij,ij->i", jaws.normals[ok, 1], -a[ok]) >= cos_cone
-        ok[ok] &= np.linalg.norm(c1[ok] - c0[ok], axis=1) > SURFACE_TOL * obj.scale
+        ok[ok] &= np.linalg.norm(c1[ok] - c0[ok], axis=1) > tol.surface * obj.scale
         rows = np.flatnonzero(ok)[: n - got]
         kept.append(
             tuple(x[rows] for x in (jaws.contacts, jaws.normals, jaws.faces, centers, a, width))
