@@ -45,7 +45,16 @@ from .certify import internal_forces_hold, json_number, same_grasp, unit_directi
 from .errors import InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
 from .jsonable import jsonable
-from .model import Frames, Model, frames_of, wrench_matrix
+from .model import (
+    Frames,
+    Model,
+    flat_by_count,
+    force_vector,
+    frames_of,
+    moment_vector,
+    soft_moments,
+    wrench_matrix,
+)
 
 STATUSES = ("bracketed", "infinite", "undecided")
 #: The outcome of ``min_friction`` (``STATUSES``).
@@ -157,8 +166,8 @@ def contact_limits(frames: Frames, weights: np.ndarray, u: np.ndarray) -> np.nda
     y0, yt, y3 = frames.coordinates(u[None])
     a = -y0[0]
     t = np.hypot(yt[0, :, 0], yt[0, :, 1]) * weights
-    twist = np.zeros_like(a) if y3 is None else frames.torsion[0] * np.abs(y3[0])
-    room = np.where(a >= twist, np.sqrt(np.maximum(a * a - twist * twist, 0.0)), -1.0)
+    moment = frames.moment_parts(y3)[0]
+    room = np.where(a >= moment, np.sqrt(np.maximum(a * a - moment * moment, 0.0)), -1.0)
     with np.errstate(divide="ignore", invalid="ignore"):
         out = np.where(room < 0, -np.inf, np.where(t > 0, room / t, np.inf))
     return np.asarray(out)
@@ -288,7 +297,7 @@ def _structural(g: Grasp) -> str | None:
     """Why no friction can give force closure, when the number of contacts says so."""
     if g.m == 1:
         return "one contact: no torque about an axis through it can be resisted"
-    if g.m == 2 and not g.has_torsion:
+    if flat_by_count(g):
         return (
             "two hard contacts: no torque about the line through them can be resisted, "
             "whatever the friction"
@@ -314,21 +323,11 @@ def _separating(
     import scipy.sparse as sp
 
     rows = frames.rows[0]
-    twist = None if frames.twist is None else frames.twist[0]
     m = rows.shape[0]
-    gamma = frames.torsion[0]
     n_var = 6 + m
-    blocks, cones = [], []
-    for i in range(m):
-        soft = gamma[i] > 0
-        a = np.zeros((4 if soft else 3, n_var))
-        a[0, :6], a[0, 6 + i] = rows[i, 0], 1.0  # s_0 = -<e_i, u> - r_i
-        a[1, :6] = -s * weights[i] * rows[i, 1]
-        a[2, :6] = -s * weights[i] * rows[i, 2]
-        if soft and twist is not None:
-            a[3, :6] = -gamma[i] * twist[i]
-        blocks.append(a)
-        cones.append(clarabel.SecondOrderConeT(len(a)))
+    # s_0 = -<e_i, u> - r_i, r_i in column 6 + i
+    blocks = frames.cone_blocks(s, weights, n_var, 6 + np.arange(m))
+    cones = [clarabel.SecondOrderConeT(len(a)) for a in blocks]
     total = np.zeros((1, n_var))
     total[0, :6] = -rows[:, 0].sum(axis=0)  # sum_i a_i = 1
     slack = np.zeros((m, n_var))
@@ -408,20 +407,8 @@ def _strict_separation(frames: Frames, weights: np.ndarray, s: float) -> np.ndar
     import clarabel
     import scipy.sparse as sp
 
-    rows = frames.rows[0]
-    twist = None if frames.twist is None else frames.twist[0]
-    gamma = frames.torsion[0]
-    blocks, cones = [], []
-    for i in range(rows.shape[0]):
-        soft = gamma[i] > 0
-        a = np.zeros((4 if soft else 3, 7))
-        a[0, :6], a[0, 6] = rows[i, 0], 1.0
-        a[1, :6] = -s * weights[i] * rows[i, 1]
-        a[2, :6] = -s * weights[i] * rows[i, 2]
-        if soft and twist is not None:
-            a[3, :6] = -gamma[i] * twist[i]
-        blocks.append(a)
-        cones.append(clarabel.SecondOrderConeT(len(a)))
+    blocks = frames.cone_blocks(s, weights, 7, np.full(frames.rows.shape[1], 6))
+    cones = [clarabel.SecondOrderConeT(len(a)) for a in blocks]
     box = np.zeros((12, 7))
     box[:6, :6], box[6:, :6] = np.eye(6), -np.eye(6)
     A = np.vstack([box, *blocks])
@@ -544,12 +531,11 @@ def _closure(g: Grasp, s: float, lam: float) -> tuple[np.ndarray, np.ndarray | N
     result = socp.force_closure_margin(gs, torque_scale=lam)
     if result.forces is None:
         return None
-    moments = result.extra.get("moments")
-    tau = None if moments is None or not gs.has_torsion else np.asarray(moments, dtype=float)
+    tau = soft_moments(gs, result.extra.get("moments"))
     G, cols = wrench_matrix(gs.as_batch(), Model("L1", lam))
     G = G[0]
     F = np.asarray(result.forces, dtype=float)
-    x = np.concatenate([F.ravel(), tau[cols]]) if tau is not None and len(cols) else F.ravel()
+    x = force_vector(F, moment_vector(g, tau), cols)
     # the solver's G x is ~1e-9: project onto the null space of G so that only round-off remains
     x = x - np.linalg.pinv(G) @ (G @ x)
     F = x[: 3 * g.m].reshape(g.m, 3)

@@ -144,17 +144,6 @@ def _check(g: object, path: str) -> Grasp:
     return g
 
 
-def _model(metric: Any, torque_scale: Any) -> Model:
-    """The ``Model`` of the keyword arguments (``InvalidArgumentError`` naming a bad one)."""
-    if (type(metric), metric, type(torque_scale), torque_scale) == (str, "L1", float, 1.0):
-        return contact_model.DEFAULT  # the defaults, without the checks' cost
-    if not isinstance(metric, Model):
-        # checked one by one first: model_of compares with the defaults before validating
-        contact_model.check_metric(metric)
-        contact_model.check_torque_scale(torque_scale)
-    return contact_model.model_of(metric, torque_scale)
-
-
 def _vector(value: npt.ArrayLike, field_name: str, size: int, nonzero: bool = False) -> np.ndarray:
     arr = validate.number(field_name, value)
     if arr.shape != (size,):
@@ -182,22 +171,16 @@ class _Setup:
         self.gamma = (
             np.full(g.m, torsion) if isinstance(torsion, float) else np.asarray(torsion, float)
         )
-        if np.any(self.gamma > 0):
-            batch = g.as_batch()
-            contact_model.check_scale(batch, model)
-            G, self.soft = contact_model.wrench_matrix(batch, model)
-            self.G = G[0]
-        else:  # model.wrench_matrix without the batch round trip: G of the arms lambda r_i
-            lam = model.torque_scale
-            if lam != 1.0:
-                contact_model.check_scale(g.as_batch(), model)
-            self.G = contact_model.grasp_matrix_of(g.offsets if lam == 1.0 else lam * g.offsets)
-            self.soft = np.zeros(0, dtype=np.intp)
+        self.G, self.soft = contact_model.grasp_wrench_matrix(g, model, self.gamma)
         self.n_x = 3 * g.m + len(self.soft)  # forces, then one moment per soft contact
 
     @property
     def metric(self) -> contact_model.Metric:
         return self.model.metric
+
+    @property
+    def rule(self) -> contact_model.MetricRule:
+        return self.model.rule
 
     @property
     def structure(self) -> tuple[Hashable, ...]:
@@ -210,8 +193,6 @@ class _Setup:
 
     def scaled_G(self) -> np.ndarray:
         """``G`` in the fast path's variables ``(F, sigma)``: moment columns times ``gamma/mu``."""
-        if len(self.soft) == 0:
-            return self.G
         G = self.G.copy()
         G[:, 3 * self.m :] *= self.moment_factor()
         return G
@@ -274,15 +255,6 @@ class _Conic:
         block[idx, 0, idx] = -self.setup.mu[:, None] * g.normals
         block[idx, 1, idx] = -rot[:, :, 0]
         block[idx, 2, idx] = -rot[:, :, 1]
-        if len(soft) == 0:
-            rows = np.zeros((3 * m, self.n_var))
-            rows[:, : 3 * m] = block.reshape(3 * m, 3 * m)
-            if slack is not None:
-                rows[0::3, slack] = 1.0
-            self.rows.append(rows)
-            self.rhs.append(np.zeros(3 * m))
-            self.cones.extend(clarabel.SecondOrderConeT(3) for _ in range(m))
-            return
         sizes = np.full(m, 3)
         sizes[soft] = 4
         start = np.concatenate([[0], np.cumsum(sizes)[:-1]])  # each contact's first row
@@ -308,15 +280,18 @@ class _Conic:
         rows[idx[:, None], 3 * idx[:, None] + np.arange(3)] = self.g.normals
         return rows
 
-    def normalisation(self, metric: contact_model.Metric, with_origin: bool = False) -> int:
-        """The metric's constraint on the normal forces; returns its number of rows.
+    def normalisation(self, rule: contact_model.MetricRule, with_origin: bool = False) -> int:
+        """The metric's constraint on the normal forces (``MetricRule.normalise``); returns its
+        number of rows."""
+        return int(rule.normalise(self, with_origin))
 
-        L1: ``sum_i <F_i, n_i> = 1`` (``<= 1`` with the origin); Linf: ``<F_i, n_i> <= 1``
-        for every ``i`` (the cones give ``>= 0``).
-        """
-        if metric == "L1":
-            self.add("nonneg" if with_origin else "zero", self.normal_sum(), 1.0)
-            return 1
+    def total_normal(self, with_origin: bool) -> int:
+        """``sum_i <F_i, n_i> = 1`` (``<= 1`` with the origin): one row."""
+        self.add("nonneg" if with_origin else "zero", self.normal_sum(), 1.0)
+        return 1
+
+    def each_normal(self) -> int:
+        """``<F_i, n_i> <= 1`` for every ``i`` (the cones give ``>= 0``): ``m`` rows."""
         self.add("nonneg", self.normal_rows(), np.ones(self.m))
         return self.m
 
@@ -473,7 +448,8 @@ class _CvxpyModel:
 
         self.setup = setup
         self.F = cp.Variable((setup.m, 3))
-        self.tau = cp.Variable(len(setup.soft)) if len(setup.soft) else None
+        moments = setup.n_x - 3 * setup.m  # x = (F, tau): one moment per soft contact
+        self.tau = cp.Variable(moments) if moments else None
 
     def wrench(self, G: np.ndarray | None = None) -> cp.Expression:
         """``G x`` (``G`` the setup's unless given, e.g. with rescaled torque rows)."""
@@ -512,14 +488,21 @@ class _CvxpyModel:
                 cons.append(cp.norm(tangential) <= rhs)
         return cons
 
-    def normalisation(self, metric: contact_model.Metric, with_origin: bool = False) -> Any:
-        """L1: ``sum_i <F_i, n_i> = 1`` (``<= 1`` with the origin); Linf: each ``<= 1``."""
+    def normalisation(self, rule: contact_model.MetricRule, with_origin: bool = False) -> Any:
+        """The metric's constraint on the normal forces (``MetricRule.normalise``)."""
+        return rule.normalise(self, with_origin)
+
+    def total_normal(self, with_origin: bool) -> Any:
+        """``sum_i <F_i, n_i> = 1`` (``<= 1`` with the origin)."""
+        g = self.setup.g
+        total = sum(self.F[i] @ g.normals[i] for i in range(g.m))
+        return total <= 1 if with_origin else total == 1
+
+    def each_normal(self) -> Any:
+        """``<F_i, n_i> <= 1`` for every contact."""
         import cvxpy as cp
 
         g = self.setup.g
-        if metric == "L1":
-            total = sum(self.F[i] @ g.normals[i] for i in range(g.m))
-            return total <= 1 if with_origin else total == 1
         return cp.sum(cp.multiply(self.F, g.normals), axis=1) <= 1
 
     def solution(self) -> tuple[np.ndarray, np.ndarray]:
@@ -557,12 +540,12 @@ def support_function(
     """
     g = _check(g, path)
     u = _vector(u, "u", 6)
-    setup = _Setup(g, _model(metric, torque_scale))
+    setup = _Setup(g, contact_model.model_from_keywords(metric, torque_scale))
     if path == "cvxpy":
         import cvxpy as cp
 
         mod = _CvxpyModel(setup)
-        cons = mod.cones() + [mod.normalisation(setup.metric)]
+        cons = mod.cones() + [mod.normalisation(setup.rule)]
         c = setup.G.T @ u  # <u, G x> = <G^T u, x>
         objective = c[: 3 * g.m] @ cp.vec(mod.F, order="C")
         if mod.tau is not None:
@@ -577,7 +560,7 @@ def support_function(
             float(problem.value), status, ok, forces, dual, path, {"moments": moments}, attempts
         )
     conic = _Conic(setup, extra=0)
-    rows = conic.normalisation(setup.metric)
+    rows = conic.normalisation(setup.rule)
     conic.friction_cones()
     status, ok, x, z, attempts = conic.solve(-(conic.G.T @ u), key=("support", setup.metric))
     if not ok:
@@ -606,14 +589,14 @@ def _distance(setup: _Setup, w: np.ndarray, with_origin: bool, path: SolverPath)
     ``u`` with ``h(u) = <u, w> - dist`` (more accurate than the direction of the residual).
     """
     metric = setup.metric
-    with_origin = with_origin and metric == "L1"
+    with_origin = with_origin and not setup.rule.holds_origin
     if path == "cvxpy":
         import cvxpy as cp
 
         mod = _CvxpyModel(setup)
         t = cp.Variable()
         ball = cp.SOC(t, mod.wrench() - w)
-        cons = mod.cones() + [mod.normalisation(metric, with_origin), ball]
+        cons = mod.cones() + [mod.normalisation(setup.rule, with_origin), ball]
         problem = cp.Problem(cp.Minimize(t), cons)
         status, ok, attempts = _cvxpy_solve(problem)
         if not ok:
@@ -624,7 +607,7 @@ def _distance(setup: _Setup, w: np.ndarray, with_origin: bool, path: SolverPath)
     else:
         conic = _Conic(setup, extra=1)
         k = conic.n_x  # the variable t
-        rows = conic.normalisation(metric, with_origin)
+        rows = conic.normalisation(setup.rule, with_origin)
         a = np.zeros((7, conic.n_var))
         a[0, k] = -1.0
         a[1:, :k] = -conic.G
@@ -663,10 +646,8 @@ def distance_to_wrench_set(
     distance from a wrench to ``S_inf`` itself is ``contains_wrench(g, w, metric="Linf")``.
     """
     g = _check(g, path)
-    model = _model(metric, torque_scale)
-    if model.metric != "L1":
-        model = Model("L1", model.torque_scale)
-    return _distance(_Setup(g, model), np.zeros(6), False, path)
+    model = contact_model.model_from_keywords(metric, torque_scale)
+    return _distance(_Setup(g, model.l1), np.zeros(6), False, path)
 
 
 def contains_wrench(
@@ -689,7 +670,7 @@ def contains_wrench(
     """
     g = _check(g, path)
     w = _vector(w, "w", 6)
-    setup = _Setup(g, _model(metric, torque_scale))
+    setup = _Setup(g, contact_model.model_from_keywords(metric, torque_scale))
     res = _distance(setup, w, validate.flag("with_origin", with_origin), path)
     contained = None if not res.optimal or res.value is None else bool(res.value <= MEMBERSHIP_TOL)
     return SocpResult(
@@ -718,13 +699,13 @@ def ray_length(
     """
     g = _check(g, path)
     u = _vector(u, "u", 6, nonzero=True)
-    setup = _Setup(g, _model(metric, torque_scale))
+    setup = _Setup(g, contact_model.model_from_keywords(metric, torque_scale))
     if path == "cvxpy":
         import cvxpy as cp
 
         mod = _CvxpyModel(setup)
         t = cp.Variable()
-        cons = mod.cones() + [mod.wrench() == t * u, mod.normalisation(setup.metric, True)]
+        cons = mod.cones() + [mod.wrench() == t * u, mod.normalisation(setup.rule, True)]
         problem = cp.Problem(cp.Maximize(t), cons)
         status, ok, attempts = _cvxpy_solve(problem)
         if not ok:
@@ -739,7 +720,7 @@ def ray_length(
     a[:, :k] = conic.G
     a[:, k] = -u
     conic.add("zero", a, np.zeros(6))
-    conic.normalisation(setup.metric, with_origin=True)
+    conic.normalisation(setup.rule, with_origin=True)
     conic.friction_cones()
     q = np.zeros(conic.n_var)
     q[k] = -1.0
@@ -758,7 +739,7 @@ def grasp_matrix_rank(g: Grasp, *, metric: Any = "L1", torque_scale: Any = 1.0) 
     (it is accepted so that the rank is taken of exactly the matrix the programs use).
     """
     g = _check(g, "fast")
-    setup = _Setup(g, _model(metric, torque_scale))
+    setup = _Setup(g, contact_model.model_from_keywords(metric, torque_scale))
     sv = np.linalg.svd(setup.G, compute_uv=False)
     return int(np.sum(sv > RANK_TOL * sv[0]))
 
@@ -782,7 +763,7 @@ def force_closure_margin(
     torque rows are scaled, so the margin does not depend on ``torque_scale`` either.
     """
     g = _check(g, path)
-    setup = _Setup(g, _model(metric, torque_scale))
+    setup = _Setup(g, contact_model.model_from_keywords(metric, torque_scale))
     G = setup.G
     sv = np.linalg.svd(G, compute_uv=False)
     rank = int(np.sum(sv > RANK_TOL * sv[0]))
@@ -797,7 +778,7 @@ def force_closure_margin(
 
         mod = _CvxpyModel(setup)
         s = cp.Variable()
-        cons = mod.cones(slack=s) + [mod.wrench(G) == 0, mod.normalisation("L1")]
+        cons = mod.cones(slack=s) + [mod.wrench(G) == 0, mod.total_normal(False)]
         problem = cp.Problem(cp.Maximize(s), cons)
         status, ok, attempts = _cvxpy_solve(problem)
         infeasible = status == cp.INFEASIBLE
@@ -806,9 +787,8 @@ def force_closure_margin(
     else:
         conic = _Conic(setup, extra=1)
         k = conic.n_x
-        if len(setup.soft):
-            G = G.copy()
-            G[:, 3 * setup.m :] *= setup.moment_factor()
+        G = G.copy()
+        G[:, 3 * setup.m :] *= setup.moment_factor()
         a = np.zeros((7, conic.n_var))
         a[:6, :k] = G
         a[6] = conic.normal_sum()
@@ -882,7 +862,7 @@ def circle_wrenches(
     metric (it is validated only).
     """
     g = _check(g, "fast")
-    model = _model(metric, torque_scale)
+    model = contact_model.model_from_keywords(metric, torque_scale)
     idx, angle, el = _atoms(g, contact, angle, elevation)
     return contact_model.atom_points(_frames(g, model), idx, angle, el)
 
@@ -913,7 +893,7 @@ def contains_ball(
     decided.  Linf: ``S_inf`` and ``Q_inf >= r``.
     """
     g = _check(g, path)
-    model = _model(metric, torque_scale)
+    model = contact_model.model_from_keywords(metric, torque_scale)
     pts = validate.number("points", points)
     if pts.ndim != 2 or pts.shape[1] != 6 or pts.shape[0] < 7:
         raise InvalidArgumentError(
@@ -927,7 +907,7 @@ def contains_ball(
         if group is not None:
             labels = validate.number("group", group)
             if (
-                model.metric != "Linf"
+                not model.rule.grouped
                 or labels.shape != idx.shape
                 or np.any(labels != np.round(labels))
             ):

@@ -112,3 +112,123 @@ def test_every_qhull_call_goes_through_the_one_wrapper() -> None:
                 names = [node.module or ""]
             found += [f"{path.name}: {n}" for n in names if n.startswith("scipy.spatial")]
     assert not found, found
+
+
+# --- the contact model has one home ---------------------------------------------------------------
+
+#: The computational modules that must not ask which model is in use: they call the model's
+#: operations (``graspq_verify.model``: ``MetricRule``, ``Frames``, the cones' forces, the
+#: evidence atoms) and its predicates (``is_paper``, ``wide_faces``, ``flat_by_count``), which
+#: say what a body is like, not which model made it.
+COMPUTATIONAL = (
+    "socp.py",
+    "bracket.py",
+    "certify.py",
+    "friction.py",
+    "wrench.py",
+    "subgradient.py",
+    "hull.py",
+    "pipeline.py",
+)
+#: Names whose presence in a test reads the metric or the contact kind: the metric's name, the
+#: default-model shortcut, the soft fingers' flags and moment rows.
+MODEL_NAMES = {"metric", "is_default", "has_torsion", "twist", "soft"}
+#: The soft fingers' per-contact torsion: comparing it with 0 asks whether a contact is soft.
+KIND_NUMBERS = {"torsion", "gamma", "contact_torsion"}
+#: ``(file, line text)`` of the conditionals allowed, each with its reason (none today).
+ALLOWED: dict[tuple[str, str], str] = {}
+
+
+def _names(node: ast.AST) -> set[str]:
+    found = set()
+    for sub in ast.walk(node):
+        if isinstance(sub, ast.Name):
+            found.add(sub.id)
+        elif isinstance(sub, ast.Attribute):
+            found.add(sub.attr)
+    return found
+
+
+def _asks_the_model(test: ast.AST) -> str | None:
+    """What in a condition reads the metric or the contact kind, or None."""
+    hit = _names(test) & MODEL_NAMES
+    if hit:
+        return sorted(hit)[0]
+    for sub in ast.walk(test):
+        if isinstance(sub, ast.Constant) and sub.value in ("L1", "Linf"):
+            return repr(sub.value)
+        if isinstance(sub, ast.Compare):
+            operands = [sub.left, *sub.comparators]
+            zero = any(isinstance(o, ast.Constant) and o.value == 0 for o in operands)
+            if zero and _names(sub) & KIND_NUMBERS:
+                return "torsion compared with 0"
+            none = any(isinstance(o, ast.Constant) and o.value is None for o in operands)
+            if none and _names(sub) & {"y3", "twist"}:
+                return "soft-finger coordinates tested for None"
+    return None
+
+
+def model_conditionals(path: Path) -> list[tuple[int, str, str]]:
+    """``(line, source line, what)`` of every ``if``/``elif``/``while``/conditional expression/
+    ``assert``, comprehension filter and ``np.where`` whose condition asks the model."""
+    source = path.read_text()
+    lines = source.splitlines()
+    out = []
+    for node in ast.walk(ast.parse(source)):
+        tests: list[ast.AST] = []
+        if isinstance(node, (ast.If, ast.While, ast.IfExp, ast.Assert)):
+            tests = [node.test]
+        elif isinstance(node, ast.comprehension):
+            tests = list(node.ifs)
+        elif (
+            isinstance(node, ast.Call)
+            and isinstance(node.func, ast.Attribute)
+            and node.func.attr == "where"
+            and node.args
+        ):
+            tests = [node.args[0]]
+        for test in tests:
+            what = _asks_the_model(test)
+            if what is not None:
+                line = getattr(test, "lineno", 0)
+                out.append((line, lines[line - 1].strip(), what))
+    return out
+
+
+def test_no_computational_module_asks_which_model_is_in_use() -> None:
+    found = [
+        f"{name}:{line}: {text}  ({what})"
+        for name in COMPUTATIONAL
+        for line, text, what in model_conditionals(PACKAGE / name)
+        if (name, text) not in ALLOWED
+    ]
+    assert not found, "model conditionals outside graspq_verify/model:\n" + "\n".join(found)
+
+
+def test_the_model_conditional_detector_finds_the_kinds_it_names() -> None:
+    # the detector itself: each kind of condition it must catch, and what it must let through
+    sample = PACKAGE.parent / "tests" / "_model_conditionals_sample.py"
+    sample.write_text(
+        "def f(model, g, frames, y3, gamma, tau, rule):\n"
+        "    if model.metric == 'L1':\n        pass\n"
+        "    a = 1 if g.has_torsion else 2\n"
+        "    b = np.where(gamma > 0, 1, 2)\n"
+        "    c = [i for i in range(3) if frames.twist is None]\n"
+        "    while y3 is not None:\n        break\n"
+        "    if tau is None or rule.grouped:\n        pass\n"
+    )
+    try:
+        found = [what for _, _, what in model_conditionals(sample)]
+    finally:
+        sample.unlink()
+    assert found.count("metric") == 1
+    assert "has_torsion" in found and "torsion compared with 0" in found and "twist" in found
+    assert "soft-finger coordinates tested for None" in found
+    assert len(found) == 5  # the optional tau and the rule's capability are not the model's name
+
+
+def test_the_layers_below_the_model_do_not_import_it() -> None:
+    # wrench.py holds the closed forms the model is built on (Lemma 3.5, the grasp matrix)
+    graph = import_graph()
+    for low in ("graspq_verify.wrench", "graspq_verify.cones", "graspq_verify.grasp"):
+        assert not any(t.startswith("graspq_verify.model") for t in graph[low]), low

@@ -74,15 +74,17 @@ from .forces import (
     into_cone_set,
     into_cones,
     moment_vector,
+    soft_moments,
     store_moments,
 )
 from .frames import Frames, frames_of
-from .matrix import wrench_matrix
+from .matrix import grasp_wrench_matrix, wrench_matrix
 from .metrics import (
     METRICS,
     RULES,
     Metric,
     MetricRule,
+    NormalForces,
     minkowski_points,
     polytope_size,
 )
@@ -98,11 +100,16 @@ from .spec import (
     Model,
     check_metric,
     check_torque_scale,
+    model_from_keywords,
     model_of,
 )
 from .support import is_paper, support_function
 
 __all__ = [
+    "NormalForces",
+    "model_from_keywords",
+    "grasp_wrench_matrix",
+    "soft_moments",
     "evidence_matches",
     "stated_edges",
     "store_moments",

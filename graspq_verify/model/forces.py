@@ -70,6 +70,11 @@ def moment_vector(g: Grasp, moments: np.ndarray | None) -> np.ndarray:
     return np.zeros(g.m) if moments is None else np.asarray(moments, dtype=float).reshape(g.m)
 
 
+def soft_moments(g: Grasp, moments: Any) -> np.ndarray | None:
+    """The soft fingers' moments ``(m,)`` as evidence: None for hard contacts (or none given)."""
+    return None if moments is None or not g.has_torsion else np.asarray(moments, dtype=float)
+
+
 def force_vector(F: np.ndarray, tau: np.ndarray, cols: np.ndarray) -> np.ndarray:
     """``x = (F, tau)`` in the columns of ``wrench_matrix`` (``cols`` its soft contacts)."""
     return np.concatenate([F.ravel(), tau[cols]])

@@ -76,6 +76,33 @@ class Frames:
         y3 = None if self.twist is None else np.einsum("nmj,nj->nm", self.twist, u)
         return y[..., 0], y[..., 1:], y3
 
+    def moment_parts(self, y3: np.ndarray | None) -> np.ndarray:
+        """``gamma_i |y_3|`` per contact ``(k, m)`` (``y_3`` from ``coordinates``): the soft
+        fingers' share of ``h_i``; zeros without torsion."""
+        return np.zeros(self.mu.shape) if y3 is None else self.torsion * np.abs(y3)
+
+    def cone_blocks(
+        self, s: float, weights: np.ndarray, n_var: int, cols: np.ndarray
+    ) -> list[np.ndarray]:
+        """Per contact of one grasp, the rows ``(<e_i, u> + r_i, -s w_i <T1_i, u>, -s w_i <T2_i,
+        u>[, -gamma_i <T3_i, u>])`` over ``n_var`` variables (``u`` first, ``r_i`` in column
+        ``cols[i]``): ``h_i(u) <= -r_i`` at friction ``s w_i`` as a second-order cone (the
+        fourth row for a soft finger only)."""
+        rows = self.rows[0]
+        twist = None if self.twist is None else self.twist[0]
+        gamma = self.torsion[0]
+        blocks = []
+        for i in range(rows.shape[0]):
+            soft = gamma[i] > 0
+            a = np.zeros((4 if soft else 3, n_var))
+            a[0, :6], a[0, cols[i]] = rows[i, 0], 1.0
+            a[1, :6] = -s * weights[i] * rows[i, 1]
+            a[2, :6] = -s * weights[i] * rows[i, 2]
+            if soft and twist is not None:
+                a[3, :6] = -gamma[i] * twist[i]
+            blocks.append(a)
+        return blocks
+
     def contact_support(self, u: np.ndarray) -> np.ndarray:
         """``h_i(u)`` for every contact, ``(k, m)``, ``u`` of shape ``(k, 6)``."""
         y0, yt, y3 = self.coordinates(u)

@@ -5,9 +5,9 @@ from __future__ import annotations
 
 import numpy as np
 
-from ..grasp import GraspBatch
+from ..grasp import Grasp, GraspBatch
 from ..wrench import grasp_matrix_of
-from .scale import arms
+from .scale import arms, check_scale
 from .spec import DEFAULT, Model
 
 
@@ -26,3 +26,18 @@ def wrench_matrix(batch: GraspBatch, model: Model = DEFAULT) -> tuple[np.ndarray
     extra = np.zeros((len(batch), 6, len(soft)))
     extra[:, 3:, :] = model.torque_scale * np.swapaxes(batch.normals[:, soft, :], 1, 2)
     return np.concatenate([G, extra], axis=2), soft
+
+
+def grasp_wrench_matrix(g: Grasp, model: Model, gamma: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """``wrench_matrix`` of one grasp ``(6, 3m + s)`` and its soft contacts ``(s,)``, the torque
+    scale checked (``check_scale``); ``gamma`` is the grasp's torsion per contact.  Hard contacts
+    skip the batch round trip: ``G`` of the arms ``lambda r_i``."""
+    if np.any(gamma > 0):
+        batch = g.as_batch()
+        check_scale(batch, model)
+        G, soft = wrench_matrix(batch, model)
+        return G[0], soft
+    lam = model.torque_scale
+    if lam != 1.0:
+        check_scale(g.as_batch(), model)
+    return grasp_matrix_of(g.offsets if lam == 1.0 else lam * g.offsets), np.zeros(0, dtype=np.intp)

@@ -15,7 +15,7 @@ compare a metric's name.  A third metric is one more subclass registered in ``RU
 from __future__ import annotations
 
 from collections.abc import Callable
-from typing import Literal
+from typing import Any, Literal, Protocol
 
 import numpy as np
 
@@ -39,6 +39,18 @@ def minkowski_points(points: np.ndarray) -> np.ndarray:
         choice = np.concatenate([np.zeros((1, 6)), p])
         total = (total[:, None, :] + choice[None, :, :]).reshape(-1, 6)
     return total
+
+
+class NormalForces(Protocol):
+    """A program (a solver back-end's model) that can bound the contacts' normal forces."""
+
+    def total_normal(self, with_origin: bool) -> Any:
+        """``sum_i <F_i, n_i> = 1`` (``<= 1`` with the origin)."""
+        ...
+
+    def each_normal(self) -> Any:
+        """``<F_i, n_i> <= 1`` for every contact."""
+        ...
 
 
 class MetricRule:
@@ -77,6 +89,10 @@ class MetricRule:
         """Qhull's input for one grasp's discretised contacts ``(m, N, 6)``."""
         raise NotImplementedError
 
+    def normalise(self, program: NormalForces, with_origin: bool = False) -> Any:
+        """The metric's constraint on the normal forces, added to ``program`` (the SOCPs)."""
+        raise NotImplementedError
+
     def own_polytope(self, l1: np.ndarray) -> np.ndarray:
         """The grasps (indices) whose facet margin needs the metric's own polytope, given the
         L1 polytope's signed margins ``l1`` (none for L1: the union is its polytope)."""
@@ -110,6 +126,9 @@ class L1(MetricRule):
 
     def polytope(self, points: np.ndarray) -> np.ndarray:
         return points.reshape(-1, points.shape[-1])
+
+    def normalise(self, program: NormalForces, with_origin: bool = False) -> Any:
+        return program.total_normal(with_origin)
 
     def own_polytope(self, l1: np.ndarray) -> np.ndarray:
         return np.zeros(0, dtype=np.intp)
@@ -157,6 +176,11 @@ class Linf(MetricRule):
 
     def polytope(self, points: np.ndarray) -> np.ndarray:
         return minkowski_points(points)
+
+    def normalise(self, program: NormalForces, with_origin: bool = False) -> Any:
+        """Each normal force at most 1 (the set holds the origin: ``with_origin`` changes
+        nothing)."""
+        return program.each_normal()
 
     def own_polytope(self, l1: np.ndarray) -> np.ndarray:
         """Where the L1 margin is positive: elsewhere the origin is on or outside both sets."""

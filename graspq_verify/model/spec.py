@@ -100,3 +100,15 @@ def model_of(metric: Any = "L1", torque_scale: Any = 1.0) -> Model:
         if torque_scale == 1.0:
             return DEFAULT
     return Model(metric, torque_scale)
+
+
+def model_from_keywords(metric: Any, torque_scale: Any) -> Model:
+    """``model_of`` at an API boundary: each keyword checked on its own first, so that a bad one
+    is named (``model_of`` compares with the defaults before validating); the defaults without
+    the checks' cost."""
+    if (type(metric), metric, type(torque_scale), torque_scale) == (str, "L1", float, 1.0):
+        return DEFAULT
+    if not isinstance(metric, Model):
+        check_metric(metric)
+        check_torque_scale(torque_scale)
+    return model_of(metric, torque_scale)
