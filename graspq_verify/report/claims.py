@@ -16,7 +16,9 @@ import numpy.typing as npt
 from .. import model as contact_model
 from ..bounds import error_bound
 from ..certify import HULL_ATOL
+from ..tolerances import tol
 from .experiments import friction_arrays, model_batch
+from .profiles import QUOTIENT_STEPS
 
 
 class Check(TypedDict):
@@ -50,6 +52,12 @@ def check(inequality: str, slack: float, n: int, tolerance: float = 0.0) -> Chec
         "tolerance": float(tolerance),
         "passed": bool(np.isfinite(slack) and slack >= -tolerance),
     }
+
+
+def sci(x: float) -> str:
+    """``x`` as the tables write a power of ten: ``1e-7`` (Python's ``repr`` says ``1e-07``)."""
+    mantissa, exponent = f"{x:.0e}".split("e")
+    return f"{mantissa}e{int(exponent)}"
 
 
 def _count(inequality: str, violations: int, n: int) -> Check:
@@ -203,7 +211,7 @@ def theorem_3_3(data: Mapping[str, Any]) -> Claim:
     co, f3 = data["continuity"], data["fig3"]
     jump, move = co["edge_jump"][-1], co["edge_move"][-1]
     limits = {k: np.asarray(v, dtype=float) for k, v in f3["limits"].items()}
-    spread = max(float(v.max() - v.min()) for v in limits.values()) + 1e-12
+    spread = max(float(v.max() - v.min()) for v in limits.values()) + tol.report_spread
     means = np.array([v.mean() for v in limits.values()])
     gaps = np.abs(means[:, None] - means[None, :])[np.triu_indices(len(means), 1)]
     checks = [
@@ -215,8 +223,9 @@ def theorem_3_3(data: Mapping[str, Any]) -> Claim:
             len(co["eps"]),
         ),
         check(
-            "along one approach the edge settles: |f(eps) - f(eps/10)| <= 1e-6 at the smallest eps",
-            1e-6 - move,
+            "along one approach the edge settles: |f(eps) - f(eps/10)| <= "
+            f"{sci(tol.report_settle)} at the smallest eps",
+            tol.report_settle - move,
             len(co["eps"]),
         ),
         check(
@@ -241,12 +250,13 @@ def lemma_3_4(data: Mapping[str, Any]) -> Claim:
     co, f3 = data["continuity"], data["fig3"]
     rel = np.asarray(co["quotient_rel_diff"], dtype=float)
     limits = {k: np.asarray(v, dtype=float) for k, v in f3["limits"].items()}
-    spread = max(float(v.max() - v.min()) for v in limits.values()) + 1e-12
+    spread = max(float(v.max() - v.min()) for v in limits.values()) + tol.report_spread
     checks = [
         check(
-            "away from -e3 (n_z >= -0.9): |dq(1e-5) - dq(1e-7)| <= 1e-3 dq, dq(s) = ||R(n') - "
+            f"away from -e3 (n_z >= -0.9): |dq({sci(QUOTIENT_STEPS[0])}) - "
+            f"dq({sci(QUOTIENT_STEPS[1])})| <= {sci(tol.report_quotient)} dq, dq(s) = ||R(n') - "
             "R(n)|| / s",
-            1e-3 - rel.max(),
+            tol.report_quotient - rel.max(),
             rel.size,
         ),
         check(
@@ -275,16 +285,18 @@ def lemma_3_5(data: Mapping[str, Any]) -> Claim:
             "closed form >= every sampled circle point: h - max_k <w(f_k), u> >= 0",
             diff.min(),
             diff.size,
-            1e-12,
+            tol.report_roundoff,
         ),
         check(
             "closed form <= sampled maximum + chord sag mu |n x v| (1 - cos(pi/K)), K = 4096",
             (sag - diff).min(),
             diff.size,
-            1e-12,
+            tol.report_roundoff,
         ),
         check(
-            "|closed form - SOCP max <u, G F>| <= 1e-7", 1e-7 - np.max(socp_diff), socp_diff.size
+            f"|closed form - SOCP max <u, G F>| <= {sci(tol.report_socp)}",
+            tol.report_socp - np.max(socp_diff),
+            socp_diff.size,
         ),
     ]
     return _claim(
@@ -315,13 +327,13 @@ def theorem_3_6(data: Mapping[str, Any]) -> Claim:
             HULL_ATOL,
         ),
         check(
-            "translation invariance: |Q_8^-(g + t) - Q_8^-(g)| <= 1e-9",
-            1e-9 - tr["q8_diff"],
+            f"translation invariance: |Q_8^-(g + t) - Q_8^-(g)| <= {sci(tol.report_translation)}",
+            tol.report_translation - tr["q8_diff"],
             tr["n"],
         ),
         check(
-            "translation invariance: |h_S(g + t)(u) - h_S(g)(u)| <= 1e-9",
-            1e-9 - tr["h_diff"],
+            f"translation invariance: |h_S(g + t)(u) - h_S(g)(u)| <= {sci(tol.report_translation)}",
+            tol.report_translation - tr["h_diff"],
             tr["n"],
         ),
         _count(
@@ -370,7 +382,9 @@ def lemma_3_7(data: Mapping[str, Any]) -> Claim:
                 int(r.sum()),
             ),
             _count(
-                f"{method}: Q_{l8}^- > 1e-6 => not rejected", int(np.sum(r & (q[l8] > 1e-6))), n
+                f"{method}: Q_{l8}^- > {sci(tol.bracket)} => not rejected",
+                int(np.sum(r & (q[l8] > tol.bracket))),
+                n,
             ),
             _count(
                 f"{method} on U': rejected => dist(0, S) > 0 (SOCP)",
@@ -638,10 +652,9 @@ def relations_between_models(data: Mapping[str, Any]) -> Claim:
         ),
         check(
             f"torque scale lambda = {lam:g} is the unscaled model on contacts z + lambda (c - z) "
-            "(soft fingers: torsion lambda gamma): |signed Q_l^- difference| <= 1e-12 ("
-            + "; ".join(identity)
-            + ")",
-            1e-12 - max(_max(x) for x in diffs),
+            "(soft fingers: torsion lambda gamma): |signed Q_l^- difference| <= "
+            f"{sci(tol.report_roundoff)} (" + "; ".join(identity) + ")",
+            tol.report_roundoff - max(_max(x) for x in diffs),
             sum(x.size for x in diffs),
         ),
     ]
@@ -882,10 +895,10 @@ def cross_check(data: Mapping[str, Any]) -> list[dict[str, Any]]:
 
     everyone = np.ones(n, dtype=bool)
     row(
-        f"Qhull Q_{l8}^- > 1e-6 vs SOCP force-closure sign",
+        f"Qhull Q_{l8}^- > {sci(tol.bracket)} vs SOCP force-closure sign",
         everyone,
-        (q[l8] > 1e-6) == positive,
-        (q[l8] > 1e-6) & ~positive,
+        (q[l8] > tol.bracket) == positive,
+        (q[l8] > tol.bracket) & ~positive,
         "Q_l^- > 0 needs q > 0 (Lemma 3.1); q > 0 with Q_l^- = 0 is allowed",
     )
     for method in ("paper", "minnorm"):
@@ -938,8 +951,8 @@ def cross_check(data: Mapping[str, Any]) -> list[dict[str, Any]]:
     row(
         "certified bracket vs SOCP distance (q < 0)",
         unstable,
-        (dist_q >= ex["lower"] - 1e-7) & (dist_q <= ex["upper"] + 1e-7),
-        (dist_q < ex["lower"] - 1e-7) | (dist_q > ex["upper"] + 1e-7),
+        (dist_q >= ex["lower"] - tol.report_socp) & (dist_q <= ex["upper"] + tol.report_socp),
+        (dist_q < ex["lower"] - tol.report_socp) | (dist_q > ex["upper"] + tol.report_socp),
         "q = -dist(0, S) where q < 0",
     )
     timing = data["timing"]["per_edges"]

@@ -14,7 +14,8 @@ from typing import Any
 import numpy as np
 
 from ..bounds import error_bound
-from .claims import exact_arrays, naive_values, nearest_edges
+from ..tolerances import tol
+from .claims import exact_arrays, naive_values, nearest_edges, sci
 
 #: Published figures: value, where printed, and the sample size behind it (None: not a sample).
 PAPER: dict[str, dict[str, Any]] = {
@@ -215,7 +216,7 @@ def stable_breakdown(data: Mapping[str, Any]) -> dict[str, Any]:
     m = len(ex["lower"])
     q = naive_values(data["timing"], m)
     l20 = nearest_edges(q, 20)
-    certified = ex["lower"] > 1e-6
+    certified = ex["lower"] > tol.bracket
     rows = [
         {"part": "Q_20^- > 0 (ours, as reported)", "count": s1["stable"], "n": n},
         {
@@ -229,15 +230,19 @@ def stable_breakdown(data: Mapping[str, Any]) -> dict[str, Any]:
             "n": n,
         },
         {"part": f"Q_{l20}^- > 0 (exact subset)", "count": int((q[l20] > 0).sum()), "n": m},
-        {"part": "certified q > 1e-6 (exact subset)", "count": int(certified.sum()), "n": m},
         {
-            "part": f"certified q > 1e-6 but Q_{l20}^- = 0 (exact subset)",
+            "part": f"certified q > {sci(tol.bracket)} (exact subset)",
+            "count": int(certified.sum()),
+            "n": m,
+        },
+        {
+            "part": f"certified q > {sci(tol.bracket)} but Q_{l20}^- = 0 (exact subset)",
             "count": int((certified & (q[l20] == 0)).sum()),
             "n": m,
         },
         {
-            "part": "certified |q| <= 1e-6, marginal (exact subset)",
-            "count": int(((ex["lower"] >= -1e-6) & (ex["upper"] <= 1e-6)).sum()),
+            "part": f"certified |q| <= {sci(tol.bracket)}, marginal (exact subset)",
+            "count": int(((ex["lower"] >= -tol.bracket) & (ex["upper"] <= tol.bracket)).sum()),
             "n": m,
         },
     ]

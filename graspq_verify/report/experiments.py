@@ -29,12 +29,19 @@ from ..model import support_function
 from ..pipeline import DECIDED_BY, evaluate
 from ..sampling import fig3_grasp, perturb, points_in_ball, sample_grasps, unit_vectors
 from ..subgradient import RejectionMethod, reject_unstable, upper_bound
+from ..tolerances import tol
 from ..wrench import adjoint
-from .profiles import Profile
+from .profiles import (
+    FIG3_NEAR_ZERO,
+    NEIGHBOUR_TOL,
+    PERTURBATION_STEPS,
+    POLE_APPROACH,
+    QUOTIENT_STEPS,
+    STRICT,
+    Profile,
+)
 from .store import Job, Store, Tick, checkpoint, chunk_jobs, join
 
-#: ``q < -STRICT`` counts as strictly unstable (the rejection goal of issue 3).
-STRICT = 1e-6
 #: The paper's Q_20^- criterion for "stable".
 SURVEY_EDGES = 20
 #: Circle points per contact for the sampled maximum of Lemma 3.5.
@@ -393,7 +400,7 @@ def fig3_curves(*, workers: int | None, tick: Tick) -> dict[str, Any]:
     eps = np.linspace(-0.01, 0.01, 201)
     thetas = {"-3pi/4": -3 * np.pi / 4, "pi/2": np.pi / 2, "3pi/4": 3 * np.pi / 4}
     curves = {name: [quality_lower(fig3_grasp(e, t), 3) for e in eps] for name, t in thetas.items()}
-    close = (1e-6, 1e-7, 1e-8, -1e-8, -1e-7, -1e-6)
+    close = FIG3_NEAR_ZERO
     limits = {
         name: [quality_lower(fig3_grasp(e, t), 3) for e in close] for name, t in thetas.items()
     }
@@ -471,9 +478,9 @@ def continuity_checks(
         moved = np.cos(s) * n + np.sin(s) * tangent
         return np.linalg.norm(rotation_to_normal(moved) - rotation_to_normal(n), axis=(1, 2)) / s
 
-    q1, q2 = quotient(1e-5), quotient(1e-7)
+    q1, q2 = quotient(QUOTIENT_STEPS[0]), quotient(QUOTIENT_STEPS[1])
     # Approaching -e3 along two directions theta: the first edge of the cone (mu = 1) jumps.
-    eps = np.array([1e-2, 1e-4, 1e-6, 1e-8])
+    eps = np.array(POLE_APPROACH)
     t1, t2 = rng.uniform(0, 2 * np.pi, 2)
 
     def edge(e: float, t: float) -> np.ndarray:
@@ -486,7 +493,7 @@ def continuity_checks(
     predicted = float(np.linalg.norm((_pole_limit(t1) - _pole_limit(t2)) @ first))
     return {
         "n": k,
-        "quotient_rel_diff": np.abs(q1 - q2) / np.maximum(q1, 1e-3),
+        "quotient_rel_diff": np.abs(q1 - q2) / np.maximum(q1, tol.report_quotient_floor),
         "eps": eps,
         "theta": [t1, t2],
         "edge_jump": jumps,
@@ -516,7 +523,7 @@ def lipschitz_checks(
     ``upper`` and ``converged``)."""
     batch = survey_batch(profile, seed, 1.0).subset(np.arange(profile.exact))
     rng = np.random.default_rng([seed, 36])
-    steps = (1e-3, 1e-2, 1e-1)
+    steps = PERTURBATION_STEPS
     rows = []
     for k in range(min(profile.pairs, len(batch))):
         g = batch[k]
@@ -551,7 +558,7 @@ def lipschitz_checks(
         ),
         "h_diff": float(np.max(np.abs(support_function(moved, u) - support_function(batch, u)))),
     }
-    stable = [k for k in range(len(batch)) if exact_data["lower"][k] > 1e-6][: profile.pairs]
+    stable = [k for k in range(len(batch)) if exact_data["lower"][k] > tol.bracket][: profile.pairs]
     forward = {"grasps": 0, "neighbours": 0, "kept_positive": 0, "unverified": 0}
     for k in stable:
         cert = certify(batch[k])
@@ -613,11 +620,9 @@ MODEL_CASES: dict[str, dict[str, Any]] = {
 #: The models timed side by side (evaluate at ``MODEL_TIMING_EDGES`` and exact_bracket).
 MODEL_TIMING = ("L1 hard", "L1 soft gamma = 0.3", "Linf hard")
 MODEL_TIMING_EDGES = 8
-#: Steps of the perturbed neighbours (cycled over the grasps), as for Theorem 3.6.
-MODEL_STEPS = (1e-3, 1e-2, 1e-1)
-#: The neighbours' brackets close to this (the base grasps' to exact_bracket's 1e-6): their width
-#: enters the checked bound on ``|q - q'|``, against ``L d`` of 1e-2 and more at these steps.
-NEIGHBOUR_TOL = 1e-4
+#: Steps of the perturbed neighbours (cycled over the grasps), as for Theorem 3.6 (the
+#: neighbours' brackets close to ``NEIGHBOUR_TOL``: both in ``profiles``).
+MODEL_STEPS = PERTURBATION_STEPS
 #: The torque scale of the identity ``Q_l^-(g; lambda) = Q_l^-(contacts z + lambda (c - z))``.
 IDENTITY_SCALE = 0.3
 

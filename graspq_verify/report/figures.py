@@ -23,6 +23,9 @@ from .compare import PAPER, speedups  # noqa: E402
 from .experiments import friction_arrays  # noqa: E402
 
 DPI = 110
+#: Fig. 2b draws a worst observed ``Q - Q_l^-`` of 0 at this height of its log axis: a plotted
+#: value, not a tolerance (no decision depends on it; tests/test_tolerances.py allow-lists it).
+LOG_FLOOR = 1e-12
 #: Axis labels shared by several figures (matplotlib mathtext: ``$...$`` is typeset).
 EDGES_L = "edges $l$"
 PER_10K = "seconds per 10 000 grasps"
@@ -95,7 +98,7 @@ def fig2b(data: dict[str, Any], out: Path) -> tuple[str, str]:
     worst = [float(np.max(ex["Q_upper"] - q[k])) for k in edges]
     ax.semilogy(
         edges,
-        np.maximum(worst, 1e-12),
+        np.maximum(worst, LOG_FLOOR),
         "s",
         label=r"worst observed $Q - Q_l^-$ (certified $Q$)",
     )

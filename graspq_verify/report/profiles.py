@@ -14,6 +14,28 @@ from typing import Any, Literal
 #: The names of ``PROFILES``.
 ProfileName = Literal["tiny", "quick", "full"]
 
+# The experiments' parameters, the same in every profile: what the experiments ask for (steps,
+# distances, a requested bracket width, a class of grasps), not tolerances (what a check
+# forgives: those are fields of ``tol``).  ``tests/test_tolerances.py`` allow-lists this file's
+# ``1e-N`` literals for that reason, so only parameters belong here.
+
+#: ``q < -STRICT`` counts as strictly unstable (the rejection goal of issue 3, Fig. 7).
+STRICT = 1e-6
+#: The ``eps`` at which Fig. 3's limits of ``Q_3(g(eps, theta))`` are read, on both sides of 0.
+FIG3_NEAR_ZERO = (1e-6, 1e-7, 1e-8, -1e-8, -1e-7, -1e-6)
+#: The two step sizes of the difference quotients of ``R(n)`` (Lemma 3.4).
+QUOTIENT_STEPS = (1e-5, 1e-7)
+#: The angles from ``-e3`` at which the first cone edge is compared along two approaches
+#: (Theorem 3.3).
+POLE_APPROACH = (1e-2, 1e-4, 1e-6, 1e-8)
+#: Steps of the perturbed neighbours (cycled over the grasps): Theorem 3.6's pairs and the
+#: contact-model part's neighbours.
+PERTURBATION_STEPS = (1e-3, 1e-2, 1e-1)
+#: The contact-model part's neighbours' brackets close to this (the base grasps' to
+#: exact_bracket's 1e-6): their width enters the checked bound on ``|q - q'|``, against ``L d``
+#: of 1e-2 and more at these steps.
+NEIGHBOUR_TOL = 1e-4
+
 
 @dataclass(frozen=True)
 class Profile:
