@@ -333,10 +333,16 @@ def test_torque_scales_per_grasp_and_by_rule(examples_grasps) -> None:
     values = np.array(
         [gv.quality_lower(batch[i], 8, torque_scale=float(scales[i])) for i in range(3)]
     )
-    result = audit(batch, values, edges=8, torque_scale="max_radius")
+    result = audit(batch, values, edges=8, torque_scale="contact_radius")
     assert list(result.kind) == ["consistent"] * 3
     assert np.allclose(result.torque_scale, scales)
-    assert list(audit(batch, values, edges=8, convention="graspit").kind) == ["consistent"] * 3
+    # graspit reads the scale it is given (GraspIt's is the object's: tests/test_conventions.py)
+    graspit = audit(batch, values, edges=8, convention="graspit", torque_scale=scales)
+    assert list(graspit.kind) == ["consistent"] * 3
+    with pytest.raises(InvalidArgumentError, match="torque_scale: convention 'graspit' needs"):
+        audit(batch, values, edges=8, convention="graspit")
+    with pytest.raises(InvalidArgumentError, match="write 'contact_radius'"):
+        audit(batch, values, edges=8, torque_scale="max_radius")
     # read unscaled, the scaled value is another grasp's
     assert audit(batch, values, edges=8).kind[0] in ("inconsistent", "impossible")
     per_grasp = audit(batch, values + [0, 0.5, 0], torque_scale=scales)

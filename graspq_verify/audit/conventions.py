@@ -1,8 +1,9 @@
 """How other implementations state ``Q``: the adapters an audit reads a claim through.
 
-A claimed number means something only under its implementation's conventions (the README's
-conventions table, each row shown in ``tests/test_model_layers.py``).  A ``Convention`` names
-the four that differ between peers:
+A claimed number means something only under its implementation's conventions, which
+``graspq_verify.conventions`` defines (one definition each, with where each peer states its
+own; the README's conventions table, each row shown in ``tests/test_model_layers.py``).  A
+``Convention`` names the four that differ between peers:
 
 * ``normals``: ``"inward"`` (this project, GraspIt!, Simox) or ``"outward"`` (Dex-Net's
   ``contacts.py``): outward normals are flipped before anything is computed;
@@ -11,41 +12,73 @@ the four that differ between peers:
   values), ``"invalid"`` (the implementation never returns one: Dex-Net returns ``0`` for not force
   closure, so a negative value is bad input) or ``"signed"`` (the value is the signed ``q``,
   negative outside: ``-dist(0, S)``, audited against the certified bracket on ``q``);
-* ``torque_scale``: ``None`` (the audit's argument, default 1: torques in the contacts' units) or
-  ``"max_radius"`` (``1 / r_max`` per grasp, ``r_max`` the largest centre-of-mass-to-contact
-  distance: the README's reading of GraspIt's division by the largest radius);
+* ``torque_scale``: ``None`` (the audit's argument, default 1: torques in the contacts' units), a
+  number, ``"graspit"`` (the object's GraspIt! scale, ``1 / maxRadius`` with ``maxRadius`` the
+  largest distance of a *mesh vertex* from the centre of mass: it must be passed, as
+  ``torque_scale=obj.torque_scale("graspit")``, since a grasp does not know its object) or the
+  rule ``"contact_radius"`` (``1 / r`` per grasp, ``r`` the largest centre-of-mass-to-*contact*
+  distance: not GraspIt's number, which is smaller, ``r <= maxRadius``);
 * ``metric``: ``"L1"`` or ``"Linf"`` (GraspIt's ``QualEpsilon`` has both).
 
 The presets are ``CONVENTIONS``: ``graspq`` (this project), ``signed``, ``dexnet`` and
-``graspit``.  Dex-Net's own torque scaling (``torque_scaling``: 0.01 in its configs, else one over
-the object's median bounding-box extent) depends on the object, so it is passed as
-``torque_scale`` (one number or one per grasp), as is GraspIt's when the object's largest radius
-is not a contact's.
+``graspit``.  ``graspit`` refuses to audit without a ``torque_scale`` (an
+``InvalidArgumentError`` naming it): a scale guessed from the contacts would be larger than
+GraspIt's and could call honest claims impossible.  Dex-Net's own torque scaling
+(``torque_scaling``: 0.01 in its configs, else one over the object's median bounding-box extent)
+depends on the object too; the ``dexnet`` preset reads torques unscaled unless it is passed as
+``torque_scale`` (one number or one per grasp).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass, replace
-from typing import Any, Literal, Union
+from typing import Any, Union
 
 import numpy as np
 
 from ..bounds import contact_radius
+from ..conventions import (
+    NEGATIVES,
+    NORMALS,
+    OBJECT_CONVENTIONS,
+    PEERS,
+    TORQUE_CONVENTIONS,
+    Negative,
+    Normals,
+    object_scale_message,
+)
 from ..errors import InvalidArgumentError
 from ..grasp import GraspBatch
-from ..model import TORQUE_CONVENTIONS, Metric, check_metric, check_torque_scale
+from ..model import Metric, check_metric, check_torque_scale
 
-#: Which way a claimant's normals point.
-Normals = Literal["inward", "outward"]
-#: What a negative claimed value means (module doc).
-Negative = Literal["not_fc", "invalid", "signed"]
-#: A torque scale: one number, one per grasp, or ``"max_radius"`` (``1 / r_max`` per grasp).
+#: A torque scale: one number, one per grasp, a rule (``TORQUE_RULES``) or a convention's name.
 TorqueScale = Union[float, np.ndarray, str]
 
-NORMALS: tuple[Normals, ...] = ("inward", "outward")
-NEGATIVES: tuple[Negative, ...] = ("not_fc", "invalid", "signed")
-TORQUE_RULES = ("max_radius",)
+#: Rules computed from each grasp: ``"contact_radius"`` is ``1 / r`` with ``r`` the largest
+#: distance of a contact from the centre of mass (not GraspIt!'s ``maxRadius``, a vertex's).
+TORQUE_RULES = ("contact_radius",)
+#: Former names of the rules, refused with what to write instead.
+RENAMED = {
+    "max_radius": "'max_radius' (1 / the largest centre-of-mass-to-contact distance) was not "
+    "GraspIt!'s maxRadius (the largest distance of a mesh vertex): write 'contact_radius' for "
+    "that rule, or pass GraspIt!'s number, torque_scale=obj.torque_scale('graspit')"
+}
+
+
+def _rule_name(value: str) -> str:
+    """The rule or convention a torque-scale string names (``InvalidArgumentError`` naming
+    ``torque_scale`` for another string, and for ``"max_radius"`` with what to write)."""
+    name = value.strip().lower()
+    if name in RENAMED:
+        raise InvalidArgumentError("torque_scale", RENAMED[name])
+    if name in TORQUE_RULES or name in TORQUE_CONVENTIONS:
+        return name
+    raise InvalidArgumentError(
+        "torque_scale",
+        "must be a number, one per grasp, or one of "
+        f"{', '.join(TORQUE_CONVENTIONS + TORQUE_RULES)}, got {value!r}",
+    )
 
 
 @dataclass(frozen=True)
@@ -70,12 +103,8 @@ class Convention:
             )
         object.__setattr__(self, "metric", check_metric(self.metric))
         if isinstance(self.torque_scale, str):
-            if self.torque_scale not in TORQUE_RULES:
-                raise InvalidArgumentError(
-                    "torque_scale",
-                    f"must be a number or one of {', '.join(TORQUE_RULES)}, "
-                    f"got {self.torque_scale!r}",
-                )
+            name = _rule_name(self.torque_scale)
+            object.__setattr__(self, "torque_scale", 1.0 if name == "unit" else name)
         elif self.torque_scale is not None:
             object.__setattr__(self, "torque_scale", check_torque_scale(self.torque_scale))
 
@@ -91,6 +120,8 @@ class Convention:
 CONVENTIONS: dict[str, Convention] = {
     "graspq": Convention(
         "graspq",
+        normals=PEERS["graspq"].normals,
+        negative=PEERS["graspq"].negative,
         description="this project: Q >= 0 (quality_lower, certify's Q), inward normals; a "
         "negative value (a signed Q_l^-) is read as 'not force closure'",
     ),
@@ -103,16 +134,19 @@ CONVENTIONS: dict[str, Convention] = {
     ),
     "dexnet": Convention(
         "dexnet",
-        normals="outward",
-        negative="invalid",
+        normals=PEERS["dexnet"].normals,
+        negative=PEERS["dexnet"].negative,
         description="Dex-Net ferrari_canny_L1: outward normals, 0 for not force closure (never "
         "negative); pass its torque_scaling as torque_scale",
     ),
     "graspit": Convention(
         "graspit",
-        torque_scale="max_radius",
+        normals=PEERS["graspit"].normals,
+        negative=PEERS["graspit"].negative,
+        torque_scale=PEERS["graspit"].torque_scale,
         description="GraspIt! QualEpsilon: inward normals, -1 for not force closure, torques "
-        "divided by the largest centre-of-mass-to-contact radius; L1 or Linf",
+        "divided by the object's maxRadius (the largest vertex distance from the centre of "
+        "mass): pass torque_scale=obj.torque_scale('graspit'); L1 or Linf",
     ),
 }
 
@@ -149,28 +183,44 @@ def as_claimant(normals: np.ndarray, conv: Convention) -> np.ndarray:
     return -normals if conv.normals == "outward" else normals
 
 
+def check_torque_source(conv: Convention, torque_scale: Any = None) -> None:
+    """Refuse, before any grasp is read, a torque scale that only an object can give: the
+    convention's (``graspit``) when no ``torque_scale`` is passed, or ``"graspit"`` /
+    ``"dexnet"`` passed by name (``InvalidArgumentError`` naming ``torque_scale``, saying to pass
+    ``obj.torque_scale(name)``)."""
+    value = conv.torque_scale if torque_scale is None else torque_scale
+    if not isinstance(value, str):
+        return
+    name = _rule_name(value)
+    if name in OBJECT_CONVENTIONS:
+        if torque_scale is None:
+            raise InvalidArgumentError(
+                "torque_scale",
+                f"convention {conv.name!r} needs the torque scale of the object the grasps are "
+                f"on: {object_scale_message(name)}",
+            )
+        raise InvalidArgumentError("torque_scale", object_scale_message(name))
+
+
 def torque_scales(batch: GraspBatch, conv: Convention, torque_scale: Any = None) -> np.ndarray:
     """The torque scale of every grasp, ``(n,)``: the argument if given, else the convention's,
-    else 1.  ``"max_radius"`` is ``1 / r_max`` per grasp."""
+    else 1.  ``"contact_radius"`` is ``1 / r`` per grasp (``r`` the largest contact distance from
+    the centre of mass); an object's convention (``"graspit"``, ``"dexnet"``) is refused
+    (``check_torque_source``)."""
+    check_torque_source(conv, torque_scale)
     value = conv.torque_scale if torque_scale is None else torque_scale
     n = len(batch)
     if value is None:
         return np.ones(n)
-    if isinstance(value, str) and value.strip().lower() != "max_radius":
-        # "unit" is 1; "graspit" and "dexnet" need the object (check_torque_scale says so)
-        if value.strip().lower() in TORQUE_CONVENTIONS:
-            return np.full(n, check_torque_scale(value))
-        raise InvalidArgumentError(
-            "torque_scale",
-            f"must be a number, one per grasp, unit, or one of {', '.join(TORQUE_RULES)}, "
-            f"got {value!r}",
-        )
-    if isinstance(value, str):
+    if isinstance(value, str) and _rule_name(value) == "unit":
+        return np.ones(n)
+    if isinstance(value, str):  # contact_radius, the one rule
         r = np.asarray(contact_radius(batch), dtype=float)
         if np.any(r <= 0):
             k = int(np.flatnonzero(r <= 0)[0])
             raise InvalidArgumentError(
-                "torque_scale", f"max_radius: grasp {k} has every contact at its centre of mass"
+                "torque_scale",
+                f"contact_radius: grasp {k} has every contact at its centre of mass",
             )
         return 1.0 / r
     if isinstance(value, (bool, np.bool_)):
@@ -201,8 +251,8 @@ def claimed_values(value: Any, n: int, conv: Convention, field: str = "claimed_q
         raise InvalidArgumentError(
             field,
             f"row {k} is {float(arr[k])!r}, but convention {conv.name!r} never returns a "
-            "negative value (0 is its 'not force closure'); use convention 'graspit' for -1 "
-            "sentinels or 'signed' for signed values",
+            "negative value (0 is its 'not force closure'); use convention 'graspit' for "
+            f"{PEERS['graspit'].not_fc:g} sentinels or 'signed' for signed values",
         )
     return arr if conv.signed else np.maximum(arr, 0.0)
 

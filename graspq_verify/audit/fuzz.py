@@ -36,7 +36,14 @@ from ..errors import GraspqError, InvalidArgumentError, require
 from ..grasp import Grasp
 from ..jsonable import jsonable
 from ..model import Metric, check_metric, error_bounds, model_of
-from .conventions import Convention, as_claimant, claimed_values, convention_of, torque_scales
+from .conventions import (
+    Convention,
+    as_claimant,
+    check_torque_source,
+    claimed_values,
+    convention_of,
+    torque_scales,
+)
 from .referee import Finding, audit
 
 #: A third-party quality function: ``fn(contacts, normals, mu, center_of_mass) -> Q``.
@@ -364,6 +371,7 @@ def audit_callable(
     tol = float(validate.number("tol", tol, positive=True))
     budget = float(validate.number("shrink_seconds", shrink_seconds, nonnegative=True))
     conv = convention_of(convention)
+    check_torque_source(conv, torque_scale)  # an object's scale must be passed, not guessed
     metric_name = check_metric(conv.metric if metric is None else metric)
     if edges is not None:
         edges = validate.integer("edges", edges, least=3)

@@ -396,10 +396,13 @@ def audit(
     the claimant's discretisation: ``l`` (the paper's assignment), an explicit array of edge
     forces ``(m, l, 3)`` or ``(n, m, l, 3)`` (forces applied to the object, with unit normal
     component for the L1 model), or None (no discretisation stated: only impossible claims are
-    sought).  ``metric`` and ``torque_scale`` (a number, one per grasp, or ``"max_radius"``)
-    default to the convention's (L1; 1).  ``tol`` is the resolution: a claim is impossible only
-    when a certificate contradicts it by more than ``tol``.  ``certify_all`` certifies every grasp
-    instead of triaging first; ``workers`` is the thread count (None: one per core).
+    sought).  ``metric`` and ``torque_scale`` (a number, one per grasp, or ``"contact_radius"``:
+    ``1 / r`` per grasp, ``r`` its largest contact distance from the centre of mass) default to
+    the convention's (L1; 1); the ``graspit`` convention needs ``torque_scale``, GraspIt!'s
+    number being the object's (``obj.torque_scale("graspit")``), and refuses without it.
+    ``tol`` is the resolution: a claim is impossible only when a certificate contradicts it by
+    more than ``tol``.  ``certify_all`` certifies every grasp instead of triaging first;
+    ``workers`` is the thread count (None: one per core).
     """
     start = time.perf_counter()
     conv = convention_of(convention)

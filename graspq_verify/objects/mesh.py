@@ -19,10 +19,11 @@ from typing import TYPE_CHECKING, Any, Literal, Union
 
 import numpy as np
 
-from .. import validate
+from .. import conventions, validate
+from ..conventions import TORQUE_CONVENTIONS as TORQUE_CONVENTIONS  # torque_scale's names
 from ..errors import InvalidArgumentError
-from ..model import TORQUE_CONVENTIONS as TORQUE_CONVENTIONS  # the ones torque_scale knows
 from ..qhull import solid_hull
+from ..tolerances import tol
 from .errors import ObjectError, ObjectWarning
 from .optional import require
 from .raycast import Engine, RayHits, TriangleGrid, cast_with_grid, cast_with_trimesh
@@ -40,8 +41,8 @@ CENTER_SOURCES = ("mass properties", "convex hull")
 DEFAULT_MU = 0.5
 
 #: A mesh whose area is at most this times its bounding-box diagonal squared, or whose convex
-#: hull's volume is at most this times the diagonal cubed, is degenerate.
-DEGENERATE = 1e-12
+#: hull's volume is at most this times the diagonal cubed, is degenerate (``tol.degenerate``).
+DEGENERATE = tol.degenerate
 
 #: What ``load_object`` takes: an object, a mesh, a path or ``"ycb:<name>"``.
 ObjectSource = Union["GraspObject", "trimesh.Trimesh", str, "os.PathLike[str]"]
@@ -101,7 +102,7 @@ class GraspObject:
     @cached_property
     def extents(self) -> np.ndarray:
         """The side lengths of the mesh's axis-aligned bounding box, ``(3,)``."""
-        return _frozen(np.ptp(self.triangles.reshape(-1, 3), axis=0))
+        return _frozen(conventions.extents(self.triangles))
 
     @cached_property
     def scale(self) -> float:
@@ -110,38 +111,24 @@ class GraspObject:
 
     @cached_property
     def max_radius(self) -> float:
-        """The largest distance of a vertex of a face from the centre of mass (GraspIt!'s
-        ``DynamicBody::computeDefaultMaxRadius``)."""
-        corners = self.triangles.reshape(-1, 3)
-        return float(np.max(np.linalg.norm(corners - self.center_of_mass, axis=1)))
+        """The largest distance of a vertex of a face from the centre of mass: GraspIt!'s
+        ``maxRadius`` (``conventions.max_radius``)."""
+        return conventions.max_radius(self.triangles, self.center_of_mass)
 
     @property
     def torque_scales(self) -> dict[str, float]:
         """The torque scale ``lambda`` of each convention, for ``torque_scale=`` of the quality
-        functions (the wrench is ``(f, lambda (c - z) x f)``):
+        functions (the wrench is ``(f, lambda (c - z) x f)``), as ``graspq_verify.conventions``
+        defines them (its doc: where each peer states its own):
 
         - ``"unit"``: 1, the paper's convention (torques in the units of the contacts);
-        - ``"graspit"``: ``1 / max_radius``.  GraspIt! divides every contact torque by the
-          object's ``maxRadius`` (``Contact::wrenchFromFrictionEdge`` in ``contact.cpp``), the
-          largest distance of a vertex from the centre of gravity
-          (``DynamicBody::computeDefaultMaxRadius`` in ``body.cpp``): read in the GraspIt!
-          sources;
+        - ``"graspit"``: ``1 / max_radius``, the largest distance of a vertex from the centre of
+          mass (GraspIt!'s ``maxRadius``);
         - ``"dexnet"``: ``1 / median(extents)``, the median side of the axis-aligned bounding
-          box.  Dex-Net's ``PointGraspMetrics3D.grasp_quality`` (``quality.py``) sets, when the
-          config gives no ``torque_scaling`` and the metric is ``ferrari_canny_L1``,
-          ``torque_scaling = 1 / np.median(mx)`` with ``mn, mx = obj.mesh.bounding_box()``: the
-          median coordinate of the box's *maximum corner*.  Dex-Net's meshes are re-centred on
-          their bounding box (and turned onto their principal axes) when imported, so there
-          ``mx`` is half the extents and its value is ``2 / median(extents)`` of the
-          principal-axis box; on a mesh that is not centred ``mx`` depends on where the origin
-          is.  This convention takes the origin-free ``1 / median(extents)`` (the README's
-          convention table); multiply by 2 for Dex-Net's literal number on a centred mesh.
+          box (Dex-Net's default ``torque_scaling`` up to its mesh's centring: twice this on a
+          mesh centred on its box).
         """
-        return {
-            "unit": 1.0,
-            "graspit": 1.0 / self.max_radius,
-            "dexnet": 1.0 / float(np.median(self.extents)),
-        }
+        return conventions.torque_scales(self.max_radius, self.extents)
 
     def torque_scale(self, convention: str) -> float:
         """The torque scale of ``convention`` (``"unit"``, ``"graspit"``, ``"dexnet"``; see
@@ -242,7 +229,7 @@ def load_object(source: ObjectSource, mu: float = DEFAULT_MU) -> GraspObject:
     center_from: CenterSource = "convex hull"
     if watertight:
         mass_center = np.asarray(mesh.center_mass, dtype=float)
-        if mesh.volume > DEGENERATE * hull_volume and np.all(np.isfinite(mass_center)):
+        if mesh.volume > tol.degenerate * hull_volume and np.all(np.isfinite(mass_center)):
             center, center_from = mass_center, "mass properties"
         else:
             warnings.warn(
@@ -302,7 +289,7 @@ def _checked(mesh: Any, label: str) -> Any:
     mesh.process()
     mesh.remove_unreferenced_vertices()
     diag = float(np.linalg.norm(np.ptp(np.asarray(mesh.vertices), axis=0)))
-    if not mesh.area > DEGENERATE * diag**2:
+    if not mesh.area > tol.degenerate * diag**2:
         raise ObjectError(f"{label} is degenerate: its faces have no area")
     return mesh
 
@@ -316,7 +303,7 @@ def _hull(mesh: Any, label: str) -> tuple[float, np.ndarray]:
     points = np.asarray(mesh.vertices, dtype=float)
     diag = float(np.linalg.norm(np.ptp(points, axis=0)))
     hull = solid_hull(points)
-    if hull is None or not hull.volume > DEGENERATE * diag**3:
+    if hull is None or not hull.volume > tol.degenerate * diag**3:
         raise ObjectError(f"{label} is degenerate: its points lie in a plane (a flat hull)")
     inner = points[hull.vertices].mean(axis=0)
     facets = points[hull.simplices]
