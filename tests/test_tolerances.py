@@ -58,13 +58,11 @@ ALLOW_LIST: dict[tuple[str, str], str] = {
 }
 
 #: Files of the model redesign (another engineer's), skipped for now: converted in the model
-#: redesign, which empties this set.  ``model/`` is the package that replaces ``model.py`` (and
-#: ``socp/`` the one that would replace ``socp.py``); a name ending in ``/`` is a directory.
+#: redesign, which empties this set.  A module's package counts as the module (the redesign
+#: turns ``model.py`` into ``model/``, ``certify.py`` into ``certify/``, ...).
 PENDING: set[str] = {
     "model.py",
-    "model/",
     "socp.py",
-    "socp/",
     "bracket.py",
     "certify.py",
     "friction.py",
@@ -80,7 +78,8 @@ PENDING: set[str] = {
 
 
 def _pending(name: str) -> bool:
-    return any(name == p or (p.endswith("/") and name.startswith(p)) for p in PENDING)
+    """Whether ``name`` is a pending module or a file of the package that replaces it."""
+    return any(name == p or name.startswith(p.removesuffix(".py") + "/") for p in PENDING)
 
 
 def _sources() -> list[tuple[str, Path]]:
