@@ -829,9 +829,11 @@ def _bench(args: argparse.Namespace) -> int:
 
 def _report(args: argparse.Namespace) -> int:
     from .report import build_report
+    from .report.store import default_store
 
     if args.jobs is not None and args.scheduler is not None:
         raise InvalidArgumentError("jobs", "give --jobs or --scheduler, not both")
+    store = args.store if args.store is not None else default_store(args.profile, args.seed)
     result = build_report(
         args.profile,
         args.out,
@@ -840,6 +842,7 @@ def _report(args: argparse.Namespace) -> int:
         progress=not args.no_progress,
         jobs=args.jobs,
         scheduler=args.scheduler,
+        store=store,
     )
     out = args.out if args.out is not None else f"reports/{args.profile}"
     claims = result["claims"]
@@ -851,7 +854,7 @@ def _report(args: argparse.Namespace) -> int:
         )
     print(
         f"wrote {out}/index.html, {out}/report.md, {out}/data.json "
-        f"({result['environment']['wall_seconds']:.0f} s)"
+        f"({result['environment']['wall_seconds']:.0f} s; pieces in {store})"
     )
     return EXIT_OK if all(c["passed"] for c in claims) else EXIT_NOT_STABLE
 
@@ -1061,8 +1064,10 @@ def build_parser() -> argparse.ArgumentParser:
         help="re-verify the paper: claims, figures and cross-checks as a document",
         description="Run the experiments of the paper on fresh grasps, check every claim (Lemmas "
         "3.1-3.7, Theorems 3.3 and 3.6), redraw the figures and write index.html, "
-        "report.md and data.json. A stopped run resumes from its saved parts. Exit 0 when "
-        "every claim passes, 1 otherwise.",
+        "report.md and data.json. The finished pieces are saved in a store (--store; by "
+        "default in the user's cache): a stopped run resumes from them, and a run that finds "
+        "them all re-renders the report without computing. Exit 0 when every claim passes, 1 "
+        "otherwise.",
     )
     r.add_argument(
         "--profile",
@@ -1074,8 +1079,12 @@ def build_parser() -> argparse.ArgumentParser:
     r.add_argument("--out", default=None, help="output directory (default reports/<profile>)")
     r.add_argument("--seed", type=int, default=0, help="seed of every random draw (default 0)")
     r.add_argument(
-        "--fresh", action="store_true", help="discard saved parts of an earlier run in --out"
+        "--store",
+        default=None,
+        help="directory of the saved pieces (default $XDG_CACHE_HOME/graspq-verify/reports/"
+        "<profile>-<seed>, else under ~/.cache)",
     )
+    r.add_argument("--fresh", action="store_true", help="discard the pieces saved in --store first")
     r.add_argument("--no-progress", action="store_true", help="no progress bars")
     r.add_argument(
         "--jobs",
@@ -1088,7 +1097,7 @@ def build_parser() -> argparse.ArgumentParser:
         "--scheduler",
         default=None,
         help="run the chunks as Dask tasks on the cluster of this scheduler (tcp://HOST:8786; "
-        "best with --out on a path its workers share)",
+        "best with --store on a path its workers share)",
     )
     r.set_defaults(run=_report)
     a = sub.add_parser(

@@ -92,6 +92,7 @@ TRIALS: dict[tuple[str, str], str | None] = {
     ("bench", "--seed"): "1",
     ("report", "--profile"): "tiny",
     ("report", "--out"): "OUT2",
+    ("report", "--store"): "STORE2",
     ("report", "--seed"): "1",
     ("report", "--fresh"): None,
     ("report", "--no-progress"): None,
@@ -349,11 +350,12 @@ def test_option_applies_or_is_refused(command, option, kind, inputs, tmp_path, c
     """answer(with the option) != answer(without), or exit 2 naming the option."""
     stubs = _stub_slow_commands(monkeypatch)
     value = TRIALS[(command, option)]
-    if value in ("MESH2", "RAYS2", "OUT2"):
+    if value in ("MESH2", "RAYS2", "OUT2", "STORE2"):
         value = {
             "MESH2": lambda: _mesh(inputs, "box2", 1.6),
             "RAYS2": lambda: _rays(inputs, "rays2", 0.3),
             "OUT2": lambda: str(tmp_path / "b" / "report2"),
+            "STORE2": lambda: str(tmp_path / "b" / "store2"),
         }[value]()
     (tmp_path / "b").mkdir()
     if (command, kind) not in _BEFORE:  # the run without the option, once per input kind

@@ -1,9 +1,14 @@
 """``build_report``: run the experiments, check the claims, draw the figures, write the documents.
 
 Writes ``index.html`` (figures as PNG files beside it), ``report.md`` and ``data.json`` into the
-output directory; finished pieces of work are kept under ``parts/`` so that an interrupted run
-resumes where it stopped.  With ``jobs``, ``scheduler`` or ``client`` every piece is a Dask task
-(``store``) and the stages run side by side; the values are those of the run in one process.
+output directory; finished pieces of work are kept in a store of their own (``store``; by
+default in the user's cache, ``default_store``) so that an interrupted run resumes where it
+stopped, and a run that finds every piece saved re-renders the report without computing.
+``data.json`` holds the checked results and the measurements without their per-grasp arrays
+(``saved_result``: lists of more than ``KEPT_ITEMS`` values stay in the store, listed under
+``in_store``); the document is rendered from what it holds.  With ``jobs``, ``scheduler`` or
+``client`` every piece is a Dask task (``store``) and the stages run side by side; the values
+are those of the run in one process.
 """
 
 from __future__ import annotations
@@ -41,7 +46,7 @@ from .compare import PAPER, comparisons, rejection_breakdown, speedups, stable_b
 from .figures import OBJECT_FIGURES, draw_all, error_series, short_name
 from .profiles import PROFILES, Profile, ProfileName
 from .render import Block, markdown, to_html
-from .store import Store, Tick
+from .store import Store, Tick, default_store
 
 TITLE = "graspq-verify: Pokorny & Kragic (2013) re-verified"
 PACKAGES = ("graspq-verify", "numpy", "scipy", "cvxpy", "clarabel", "matplotlib", "tqdm")
@@ -167,7 +172,7 @@ def _check_profile(profile: object) -> None:
 #: stages start by it): the stages others wait for, then the
 #: ones that wait, then the long ones, so that two workers finish together; the timing chunks
 #: (most of a full run: naive Q_l^- for 18 l on 2 x 10^5 grasps) come last, so that a run stopped
-#: early has every other section in ``parts/`` and resumes with timing alone.
+#: early has every other section in its store and resumes with timing alone.
 FIRST, WAITING, LONG, LAST = 3.0, 2.0, 1.0, -1.0
 #: Seconds to wait for a stage's first tasks before starting the stages of lower priority.
 PLACING_TIMEOUT = 60.0
@@ -176,7 +181,7 @@ PLACING_TIMEOUT = 60.0
 def measure(
     profile: ProfileName = "quick",
     seed: int = 0,
-    out: Path | None = None,
+    store: str | Path | None = None,
     fresh: bool = False,
     progress: bool = True,
     *,
@@ -184,7 +189,8 @@ def measure(
     scheduler: str | None = None,
     jobs: int | None = None,
 ) -> dict[str, Any]:
-    """Every measurement of the report (``experiments``), resumable from pieces in ``out/parts``.
+    """Every measurement of the report (``experiments``), resumable from the pieces saved in the
+    directory ``store`` (None: nothing is saved).
 
     By default the pieces are computed here, one stage after the other.  With ``jobs`` (a
     ``LocalCluster`` of that many processes), ``scheduler`` (a Dask scheduler's address) or
@@ -192,13 +198,22 @@ def measure(
     saved by the task (``store``), and the stages run side by side (those that need another's
     results wait for them); the values are the same.  Needs the ``distributed`` extra.
     """
-    return _measure(profile, seed, out, fresh, progress, client, scheduler, jobs)[0]
+    return _measure(profile, seed, store, fresh, progress, client, scheduler, jobs)[0]
+
+
+def _check_seed(seed: Any) -> None:
+    try:
+        ok = not isinstance(seed, bool) and int(seed) == seed and seed >= 0
+    except (TypeError, ValueError):
+        ok = False
+    if not ok:
+        raise InvalidArgumentError("seed", f"must be a non-negative integer, got {seed!r}")
 
 
 def _measure(
     profile: ProfileName,
     seed: int,
-    out: Path | None,
+    store: str | Path | None,
     fresh: bool,
     progress: bool,
     client: Any,
@@ -207,15 +222,14 @@ def _measure(
 ) -> tuple[dict[str, Any], dict[str, Any]]:
     """``measure``, and how it ran (the Dask figures for the environment)."""
     _check_profile(profile)
-    if isinstance(seed, bool) or int(seed) != seed or seed < 0:
-        raise InvalidArgumentError("seed", f"must be a non-negative integer, got {seed!r}")
+    _check_seed(seed)
     if client is not None and (jobs is not None or scheduler is not None):
         raise InvalidArgumentError("jobs", "give a client, jobs or scheduler, not two")
     p = PROFILES[profile]
     meta = {"profile": p.to_dict(), "seed": int(seed), "version": metadata.version("graspq-verify")}
     if client is None and jobs is None and scheduler is None:
-        store = Store(out, meta, fresh)
-        return _stages(store, p, seed, _Bars(progress)), {}
+        pieces = Store(store, meta, fresh)
+        return _stages(pieces, p, seed, _Bars(progress)), {}
     from ..distributed import make_client
 
     closers: list[Any] = []
@@ -223,18 +237,18 @@ def _measure(
         client, closers = make_client(jobs, scheduler)
     tasks = _TaskBar(progress)
     try:
-        store = Store(out, meta, fresh, client=client, on_task=tasks)
+        pieces = Store(store, meta, fresh, client=client, on_task=tasks)
         workers = len(client.scheduler_info().get("workers", {}))
         log.info("report %s on Dask: %d workers", p.name, workers)
-        data = _stages(store, p, seed, None)
+        data = _stages(pieces, p, seed, None)
     finally:
         tasks.close()
         for thing in closers:
             thing.close()
     ran = {
         "dask_workers": workers,
-        "dask_tasks": store.tasks,
-        "dask_task_seconds": store.task_seconds,
+        "dask_tasks": pieces.tasks,
+        "dask_task_seconds": pieces.task_seconds,
     }
     return data, ran
 
@@ -415,22 +429,28 @@ def build_report(
     client: Any = None,
     scheduler: str | None = None,
     jobs: int | None = None,
+    store: str | Path | None = None,
 ) -> dict[str, Any]:
-    """Measure, check and write the report; returns what ``data.json`` holds.
+    """Measure, check and write the report; returns the result, which ``data.json`` holds
+    without the measurements' per-grasp arrays (``saved_result``).
 
-    ``out`` defaults to ``reports/<profile>``.  The claims, comparisons and cross-checks are in
-    the returned dict under ``claims``, ``comparisons`` and ``cross_check``.  ``jobs``,
-    ``scheduler`` or ``client``: the measurements as Dask tasks (``measure``), the same values;
-    the environment then says how many workers and tasks.
+    ``out`` defaults to ``reports/<profile>``, ``store`` (the directory of the saved pieces) to
+    ``default_store(profile, seed)``; ``fresh`` empties the store first.  A store that holds
+    every piece re-renders the report without computing.  The claims, comparisons and
+    cross-checks are in the returned dict under ``claims``, ``comparisons`` and
+    ``cross_check``.  ``jobs``, ``scheduler`` or ``client``: the measurements as Dask tasks
+    (``measure``), the same values; the environment then says how many workers and tasks.
     """
     start = time.perf_counter()
     _check_profile(profile)  # before a directory is made for it
+    _check_seed(seed)
     out = Path(out if out is not None else Path("reports") / str(profile))
+    pieces = _store_dir(store, out, profile, int(seed))
     try:
         out.mkdir(parents=True, exist_ok=True)
     except OSError as exc:
         raise InvalidArgumentError("out", f"cannot create {out}: {exc.strerror}") from None
-    data, ran = _measure(profile, seed, out, fresh, progress, client, scheduler, jobs)
+    data, ran = _measure(profile, seed, pieces, fresh, progress, client, scheduler, jobs)
     result: dict[str, Any] = {
         "claims": all_claims(data),
         "cross_check": cross_check(data),
@@ -443,50 +463,68 @@ def build_report(
     result["environment"] = environment(
         int(seed), profile, time.perf_counter() - start, data["reused_pieces"]
     ) | jsonable(ran)
-    result["data"] = _slim(data)
-    blocks = document(result)
+    result["data"] = data
+    # what the document reads of the per-grasp arrays, worked out here: data.json leaves them out
+    result["figure_notes"] = figure_notes(result)
+    if data.get("objects", {}).get("run"):
+        result["object_tables"] = object_tables(data["objects"])
+    # the document is rendered from what data.json holds (JSON: an undefined value is null), so
+    # that data.json holds what the document reads and renders it again
+    saved = jsonable(saved_result(result))
+    blocks = document(saved)
     (out / "report.md").write_text(markdown(blocks))
     (out / "index.html").write_text(to_html(blocks, TITLE))
-    (out / "data.json").write_text(json.dumps(jsonable(result), indent=1))
+    (out / "data.json").write_text(json.dumps(saved, indent=1))
     return result
 
 
-def _slim(data: dict[str, Any]) -> dict[str, Any]:
-    """The data for ``data.json``: per-grasp arrays beyond the exact subset (for the real objects:
-    beyond the grasps with a minimum friction) stay in ``parts/``."""
-    slim = dict(data)
-    n = len(data["exact"]["lower"])
-    slim["timing"] = {
-        **data["timing"],
-        "per_edges": {
-            l: {**r, "naive_values": r["naive_values"][:n]}
-            for l, r in data["timing"]["per_edges"].items()
-        },
-    }
-    slim["timing_low_mu"] = {
-        **data["timing_low_mu"],
-        "per_edges": {
-            l: {k: v for k, v in r.items() if k != "naive_values"}
-            for l, r in data["timing_low_mu"]["per_edges"].items()
-        },
-    }
-    if data.get("objects", {}).get("run"):  # Q values of the min-friction grasps only
-        slim["objects"] = {
-            **data["objects"],
-            "objects": {
-                name: {
-                    kind: _slim_kind(r) if isinstance(r, dict) and "values" in r else r
-                    for kind, r in row.items()
-                }
-                for name, row in data["objects"]["objects"].items()
-            },
-        }
-    return slim
+def _store_dir(store: str | Path | None, out: Path, profile: str, seed: int) -> Path:
+    """The directory of the run's pieces: ``store``, else ``default_store``; never the report's
+    own directory or one that holds it (``fresh`` empties the store)."""
+    if store is not None and str(store) == "":
+        raise InvalidArgumentError("store", "must not be empty (it would keep the pieces in '.')")
+    where = Path(store) if store is not None else default_store(profile, seed)
+    here, there = out.resolve(), where.resolve()
+    if here == there:
+        raise InvalidArgumentError(
+            "store",
+            f"{where} is the --out directory: the pieces need a directory of their own",
+        )
+    if there in here.parents:
+        raise InvalidArgumentError(
+            "store", f"--out {out} is inside the store {where}: give each a directory of its own"
+        )
+    return where
 
 
-def _slim_kind(row: dict[str, Any]) -> dict[str, Any]:
-    k = len(row["friction"]["status"])
-    return {**row, "values": {c: v[:k] for c, v in row["values"].items()}, "values_kept": k}
+#: ``data.json`` keeps the lists of the measurements of at most this many items (the edges,
+#: restarts and iterations measured, and the smallest samples whole); longer ones are per-grasp
+#: values, which stay in the store.
+KEPT_ITEMS = 32
+
+
+def saved_result(result: dict[str, Any]) -> dict[str, Any]:
+    """What ``data.json`` holds: ``result`` with the lists of more than ``KEPT_ITEMS`` items of
+    its measurements (``data``) left out and listed under ``in_store`` (a JSON pointer into
+    ``data.json`` as it would be with them, and the list's length)."""
+    left: dict[str, int] = {}
+    data = _without_long_lists(result["data"], "/data", left)
+    return {**{k: v for k, v in result.items() if k != "data"}, "data": data, "in_store": left}
+
+
+def _without_long_lists(x: Any, where: str, left: dict[str, int]) -> Any:
+    if isinstance(x, dict):
+        kept: dict[Any, Any] = {}
+        for key, value in x.items():
+            at = f"{where}/{str(key).replace('~', '~0').replace('/', '~1')}"
+            if isinstance(value, (list, tuple, np.ndarray)) and len(value) > KEPT_ITEMS:
+                left[at] = len(value)
+            else:
+                kept[key] = _without_long_lists(value, at, left)
+        return kept
+    if isinstance(x, (list, tuple)):
+        return [_without_long_lists(v, f"{where}/{i}", left) for i, v in enumerate(x)]
+    return x
 
 
 def model_timing(models: dict[str, Any]) -> list[dict[str, Any]]:
@@ -591,7 +629,7 @@ def document(result: dict[str, Any]) -> list[Block]:
         ("table", ["comparison", "grasps", "agree", "violations", "note"], result["cross_check"]),
     ]
     blocks += [("h2", "Figures")]
-    notes = figure_notes(result)
+    notes = result.get("figure_notes") or figure_notes(result)
     for fig in result["figures"]:
         if fig["file"] in OBJECT_FIGURE_FILES:
             continue  # drawn in their own part
@@ -780,7 +818,7 @@ def objects_section(claims: list[Claim], result: dict[str, Any]) -> list[Block]:
             why = "Not run: the profile names no objects."
         return blocks + [("p", why)]
     names = ", ".join(short_name(n) for n in d["objects"])
-    tables = object_tables(d)
+    tables = result.get("object_tables") or object_tables(d)
     first = next(iter(d["objects"].values()))
     jaw_n, surface_n = first["jaw"]["asked"], first["surface"]["asked"]
     friction_k = first["jaw"]["summary"]["friction_grasps"]

@@ -1,8 +1,13 @@
-"""Saved parts of a report run, so that a long run can resume (one JSON file per finished chunk).
+"""Saved pieces of a report run, so that a long run can resume (one JSON file per finished chunk).
 
-A run directory holds ``parts/meta.json`` (profile, seed, package version) and one file per
-finished piece of work.  A second run with the same meta reuses the finished pieces; a run with
-different meta refuses to mix them (``fresh=True`` starts over).
+A store is a directory of its own, not the report's output directory (``default_store``: in the
+user's cache, ``$XDG_CACHE_HOME/graspq-verify/reports/PROFILE-SEED``; ``--store`` chooses
+another).  It holds ``meta.json`` (profile, seed, package version) and one file per finished
+piece of work.  A second run with the same meta reuses the finished pieces, and a run that finds
+every piece saved computes nothing: it re-renders the report from the store.  A run with
+different meta refuses to mix them (``fresh=True`` starts over: it removes the store's own files,
+``meta.json``, the pieces and their steps, and nothing else), and a directory that holds files
+but no ``meta.json`` is not a store: it is refused, never emptied.
 
 A piece of work is a ``Job``: a key (its file's name) and a module-level function called as
 ``fn(*args, workers=..., tick=...)``.  ``Store.run`` computes the jobs whose pieces are not saved:
@@ -13,7 +18,7 @@ same: a job depends on its arguments only (it draws its grasps from the run's se
 from fresh persistent SOCP solvers, ``_compute``).
 
 A long piece may keep steps of its own (``checkpoint``): each step is saved as it finishes under
-``parts/partial/KEY/``, a piece cut off mid-run (a stopped run, a lost worker) resumes after its
+``STORE/partial/KEY/``, a piece cut off mid-run (a stopped run, a lost worker) resumes after its
 last finished step, and the steps are removed once the piece is saved.  A step is a measurement
 complete in itself (the timing chunks' naive and pipeline ``Q_l^-`` of one ``l``), so a piece
 made of steps from two runs holds the same kind of numbers as one from a single run.
@@ -22,8 +27,9 @@ A piece is saved atomically (``save``): written to a temporary file of a name of
 hard-linked to its name, which fails if the name exists, so a piece file is always complete (a
 killed writer leaves only a ``.*.tmp`` file, which nothing reads) and written once even when Dask
 runs a task twice (after its worker was lost).  A task writes its piece where it runs, so
-``--out`` is best on a path the workers share; where they do not see it, the client saves what
-the task returned.
+``--store`` is best on a path the workers share; where they do not see it, the client saves what
+the task returned.  A piece or ``meta.json`` that does not read back as JSON (damaged by hand or
+by a full disk) is refused, naming the file, rather than recomputed or read half.
 """
 
 from __future__ import annotations
@@ -33,6 +39,7 @@ import itertools
 import json
 import logging
 import math
+import os
 import shutil
 import threading
 import time
@@ -80,19 +87,52 @@ def chunk_jobs(
     ]
 
 
+def default_store(profile: str, seed: int) -> Path:
+    """Where a report run of ``profile`` and ``seed`` keeps its pieces unless told otherwise:
+    ``$XDG_CACHE_HOME/graspq-verify/reports/PROFILE-SEED``, or under ``~/.cache`` when
+    ``XDG_CACHE_HOME`` is unset, empty or relative (the XDG Base Directory specification ignores
+    a relative one).  Nothing is created here."""
+    base = os.environ.get("XDG_CACHE_HOME", "")
+    if base and Path(base).is_absolute():
+        cache = Path(base)
+    else:
+        try:
+            cache = Path.home() / ".cache"
+        except RuntimeError:  # no HOME and no password entry
+            raise InvalidArgumentError(
+                "store", "no default: set XDG_CACHE_HOME or HOME, or give --store"
+            ) from None
+    return cache / "graspq-verify" / "reports" / f"{profile}-{seed}"
+
+
+def read_piece(path: Path) -> dict[str, Any]:
+    """A saved piece (or ``meta.json``, or a step) as written by ``save``; a file that does not
+    read back as a JSON object is refused, naming it."""
+    try:
+        found = json.loads(path.read_text())
+    except (UnicodeDecodeError, json.JSONDecodeError) as exc:
+        raise InvalidArgumentError(
+            "store", f"{path} is damaged ({exc}); delete it to compute it again"
+        ) from None
+    if not isinstance(found, dict):
+        raise InvalidArgumentError(
+            "store", f"{path} is damaged (not a JSON object); delete it to compute it again"
+        )
+    return found
+
+
 def save(path: Path, result: dict[str, Any]) -> dict[str, Any]:
     """Save ``result`` (JSON-ready) as ``path`` atomically and once (module doc); returns what
     ``path`` holds (``result``, or what another attempt saved first)."""
     text = json.dumps(result)
     if not write_once(path, lambda tmp: tmp.write_text(text)):
-        saved: dict[str, Any] = json.loads(path.read_text())
-        return saved
+        return read_piece(path)
     return result
 
 
 #: Where this thread's piece keeps its steps (``checkpoint``): set while a piece is computed.
 _steps = threading.local()
-#: The directory of ``parts`` that holds the pieces' steps.
+#: The directory of a store that holds the pieces' steps.
 PARTIAL = "partial"
 
 
@@ -106,7 +146,7 @@ def checkpoint(name: str, compute: Callable[[], dict[str, Any]]) -> dict[str, An
         return jsonable(compute())
     path = where / f"{name}.json"
     if path.is_file():
-        found: dict[str, Any] = json.loads(path.read_text())
+        found = read_piece(path)
         log.debug("step %s of %s: reused", name, where.name)
         return found
     result = jsonable(compute())
@@ -115,7 +155,8 @@ def checkpoint(name: str, compute: Callable[[], dict[str, Any]]) -> dict[str, An
 
 
 def _in_steps(parts: Path | None, key: str, fn: Callable[[], dict[str, Any]]) -> dict[str, Any]:
-    """``_compute(fn)`` with the steps of piece ``key`` kept under ``parts/partial/key``."""
+    """``_compute(fn)`` with the steps of piece ``key`` kept under ``parts/partial/key`` (``parts``:
+    the store's directory)."""
     outer = getattr(_steps, "dir", None)
     _steps.dir = None if parts is None or not parts.is_dir() else parts / PARTIAL / key
     try:
@@ -147,8 +188,7 @@ def run_job(directory: str | None, job: Job) -> tuple[dict[str, Any], float]:
     start = time.perf_counter()
     path = None if directory is None else Path(directory) / f"{job.key}.json"
     if path is not None and path.is_file():
-        found: dict[str, Any] = json.loads(path.read_text())
-        return found, time.perf_counter() - start
+        return read_piece(path), time.perf_counter() - start
     parts = None if path is None else path.parent
     result = _in_steps(parts, job.key, partial(job.fn, *job.args, workers=1, tick=None))
     if path is not None and path.parent.is_dir():
@@ -158,7 +198,7 @@ def run_job(directory: str | None, job: Job) -> tuple[dict[str, Any], float]:
 
 
 class Store:
-    """Finished pieces of a run under ``root/parts`` (nothing is saved when ``root`` is None).
+    """Finished pieces of a run in the directory ``root`` (nothing is saved when it is None).
 
     ``client``: a ``distributed.Client`` on which ``run`` computes the pieces (module doc);
     ``on_task(n)``, if given, is called with ``n`` tasks submitted (``n > 0``) or ``-1`` each
@@ -167,7 +207,7 @@ class Store:
 
     def __init__(
         self,
-        root: Path | None,
+        root: str | Path | None,
         meta: dict[str, Any],
         fresh: bool = False,
         client: Any = None,
@@ -191,23 +231,36 @@ class Store:
         self._running = 0
         self._threads = (0, -math.inf)  # (threads, when looked up)
         self._cancelled = False
-        self.dir = None if root is None else Path(root) / "parts"
-        if self.dir is None:
-            return
-        if fresh and self.dir.exists():
-            shutil.rmtree(self.dir)
-        self.dir.mkdir(parents=True, exist_ok=True)
-        meta_file = self.dir / "meta.json"
-        if meta_file.exists():
-            old = json.loads(meta_file.read_text())
-            if old != self.meta:
+        self.dir = None if root is None else Path(root)
+        if self.dir is not None:
+            self._open(self.dir, fresh)
+
+    def _open(self, where: Path, fresh: bool) -> None:
+        """Make or check the store ``where`` (module doc): its meta must be this run's."""
+        meta_file = where / "meta.json"
+        if where.exists() and not where.is_dir():
+            raise InvalidArgumentError("store", f"{where} is a file, not a directory")
+        try:
+            if where.is_dir() and not meta_file.exists() and any(where.iterdir()):
                 raise InvalidArgumentError(
-                    "out",
-                    f"{self.dir} holds parts of another run ({old}); "
-                    "use --fresh to start over or choose another --out",
+                    "store",
+                    f"{where} holds files but no meta.json: it is not a report store "
+                    "(give a new or empty directory)",
                 )
-        else:
-            meta_file.write_text(json.dumps(self.meta, indent=1))
+            if fresh and where.is_dir():
+                _clear(where)
+            where.mkdir(parents=True, exist_ok=True)
+            old = read_piece(meta_file) if meta_file.exists() else save(meta_file, self.meta)
+        except OSError as exc:
+            raise InvalidArgumentError(
+                "store", f"cannot use {where}: {exc.strerror or exc}"
+            ) from None
+        if old != self.meta:
+            raise InvalidArgumentError(
+                "store",
+                f"{where} holds pieces of another run ({_differences(old, self.meta)}); use "
+                "--fresh to start over or choose another --store",
+            )
 
     @property
     def priority(self) -> float:
@@ -234,9 +287,9 @@ class Store:
         """The saved result ``key`` if this run has it, else ``compute()`` (saved first), here."""
         path = self._path(key)
         if path is not None and path.exists():
+            saved = read_piece(path)
             with self._lock:
                 self.reused += 1
-            saved: dict[str, Any] = json.loads(path.read_text())
             return saved
         result = _in_steps(self.dir, key, compute)
         if path is not None:
@@ -259,9 +312,9 @@ class Store:
         for job in jobs:
             path = self._path(job.key)
             if path is not None and path.exists():
+                results[job.key] = read_piece(path)
                 with self._lock:
                     self.reused += 1
-                results[job.key] = json.loads(path.read_text())
                 continue
             todo.append(job)
         tickets = self._queue(len(todo))
@@ -384,6 +437,35 @@ class Store:
         """``fn(*args, start, stop, workers=, tick=)`` over ``[0, n)`` in chunks of ``size``,
         joined (``join``)."""
         return join(self.run(chunk_jobs(key, n, size, fn, *args, per_grasp=per_grasp), tick))
+
+
+def _clear(where: Path) -> None:
+    """Remove a store's own files from ``where``: ``meta.json``, the pieces, their steps and the
+    temporary files of killed writers; anything else stays."""
+    for entry in where.iterdir():
+        if entry.name == PARTIAL and entry.is_dir():
+            shutil.rmtree(entry)
+        elif entry.is_file() and (
+            entry.suffix == ".json" or (entry.name.startswith(".") and entry.suffix == ".tmp")
+        ):
+            entry.unlink()
+
+
+def _differences(old: dict[str, Any], new: dict[str, Any]) -> str:
+    """What differs between a store's meta and this run's, in words (one line)."""
+    said = []
+    for key in sorted(set(old) | set(new)):
+        a, b = old.get(key), new.get(key)
+        if a == b:
+            continue
+        if isinstance(a, dict) and isinstance(b, dict) and a.get("name") != b.get("name"):
+            said.append(f"{key} {a.get('name')!r}, not {b.get('name')!r}")
+        elif isinstance(a, dict) and isinstance(b, dict):
+            keys = sorted(k for k in set(a) | set(b) if a.get(k) != b.get(k))
+            said.append(f"{key} differs in {', '.join(keys)}")
+        else:
+            said.append(f"{key} {a!r}, not {b!r}")
+    return "; ".join(said)
 
 
 def join(parts: list[dict[str, Any]]) -> dict[str, Any]:
