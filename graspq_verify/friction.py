@@ -342,7 +342,7 @@ def _separating(
         sp.csc_matrix(A),
         b,
         [clarabel.ZeroConeT(1), clarabel.NonnegativeConeT(m), *cones],
-        socp._settings(socp.SETTINGS),
+        socp.settings_of(socp.SETTINGS),
     ).solve()
     status = str(solution.status).split(".")[-1]
     x = np.asarray(solution.x, dtype=float)
@@ -421,7 +421,7 @@ def _strict_separation(frames: Frames, weights: np.ndarray, s: float) -> np.ndar
         sp.csc_matrix(A),
         b,
         [clarabel.NonnegativeConeT(12), *cones],
-        socp._settings(socp.SETTINGS),
+        socp.settings_of(socp.SETTINGS),
     ).solve()
     x = np.asarray(solution.x, dtype=float)
     if x.shape == (7,) and np.all(np.isfinite(x)) and x[6] > SEPARATION_TOL:
@@ -711,7 +711,7 @@ def _result(
     evidence: dict[str, Any],
     steps: int,
 ) -> MinFriction:
-    from .certify import _versions
+    from .certify import package_versions
 
     width = upper - lower if np.isfinite(upper) else math.inf
     return MinFriction(
@@ -726,5 +726,5 @@ def _result(
         evidence=jsonable(evidence),
         grasp=g.to_dict(),
         steps=steps,
-        versions=_versions(),
+        versions=package_versions(),
     )

@@ -222,7 +222,8 @@ def _own_margins(
         return float(facet_margins(sums[None], signed=True, workers=1).value[0])
 
     values = thread_map(one, len(closed), workers)
-    out[closed] = np.maximum(np.array(values, dtype=float), l1[closed]) if len(closed) else 0.0
+    if len(closed):
+        out[closed] = rule.own_margins(np.array(values, dtype=float), l1[closed], signed)
     return out
 
 

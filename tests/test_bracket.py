@@ -21,7 +21,7 @@ from graspq_verify import (
     upper_bound,
     verify_certificate,
 )
-from graspq_verify.bracket import into_cones
+from graspq_verify.model import into_cones
 
 from .strategies import examples, inward_batch, pinch_grasps
 

@@ -28,6 +28,7 @@ from graspq_verify import (
 )
 from graspq_verify.certify import verdict_for
 from graspq_verify.cli import main
+from graspq_verify.hull import polytope_wrenches
 from graspq_verify.jsonable import jsonable
 
 from .fakes import failing_solver
@@ -35,6 +36,9 @@ from .fakes import failing_solver
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 # the module (the package's attribute ``certify`` is the function)
 certify_module = importlib.import_module("graspq_verify.certify")
+#: The certificate's modules whose names the planted failures replace.
+issue_module = importlib.import_module("graspq_verify.certify.issue")
+checks_module = importlib.import_module("graspq_verify.certify.checks")
 
 
 @pytest.fixture(scope="module")
@@ -211,13 +215,13 @@ def test_verdict_says_what_the_bracket_proves(lower: float, upper: float, verdic
 
 def _circle_points_bracket_is_wrong(monkeypatch) -> None:
     """Make ``certify`` receive a bracket whose lower end its evidence does not prove."""
-    real = certify_module.exact_bracket
+    real = issue_module.exact_bracket
 
     def inflated(g, tol=1e-6, **model):
         b = real(g, tol, **model)
         return dataclasses.replace(b, lower=b.lower + 0.01, upper=b.upper + 0.01)
 
-    monkeypatch.setattr(certify_module, "exact_bracket", inflated)
+    monkeypatch.setattr(issue_module, "exact_bracket", inflated)
 
 
 def test_claims_that_do_not_recheck_are_dropped_never_issued(monkeypatch) -> None:
@@ -237,7 +241,7 @@ def test_failed_evidence_leaves_an_undecided_certificate_that_rechecks(monkeypat
     gathered it) is dropped: the certificate is ``undecided``, claims no lower bound, says why,
     and still verifies."""
     g = Grasp.load(EXAMPLES / "three_finger_stable.json")
-    real = certify_module._lower_evidence
+    real = checks_module._lower_evidence
     calls = {"n": 0}
 
     def failing_once(g, evidence, model):  # right when certify gathers it, wrong when checked
@@ -245,7 +249,8 @@ def test_failed_evidence_leaves_an_undecided_certificate_that_rechecks(monkeypat
         found = real(g, evidence, model)
         return (found[0], -np.inf) if found and calls["n"] > 1 else found
 
-    monkeypatch.setattr(certify_module, "_lower_evidence", failing_once)
+    monkeypatch.setattr(issue_module, "_lower_evidence", failing_once)
+    monkeypatch.setattr(checks_module, "_lower_evidence", failing_once)
     cert = certify(g)
     assert cert.verdict == "undecided" and "did not re-check" in cert.reason
     assert cert.q_lower == -np.inf and cert.certified_radius == 0.0
@@ -255,7 +260,7 @@ def test_failed_evidence_leaves_an_undecided_certificate_that_rechecks(monkeypat
 def test_no_certificate_is_issued_when_nothing_rechecks(monkeypatch) -> None:
     """When even the weakened certificate fails its checks (the grasp check planted to fail),
     ``certify`` raises ``CertificateError`` instead of returning it."""
-    monkeypatch.setattr(certify_module, "_same_grasp", lambda g, cert: False)
+    monkeypatch.setattr(checks_module, "_same_grasp", lambda g, cert: False)
     with pytest.raises(CertificateError, match="re-checks"):
         certify(Grasp.load(EXAMPLES / "three_finger_stable.json"))
 
@@ -347,9 +352,9 @@ def test_an_upper_direction_below_the_threshold_is_the_witness(monkeypatch) -> N
     """A bracket that proves ``q <= h_S(u) < -tol`` but carries no rejection witness (planted by
     removing it): ``h_S(u) < -threshold`` makes the upper direction itself the witness of Lemma
     3.7, so the verdict is still ``unstable`` and the certificate re-checks."""
-    real = certify_module.exact_bracket
+    real = issue_module.exact_bracket
     monkeypatch.setattr(
-        certify_module,
+        issue_module,
         "exact_bracket",
         lambda g, tol=1e-6, **model: dataclasses.replace(real(g, tol, **model), witness=None),
     )
@@ -400,7 +405,7 @@ def test_points_whose_hull_misses_the_origin_prove_no_lower_bound(certified) -> 
     the inscribed 4-edge polytope of the unstable example has ``min_k lambda_k = -0.438`` while
     ``q = -0.557``, so a certificate claiming ``q >= -0.438`` from it must not verify."""
     g, cert = certified["unstable_top"]
-    assert certify_module.lower_from_points(certify_module.polytope_wrenches(g, 4)[0]) == -np.inf
+    assert certify_module.lower_from_points(polytope_wrenches(g, 4)[0]) == -np.inf
     forged = _forged(
         cert, q_lower=-0.4383, width=cert.q_upper + 0.4383, evidence={"lower_edges": 4}
     )

@@ -39,6 +39,8 @@ from graspq_verify.tolerances import tol as tolerances
 from .strategies import inward_batch
 
 certify_module = importlib.import_module("graspq_verify.certify")
+certificate_module = importlib.import_module("graspq_verify.certify.certificate")
+evidence_module = importlib.import_module("graspq_verify.certify.evidence")
 
 ROOT = Path(__file__).resolve().parents[1]
 TOL = 1e-6
@@ -328,7 +330,7 @@ def _restated(g: Grasp, cert: Certificate, q_lower: float, q_upper: float) -> Ce
         Q_upper=max(0.0, q_upper),
         width=width,
         converged=bool(width <= cert.tolerance),
-        certified_radius=certify_module._radius(cert.verdict, q_lower, q_upper, L),
+        certified_radius=certificate_module._radius(cert.verdict, q_lower, q_upper, L),
         evidence=dict(cert.evidence),
     )
 
@@ -357,7 +359,7 @@ def test_round_off_allowance_is_m_eps_w_at_scale() -> None:
     h = float(frames_of(g.as_batch(), Model()).support(v[None])[0][0])  # h_S(u / |u|)
     upper = certify_module.upper_from_direction(g, u)
     assert abs((upper - h) - 2.0 * B) <= 4.0 * EPS * max(1.0, abs(h))  # one rounding of h + 2B
-    found = certify_module._lower_evidence(g, cert.evidence)
+    found = evidence_module._lower_evidence(g, cert.evidence)
     assert found is not None and np.isfinite(found[1])
     lower = found[1]
     assert cert.q_upper == upper and cert.q_lower == lower

@@ -333,13 +333,13 @@ def test_programs_use_the_model_wrench_matrix() -> None:
         for scale in TORQUE_SCALES:
             mod = model.model_of("L1", scale)
             G, soft = model.wrench_matrix(g.as_batch(), mod)
-            setup = socp._Setup(g, mod)
+            setup = socp.GraspSetup(g, mod)
             np.testing.assert_array_equal(setup.G, G[0])
             np.testing.assert_array_equal(setup.soft, soft)
             rank = socp.grasp_matrix_rank(g, torque_scale=scale)
             assert rank == socp.grasp_matrix_rank(g) == np.linalg.matrix_rank(G[0])
         if not g.has_torsion:
-            np.testing.assert_array_equal(socp._Setup(g, model.DEFAULT).G, socp.grasp_matrix(g))
+            np.testing.assert_array_equal(socp.GraspSetup(g, model.DEFAULT).G, socp.grasp_matrix(g))
 
 
 @pytest.mark.parametrize("torque_scale", TORQUE_SCALES)
@@ -553,7 +553,7 @@ def test_persistent_solvers_are_kept_apart_by_structure(fresh_solvers) -> None:
                 expected = h_i.max() if metric == "L1" else np.maximum(h_i, 0.0).sum()
                 res = socp.support_function(g, u[k], metric=metric)
                 assert res.value == pytest.approx(expected, abs=MODEL_RTOL * scale)
-    keys = set(socp._LOCAL.solvers)
+    keys = set(socp.fast._LOCAL.solvers)
     assert len(keys) == len(variants) * 2  # one solver per (soft set, metric)
 
 

@@ -121,9 +121,16 @@ def test_every_qhull_call_goes_through_the_one_wrapper() -> None:
 #: evidence atoms) and its predicates (``is_paper``, ``wide_faces``, ``flat_by_count``), which
 #: say what a body is like, not which model made it.
 COMPUTATIONAL = (
-    "socp.py",
+    "socp/programs.py",
+    "socp/program.py",
+    "socp/fast.py",
+    "socp/cvxpy_model.py",
+    "socp/setup.py",
     "bracket.py",
-    "certify.py",
+    "certify/certificate.py",
+    "certify/evidence.py",
+    "certify/checks.py",
+    "certify/issue.py",
     "friction.py",
     "wrench.py",
     "subgradient.py",

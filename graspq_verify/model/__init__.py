@@ -85,8 +85,10 @@ from .metrics import (
     Metric,
     MetricRule,
     NormalForces,
+    PointOf,
     minkowski_points,
     polytope_size,
+    register,
 )
 from .scale import (
     arms,
@@ -106,6 +108,8 @@ from .spec import (
 from .support import is_paper, support_function
 
 __all__ = [
+    "PointOf",
+    "register",
     "NormalForces",
     "model_from_keywords",
     "grasp_wrench_matrix",

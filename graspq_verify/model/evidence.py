@@ -45,10 +45,10 @@ def evidence_points(
     """The evidence points: the atoms themselves (``group`` None), or the sums of each group's
     atoms (Linf).  Raises ``ValueError`` if a group repeats a contact (not a point of ``S_inf``)
     or groups are given for L1."""
-    atoms = atom_points(frames, contact, angle, elevation)
+    atoms = frames.rule.place(atom_points(frames, contact, angle, elevation), contact)
     if group is None:
         return atoms
-    if frames.metric != "Linf":
+    if not frames.rule.grouped:
         raise ValueError("grouped evidence points are Linf points")
     group = np.asarray(group)
     if group.shape != contact.shape or group.size == 0 or np.any(group < 0):

@@ -64,6 +64,8 @@ class MetricRule:
     """
 
     name: Metric
+    #: Other spellings ``check_metric`` accepts (lower case).
+    aliases: tuple[str, ...] = ()
     grouped: bool = False
     holds_origin: bool = False
     decided_by_l1: bool = False
@@ -76,6 +78,12 @@ class MetricRule:
         """The signed support value ``(k,)`` from ``per_contact`` ``(k, m)`` and a support point
         (a subgradient of the value) ``(k, 6)``."""
         raise NotImplementedError
+
+    def place(self, points: np.ndarray, contact: np.ndarray) -> np.ndarray:
+        """The points of the metric's set that points ``(k, 6)`` of the contacts' ``W_i``
+        (``contact`` ``(k,)``) stand for: themselves for L1 and Linf (every ``W_i`` lies in
+        both sets); a metric that scales the ``W_i`` scales them here."""
+        return points
 
     def total(self, per_contact: np.ndarray) -> np.ndarray:
         """Lemma 3.2's error of the set from the contacts' errors ``(n, m)`` (non-negative)."""
@@ -96,6 +104,11 @@ class MetricRule:
     def own_polytope(self, l1: np.ndarray) -> np.ndarray:
         """The grasps (indices) whose facet margin needs the metric's own polytope, given the
         L1 polytope's signed margins ``l1`` (none for L1: the union is its polytope)."""
+        raise NotImplementedError
+
+    def own_margins(self, own: np.ndarray, l1: np.ndarray, signed: bool) -> np.ndarray:
+        """The margins of the grasps in ``own_polytope`` from Qhull's signed margins ``own`` of
+        the metric's polytope (and the L1 ones ``l1`` of the same grasps)."""
         raise NotImplementedError
 
     def from_l1(self, l1: np.ndarray, signed: bool) -> np.ndarray:
@@ -133,6 +146,9 @@ class L1(MetricRule):
     def own_polytope(self, l1: np.ndarray) -> np.ndarray:
         return np.zeros(0, dtype=np.intp)
 
+    def own_margins(self, own: np.ndarray, l1: np.ndarray, signed: bool) -> np.ndarray:
+        return own if signed else np.maximum(own, 0.0)
+
     def from_l1(self, l1: np.ndarray, signed: bool) -> np.ndarray:
         return l1
 
@@ -141,6 +157,7 @@ class Linf(MetricRule):
     """``S_inf = ⊕ conv({0} ∪ W_i)``: every normal force at most 1."""
 
     name: Metric = "Linf"
+    aliases = ("l∞", "inf", "l_inf")
     grouped = True
     holds_origin = True
     decided_by_l1 = True
@@ -186,13 +203,29 @@ class Linf(MetricRule):
         """Where the L1 margin is positive: elsewhere the origin is on or outside both sets."""
         return np.flatnonzero(l1 > 0)
 
+    def own_margins(self, own: np.ndarray, l1: np.ndarray, signed: bool) -> np.ndarray:
+        """``S ⊆ S_inf``: never below the L1 margin (positive where the own polytope is used)."""
+        return np.maximum(own, l1)
+
     def from_l1(self, l1: np.ndarray, signed: bool) -> np.ndarray:
         """The signed extension: the L1 value where it is ``<= 0`` (its positive part unsigned)."""
         return l1.copy() if signed else np.maximum(l1, 0.0)
 
 
-#: Every metric's rule, by name.
+#: Every metric's rule, by name (``register`` adds one).
 RULES: dict[str, MetricRule] = {"L1": L1(), "Linf": Linf()}
+
+
+def register(rule: MetricRule) -> MetricRule:
+    """Make ``rule`` a metric every layer accepts by its ``name`` (``Model(metric=name)``).
+
+    The built-in metrics are ``METRICS``; a registered one reaches the closed forms, Qhull and
+    the evidence through its methods (the README's "Extending" shows one).  Returns the rule.
+    """
+    if not isinstance(rule, MetricRule) or not isinstance(getattr(rule, "name", None), str):
+        raise TypeError("register takes a MetricRule with a name")
+    RULES[rule.name] = rule
+    return rule
 
 
 def polytope_size(m: int, n_points: int, metric: Metric) -> int:

@@ -3,22 +3,22 @@
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
+from typing import Any, cast
 
 from .. import validate
 from ..errors import InvalidArgumentError
-from .metrics import METRICS, RULES, Metric, MetricRule
+from .metrics import RULES, Metric, MetricRule
 
 
 def check_metric(metric: Any) -> Metric:
-    """``"L1"`` or ``"Linf"`` (``"L∞"``, ``"linf"``, ``"inf"`` are accepted for the latter)."""
+    """The name of a registered metric (``metrics.RULES``): ``"L1"`` or ``"Linf"`` (``"L∞"``,
+    ``"linf"``, ``"inf"`` are accepted for the latter), any case."""
     if isinstance(metric, str):
         key = metric.strip().lower()
-        if key == "l1":
-            return "L1"
-        if key in ("linf", "l∞", "inf", "l_inf"):
-            return "Linf"
-    raise InvalidArgumentError("metric", f"must be one of {', '.join(METRICS)}, got {metric!r}")
+        for name, rule in RULES.items():
+            if key == name.lower() or key in rule.aliases:
+                return cast(Metric, name)
+    raise InvalidArgumentError("metric", f"must be one of {', '.join(RULES)}, got {metric!r}")
 
 
 #: The named torque-scale conventions (``objects.GraspObject.torque_scale`` gives each one's
