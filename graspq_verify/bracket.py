@@ -46,6 +46,8 @@ from .tolerances import tol
 
 #: Default width of the bracket.
 TOLERANCE = tol.bracket
+#: A new point this close to a known one is not new (``tol.duplicate_point``).
+DUPLICATE = tol.duplicate_point
 #: Friction-circle points per contact in the first inner polytope.
 INITIAL_ANGLES = 4
 #: Cutting-plane rounds (Qhull builds) before the bracket gives up.
@@ -325,12 +327,12 @@ def _cutting_plane(
         stalled = _stalled(gaps, max_rounds, tol)
         if stalled:
             return bracket(False, stalled, "cutting-plane", rounds, atoms.prefix(evidence))
-        # keep the points that are new: not within 1e-12 of a point already there or of an
+        # keep the points that are new: not within DUPLICATE of a point already there or of an
         # earlier new one (each is compared only with the earlier ones)
         known = np.concatenate([inner.points, new])
         dist = np.linalg.norm(known[None, :, :] - new[:, None, :], axis=2)  # (new, known)
         dist[:, len(inner.points) :][np.triu_indices(len(new))] = np.inf
-        fresh = np.min(dist, axis=1) > 1e-12 if len(new) else np.zeros(0, dtype=bool)
+        fresh = np.min(dist, axis=1) > DUPLICATE if len(new) else np.zeros(0, dtype=bool)
         if not np.any(fresh):
             break
         try:

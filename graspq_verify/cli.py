@@ -18,17 +18,12 @@ import numpy as np
 from . import __version__
 from .bounds import contact_radius
 from .certify import certify, check_certificate
+from .conventions import TORQUE_CONVENTIONS
 from .errors import GraspqError, HullError, InvalidArgumentError
 from .grasp import Grasp, GraspBatch
 from .hull import hull_quality
-from .model import (
-    METRICS,
-    TORQUE_CONVENTIONS,
-    Model,
-    check_metric,
-    error_bounds,
-    lipschitz_constants,
-)
+from .model import METRICS, Model, check_metric, error_bounds, lipschitz_constants
+from .tolerances import tol
 
 EXIT_OK, EXIT_NOT_STABLE, EXIT_BAD_INPUT = 0, 1, 2
 
@@ -101,7 +96,8 @@ def _model_options(
     with_object = {
         "mu": "; with --object the object's" if objects else "",
         "torsion": "; 0 with --object" if objects else "",
-        "scale": "; with --object also graspit (1 / max radius) or dexnet (1 / median extent)"
+        "scale": "; with --object also graspit (1 / the largest vertex distance from the "
+        "centre of mass) or dexnet (1 / median extent)"
         if objects
         else "; unit is 1",
     }
@@ -870,7 +866,7 @@ def _audit(args: argparse.Namespace) -> int:
         try:
             scale = float(args.torque_scale)
         except ValueError:
-            scale = args.torque_scale  # a rule ("max_radius"): the library checks it
+            scale = args.torque_scale  # "contact_radius" or a name: the library checks it
     result = audit(
         claims.batch,
         claims.claimed_q,
@@ -956,7 +952,12 @@ def build_parser() -> argparse.ArgumentParser:
         help="certify grasp K of a batch or dataset: the same bracket and verdict as row K of "
         "evaluate --certified",
     )
-    c.add_argument("--tol", type=float, default=1e-6, help="width of the q bracket (default 1e-6)")
+    c.add_argument(
+        "--tol",
+        type=float,
+        default=tol.bracket,
+        help="width of the q bracket (default %(default)g)",
+    )
     _object_options(c)
     c.add_argument(
         "--rays",
@@ -1025,7 +1026,9 @@ def build_parser() -> argparse.ArgumentParser:
         "undecided, 2 bad input.",
     )
     f.add_argument("file", help="grasp JSON, or a batch .json/.npz")
-    f.add_argument("--tol", type=float, default=1e-6, help="width of the bracket (default 1e-6)")
+    f.add_argument(
+        "--tol", type=float, default=tol.bracket, help="width of the bracket (default %(default)g)"
+    )
     f.add_argument(
         "--rtol",
         type=float,
@@ -1123,7 +1126,8 @@ def build_parser() -> argparse.ArgumentParser:
         "--convention",
         default=None,
         help="the claimant's conventions: graspq (default), signed, dexnet (outward normals, 0 "
-        "for not force closure) or graspit (-1 for not force closure, torques / max radius)",
+        "for not force closure) or graspit (-1 for not force closure; needs --torque-scale: "
+        "GraspIt's 1 / the object's largest vertex distance from the centre of mass)",
     )
     a.add_argument(
         "--normals", choices=("inward", "outward"), default=None, help="override the normals"
@@ -1138,9 +1142,13 @@ def build_parser() -> argparse.ArgumentParser:
     a.add_argument(
         "--torque-scale",
         default=None,
-        help="lambda > 0 or max_radius (default: the file's column, else the convention's, else 1)",
+        help="lambda > 0 or contact_radius (1 / each grasp's largest contact distance from the "
+        "centre of mass, not GraspIt's) (default: the file's column, else 1; --convention graspit "
+        "refuses without one)",
     )
-    a.add_argument("--tol", type=float, default=1e-6, help="the audit's resolution (1e-6)")
+    a.add_argument(
+        "--tol", type=float, default=tol.bracket, help="the audit's resolution (%(default)g)"
+    )
     a.add_argument("--out", default=None, help="output directory (default <claims>-audit)")
     a.add_argument("--workers", type=int, default=None, help="threads (default one per core)")
     a.add_argument("--json", action="store_true", help="print the summary as JSON")

@@ -55,21 +55,25 @@ from .model import (
     soft_moments,
     wrench_matrix,
 )
+from .tolerances import tol
 
 STATUSES = ("bracketed", "infinite", "undecided")
 #: The outcome of ``min_friction`` (``STATUSES``).
 Status = Literal["bracketed", "infinite", "undecided"]
 #: The bracket's default width.
-TOLERANCE = 1e-6
+TOLERANCE = tol.bracket
 #: The largest friction searched: a grasp still not force closure there is reported with
 #: ``lower = MU_MAX`` (proven) and ``upper = inf``, ``undecided``.
 MU_MAX = 1e4
+#: The relative steps below a found lower end at which its witness is tried (each exactly,
+#: ``witness_separates``): trial values, not tolerances (none decides anything unchecked).
+SHRINKS = (0.0, 1e-14, 1e-12, 1e-10, 1e-8, 1e-6)
 #: Dinkelbach steps at most (each one SOCP); 6 to 12 are typical at 1e-6.
 MAX_STEPS = 60
 #: Trials at which neither end moves before the search stops (the solvers' resolution).
 MAX_UNRESOLVED = 8
 #: A separation margin ``t`` at most this (relative to the wrench scale) is no separation.
-SEPARATION_TOL = 1e-11
+SEPARATION_TOL = tol.separation
 
 
 @dataclass
@@ -387,7 +391,7 @@ def _axis_limit(g: Grasp, j: int, b: np.ndarray, lam: float) -> float:
 def _certify_lower(g: Grasp, witness: dict[str, Any], value: float, lam: float) -> float:
     """The largest of a few values at or just below ``value`` at which ``witness`` separates
     exactly (``witness_separates``), or 0 (no evidence needed)."""
-    for shrink in (0.0, 1e-14, 1e-12, 1e-10, 1e-8, 1e-6):
+    for shrink in SHRINKS:
         s = value * (1.0 - shrink)
         if s > 0 and np.isfinite(s) and witness_separates(g, witness, s, lam):
             return s

@@ -284,7 +284,7 @@ def _affine_minimiser(gram: np.ndarray, corral: np.ndarray) -> np.ndarray:
     )  # slots beyond the last corral atom are idle
     c, g = corral[:, :used], gram[:, :used, :used]
     both = c[:, :, None] & c[:, None, :]
-    ridge = 1e-13 * np.maximum(np.einsum("nkk->n", g), 1e-300)
+    ridge = tol.corral_ridge * np.maximum(np.einsum("nkk->n", g), tol.tiny)
     system = np.where(both, g, 0.0) + np.where(c, ridge[:, None], 1.0)[:, :, None] * np.eye(used)
     y = np.zeros((n, k))
     y[:, :used] = _spd_solve(system, c.astype(float))
@@ -300,18 +300,18 @@ def _minor_cycles(gram: np.ndarray, corral: np.ndarray, weight: np.ndarray) -> N
             return
         alpha = _affine_minimiser(gram[pending], corral[pending])
         w, c = weight[pending], corral[pending]
-        interior = np.all(~c | (alpha > 1e-14), axis=1)
+        interior = np.all(~c | (alpha > tol.corral_weight), axis=1)
         weight[pending[interior]] = alpha[interior]
         rest = ~interior
         if not np.any(rest):
             return
         w, a, c, idx = w[rest], alpha[rest], c[rest], pending[rest]
-        blocking = c & (a <= 1e-14)
+        blocking = c & (a <= tol.corral_weight)
         with np.errstate(divide="ignore", invalid="ignore"):
             ratio = np.where(blocking, w / (w - a), np.inf)
         theta = np.clip(np.min(ratio, axis=1), 0.0, 1.0)[:, None]
         w = w + theta * (a - w)
-        drop = c & (w <= 1e-14)
+        drop = c & (w <= tol.corral_weight)
         w = np.where(drop, 0.0, w)
         c = c & ~drop
         w = w / np.sum(w, axis=1, keepdims=True)
@@ -381,7 +381,7 @@ def pinch_support(
             length = np.sqrt(np.einsum("ij,ij->i", d, d))
             d = d / np.where(length > 0, length, 1.0)[:, None]
             along_i, along_j = np.einsum("ij,ij->i", d, n[:, i]), np.einsum("ij,ij->i", d, n[:, j])
-            cos_i, cos_j = cos_cone[:, i] + 1e-12, cos_cone[:, j] + 1e-12
+            cos_i, cos_j = cos_cone[:, i] + tol.pinch_cone, cos_cone[:, j] + tol.pinch_cone
             squeeze = (along_i >= cos_i) & (-along_j >= cos_j)  # f = +d at c_i
             spread = (-along_i >= cos_i) & (along_j >= cos_j)  # f = -d at c_i
             here = (squeeze | spread) & (length > 0) & hard[:, i] & hard[:, j]

@@ -147,6 +147,47 @@ class Tolerances:
     #: 3 per coordinate) agree to this, the round-off of Qhull and of the closed form on
     #: coordinates of a few units (~1e-14) (report.claims).
     report_translation: float = 1e-9
+    #: Clarabel's gap and feasibility tolerances (``tol_gap_abs``, ``tol_gap_rel``,
+    #: ``tol_feas``): ten times tighter than its default, so that distances and margins are
+    #: accurate well below the 1e-6 of a certificate; at 1e-10 about 2% of the distance programs
+    #: on D(2) end "AlmostSolved" (socp).
+    solver: float = 1e-9
+    #: A contact's tangential part ``|(y_1, y_2)|`` (with the moment, for a soft finger) at most
+    #: this fraction of ``|y_0| + |.|`` is round-off: the support point is then the disc's centre
+    #: (or the circle point ``n + mu t1``), a subgradient either way, so the choice moves no
+    #: value (wrench, model.frames).
+    smooth: float = 1e-13
+    #: The ridge, relative to the trace of the corral's Gram matrix, added before solving for
+    #: its affine minimiser (Wolfe's method): keeps the solve defined for affinely dependent
+    #: atoms; the weights are renormalised, and every witness is re-checked (subgradient).
+    corral_ridge: float = 1e-13
+    #: A corral weight at most this is zero (Wolfe's minor cycles drop the atom); the iterate is
+    #: a convex combination of support points whatever is dropped (subgradient).
+    corral_weight: float = 1e-14
+    #: Added to each cone's cosine in the antipodal-pinch test: two contacts count as a pinch
+    #: only when the line through them is inside both cones by more than round-off; a pinch
+    #: found is then checked in closed form (subgradient).
+    pinch_cone: float = 1e-12
+    #: A cutting-plane point within this of a point of the inner polytope, or of an earlier new
+    #: one, is not new: adding it would not cut and only slows Qhull (bracket).
+    duplicate_point: float = 1e-12
+    #: A support point cuts a facet of the inner polytope only when it lies beyond it by more
+    #: than this (model.evidence): the bracket's bounds come from the facets and the support
+    #: values, never from this choice.
+    cut_margin: float = 1e-12
+    #: Internal forces prove force closure only when the model's grasp matrix has its sixth
+    #: singular value above this fraction of the largest (rank 6 with room for round-off), on
+    #: top of the margin test (certify).
+    force_rank: float = 1e-12
+    #: Stored normals equal a grasp's to this (they are normalised again on loading, which may
+    #: move them by an ulp) (certify).
+    normal_match: float = 1e-14
+    #: A point given by its atoms must equal the atoms' exact point to this fraction of
+    #: ``1 + |point|`` to count as a member of the set without a membership SOCP (socp).
+    atom_match: float = 1e-12
+    #: A separation margin ``t`` at most this (relative to the wrench scale) is no separation
+    #: (the minimum friction's strict-separation SOCP).
+    separation: float = 1e-11
 
 
 #: The tolerances every module uses.

@@ -19,6 +19,7 @@ from . import validate
 from .cones import rotation_of_unit
 from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
+from .tolerances import tol
 
 
 def grasp_matrix_of(offsets: np.ndarray) -> np.ndarray:
@@ -137,7 +138,7 @@ def disc_point(
     disc centre ``n_i`` when ``centre``, else the circle point ``n_i + mu t1_i``.
     """
     t = tangential
-    smooth = t > 1e-13 * (np.abs(y[:, 0]) + t + 1e-300)
+    smooth = t > tol.smooth * (np.abs(y[:, 0]) + t + tol.tiny)
     coef = np.empty_like(y)  # the force n + mu t in the frame (n, t1, t2)
     coef[:, 0] = 1.0
     safe_mu = mu / np.where(smooth, t, 1.0)

@@ -135,7 +135,7 @@ def test_one_definition_each() -> None:
     assert CONVENTIONS["graspit"].torque_scale == "graspit"
     assert conventions.PEERS["graspit"].not_fc == -1.0
     assert objects.TORQUE_CONVENTIONS is conventions.TORQUE_CONVENTIONS
-    assert tuple(model.TORQUE_CONVENTIONS) == conventions.TORQUE_CONVENTIONS
+    assert model.TORQUE_CONVENTIONS is conventions.TORQUE_CONVENTIONS
     assert set(conventions.OBJECT_CONVENTIONS) < set(conventions.TORQUE_CONVENTIONS)
 
 

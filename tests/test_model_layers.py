@@ -279,8 +279,9 @@ def test_peer_conventions_map_onto_the_api() -> None:
     * outward normals (Dex-Net): taken as given they describe another grasp (pulling, not pushing:
       a different value for the stable example); passing ``-n`` gives this project's value;
     * a torque scaling ``s`` (Dex-Net's ``torque_scaling``) equals contacts scaled by ``s``
-      about ``z``, and GraspIt's torques divided by the largest radius ``r_max`` is
-      ``torque_scale = 1 / r_max``;
+      about ``z``, and torques divided by a radius ``r`` (GraspIt!'s ``maxRadius``, the largest
+      vertex distance of the object, is such a number) are ``torque_scale = 1 / r``; here ``r``
+      is the largest contact distance, the example having no mesh;
     * GraspIt's ``-1`` for a grasp that is not force closure: here ``Q = 0`` with the signed
       ``q < 0`` available (``signed=True``), and the certificate says ``unstable``;
     * a soft finger (GraspIt's friction ellipsoid, Dex-Net's torsion) is ``torsion > 0``.

@@ -53,33 +53,16 @@ ALLOW_LIST: dict[tuple[str, str], str] = {
     "normalising them (probability ~1e-37): a sampler's guard against 0/0",
     ("audit/strategies.py", "1e-3"): "Hypothesis strategies: a drawn quaternion or a tilted normal "
     "this short is replaced (identity rotation, the contact's radial normal) before normalising",
+    # The minimum friction's trial ladder (friction.SHRINKS): each value is re-checked exactly
+    # (witness_separates), so none decides anything unchecked.
+    ("friction.py", "1e-14"): "a trial step below a found lower end (SHRINKS)",
+    ("friction.py", "1e-12"): "a trial step below a found lower end (SHRINKS)",
+    ("friction.py", "1e-10"): "a trial step below a found lower end (SHRINKS)",
+    ("friction.py", "1e-8"): "a trial step below a found lower end (SHRINKS)",
+    ("friction.py", "1e-6"): "a trial step below a found lower end (SHRINKS)",
     ("audit/strategies.py", "1e-6"): "Hypothesis strategy tangent: a cross product this short is "
     "replaced by one with a coordinate axis before normalising",
 }
-
-#: Files of the model redesign (another engineer's), skipped for now: converted in the model
-#: redesign, which empties this set.  A module's package counts as the module (the redesign
-#: turns ``model.py`` into ``model/``, ``certify.py`` into ``certify/``, ...).
-PENDING: set[str] = {
-    "model.py",
-    "socp.py",
-    "bracket.py",
-    "certify.py",
-    "friction.py",
-    "wrench.py",
-    "subgradient.py",
-    "hull.py",
-    "pipeline.py",
-    "grasp.py",
-    "cli.py",
-    "report/build.py",
-    "report/store.py",
-}
-
-
-def _pending(name: str) -> bool:
-    """Whether ``name`` is a pending module or a file of the package that replaces it."""
-    return any(name == p or name.startswith(p.removesuffix(".py") + "/") for p in PENDING)
 
 
 def _sources() -> list[tuple[str, Path]]:
@@ -102,12 +85,10 @@ def negative_exponent_literals(path: Path) -> list[tuple[int, str]]:
 
 
 def test_no_tolerance_is_a_literal_outside_tol() -> None:
-    """Each ``1e-N`` literal outside ``tolerances.py`` is allow-listed (with its reason), in a
-    pending file, or a failure naming ``file:line``; no allow-list entry is stale."""
+    """Each ``1e-N`` literal outside ``tolerances.py`` is allow-listed (with its reason) or a
+    failure naming ``file:line``; no allow-list entry is stale."""
     found, used = [], set()
     for name, path in _sources():
-        if _pending(name):
-            continue
         for line, literal in negative_exponent_literals(path):
             if (name, literal) in ALLOW_LIST:
                 used.add((name, literal))
@@ -123,7 +104,6 @@ def test_the_allow_list_names_existing_files() -> None:
     names = {name for name, _ in _sources()}
     for name, literal in ALLOW_LIST:
         assert name in names, name
-        assert not _pending(name), f"{name} is both pending and allow-listed"
         assert NEGATIVE_EXPONENT.search(literal) and ALLOW_LIST[(name, literal)].strip()
 
 

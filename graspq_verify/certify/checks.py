@@ -90,7 +90,7 @@ def internal_forces_hold(
     eps = float(np.finfo(float).eps)
     bound = float_bound(g, model)
     sigma_low = sigma[5] - 2.0 * tol.float_units * g.m * eps * float(np.linalg.norm(G))
-    if sigma[5] <= 1e-12 * sigma[0] or not sigma_low > 0:
+    if sigma[5] <= tol.force_rank * sigma[0] or not sigma_low > 0:
         return False
     margin = cone_margins(g, F, tau)
     if margin is None:  # a moment at a hard contact: not in its cone
@@ -118,7 +118,7 @@ def same_grasp(g: Grasp, stored_grasp: Any) -> bool:
     return bool(
         stored.m == g.m
         and np.array_equal(stored.contacts, g.contacts)
-        and np.allclose(stored.normals, g.normals, rtol=0.0, atol=1e-14)
+        and np.allclose(stored.normals, g.normals, rtol=0.0, atol=tol.normal_match)
         and np.array_equal(stored.contact_mu, g.contact_mu)
         and np.array_equal(stored.contact_torsion, g.contact_torsion)
         and np.array_equal(stored.center_of_mass, g.center_of_mass)

@@ -8,6 +8,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..tolerances import tol
 from .frames import Frames
 
 # --- exact points of S as evidence (bracket, certify) ---------------------------------------------
@@ -188,7 +189,9 @@ def support_cuts(
     if not frames.rule.grouped:
         atoms = Atoms(contact.ravel(), angle.ravel(), elevation.ravel() if soft else None, None)
         new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, None)
-        cuts = np.einsum("fmj,fj->fm", new.reshape(k, m, 6), normals) > radii[:, None] + 1e-12
+        cuts = (
+            np.einsum("fmj,fj->fm", new.reshape(k, m, 6), normals) > radii[:, None] + tol.cut_margin
+        )
         cuts = cuts.ravel()
         atoms = Atoms(
             atoms.contact[cuts],
@@ -204,7 +207,7 @@ def support_cuts(
         return h, np.zeros((0, 6)), atoms
     new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, atoms.group)
     present = np.unique(group)
-    cuts = np.einsum("fj,fj->f", new, normals[present]) > radii[present] + 1e-12
+    cuts = np.einsum("fj,fj->f", new, normals[present]) > radii[present] + tol.cut_margin
     keep = np.isin(group, present[cuts])
     renumber = np.cumsum(np.isin(np.arange(k), present[cuts])) - 1
     atoms = Atoms(

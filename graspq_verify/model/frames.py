@@ -14,6 +14,7 @@ from typing import Any, cast
 import numpy as np
 
 from ..grasp import GraspBatch
+from ..tolerances import tol
 from ..wrench import disc_point, frame_rows
 from .metrics import RULES, Metric, MetricRule
 from .scale import arms
@@ -156,7 +157,7 @@ class Frames:
         gamma = self.torsion[rows, best]
         rad = radial[rows, best]
         y3b = y3[rows, best]
-        smooth = rad > 1e-13 * (np.abs(yb[:, 0]) + rad + 1e-300)
+        smooth = rad > tol.smooth * (np.abs(yb[:, 0]) + rad + tol.tiny)
         scale = 1.0 / np.where(smooth, rad, 1.0)
         coef = np.empty_like(yb)
         coef[:, 0] = 1.0

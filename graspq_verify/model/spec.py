@@ -6,6 +6,8 @@ from dataclasses import dataclass
 from typing import Any, cast
 
 from .. import validate
+from ..conventions import OBJECT_CONVENTIONS, object_scale_message
+from ..conventions import TORQUE_CONVENTIONS as TORQUE_CONVENTIONS
 from ..errors import InvalidArgumentError
 from .metrics import RULES, Metric, MetricRule
 
@@ -21,28 +23,18 @@ def check_metric(metric: Any) -> Metric:
     raise InvalidArgumentError("metric", f"must be one of {', '.join(RULES)}, got {metric!r}")
 
 
-#: The named torque-scale conventions (``objects.GraspObject.torque_scale`` gives each one's
-#: number for an object): ``"unit"`` is 1, the others depend on the object's size.
-TORQUE_CONVENTIONS: tuple[str, ...] = ("unit", "graspit", "dexnet")
-
-
 def check_torque_scale(torque_scale: Any) -> float:
     """A finite ``lambda > 0`` (torques are multiplied by it), or ``"unit"`` (1).
 
     ``"graspit"`` and ``"dexnet"`` are refused with what to pass instead: their number is the
-    object's (``1 / max radius``, ``1 / median extent``), which a grasp does not know.
+    object's (``conventions.OBJECT_SCALES``), which a grasp does not know.
     """
     if isinstance(torque_scale, str):
         name = torque_scale.strip().lower()
         if name == "unit":
             return 1.0
-        if name in TORQUE_CONVENTIONS:
-            raise InvalidArgumentError(
-                "torque_scale",
-                f"{torque_scale!r} is an object's convention, and a grasp does not know its "
-                f"object: pass torque_scale=obj.torque_scale({name!r}) with obj the "
-                "GraspObject the grasp is on (graspq_verify.objects.load_object), or a number",
-            )
+        if name in OBJECT_CONVENTIONS:
+            raise InvalidArgumentError("torque_scale", object_scale_message(name))
         raise InvalidArgumentError(
             "torque_scale",
             f"must be a number > 0 or one of {', '.join(TORQUE_CONVENTIONS)}, got {torque_scale!r}",

@@ -24,7 +24,12 @@ from .setup import GraspSetup
 #: Clarabel tolerances: gaps and feasibility to 1e-9, ten times tighter than Clarabel's
 #: default, so that distances and margins are accurate well below the 1e-6 of a certificate.
 #: (At 1e-10, about 2% of the distance programs on D(2) end "AlmostSolved".)
-SETTINGS = {"tol_gap_abs": 1e-9, "tol_gap_rel": 1e-9, "tol_feas": 1e-9, "max_iter": 200}
+SETTINGS = {
+    "tol_gap_abs": tol.solver,
+    "tol_gap_rel": tol.solver,
+    "tol_feas": tol.solver,
+    "max_iter": 200,
+}
 #: Tried in turn when a solve does not end "Solved": Clarabel's own defaults (1e-8), then
 #: the same without equilibration.  Every attempt's status is kept in ``SocpResult.attempts``.
 RETRY_SETTINGS = ({"max_iter": 200}, {"max_iter": 400, "equilibrate_enable": False})

@@ -12,6 +12,7 @@ from .. import qhull, validate
 from ..errors import HullError, InvalidArgumentError, InvalidGraspError
 from ..grasp import Grasp
 from ..model import Model
+from ..tolerances import tol
 from .cvxpy_model import CvxpyProgram
 from .fast import FastProgram
 from .program import (
@@ -255,7 +256,7 @@ def force_closure_margin(
     # G x = 0 is unchanged by scaling its torque rows: bring them to the forces' scale when the
     # contacts are very far from (or very near) the centre, so the solver stays well conditioned
     reach = float(np.max(np.linalg.norm(g.offsets, axis=1))) * setup.model.torque_scale
-    if reach > 1e3 or 0 < reach < 1e-3:
+    if reach > tol.torque_ratio_max or 0 < reach < tol.torque_ratio_min:
         G = G.copy()
         G[3:] /= reach
     prog = program(setup, path, extra=1)
@@ -390,7 +391,7 @@ def contains_ball(
                 "contact", f"must label each of the {len(pts)} points, got {len(exact)}"
             )
         scale = 1.0 + np.linalg.norm(pts, axis=1)
-        members = np.linalg.norm(exact - pts, axis=1) <= 1e-12 * scale
+        members = np.linalg.norm(exact - pts, axis=1) <= tol.atom_match * scale
     for k in np.flatnonzero(~members):
         res = contains_wrench(g, pts[k], path=path, metric=model)
         statuses.append(res.status)
