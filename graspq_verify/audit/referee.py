@@ -433,6 +433,114 @@ def audit(
     )
 
 
+# --- the referee: four phases on one explicit state ---------------------------------------------
+#
+# ``_referee`` runs the phases in order: ``_witnesses`` (the rejection, closed form),
+# ``_classical_values`` (the ``Q_l^-`` of the stated discretisation or of the triage),
+# ``_certificates`` (issued where some rule could still fire) and ``_rules`` (the findings), then
+# ``_labels`` says what each grasp got.  Soundness lives in one place: a claim is impossible only
+# through a ``Finding`` whose certificate re-checks (``_rules``); what the earlier phases compute
+# only ever lets a claim through without a certificate, never condemns it.
+
+
+@dataclass
+class _Claims:
+    """The validated claims and how to audit them; no phase changes them.
+
+    The fields are ``_referee``'s arguments; derived from them: ``has_q``, ``fc_true`` and
+    ``fc_false`` (which grasps claim a value, force closure, not force closure), ``hard`` (hard
+    contacts only: Lemma 3.2's rules apply, a soft finger's sampling differs between
+    implementations) and ``parts`` (the grasps triaged together, ``_parts``).
+    """
+
+    given: GraspBatch
+    y: np.ndarray
+    fc: np.ndarray | None
+    stated: int | None
+    forces: np.ndarray | None
+    metric: Metric
+    scales: np.ndarray
+    tol: float
+    conv: Convention
+    certify_all: bool
+    workers: int | None
+    has_q: np.ndarray = field(init=False)
+    fc_true: np.ndarray = field(init=False)
+    fc_false: np.ndarray = field(init=False)
+    hard: np.ndarray = field(init=False)
+    parts: list[_Part] = field(init=False)
+
+    def __post_init__(self) -> None:
+        n = len(self.given)
+        self.has_q = ~np.isnan(self.y)
+        self.fc_true = np.zeros(n, dtype=bool) if self.fc is None else self.fc
+        self.fc_false = np.zeros(n, dtype=bool) if self.fc is None else ~self.fc
+        self.hard = ~np.any(self.given.contact_torsion > 0, axis=1)
+        self.parts = _parts(self.given, self.scales)
+
+    @property
+    def n(self) -> int:
+        return len(self.given)
+
+    @property
+    def signed(self) -> bool:
+        """The claims are the signed ``q`` (checked against both ends of its bracket)."""
+        return self.conv.signed
+
+
+@dataclass
+class _Bounds:
+    """What the phases know of each grasp, refined phase by phase (arrays of length ``n``).
+
+    ``witness``: a rejection witness ``u`` (``directions``) proves ``q < 0``.  ``known_lo``: a
+    lower bound on ``Q`` (0, or a ``Q_l^-``, since ``S_l^- ⊂ S``).  ``ql`` and ``err``: the
+    stated discretisation's ``Q_l^-`` and ``Err(r, l)`` (NaN without one).  ``lower_bound``: the
+    triage ``Q_8^-`` was computed.  ``q_lo <= q <= q_hi``: the bracket on the signed ``q``, the
+    triage's estimate until ``_rules`` replaces it with a certificate's.
+    """
+
+    witness: np.ndarray
+    directions: np.ndarray
+    q_lo: np.ndarray
+    q_hi: np.ndarray
+    ql: np.ndarray
+    err: np.ndarray
+    known_lo: np.ndarray
+    lower_bound: np.ndarray
+
+    @classmethod
+    def unknown(cls, n: int) -> _Bounds:
+        """Nothing known yet: ``q`` in ``[-inf, inf]``, ``Q >= 0``."""
+        return cls(
+            witness=np.zeros(n, dtype=bool),
+            directions=np.full((n, 6), np.nan),  # the witnesses (certify.witness_certificate)
+            q_lo=np.full(n, -np.inf),
+            q_hi=np.full(n, np.inf),
+            ql=np.full(n, np.nan),
+            err=np.full(n, np.nan),
+            known_lo=np.zeros(n),
+            lower_bound=np.zeros(n, dtype=bool),
+        )
+
+
+@dataclass
+class _Ruling:
+    """What ``_rules`` decided, per grasp: the rule of the largest proven contradiction
+    (``worst_rule``, ``worst``) and of the largest possible one (``pot_rule``, ``pot``: every rule
+    for every grasp, ``pot[r, i]``); ``impossible`` (a finding in ``findings`` re-checks) and
+    ``open_claim`` (undetermined); ``certified`` and the certificates' ``verdicts``."""
+
+    certified: np.ndarray
+    verdicts: np.ndarray
+    worst_rule: np.ndarray
+    worst: np.ndarray
+    pot_rule: np.ndarray
+    pot: np.ndarray
+    impossible: np.ndarray
+    open_claim: np.ndarray
+    findings: list[Finding]
+
+
 def _referee(
     given: GraspBatch,
     y: np.ndarray,
@@ -448,47 +556,92 @@ def _referee(
     start: float,
 ) -> Audit:
     """``audit`` on validated input: ``given`` has inward normals, ``y`` the claims as audited."""
-    n = len(given)
-    signed = conv.signed
-    has_q = ~np.isnan(y)
-    fc_true = np.zeros(n, dtype=bool) if fc is None else fc
-    fc_false = np.zeros(n, dtype=bool) if fc is None else ~fc
+    c = _Claims(given, y, fc, stated, forces, metric, scales, tol, conv, certify_all, workers)
     timings: dict[str, float] = {}
-    parts = _parts(given, scales)
+    bounds = _witnesses(c, timings)
+    _classical_values(c, bounds, timings)
+    certificates, failed = _certificates(c, bounds, timings)
+    mark = time.perf_counter()
+    ruling = _rules(c, bounds, certificates, failed)
+    kind, rule, excess, stage, reasons = _labels(c, bounds, ruling, failed)
+    timings["classify"] = time.perf_counter() - mark
+    timings["total"] = time.perf_counter() - start
+    return Audit(
+        kind=kind.astype(str),
+        rule=rule.astype(str),
+        reason=reasons,
+        claimed=y,
+        claimed_fc=fc,
+        q_lower=bounds.q_lo,
+        q_upper=bounds.q_hi,
+        quality_lower=bounds.ql,
+        error_bound=bounds.err,
+        excess=excess,
+        stage=stage.astype(str),
+        certificates=certificates,
+        findings=ruling.findings,
+        grasps=given,
+        torque_scale=scales,
+        metric=metric,
+        tol=tol,
+        edges=stated if stated is not None else ("explicit" if forces is not None else None),
+        convention=conv,
+        timings=timings,
+    )
 
-    # --- triage: what whole-batch methods prove -----------------------------------------------
+
+def _witnesses(c: _Claims, timings: dict[str, float]) -> _Bounds:
+    """Phase 1, closed form on whole batches: where the min-norm rejection (``reject_unstable``)
+    finds a witness ``u`` proving ``q < 0`` (so ``Q = 0`` and every ``Q_l^- = 0``), and its
+    estimate of ``q_upper``.
+
+    Sound because nothing here is a proof the audit relies on: the witness only shortcuts the
+    grasp's certificate (``_issue``: ``witness_certificate`` re-proves ``q < -tol`` from ``u``
+    and re-checks, else ``certify`` runs), skips the triage ``Q_8^-`` (which is 0 where ``q <
+    0``) and labels the stage; ``q_hi`` is a triage estimate that no rule reads."""
     mark = time.perf_counter()
-    witness = np.zeros(n, dtype=bool)
-    directions = np.full((n, 6), np.nan)  # the rejection witnesses (certify.witness_certificate)
-    q_lo, q_hi = np.full(n, -np.inf), np.full(n, np.inf)
-    ql, err = np.full(n, np.nan), np.full(n, np.nan)
-    known_lo = np.zeros(n)  # a sound lower bound on Q
-    for part in parts:
-        rej = reject_unstable(part.batch, metric=metric, torque_scale=part.torque_scale)
-        witness[part.index] = rej.unstable
-        directions[part.index[rej.unstable]] = rej.witness[rej.unstable]
-        q_hi[part.index[rej.unstable]] = rej.q_upper[rej.unstable]
+    b = _Bounds.unknown(c.n)
+    for part in c.parts:
+        rej = reject_unstable(part.batch, metric=c.metric, torque_scale=part.torque_scale)
+        b.witness[part.index] = rej.unstable
+        b.directions[part.index[rej.unstable]] = rej.witness[rej.unstable]
+        b.q_hi[part.index[rej.unstable]] = rej.q_upper[rej.unstable]
     timings["witness"] = time.perf_counter() - mark
+    return b
+
+
+def _classical_values(c: _Claims, b: _Bounds, timings: dict[str, float]) -> None:
+    """Phase 2, the classical ``Q_l^-`` (Qhull): the stated discretisation's (``edges = l``: the
+    paper's assignment by the pipeline, with ``Err(r, l)``; or the explicit edge forces'), and,
+    where no discretisation is stated and a positive claim is not yet allowed, the triage
+    ``Q_8^-`` (L1, hard contacts, unless ``certify_all``); then the triage's bracket on ``q``.
+
+    Sound because ``S_l^- ⊂ S`` gives ``Q_l^- <= Q``: ``known_lo`` only ever allows a claim
+    (``_certificates`` skips a claim at most ``known_lo + tol``), never refutes one, and the
+    bracket ``[known_lo, Q_l^- + Err]`` (Lemma 3.2) is a floating-point estimate that no rule
+    reads (``_rules`` decides from certificates).  ``ql`` itself decides ``inconsistent``, which
+    is a disagreement with the claimant's own discretisation, never ``impossible``."""
+    metric, workers, tol = c.metric, c.workers, c.tol
     mark = time.perf_counter()
-    for part in parts:
+    for part in c.parts:
         idx = part.index
-        if stated is not None:
-            values, _ = _stated_quality(part, stated, metric, workers)
-            ql[idx] = values
-            err[idx] = error_bounds(part.batch, model_of(metric, part.torque_scale), stated)
+        if c.stated is not None:
+            values, _ = _stated_quality(part, c.stated, metric, workers)
+            b.ql[idx] = values
+            b.err[idx] = error_bounds(part.batch, model_of(metric, part.torque_scale), c.stated)
             ok = np.isfinite(values)
-            known_lo[idx[ok]] = np.maximum(known_lo[idx[ok]], values[ok])
-            q_hi[idx[ok]] = np.minimum(q_hi[idx[ok]], values[ok] + err[idx[ok]])  # Lemma 3.2
-        elif forces is not None:
-            ql[idx] = _explicit_quality(part, forces[idx], metric, workers)
+            b.known_lo[idx[ok]] = np.maximum(b.known_lo[idx[ok]], values[ok])
+            b.q_hi[idx[ok]] = np.minimum(b.q_hi[idx[ok]], values[ok] + b.err[idx[ok]])  # L. 3.2
+        elif c.forces is not None:
+            b.ql[idx] = _explicit_quality(part, c.forces[idx], metric, workers)
     timings["discretisation"] = time.perf_counter() - mark
 
     # the triage lower bound Q_8^- <= Q where a positive claim is not yet allowed
     mark = time.perf_counter()
-    lower_bound = np.zeros(n, dtype=bool)
-    wants = ~witness & ((has_q & (y > known_lo + tol)) | (fc_true & ~(known_lo > 0)))
-    if stated is None and not certify_all and metric == "L1" and not given.has_torsion:
-        for part in parts:
+    has_q, y, known_lo = c.has_q, c.y, b.known_lo
+    wants = ~b.witness & ((has_q & (y > known_lo + tol)) | (c.fc_true & ~(known_lo > 0)))
+    if c.stated is None and not c.certify_all and metric == "L1" and not c.given.has_torsion:
+        for part in c.parts:
             sub = np.flatnonzero(wants[part.index])
             if sub.size == 0:
                 continue
@@ -500,47 +653,82 @@ def _referee(
                 workers=workers,
             ).values
             known_lo[part.index[sub]] = np.maximum(known_lo[part.index[sub]], values)
-            lower_bound[part.index[sub]] = True
+            b.lower_bound[part.index[sub]] = True
     timings["lower bound"] = time.perf_counter() - mark
-    q_lo = np.where(known_lo > 0, known_lo, q_lo)
-    q_hi[witness] = np.minimum(q_hi[witness], 0.0)
+    b.q_lo = np.where(known_lo > 0, known_lo, b.q_lo)
+    b.q_hi[b.witness] = np.minimum(b.q_hi[b.witness], 0.0)
 
-    # --- certificates where a claim needs one -----------------------------------------------
-    need = np.full(n, certify_all)
+
+def _certificates(
+    c: _Claims, b: _Bounds, timings: dict[str, float]
+) -> tuple[dict[int, Certificate], dict[int, str]]:
+    """Phase 3: a certificate for every claim some rule could still refute, and only those
+    (``certify_all``: every grasp); returns the certificates and, by grasp, why one could not be
+    issued.
+
+    A claim needs one where: it may be above ``Q_upper + tol`` (``y > known_lo + tol``); it
+    claims force closure not yet proven (``known_lo = 0``); with ``edges = l`` on hard contacts,
+    it may be below ``Q - Err`` (``max(y, 0) < Q_l^- - tol``) or claims not force closure where
+    ``Q_l^- > tol``; it is signed (both ends of the bracket on ``q`` are checked).  Every other
+    claim is allowed by the triage's lower bound (``Q >= known_lo``), by Lemma 3.2 (``Q - Err
+    <= Q_l^-``) or by no rule applying to it, so skipping it can miss no finding.  Sound
+    because a certificate is a proof that ``verify_certificate`` re-checks without a solver; one
+    that fails to issue leaves its claim undetermined (``_rules``)."""
+    has_q, y, tol, known_lo, ql = c.has_q, c.y, c.tol, b.known_lo, b.ql
+    need = np.full(c.n, c.certify_all)
     need |= has_q & (y > known_lo + tol)  # above Q_upper + tol is possible
-    need |= fc_true & ~(known_lo > 0)  # force closure not proven yet
-    hard = ~np.any(given.contact_torsion > 0, axis=1)
-    if stated is not None:
-        need |= has_q & hard & (np.maximum(y, 0.0) < ql - tol)  # below Q - Err is possible
-        need |= fc_false & hard & (ql > tol)
-    if signed:  # a signed claim is checked against both ends of the bracket on q
+    need |= c.fc_true & ~(known_lo > 0)  # force closure not proven yet
+    if c.stated is not None:
+        need |= has_q & c.hard & (np.maximum(y, 0.0) < ql - tol)  # below Q - Err is possible
+        need |= c.fc_false & c.hard & (ql > tol)
+    if c.signed:  # a signed claim is checked against both ends of the bracket on q
         need |= has_q
     mark = time.perf_counter()
     todo = np.flatnonzero(need)
-
-    def issue(k: int) -> Certificate | str:
-        i = int(todo[k])
-        try:
-            # q < 0 proven: for Q (= 0) the witness alone certifies it; a signed claim needs q
-            if witness[i] and not certify_all and not signed:
-                quick = witness_certificate(
-                    given[i], directions[i], tol, metric=metric, torque_scale=float(scales[i])
-                )
-                if quick is not None:
-                    return quick
-            return certify(
-                given[i], tol, metric=metric, torque_scale=float(scales[i]), classical=False
-            )
-        except (CertificateError, HullError) as exc:  # never seen; the claim stays open
-            return f"{type(exc).__name__}: {str(exc).splitlines()[0][:160]}"
-
-    issued = thread_map(issue, len(todo), workers)
-    certificates = {int(i): c for i, c in zip(todo, issued) if isinstance(c, Certificate)}
-    failed = {int(i): c for i, c in zip(todo, issued) if isinstance(c, str)}
+    issued = thread_map(lambda k: _issue(c, b, int(todo[k])), len(todo), c.workers)
+    certificates = {int(i): x for i, x in zip(todo, issued) if isinstance(x, Certificate)}
+    failed = {int(i): x for i, x in zip(todo, issued) if isinstance(x, str)}
     timings["certificate"] = time.perf_counter() - mark
+    return certificates, failed
 
-    # --- classification ----------------------------------------------------------------------
-    mark = time.perf_counter()
+
+def _issue(c: _Claims, b: _Bounds, i: int) -> Certificate | str:
+    """Grasp ``i``'s certificate, or why none could be issued (the claim stays open).
+
+    Where a witness proved ``q < 0`` and the claim is of ``Q`` (``= 0``), the witness alone
+    certifies it (``witness_certificate``, None unless it re-checks); a signed claim needs ``q``
+    itself, so ``certify`` (``classical=False``: no rule reads its ``Q_l^-``)."""
+    try:
+        if b.witness[i] and not c.certify_all and not c.signed:
+            quick = witness_certificate(
+                c.given[i], b.directions[i], c.tol, metric=c.metric, torque_scale=float(c.scales[i])
+            )
+            if quick is not None:
+                return quick
+        return certify(
+            c.given[i], c.tol, metric=c.metric, torque_scale=float(c.scales[i]), classical=False
+        )
+    except (CertificateError, HullError) as exc:  # never seen; the claim stays open
+        return f"{type(exc).__name__}: {str(exc).splitlines()[0][:160]}"
+
+
+def _rules(
+    c: _Claims, b: _Bounds, certificates: dict[int, Certificate], failed: dict[int, str]
+) -> _Ruling:
+    """Phase 4, the rules (``RULES``) on the certified brackets: which claims are impossible
+    (each with its ``Finding``) and which stay undetermined.
+
+    Per rule, ``excess`` is the contradiction the bracket proves and ``potential`` the largest it
+    could still be (the bracket's other end).  A claim is impossible only where it is certified,
+    its largest excess exceeds ``tol`` and its ``Finding`` re-checks as anyone holding it would
+    (``Finding.check``: ``verify_certificate`` without a solver, the contradiction recomputed
+    from the certificate's own numbers); that is the audit's only way to ``impossible``, hence
+    its soundness.  It is undetermined where a certified potential still exceeds ``tol`` (a
+    converged bracket decides value claims to within its width; force closure is open until
+    ``q > 0`` is proven), where a needed certificate failed, or where a finding did not
+    re-check.  The certificates' brackets replace the triage's in ``b``."""
+    n, y, tol, signed, has_q, hard = c.n, c.y, c.tol, c.signed, c.has_q, c.hard
+    fc_true, fc_false, q_lo, q_hi, err = c.fc_true, c.fc_false, b.q_lo, b.q_hi, b.err
     certified = np.zeros(n, dtype=bool)
     certified[list(certificates)] = True
     converged = np.zeros(n, dtype=bool)
@@ -561,7 +749,7 @@ def _referee(
         potential["above"] = np.where(has_q, y - Y_lo_v, -np.inf)
         excess["force_closure"] = np.where(fc_true, -q_hi, -np.inf)
         potential["force_closure"] = np.where(fc_true & ~(q_lo > 0), np.inf, -np.inf)
-        if stated is not None:  # Lemma 3.2 (hard contacts: a soft finger's sampling varies)
+        if c.stated is not None:  # Lemma 3.2 (hard contacts: a soft finger's sampling varies)
             below = has_q & hard
             excess["below"] = np.where(below, Y_lo_v - err - y, -np.inf)
             potential["below"] = np.where(below, Y_hi_v - err - y, -np.inf)
@@ -580,13 +768,13 @@ def _referee(
     open_claim[list(failed)] = True  # a certificate was needed and could not be issued
     candidates = [
         _finding(
-            i, RULES[int(worst_rule[i])], y[i], float(worst[i]), tol, certificates[i], given[i],
-            stated, signed,
+            i, RULES[int(worst_rule[i])], y[i], float(worst[i]), tol, certificates[i],
+            c.given[i], c.stated, signed,
         )
         for i in map(int, np.flatnonzero(impossible))
     ]  # fmt: skip
     # every finding re-checked without a solver, as anyone holding it would
-    checked = thread_map(lambda k: candidates[k].check(tol), len(candidates), workers)
+    checked = thread_map(lambda k: candidates[k].check(tol), len(candidates), c.workers)
     findings: list[Finding] = []
     for finding, ok in zip(candidates, checked):
         if ok:
@@ -594,15 +782,31 @@ def _referee(
         else:  # never seen: certify only issues certificates that re-check
             impossible[finding.index] = False
             open_claim[finding.index] = True
+    return _Ruling(
+        certified, verdicts, worst_rule, worst, pot_rule, pot, impossible, open_claim, findings
+    )
+
+
+def _labels(
+    c: _Claims, b: _Bounds, r: _Ruling, failed: dict[int, str]
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray, list[str]]:
+    """What each grasp got: its kind, deciding rule, excess, stage and reason (``Audit``).
+
+    Decides one thing more: ``inconsistent``, a claim more than ``tol`` from the stated
+    discretisation's own ``Q_l^-`` (or claiming force closure the other way), which needs no
+    certificate and is never ``impossible``.  Kinds rank impossible, inconsistent, undetermined,
+    consistent; the stage is what decided the grasp (``STAGES``)."""
+    n, y, tol, stated, has_q, ql = c.n, c.y, c.tol, c.stated, c.has_q, b.ql
+    impossible, worst_rule, pot_rule = r.impossible, r.worst_rule, r.pot_rule
     inconsistent = np.zeros(n, dtype=bool)
-    if stated is not None or forces is not None:
+    if stated is not None or c.forces is not None:
         with np.errstate(invalid="ignore"):
             off = has_q & (np.abs(np.maximum(y, 0.0) - ql) > tol)
-            off |= fc_true & (ql == 0.0)
-            off |= fc_false & (ql > tol)
+            off |= c.fc_true & (ql == 0.0)
+            off |= c.fc_false & (ql > tol)
         inconsistent = off & ~impossible
     kind = np.full(n, "consistent", dtype=object)
-    kind[open_claim] = "undetermined"
+    kind[r.open_claim] = "undetermined"
     kind[inconsistent] = "inconsistent"
     kind[impossible] = "impossible"
     rule_out = np.full(n, "", dtype=object)
@@ -611,31 +815,31 @@ def _referee(
     und = kind == "undetermined"
     rule_out[und] = np.asarray(RULES, dtype=object)[pot_rule[und]]
     out_excess = np.full(n, np.nan)
-    out_excess[impossible] = worst[impossible]
+    out_excess[impossible] = r.worst[impossible]
     with np.errstate(invalid="ignore"):
         gap = np.where(has_q, np.abs(np.maximum(y, 0.0) - ql), np.nan)
     out_excess[inconsistent] = gap[inconsistent]
-    out_excess[und] = pot[pot_rule[und], np.flatnonzero(und)]
+    out_excess[und] = r.pot[pot_rule[und], np.flatnonzero(und)]
     stage = np.full(n, "none", dtype=object)
-    stage[lower_bound] = "lower bound"
+    stage[b.lower_bound] = "lower bound"
     if stated is not None:
         stage[:] = "discretisation"
-    stage[witness] = "witness"
-    stage[certified] = "certificate"
+    stage[b.witness] = "witness"
+    stage[r.certified] = "certificate"
     reasons = [
         _reason(
             i,
             str(kind[i]),
             str(rule_out[i]),
             y[i],
-            None if fc is None else bool(fc[i]),
-            q_lo[i],
-            q_hi[i],
+            None if c.fc is None else bool(c.fc[i]),
+            b.q_lo[i],
+            b.q_hi[i],
             ql[i],
-            err[i],
+            b.err[i],
             out_excess[i],
             str(stage[i]),
-            str(verdicts[i]),
+            str(r.verdicts[i]),
             stated,
             tol,
         )
@@ -643,30 +847,7 @@ def _referee(
     ]
     for i, why in failed.items():
         reasons[i] = f"a certificate was needed, but none could be issued ({why})"
-    timings["classify"] = time.perf_counter() - mark
-    timings["total"] = time.perf_counter() - start
-    return Audit(
-        kind=kind.astype(str),
-        rule=rule_out.astype(str),
-        reason=reasons,
-        claimed=y,
-        claimed_fc=fc,
-        q_lower=q_lo,
-        q_upper=q_hi,
-        quality_lower=ql,
-        error_bound=err,
-        excess=out_excess,
-        stage=stage.astype(str),
-        certificates=certificates,
-        findings=findings,
-        grasps=given,
-        torque_scale=scales,
-        metric=metric,
-        tol=tol,
-        edges=stated if stated is not None else ("explicit" if forces is not None else None),
-        convention=conv,
-        timings=timings,
-    )
+    return kind, rule_out, out_excess, stage, reasons
 
 
 def _finding(
