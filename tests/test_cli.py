@@ -154,7 +154,7 @@ def test_certify_finger_rays(box_file, tmp_path, capsys) -> None:
 
 def test_the_torque_conventions_are_the_objects() -> None:
     """The CLI names the objects' conventions without importing trimesh: the same tuple."""
-    from graspq_verify import cli
+    from graspq_verify.cli import common
     from graspq_verify.objects.mesh import TORQUE_CONVENTIONS
 
-    assert cli.TORQUE_CONVENTIONS == TORQUE_CONVENTIONS
+    assert common.TORQUE_CONVENTIONS == TORQUE_CONVENTIONS
