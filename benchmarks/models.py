@@ -26,7 +26,7 @@ import time
 import numpy as np
 
 from graspq_verify import GraspBatch, exact_bracket, sample_grasps
-from graspq_verify.hull import facet_margins
+from graspq_verify.classical import facet_margins
 from graspq_verify.model import Model, contact_points, minkowski_points
 from graspq_verify.pipeline import evaluate
 

@@ -12,6 +12,7 @@ from . import audit, socp
 from .bounds import contact_radius, error_bound, grasp_distance, lipschitz_constant
 from .bracket import Bracket, exact_bracket
 from .certify import Certificate, certify, check_certificate, verify_certificate
+from .classical import hull_quality, quality_lower, quality_outer
 from .cones import friction_edges, rotation_to_normal
 from .distributed import ChunkSummary, evaluate_dataset
 from .errors import (
@@ -21,13 +22,13 @@ from .errors import (
     InvalidArgumentError,
     InvalidGraspError,
 )
-from .friction import MinFriction, min_friction, verify_min_friction
 from .grasp import Grasp, GraspBatch
-from .hull import hull_quality, quality_lower, quality_outer
+from .minimum_friction import MinFriction, min_friction, verify_min_friction
 from .model import METRICS, Model, error_bounds, lipschitz_constants, support_function
 from .pipeline import Evaluation, evaluate
+from .rejection import RejectionResult, reject_unstable
 from .sampling import sample_grasps
-from .subgradient import RejectionResult, UpperBoundResult, reject_unstable, upper_bound
+from .upper_bound import UpperBoundResult, upper_bound
 from .wrench import grasp_matrix, support_subgradient
 
 __version__ = "0.2.0"

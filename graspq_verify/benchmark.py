@@ -14,10 +14,10 @@ from typing import Any
 import numpy as np
 
 from .bracket import exact_bracket
-from .hull import quality_lower
+from .classical import quality_lower
 from .pipeline import evaluate
 from .sampling import sample_grasps
-from .subgradient import upper_bound
+from .upper_bound import upper_bound
 
 
 def pipeline_table(

@@ -1,4 +1,12 @@
-"""Closed-form bounds: the error Err(r, l) of Lemma 3.2, the Lipschitz constant of Theorem 3.6."""
+"""The paper's bounds as printed, on numbers: the error ``Err(r, l)`` of Lemma 3.2, the Lipschitz
+constant of Theorem 3.6, the contact radius ``r`` and the distance ``d`` of two grasps.
+
+``error_bound(r, l, mu)`` and ``lipschitz_constant(r, mu)`` take the radius and the friction
+themselves (the paper's hard contacts, torques in the contacts' units).  For a grasp or a batch
+under any contact model (per-contact ``mu``, soft fingers, Linf, a torque scale) use
+``error_bounds(batch, model, l)`` and ``lipschitz_constants(batch, model)`` of
+``graspq_verify.model``: they equal these on the paper's model, which the tests check.
+"""
 
 from __future__ import annotations
 

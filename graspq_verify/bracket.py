@@ -9,13 +9,13 @@
   the origin (any unit direction bounds ``q = min h`` from above, Theorem 3.6);
 
 and refined by cutting planes (as in Zheng 2013): the support point of ``S`` in direction ``v``
-(closed form, Lemma 3.5 and ``model.py``; for L1 each contact's, for Linf their sum) is added to
+(closed form, Lemma 3.5 and ``model/``; for L1 each contact's, for Linf their sum) is added to
 ``P``, which cuts that facet away.  The Linf body needs no Minkowski sum: only support points.
 
 ``q < 0`` (a grasp rejected with a witness, Lemma 3.7) is the negative distance ``-dist(0, S)``,
 a convex program: its primal forces, pushed exactly into the cones, give a point ``x`` of
 ``S`` and ``q >= -|x|``; its dual direction ``u`` gives ``q <= h(u)``.  The signed Linf value is
-the L1 one there (``model.py``), so that side is the L1 bracket for both metrics.
+the L1 one there (``model/``), so that side is the L1 bracket for both metrics.
 """
 
 from __future__ import annotations
@@ -41,7 +41,9 @@ from .model import (
     support_cuts,
     wide_faces,
 )
-from .subgradient import pinch_support, reject_unstable
+from .model import into_cones as into_cones  # re-exported: its home was bracket
+from .pinch import pinch_support
+from .rejection import reject_unstable
 from .tolerances import tol
 
 #: Default width of the bracket.
@@ -368,7 +370,7 @@ def exact_bracket(
     While the inner polytope does not hold the origin,
     the min-norm method's point of ``S`` near the origin bounds ``q`` from below; in the end
     such a lower bound is taken from the SOCP distance's forces, which a check can re-verify.
-    ``metric`` and ``torque_scale`` choose the model (``model.py``); ``q`` is its signed value.
+    ``metric`` and ``torque_scale`` choose the model (``model/``); ``q`` is its signed value.
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")

@@ -6,7 +6,7 @@ grasp with ``(m, 3)`` arrays; ``GraspBatch`` holds ``n`` grasps of ``m`` contact
 with the keys ``contacts``, ``normals``, ``mu``, ``center_of_mass`` and ``torsion``.
 
 The physics of the contacts lives here; the measuring choices (metric, torque scale) are
-arguments of the quality functions (``model.py``):
+arguments of the quality functions (``model/``):
 
 - ``mu`` is one friction coefficient for the grasp or one per contact (``(m,)``; for a batch
   ``(n,)`` per grasp or ``(n, m)`` per contact);

@@ -28,12 +28,13 @@ import numpy as np
 
 from . import validate
 from .certify import certify
+from .classical import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches, roundoff_scale
 from .cones import check_edges
 from .errors import CertificateError, HullError, InvalidArgumentError
 from .grasp import AnyGrasp, GraspBatch, as_batch
-from .hull import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches, roundoff_scale
 from .model import Metric, Model, check_scale, contact_points, is_paper, model_of, split_by_kind
-from .subgradient import pinch_support, reject_polytope, reject_unstable
+from .pinch import pinch_support
+from .rejection import reject_polytope, reject_unstable
 
 METHODS = ("pipeline", "naive")
 #: The evaluation methods of ``evaluate`` (``METHODS``).
@@ -97,7 +98,7 @@ def evaluate(
     them again, which saves most of its Qhull calls).
     ``progress``, if given, is called with the number of grasps each stage finishes (``n`` in
     all, ``2 n`` with ``certified``), e.g. ``tqdm.update``.  ``metric`` and ``torque_scale``
-    choose the model (``model.py``); every stage runs under it (Linf: the rejections decide the
+    choose the model (``model/``); every stage runs under it (Linf: the rejections decide the
     L1 question, which settles ``Q_inf = 0`` too; Qhull then builds the Minkowski sums only for
     the survivors, ``hull.MAX_POLYTOPE_POINTS``).
     """

@@ -1,7 +1,7 @@
 """Every numerical tolerance of the library in one frozen object, ``tol``.
 
 Each field says what it decides and why it has its value; the modules read ``tol.<name>``
-(the old module constants, e.g. ``hull.ROUNDOFF``, remain as aliases of these values).
+(the old module constants, e.g. ``classical.ROUNDOFF``, remain as aliases of these values).
 A tolerance is a claim about round-off or about a solver's accuracy, so changing one changes
 what certificates and verdicts mean: ``docs/theory.md`` and the tests refer to these names.
 """
@@ -19,16 +19,16 @@ class Tolerances:
     unit: float = 1e-6
     #: Affine rank of a wrench point set: singular values below this fraction of the largest
     #: count as zero.  A set that flat has an inscribed radius of at most its smallest singular
-    #: value, so calling it ``Q = 0`` errs by no more (hull).
+    #: value, so calling it ``Q = 0`` errs by no more (classical).
     rank: float = 1e-9
     #: Facet distances within this fraction of the largest wrench norm (as Qhull sees it) are
-    #: Qhull round-off (a pinch with ``q = 0`` otherwise comes out as ``+-1e-16``) (hull).
+    #: Qhull round-off (a pinch with ``q = 0`` otherwise comes out as ``+-1e-16``) (classical).
     roundoff: float = 1e-12
     #: A rejection witness must satisfy ``h_S(u) < -reject_margin * |u| * L``, ``L`` the model's
-    #: wrench scale: far above the closed form's round-off (~1e-15 of it) (subgradient).
+    #: wrench scale: far above the closed form's round-off (~1e-15 of it) (rejection).
     reject_margin: float = 1e-10
     #: The min-norm search stops, undecided, at a point of ``S`` shorter than this fraction of
-    #: the wrench scale: then ``q >= -|x|`` (subgradient).
+    #: the wrench scale: then ``q >= -|x|`` (rejection).
     inside: float = 1e-9
     #: Relative ridge added to ``J`` before its Cholesky factor (collinear contacts) (whitening).
     ridge: float = 1e-9
@@ -159,14 +159,14 @@ class Tolerances:
     smooth: float = 1e-13
     #: The ridge, relative to the trace of the corral's Gram matrix, added before solving for
     #: its affine minimiser (Wolfe's method): keeps the solve defined for affinely dependent
-    #: atoms; the weights are renormalised, and every witness is re-checked (subgradient).
+    #: atoms; the weights are renormalised, and every witness is re-checked (rejection).
     corral_ridge: float = 1e-13
     #: A corral weight at most this is zero (Wolfe's minor cycles drop the atom); the iterate is
-    #: a convex combination of support points whatever is dropped (subgradient).
+    #: a convex combination of support points whatever is dropped (rejection).
     corral_weight: float = 1e-14
     #: Added to each cone's cosine in the antipodal-pinch test: two contacts count as a pinch
     #: only when the line through them is inside both cones by more than round-off; a pinch
-    #: found is then checked in closed form (subgradient).
+    #: found is then checked in closed form (rejection).
     pinch_cone: float = 1e-12
     #: A cutting-plane point within this of a point of the inner polytope, or of an earlier new
     #: one, is not new: adding it would not cut and only slows Qhull (bracket).

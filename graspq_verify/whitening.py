@@ -19,7 +19,7 @@ In these coordinates the disc centres' wrenches are balanced, and Gilbert's firs
 ``-mean_i c_i'`` is the least-squares direction whose contact velocities all point against the
 normals.  On the paper's U' this halves the min-norm steps (``benchmarks/rejection.py``).
 
-Contact models (``model.py``).  The identity ``h_{S'}(u') = h_S(B u')`` holds for every set and
+Contact models (``model/``).  The identity ``h_{S'}(u') = h_S(B u')`` holds for every set and
 every invertible ``B``, so whitening is sound under any model; only its conditioning depends on
 the choice.  ``subgradient`` passes the model's moment arms ``lambda r_i`` as the offsets: the
 frame rows ``(t, lambda r_i x t)`` are the hard-contact rows at the contacts ``z + lambda r_i``,

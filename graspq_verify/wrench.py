@@ -198,3 +198,8 @@ def support_subgradient(g: AnyGrasp, u: npt.ArrayLike) -> np.ndarray:
     frames = np.repeat(contact_frames(batch.offsets, batch.normals), k, axis=0)
     _, grad = frame_support(frames, np.repeat(batch.mu, k), dirs.reshape(n * k, 6), centre=True)
     return grad.reshape(shape + (6,))
+
+
+def row_norms(x: np.ndarray) -> np.ndarray:
+    """Row norms of ``(k, d)`` arrays (cheaper than ``np.linalg.norm`` in the hot loops)."""
+    return np.sqrt(np.einsum("ij,ij->i", x, x))

@@ -40,3 +40,21 @@ def test_distance_ignores_a_common_translation() -> None:
     moved = Grasp(g.contacts + 3.0, g.normals, 0.5, g.center_of_mass + 3.0)
     assert grasp_distance(g, moved) == 0.0
     assert contact_radius(g) == 1.0
+
+
+def test_the_models_bounds_are_the_papers_on_the_papers_model() -> None:
+    """``model.error_bounds`` and ``model.lipschitz_constants`` on hard contacts, one ``mu``, L1
+    and torque scale 1 equal Lemma 3.2's ``mu (1 + r)(1 - cos(pi / l))`` and Theorem 3.6's
+    ``(1 + mu)(1 + r)`` of ``bounds`` (``r`` the contact radius), to 1e-15 relative."""
+    from graspq_verify import GraspBatch, Model, error_bounds, lipschitz_constants, sample_grasps
+
+    batch = sample_grasps(50, seed=7)
+    assert isinstance(batch, GraspBatch)
+    r = contact_radius(batch)
+    for edges in (4, 8, 20):
+        np.testing.assert_allclose(
+            error_bounds(batch, Model(), edges), error_bound(r, edges, batch.mu), rtol=1e-15
+        )
+    np.testing.assert_allclose(
+        lipschitz_constants(batch, Model()), lipschitz_constant(r, batch.mu), rtol=1e-15
+    )

@@ -163,8 +163,8 @@ def test_supporting_facets_subtracts_the_slack_of_perturbed_facets(monkeypatch) 
 
     import graspq_verify.qhull as qhull_module
     from graspq_verify.bracket import supporting_facets
+    from graspq_verify.classical import wrench_scaling
     from graspq_verify.errors import HullError
-    from graspq_verify.hull import wrench_scaling
     from graspq_verify.wrench import circle_wrenches, contact_frames
 
     g = Grasp.load(Path(__file__).resolve().parents[1] / "examples" / "three_finger_stable.json")

@@ -27,8 +27,8 @@ from graspq_verify import (
     verify_certificate,
 )
 from graspq_verify.certify import verdict_for
+from graspq_verify.classical import polytope_wrenches
 from graspq_verify.cli import main
-from graspq_verify.hull import polytope_wrenches
 from graspq_verify.jsonable import jsonable
 
 from .fakes import failing_solver

@@ -23,7 +23,7 @@ from graspq_verify import Certificate, Grasp, GraspBatch, InvalidArgumentError
 from graspq_verify.audit import read_claims, write_claims
 from graspq_verify.cli import main
 from graspq_verify.errors import InvalidGraspError
-from graspq_verify.friction import MinFriction
+from graspq_verify.minimum_friction import MinFriction
 
 EXAMPLES = Path(__file__).resolve().parents[1] / "examples"
 STABLE = Grasp.load(EXAMPLES / "three_finger_stable.json")

@@ -1,4 +1,4 @@
-"""The certified minimum friction (``friction.py``): brackets that contain the closed forms,
+"""The certified minimum friction (``minimum_friction.py``): brackets that contain the closed forms,
 ends re-checked independently by the SOCPs, evidence that cannot be forged."""
 
 from __future__ import annotations
@@ -13,7 +13,7 @@ from hypothesis import strategies as st
 
 from graspq_verify import Grasp, certify, sample_grasps, socp
 from graspq_verify.errors import InvalidArgumentError, InvalidGraspError
-from graspq_verify.friction import (
+from graspq_verify.minimum_friction import (
     MinFriction,
     check_min_friction,
     contact_limits,
@@ -379,7 +379,7 @@ def _separation_cvxpy(g: Grasp, s: float, lam: float) -> float | None:
     b)`` and ``a_i = -<v_i, n_i>``; None when infeasible."""
     import cvxpy as cp
 
-    from graspq_verify.friction import friction_weights
+    from graspq_verify.minimum_friction import friction_weights
 
     u = cp.Variable(6)
     r = cp.Variable(g.m)
@@ -408,7 +408,7 @@ def test_the_search_program_agrees_with_a_cvxpy_formulation() -> None:
     """``friction._separating`` (Clarabel matrices from the model's frames) against the same
     program written in cvxpy from the grasp's forces: infeasible together, and where feasible
     its solution's objective ``sum_i (a_i - |...|)`` equals cvxpy's optimum to 1e-6."""
-    from graspq_verify.friction import (
+    from graspq_verify.minimum_friction import (
         _frames,
         _separating,
         friction_weights,

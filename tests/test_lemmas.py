@@ -27,7 +27,7 @@ from graspq_verify import (
     support_subgradient,
     upper_bound,
 )
-from graspq_verify.hull import polytope_wrenches
+from graspq_verify.classical import polytope_wrenches
 from graspq_verify.sampling import fig3_grasp, perturb
 from graspq_verify.wrench import adjoint
 

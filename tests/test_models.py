@@ -1,4 +1,4 @@
-"""The contact models and metrics of ``model.py`` (issue 14), checked against independent formulas.
+"""The contact models and metrics of ``model/`` (issue 14), checked against independent formulas.
 
 Each claim is derived in ``docs/theory.md``, "Contact models and metrics (issue 14)"; every test
 states the inequality it checks and its tolerance.  The references here share no code with the
@@ -9,8 +9,8 @@ about), their inscribed radii from scipy's Qhull directly.
 For the two bounds (the discretisation error, item 3, and the Lipschitz constant, item 4) the file
 also holds the *sharp* per-contact constants derived in the theory section (``_sharp_error``,
 ``_sharp_lipschitz``: attained for hard contacts, sound and tighter than today's for soft
-fingers), checks that they are sound, that they are attained, and that the constants ``model.py``
-uses are attained only in a degenerate limit.  ``model.py`` keeps the paper's form of both
+fingers), checks that they are sound, that they are attained, and that the constants ``model/``
+uses are attained only in a degenerate limit.  ``model/`` keeps the paper's form of both
 constants (``r`` becomes ``lambda r``, soft fingers add ``gamma lambda``), so that the paper's
 model keeps the paper's numbers; ``test_model_*_is_never_below_the_sharp_one`` checks that they
 are never below the sharp ones (which would make them false) and states how loose they are.

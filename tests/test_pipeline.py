@@ -19,7 +19,7 @@ from graspq_verify import (
 )
 from graspq_verify.cli import main
 from graspq_verify.pipeline import evaluate
-from graspq_verify.subgradient import reject_polytope
+from graspq_verify.rejection import reject_polytope
 
 from .strategies import inward_batch
 
@@ -45,7 +45,7 @@ def test_pipeline_on_stable_batches() -> None:
 def test_polytope_separation_is_sound() -> None:
     """A polytope witness has ``max_ij <u, w_ij> < 0`` (re-checked), and then naive
     ``Q_l^- = 0``."""
-    from graspq_verify.hull import polytope_wrenches
+    from graspq_verify.classical import polytope_wrenches
 
     batch = sample_grasps(300, seed=82)
     result = reject_polytope(batch, 6)
@@ -165,7 +165,7 @@ def test_pinch_support_direction_decides_the_pinches() -> None:
     ``h_S(u) ~ 0``  =>  no force closure and every ``Q_l^- = 0``;  ``h_S(+-u) > 0``  =>  force
     closure."""
     from graspq_verify import socp
-    from graspq_verify.subgradient import pinch_support
+    from graspq_verify.pinch import pinch_support
 
     batch = sample_grasps(900, seed=85)
     pinch = pinch_support(batch)

@@ -3,8 +3,8 @@
 Each bug was planted in a copy of the code and survived the nearest tests: the audit's
 impossibility threshold and Lemma 3.2's "below" rule (``audit/referee.py``), the Dex-Net
 convention's normals (``audit/conventions.py``), the torsion term of the minimum friction's
-separating witness (``friction.py``), the round-off allowance ``B`` of the certificates'
-checks (``certify.py``), a tampered ``Finding``, and the centre of mass of an open mesh
+separating witness (``minimum_friction.py``), the round-off allowance ``B`` of the certificates'
+checks (``certify/``), a tampered ``Finding``, and the centre of mass of an open mesh
 (``objects/mesh.py``); also ``certify.internal_forces_hold`` on a grasp matrix of fewer than six
 columns.  Every expected value is computed by the library from its own evidence (a certificate,
 ``error_bounds``) or by an independent closed form; every float comparison names its tolerance.
@@ -25,7 +25,7 @@ import graspq_verify as gv
 from graspq_verify import Certificate, Grasp, GraspBatch, socp
 from graspq_verify.audit import audit, write_claims
 from graspq_verify.cli import main
-from graspq_verify.friction import (
+from graspq_verify.minimum_friction import (
     MinFriction,
     check_min_friction,
     min_friction,

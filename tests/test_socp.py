@@ -18,7 +18,7 @@ from graspq_verify import (
     support_function,
     wrench,
 )
-from graspq_verify.hull import polytope_wrenches
+from graspq_verify.classical import polytope_wrenches
 
 from .fakes import FakeSolution, failing_solver
 from .strategies import inward_batch

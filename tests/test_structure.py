@@ -131,10 +131,13 @@ COMPUTATIONAL = (
     "certify/evidence.py",
     "certify/checks.py",
     "certify/issue.py",
-    "friction.py",
+    "minimum_friction.py",
     "wrench.py",
-    "subgradient.py",
-    "hull.py",
+    "rejection.py",
+    "upper_bound.py",
+    "pinch.py",
+    "classical.py",
+    "threads.py",
     "pipeline.py",
 )
 #: Names whose presence in a test reads the metric or the contact kind: the metric's name, the
@@ -239,3 +242,42 @@ def test_the_layers_below_the_model_do_not_import_it() -> None:
     graph = import_graph()
     for low in ("graspq_verify.wrench", "graspq_verify.cones", "graspq_verify.grasp"):
         assert not any(t.startswith("graspq_verify.model") for t in graph[low]), low
+
+
+# --- the old module names: one release of deprecation --------------------------------------------
+
+#: old module -> (new module, a name it must still give)
+RENAMED = {
+    "friction": ("minimum_friction", "min_friction"),
+    "hull": ("classical", "quality_lower"),
+    "subgradient": ("rejection", "reject_unstable"),
+}
+
+
+def test_the_old_module_names_warn_and_give_the_same_objects() -> None:
+    import importlib
+    import sys
+    import warnings
+
+    for old, (new, name) in RENAMED.items():
+        sys.modules.pop(f"graspq_verify.{old}", None)
+        with warnings.catch_warnings(record=True) as caught:
+            warnings.simplefilter("always")
+            module = importlib.import_module(f"graspq_verify.{old}")
+        assert any(issubclass(w.category, DeprecationWarning) for w in caught), old
+        assert any(f"graspq_verify.{new}" in str(w.message) for w in caught), old
+        assert getattr(module, name) is getattr(
+            importlib.import_module(f"graspq_verify.{new}"), name
+        )
+    hull = importlib.import_module("graspq_verify.hull")
+    assert hull.thread_map is importlib.import_module("graspq_verify.threads").thread_map
+    sub = importlib.import_module("graspq_verify.subgradient")
+    assert sub.upper_bound is importlib.import_module("graspq_verify.upper_bound").upper_bound
+    assert sub.pinch_support is importlib.import_module("graspq_verify.pinch").pinch_support
+
+
+def test_no_module_of_the_package_imports_an_old_name() -> None:
+    graph = import_graph()
+    old = {f"graspq_verify.{name}" for name in RENAMED}
+    users = {module: sorted(targets & old) for module, targets in graph.items() if targets & old}
+    assert not {m: t for m, t in users.items() if m not in old}, users

@@ -18,7 +18,7 @@ from graspq_verify import (
     support_subgradient,
     upper_bound,
 )
-from graspq_verify.subgradient import REJECT_MARGIN, reject_polytope, witness_threshold
+from graspq_verify.rejection import REJECT_MARGIN, reject_polytope, witness_threshold
 
 from .strategies import pinch_grasps
 
@@ -140,7 +140,7 @@ def test_pinch_pairs_are_found_and_hold_the_origin(g) -> None:
     """``pinch_pairs`` flags the pinch, and the pinch forces ``+-f`` along the line sum to the zero
     wrench."""
     from graspq_verify.grasp import as_batch
-    from graspq_verify.subgradient import pinch_pairs
+    from graspq_verify.pinch import pinch_pairs
     from graspq_verify.wrench import grasp_matrix
 
     assert pinch_pairs(as_batch(g))[0]
@@ -155,7 +155,7 @@ def test_spreading_pinch_is_found() -> None:
     """Two contacts pushing apart (normals facing away from each other) also cancel."""
     from graspq_verify import Grasp
     from graspq_verify.grasp import as_batch
-    from graspq_verify.subgradient import pinch_pairs
+    from graspq_verify.pinch import pinch_pairs
 
     g = Grasp([[1, 0, 0], [-1, 0, 0], [0, 0, 1]], [[1, 0, 0], [-1, 0, 0], [0, 0, -1]], 0.3)
     assert pinch_pairs(as_batch(g))[0]
@@ -189,7 +189,7 @@ def test_witness_threshold_is_a_positive_margin_on_the_lipschitz_scale() -> None
     """``witness_threshold = REJECT_MARGIN (1 + mu)(1 + r) > 0`` with ``r = max_i |c_i - z|``
     recomputed here (relative tolerance 1e-14): a witness needs ``h_S(u) < -threshold |u|``, so a
     negative threshold would accept directions with ``h_S(u) >= 0``."""
-    from graspq_verify.subgradient import witness_threshold
+    from graspq_verify.rejection import witness_threshold
 
     batch = sample_grasps(20, mu=0.7, seed=131)
     r = np.max(np.linalg.norm(batch.contacts, axis=-1), axis=-1)  # z = 0 in D(2)
@@ -205,7 +205,8 @@ def test_pinch_supporting_direction_is_not_a_witness() -> None:
     rejects it, in the original and in whitened coordinates.  On synthetic support values the rule
     accepts exactly ``h < -t |u|``: ``0``, ``+t/2`` and ``-t/2`` (times ``|u|``) are not witnesses,
     ``-2 t`` is.  Neither search may report the pinch as unstable."""
-    from graspq_verify.subgradient import _Working, pinch_support, witness_threshold
+    from graspq_verify.pinch import pinch_support
+    from graspq_verify.rejection import _Working, witness_threshold
     from graspq_verify.whitening import whiten
     from graspq_verify.wrench import contact_frames
 
@@ -253,7 +254,8 @@ def test_minnorm_holds_the_origin_of_stable_grasps() -> None:
     witness margin's sign flipped the inside radius is negative, no iterate ever reaches it, the
     lower bound is lost and the whole budget is spent.)"""
     from graspq_verify import quality_lower
-    from graspq_verify.subgradient import INSIDE_TOL, pinch_pairs
+    from graspq_verify.pinch import pinch_pairs
+    from graspq_verify.rejection import INSIDE_TOL
 
     batch = sample_grasps(300, mu=1.0, seed=21)
     stable = np.flatnonzero((quality_lower(batch, 8) > 1e-3) & ~pinch_pairs(batch))
@@ -376,7 +378,7 @@ def test_soft_antipodal_pair_is_not_a_pinch_and_the_hard_one_is() -> None:
     torque scale; with torsion 0.2 they are force closure (``Q_l^- > 0.05``: ``l = 8`` for L1, 4
     for Linf), never flagged a pinch, never rejected, and Algorithm 2's bound is at least
     ``Q_l^-``, for both metrics."""
-    from graspq_verify.subgradient import pinch_pairs, pinch_support
+    from graspq_verify.pinch import pinch_pairs, pinch_support
 
     contacts, normals = [[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]]
     hard = Grasp(contacts, normals, 0.5)
@@ -406,7 +408,7 @@ def test_pinch_direction_uses_the_scaled_moment_arms() -> None:
     ``|h| <= 1e-15``; the unscaled ``(r_i x d, d)`` is not supporting there (``h > 0.1`` for
     both signs, since the origin is in ``S``)."""
     from graspq_verify.model import frames_of, model_of
-    from graspq_verify.subgradient import pinch_support
+    from graspq_verify.pinch import pinch_support
 
     g = Grasp([[1, 0, 0], [-1, 0, 0]], [[-1, 0, 0], [1, 0, 0]], 0.5, center_of_mass=[0, 0.5, 0.2])
     d = np.array([-1.0, 0.0, 0.0])

@@ -53,13 +53,13 @@ ALLOW_LIST: dict[tuple[str, str], str] = {
     "normalising them (probability ~1e-37): a sampler's guard against 0/0",
     ("audit/strategies.py", "1e-3"): "Hypothesis strategies: a drawn quaternion or a tilted normal "
     "this short is replaced (identity rotation, the contact's radial normal) before normalising",
-    # The minimum friction's trial ladder (friction.SHRINKS): each value is re-checked exactly
-    # (witness_separates), so none decides anything unchecked.
-    ("friction.py", "1e-14"): "a trial step below a found lower end (SHRINKS)",
-    ("friction.py", "1e-12"): "a trial step below a found lower end (SHRINKS)",
-    ("friction.py", "1e-10"): "a trial step below a found lower end (SHRINKS)",
-    ("friction.py", "1e-8"): "a trial step below a found lower end (SHRINKS)",
-    ("friction.py", "1e-6"): "a trial step below a found lower end (SHRINKS)",
+    # The minimum friction's trial ladder (minimum_friction.SHRINKS): each value is re-checked
+    # exactly (witness_separates), so none decides anything unchecked.
+    ("minimum_friction.py", "1e-14"): "a trial step below a found lower end (SHRINKS)",
+    ("minimum_friction.py", "1e-12"): "a trial step below a found lower end (SHRINKS)",
+    ("minimum_friction.py", "1e-10"): "a trial step below a found lower end (SHRINKS)",
+    ("minimum_friction.py", "1e-8"): "a trial step below a found lower end (SHRINKS)",
+    ("minimum_friction.py", "1e-6"): "a trial step below a found lower end (SHRINKS)",
     ("audit/strategies.py", "1e-6"): "Hypothesis strategy tangent: a cross product this short is "
     "replaced by one with a coordinate axis before normalising",
 }

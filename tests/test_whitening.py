@@ -70,7 +70,7 @@ def test_whitening_loses_no_rejection_at_any_scale() -> None:
     original units.  Over ``s = 1e-20 .. 1e20`` (whitened between 1e-4 and 1e4) the search rejects
     at least as many of 300 seeded grasps as the search in the original coordinates (``B = I``
     patched in)."""
-    import graspq_verify.subgradient as subgradient
+    import graspq_verify.rejection as subgradient
     from graspq_verify.whitening import Whitening
 
     base = sample_grasps(300, seed=5)
@@ -122,7 +122,7 @@ def test_whitening_shortens_the_search(monkeypatch) -> None:
     """On 400 seeded grasps of D(2) (mu = 1), the whitened min-norm search rejects the same grasps
     as the search in the original coordinates (``B = I``, patched in) and spends fewer evaluations
     of ``h_S`` on them, on average."""
-    import graspq_verify.subgradient as subgradient
+    import graspq_verify.rejection as subgradient
     from graspq_verify.whitening import Whitening
 
     batch = sample_grasps(400, seed=33)
@@ -147,7 +147,7 @@ def test_whitening_carries_the_models_frames(torque_scale: float) -> None:
     ``|B u'| L`` (``L = model.wrench_scale``), the support points are ``B^T`` times the original
     ones, and the frame rows are whitened as for hard contacts at ``z + lambda (c_i - z)``."""
     from graspq_verify.model import arms, frames_of, model_of, wrench_scale
-    from graspq_verify.subgradient import _whitened as whitened_frames
+    from graspq_verify.rejection import _whitened as whitened_frames
 
     base = sample_grasps(200, seed=17)
     rng = np.random.default_rng(17)

@@ -14,7 +14,7 @@ from graspq_verify import (
     support_function,
     support_subgradient,
 )
-from graspq_verify.hull import polytope_wrenches
+from graspq_verify.classical import polytope_wrenches
 
 from .strategies import directions, grasps
 

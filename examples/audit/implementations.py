@@ -24,7 +24,7 @@ import numpy as np
 from scipy.spatial import ConvexHull, QhullError
 
 from graspq_verify import Grasp, quality_lower
-from graspq_verify.hull import polytope_wrenches
+from graspq_verify.classical import polytope_wrenches
 
 EDGES = 8
 #: The absolute threshold of ``minnorm_inside``.

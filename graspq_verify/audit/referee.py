@@ -59,14 +59,15 @@ import numpy.typing as npt
 from .. import validate
 from ..bracket import TOLERANCE
 from ..certify import Certificate, certify, verify_certificate, witness_certificate
+from ..classical import facet_margins
 from ..cones import check_edges
 from ..errors import CertificateError, HullError, InvalidArgumentError
 from ..grasp import AnyGrasp, Grasp, GraspBatch, as_batch
-from ..hull import facet_margins, thread_map
 from ..jsonable import jsonable
 from ..model import Metric, check_metric, error_bounds, minkowski_points, model_of
 from ..pipeline import evaluate
-from ..subgradient import reject_unstable
+from ..rejection import reject_unstable
+from ..threads import thread_map
 from .conventions import (
     Convention,
     claimed_flags,

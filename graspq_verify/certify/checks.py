@@ -8,9 +8,9 @@ import numpy as np
 
 from .. import validate
 from ..bounds import contact_radius
+from ..classical import hull_quality
 from ..errors import HullError, InvalidArgumentError
 from ..grasp import Grasp
-from ..hull import hull_quality
 from ..model import (
     DEFAULT,
     Model,
@@ -22,7 +22,7 @@ from ..model import (
     moment_vector,
     wrench_matrix,
 )
-from ..subgradient import witness_threshold
+from ..rejection import witness_threshold
 from ..tolerances import tol
 from .certificate import CHECK_ATOL, EDGES, HULL_ATOL, VERDICTS, Certificate, _radius, verdict_for
 from .evidence import (

@@ -8,9 +8,9 @@ from typing import Any
 import numpy as np
 
 from ..bracket import supporting_facets
+from ..classical import polytope_wrenches
 from ..errors import HullError
 from ..grasp import Grasp
-from ..hull import polytope_wrenches
 from ..model import (
     DEFAULT,
     Model,

@@ -22,7 +22,7 @@ from ..model import (
     model_of,
     store_moments,
 )
-from ..subgradient import witness_threshold
+from ..rejection import witness_threshold
 from .certificate import EDGES, Certificate, _radius, package_versions, verdict_for
 from .checks import _quality_lower, check_certificate
 from .evidence import (
@@ -245,7 +245,7 @@ def certify(
     The verdict says what is proven, whether or not the bracket closed to ``tol`` (module doc,
     ``verdict_for``).  The certificate returned always re-checks (``verify_certificate``): a
     claim whose evidence does not is dropped and the verdict is then ``undecided``.  ``metric``
-    and ``torque_scale`` choose the model (``model.py``); the certificate records them.
+    and ``torque_scale`` choose the model (``model/``); the certificate records them.
 
     The numbers do not depend on what this thread solved before: the SOCPs start from fresh
     solvers (``socp.reset_solvers``; a reused solver's answer differs in the last digits), so

@@ -39,7 +39,7 @@ def add_parser(subparsers: argparse._SubParsersAction[_Parser]) -> None:
 
 
 def run(args: argparse.Namespace) -> int:
-    from ..friction import check_min_friction, min_friction
+    from ..minimum_friction import check_min_friction, min_friction
 
     for name, option, reason in (
         (

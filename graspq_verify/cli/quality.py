@@ -10,7 +10,7 @@ import json
 import numpy as np
 
 from ..bounds import contact_radius
-from ..hull import hull_quality
+from ..classical import hull_quality
 from ..model import error_bounds, lipschitz_constants
 from .common import EXIT_OK, _batch_options, _model, _Parser, _physics, model_line
 from .inputs import _read_batch

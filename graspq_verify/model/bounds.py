@@ -1,5 +1,7 @@
 """Lemma 3.2 and Theorem 3.6 for every model: the error bound of ``Q_l^-`` and the Lipschitz
-constant (``docs/theory.md``, "Contact models")."""
+constant per grasp (``docs/theory.md``, "Contact models").  The paper's formulas on numbers are
+``graspq_verify.bounds.error_bound`` and ``lipschitz_constant``; these reduce to them on the
+paper's model."""
 
 from __future__ import annotations
 

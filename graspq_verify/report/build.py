@@ -662,7 +662,7 @@ def model_section(claims: list[Claim], result: dict[str, Any]) -> list[Block]:
         (
             "p",
             "The paper's model is hard point contacts with one mu, the L1 metric and torques in "
-            "the contacts' units. The library's other models (graspq_verify/model.py: "
+            "the contacts' units. The library's other models (graspq_verify.model: "
             "per-contact friction, soft fingers, a torque scale lambda, the Linf metric) come "
             "with their own error bound and Lipschitz constant; they are checked here like the "
             f"paper's claims, on {models['n']} fresh grasps of D(2) (the report's seed), each "

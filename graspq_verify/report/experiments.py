@@ -21,15 +21,16 @@ from .. import socp
 from ..bounds import contact_radius, grasp_distance, lipschitz_constant
 from ..bracket import exact_bracket
 from ..certify import certify, verify_certificate
+from ..classical import facet_margins, polytope_wrenches, quality_lower, quality_outer
 from ..cones import edge_angles, friction_edges, rotation_to_normal
-from ..friction import MinFriction, min_friction, verify_min_friction
 from ..grasp import Grasp, GraspBatch
-from ..hull import facet_margins, polytope_wrenches, quality_lower, quality_outer
+from ..minimum_friction import MinFriction, min_friction, verify_min_friction
 from ..model import support_function
 from ..pipeline import DECIDED_BY, evaluate
+from ..rejection import RejectionMethod, reject_unstable
 from ..sampling import fig3_grasp, perturb, points_in_ball, sample_grasps, unit_vectors
-from ..subgradient import RejectionMethod, reject_unstable, upper_bound
 from ..tolerances import tol
+from ..upper_bound import upper_bound
 from ..wrench import adjoint
 from .profiles import (
     FIG3_NEAR_ZERO,

@@ -1,6 +1,6 @@
 """Exact second-order-cone formulations over the true friction cones, for every contact model.
 
-The contact model (``model.py``) gives each contact ``i`` a cone and the metric a normalisation.
+The contact model (``model/``) gives each contact ``i`` a cone and the metric a normalisation.
 A hard contact (``torsion`` ``gamma_i = 0``) has the circular cone ``K_i = {F : ||F - <F, n_i>
 n_i|| <= mu_i <F, n_i>}``; a soft finger (``gamma_i > 0``) also transmits a moment ``tau_i``
 about ``n_i``, with ``|F_t|^2 / mu_i^2 + tau_i^2 / gamma_i^2 <= <F_i, n_i>^2``.  ``G`` is the

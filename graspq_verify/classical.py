@@ -1,0 +1,336 @@
+"""The classical quality ``Q_l^-`` (Ferrari–Canny) by Qhull on the ``m * l`` edge wrenches.
+
+``S_l^-(g) = conv{w_i(f_ij)}`` (Section II).  scipy's Qhull writes each facet ``k`` as
+``normal_k . x + offset_k <= 0`` with a unit normal, so ``lambda_k = -offset_k`` (Eq. 3) and
+
+    Q_l^-(g) = max(0, min_k lambda_k)          (signed variant: min_k lambda_k).
+
+The circumscribed polygons (``mu / cos(pi / l)``) give an outer polytope ``S_l^+ ⊇ S`` and,
+through the same code, ``Q_l^+ >= Q`` (Lemma 3.1's counterpart); its signed value is ``>= q``.
+
+Degenerate input is handled before Qhull sees it: a wrench set of affine rank < 6 (one or two
+contacts, an antipodal pinch) has no interior, so ``Q_l^- = 0``; its signed value is computed
+inside its affine hull.  A Qhull error on near-degenerate input is retried with other options
+and never reaches the caller.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Callable, overload
+
+import numpy as np
+
+from . import qhull, validate
+from .cones import check_edges
+from .errors import InvalidArgumentError
+from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
+from .model import Metric, MetricRule, check_scale, contact_points, kind_parts, model_of
+from .qhull import roundoff_scale, scaled_equations, wrench_scaling
+from .threads import thread_map
+from .tolerances import tol
+
+__all__ = [
+    "HullResult",
+    "facet_margins",
+    "hull_quality",
+    "polytope_wrenches",
+    "quality_lower",
+    "quality_outer",
+    "roundoff_scale",
+    "scaled_equations",
+    "thread_map",
+    "wrench_scaling",
+]
+
+#: Affine rank: singular values of the centred wrench points below this fraction of the
+#: largest count as zero.  A set that flat has an inscribed radius of at most its smallest
+#: singular value (``<= RANK_TOLERANCE * s_max``), so calling it ``Q = 0`` errs by no more.
+RANK_TOLERANCE = tol.rank
+#: Facet distances within this fraction of the largest wrench norm (as Qhull sees it, after
+#: ``wrench_scaling``: ``roundoff_scale``) are Qhull round-off
+#: (a pinch with ``q = 0`` otherwise comes out as ``+-1e-16``) and are reported as 0.
+ROUNDOFF = tol.roundoff
+#: The Qhull retry policy (``qhull.OPTIONS``).
+QHULL_OPTIONS = qhull.OPTIONS
+#: Most Minkowski-sum points per grasp for the naive Linf hull, ``(N + 1)^m``: Qhull's time in
+#: 6-D grows fast with them (3 hard contacts, l = 8: 729 points, 0.4 s; 4 contacts: 6561
+#: points, 6 s; 3 soft fingers, l = 8: 19683 points, 18 s).  Beyond it ``exact_bracket`` gives
+#: ``Q_inf`` to 1e-6 from support points alone.
+MAX_POLYTOPE_POINTS = 20_000
+
+
+@dataclass(frozen=True)
+class HullResult:
+    """Per-grasp facet margin ``min_k lambda_k`` (or its positive part) and how it was obtained.
+
+    ``rank`` is the affine rank of the wrench points; ``method`` is ``"qhull"`` (default
+    options), ``"qhull:<options>"`` after a retry, or ``"flat"`` (rank < 6: no Qhull call in
+    6-D, ``Q = 0``).  For Linf, ``rank`` and a ``"flat"`` method are those of the L1 polytope,
+    which decides whether the Linf one is full-dimensional around the origin.
+    """
+
+    value: np.ndarray
+    rank: np.ndarray
+    method: np.ndarray
+
+
+def polytope_wrenches(
+    g: AnyGrasp,
+    edges: int,
+    circumscribed: bool = False,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> np.ndarray:
+    """The discretised contact wrench sets as one point array per grasp, ``(n, m * N, 6)``.
+
+    The vertices ``w_i(f_ij)`` of ``S_l^-`` (or of the outer ``S_l^+``) for hard contacts;
+    ``model.contact_points`` for soft fingers (``N`` points per contact).  For Linf these are the
+    sets ``P_i`` whose ``conv({0} ∪ P_i)`` are summed (``model.minkowski_points``).  A batch
+    mixing grasps with and without torsion has two point counts: pass its parts
+    (``model.split_by_kind``).
+    """
+    batch = as_batch(g)
+    mod = model_of(metric, torque_scale)
+    check_scale(batch, mod)
+    w = contact_points(batch, mod, edges, circumscribed)  # (n, m, N, 6)
+    return w.reshape(len(batch), -1, 6)
+
+
+def _min_facet_distance(
+    points: np.ndarray, origin: np.ndarray, diag: np.ndarray | None = None
+) -> tuple[float | None, str]:
+    """``min_k lambda_k`` of ``conv(points)`` seen from ``origin`` (``qhull.facets``: every option
+    set of the retry policy).
+
+    Returns ``(value, method)``, or ``(None, "flat")`` when Qhull finds the input flat.
+    """
+    found = qhull.facets(points, diag)
+    if found is None:
+        return None, "flat"
+    lam = found.offsets - found.normals @ origin
+    return float(lam.min()), found.method
+
+
+def _flat_signed_distance(points: np.ndarray, rank: int) -> float:
+    """Signed facet margin of a polytope of affine rank < 6, computed inside its affine hull.
+
+    In R^6 the polytope is bounded by its facets within the affine hull ``A`` and by the two
+    sides of ``A`` itself; the latter contribute ``-dist(0, A)``.  The result is ``<= 0``.
+    """
+    mean = points.mean(axis=0)
+    if rank == 0:
+        return -float(np.linalg.norm(mean))
+    _, _, vt = np.linalg.svd(points - mean, full_matrices=False)
+    basis = vt[:rank]
+    local = (points - mean) @ basis.T
+    origin = -mean @ basis.T
+    off_plane = float(np.linalg.norm(-mean - origin @ basis))
+    inner: float | None
+    if rank == 1:
+        inner = float(min(origin[0] - local[:, 0].min(), local[:, 0].max() - origin[0]))
+    else:
+        inner, method = _min_facet_distance(local, origin)
+        if inner is None:  # flatter than our rank estimate: one dimension less
+            return _flat_signed_distance(points, rank - 1)
+    return min(inner, -off_plane)
+
+
+def _affine_ranks(points: np.ndarray) -> np.ndarray:
+    sv = np.linalg.svd(points - points.mean(axis=1, keepdims=True), compute_uv=False)
+    return np.sum(sv > RANK_TOLERANCE * sv[:, :1], axis=1)
+
+
+def hull_quality(
+    g: AnyGrasp,
+    edges: int = 8,
+    signed: bool = False,
+    circumscribed: bool = False,
+    workers: int | None = None,
+    progress: Callable[[int], object] | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> HullResult:
+    """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, rank and method.
+
+    L1: Qhull on the union of the contacts' points.  Linf: the L1 polytope decides first (its
+    margin is ``> 0`` exactly when the Linf polytope's is: both contain the origin in their
+    interior iff the points' cone is all of R^6); where it is, Qhull on the
+    ``(N + 1)^m`` Minkowski-sum points (``MAX_POLYTOPE_POINTS``).  Signed Linf values are the L1
+    ones where those are ``<= 0`` (``model/``: the signed extension).
+    """
+    edges = check_edges(edges)
+    batch = as_batch(g)
+    mod = model_of(metric, torque_scale)
+    check_scale(batch, mod)
+    rule = mod.rule
+    n = len(batch)
+    value, rank = np.zeros(n), np.zeros(n, dtype=int)
+    method = np.empty(n, dtype=object)
+    for idx in kind_parts(batch):  # the kinds are sampled apart (their point counts differ)
+        part = batch if len(idx) == n else batch.subset(idx)
+        points = contact_points(part, mod, edges, circumscribed)  # (k, m, N, 6)
+        union = points.reshape(len(part), -1, 6)
+        res = facet_margins(union, signed or rule.decided_by_l1, workers, progress)
+        value[idx], rank[idx], method[idx] = res.value, res.rank, res.method
+        value[idx] = _own_margins(rule, points, res.value, signed, workers)
+    return HullResult(value, rank, method)
+
+
+def _own_margins(
+    rule: MetricRule, points: np.ndarray, l1: np.ndarray, signed: bool, workers: int | None
+) -> np.ndarray:
+    """The metric's facet margins from the L1 ones (``facet_margins`` of the union), with Qhull
+    on the metric's own polytope where it asks for it (Linf: where the L1 margin is positive)."""
+    size = rule.polytope_size(points.shape[1], points.shape[2])
+    closed = rule.own_polytope(l1)
+    if len(closed) and size > MAX_POLYTOPE_POINTS:
+        raise InvalidArgumentError(
+            "edges",
+            f"the naive {rule.name} hull needs {size} points per grasp (N = "
+            f"{points.shape[2]} per contact, m = {points.shape[1]}), beyond {MAX_POLYTOPE_POINTS}; "
+            "use fewer edges, or exact_bracket / certify (support points only)",
+        )
+    out = rule.from_l1(l1, signed)
+
+    def one(k: int) -> float:
+        sums = rule.polytope(points[closed[k]])
+        return float(facet_margins(sums[None], signed=True, workers=1).value[0])
+
+    values = thread_map(one, len(closed), workers)
+    if len(closed):
+        out[closed] = rule.own_margins(np.array(values, dtype=float), l1[closed], signed)
+    return out
+
+
+def facet_margins(
+    points: np.ndarray,
+    signed: bool = False,
+    workers: int | None = None,
+    progress: Callable[[int], object] | None = None,
+    roundoff: bool = True,
+) -> HullResult:
+    """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)``.
+
+    The core of ``hull_quality``.  ``roundoff=False`` keeps Qhull's raw value where it lies within
+    ``ROUNDOFF`` of zero (what an implementation without that rule reports: a pinch's ``+-1e-16``);
+    only the reports use it.
+    """
+    diag = wrench_scaling(points)
+    ranks = _affine_ranks(points * diag[:, None, :])
+    scaled = np.any(diag != 1.0, axis=1)
+    scale = roundoff_scale(points, diag)
+    origin = np.zeros(6)
+
+    def one(i: int) -> tuple[float, str]:
+        if ranks[i] >= 6:
+            value, method = _min_facet_distance(points[i], origin, diag[i] if scaled[i] else None)
+            if value is not None:
+                return value, method
+            rank, method = 5, "flat"
+        else:
+            rank, method = int(ranks[i]), "flat"
+        return (_flat_signed_distance(points[i], rank) if signed else 0.0), method
+
+    out = thread_map(one, len(points), workers, progress)
+    value = np.array([v for v, _ in out], dtype=float)
+    if roundoff:
+        value[np.abs(value) <= ROUNDOFF * scale] = 0.0
+    if not signed:
+        value = np.maximum(value, 0.0)
+    return HullResult(value, ranks, np.array([m for _, m in out], dtype=object))
+
+
+def _scalar_or_array(g: AnyGrasp, values: np.ndarray) -> float | np.ndarray:
+    return float(values[0]) if isinstance(g, Grasp) else values
+
+
+@overload
+def quality_lower(
+    g: Grasp,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> float: ...
+
+
+@overload
+def quality_lower(
+    g: GraspBatch,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> np.ndarray: ...
+
+
+def quality_lower(
+    g: AnyGrasp,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> float | np.ndarray:
+    """``Q_l^-(g) = max(0, min_k lambda_k)`` over the inscribed discretisation (Section II, Eq. 3).
+
+    ``signed=True`` returns ``min_k lambda_k`` (negative when the origin is outside
+    ``S_l^-``; not a bound on ``q`` then).  ``metric`` and ``torque_scale`` choose the model
+    (``model/``; soft fingers and per-contact ``mu`` come from the grasp).  Batches are
+    evaluated on a thread pool.
+    """
+    flag = validate.flag("signed", signed)
+    result = hull_quality(g, edges, flag, False, workers, metric=metric, torque_scale=torque_scale)
+    return _scalar_or_array(g, result.value)
+
+
+@overload
+def quality_outer(
+    g: Grasp,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> float: ...
+
+
+@overload
+def quality_outer(
+    g: GraspBatch,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> np.ndarray: ...
+
+
+def quality_outer(
+    g: AnyGrasp,
+    edges: int = 8,
+    signed: bool = False,
+    workers: int | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+) -> float | np.ndarray:
+    """``Q_l^+ >= Q`` from the circumscribed discretisation (``mu / cos(pi / l)``; a soft
+    finger's samples scaled by ``1 / unit_inradius``), by the same Qhull code.
+
+    ``S(g) ⊆ S_l^+(g)``, so the inscribed radius can only grow; the signed value is ``>= q``
+    (outside, every facet margin is at least ``-dist(0, S_l^+) >= -dist(0, S)``).
+    """
+    flag = validate.flag("signed", signed)
+    result = hull_quality(g, edges, flag, True, workers, metric=metric, torque_scale=torque_scale)
+    return _scalar_or_array(g, result.value)
