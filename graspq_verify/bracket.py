@@ -37,7 +37,7 @@ from .model import (
     force_wrench,
     frames_of,
     into_cone_set,
-    model_of,
+    model_from,
     support_cuts,
     wide_faces,
 )
@@ -360,6 +360,7 @@ def exact_bracket(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> Bracket:
     """``lower <= q <= upper``, ``upper - lower <= tol`` unless ``converged`` is False (``reason``).
 
@@ -379,7 +380,7 @@ def exact_bracket(
         raise InvalidArgumentError("tol", f"must be one number, got shape {tol_arr.shape}")
     tol = float(tol_arr)
     max_rounds = validate.integer("max_rounds", max_rounds)
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     return _bracket(g, tol, max_rounds, model)
 
 
@@ -388,9 +389,7 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
     # Most unstable grasps are rejected within a few Gilbert steps; a grasp that is not may be
     # stable, and then the first inner polytope (P ⊂ S) usually holds the origin: q > 0, no pinch,
     # no search.
-    rejection = reject_unstable(
-        g, max_iter=QUICK_REJECT, metric=model.metric, torque_scale=model.torque_scale
-    )
+    rejection = reject_unstable(g, max_iter=QUICK_REJECT, model=model)
     if rejection.unstable[0]:
         return _negative_bracket(g, frames, model, rejection.witness[0], tol)
     first = _first_polytope(g, frames)
@@ -402,12 +401,10 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
         and float(np.min(inner.lam)) > 0
     ):
         return _cutting_plane(g, tol, -np.inf, max_rounds, frames, first, model)
-    rejection = reject_unstable(
-        g, max_iter=1000, metric=model.metric, torque_scale=model.torque_scale
-    )
+    rejection = reject_unstable(g, max_iter=1000, model=model)
     if rejection.unstable[0]:
         return _negative_bracket(g, frames, model, rejection.witness[0], tol)
-    pinch = pinch_support(g.as_batch(), metric=model.metric, torque_scale=model.torque_scale)
+    pinch = pinch_support(g.as_batch(), model=model)
     if pinch.pinched[0] and pinch.h[0] <= 0.5 * tol:
         # q = 0 in closed form: the pinch forces balance (q >= -|G F| ~ 0) and u supports S at 0
         forces = pinch.forces[0]

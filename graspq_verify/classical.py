@@ -25,7 +25,7 @@ from . import qhull, validate
 from .cones import check_edges
 from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
-from .model import Metric, MetricRule, check_scale, contact_points, kind_parts, model_of
+from .model import Metric, MetricRule, Model, check_scale, contact_points, kind_parts, model_from
 from .qhull import roundoff_scale, scaled_equations, wrench_scaling
 from .threads import thread_map
 from .tolerances import tol
@@ -82,6 +82,7 @@ def polytope_wrenches(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> np.ndarray:
     """The discretised contact wrench sets as one point array per grasp, ``(n, m * N, 6)``.
 
@@ -92,7 +93,7 @@ def polytope_wrenches(
     (``model.split_by_kind``).
     """
     batch = as_batch(g)
-    mod = model_of(metric, torque_scale)
+    mod = model_from(model, metric, torque_scale)
     check_scale(batch, mod)
     w = contact_points(batch, mod, edges, circumscribed)  # (n, m, N, 6)
     return w.reshape(len(batch), -1, 6)
@@ -152,6 +153,7 @@ def hull_quality(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> HullResult:
     """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, rank and method.
 
@@ -163,7 +165,7 @@ def hull_quality(
     """
     edges = check_edges(edges)
     batch = as_batch(g)
-    mod = model_of(metric, torque_scale)
+    mod = model_from(model, metric, torque_scale)
     check_scale(batch, mod)
     rule = mod.rule
     n = len(batch)
@@ -256,6 +258,7 @@ def quality_lower(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> float: ...
 
 
@@ -268,6 +271,7 @@ def quality_lower(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> np.ndarray: ...
 
 
@@ -279,6 +283,7 @@ def quality_lower(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> float | np.ndarray:
     """``Q_l^-(g) = max(0, min_k lambda_k)`` over the inscribed discretisation (Section II, Eq. 3).
 
@@ -288,7 +293,9 @@ def quality_lower(
     evaluated on a thread pool.
     """
     flag = validate.flag("signed", signed)
-    result = hull_quality(g, edges, flag, False, workers, metric=metric, torque_scale=torque_scale)
+    result = hull_quality(
+        g, edges, flag, False, workers, metric=metric, torque_scale=torque_scale, model=model
+    )
     return _scalar_or_array(g, result.value)
 
 
@@ -301,6 +308,7 @@ def quality_outer(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> float: ...
 
 
@@ -313,6 +321,7 @@ def quality_outer(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> np.ndarray: ...
 
 
@@ -324,6 +333,7 @@ def quality_outer(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> float | np.ndarray:
     """``Q_l^+ >= Q`` from the circumscribed discretisation (``mu / cos(pi / l)``; a soft
     finger's samples scaled by ``1 / unit_inradius``), by the same Qhull code.
@@ -332,5 +342,7 @@ def quality_outer(
     (outside, every facet margin is at least ``-dist(0, S_l^+) >= -dist(0, S)``).
     """
     flag = validate.flag("signed", signed)
-    result = hull_quality(g, edges, flag, True, workers, metric=metric, torque_scale=torque_scale)
+    result = hull_quality(
+        g, edges, flag, True, workers, metric=metric, torque_scale=torque_scale, model=model
+    )
     return _scalar_or_array(g, result.value)

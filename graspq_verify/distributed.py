@@ -43,7 +43,7 @@ from .cones import check_edges
 from .dataset import Dataset, chunk_name, open_dataset, require
 from .errors import GraspqError, InvalidArgumentError
 from .grasp import GraspBatch
-from .model import model_of
+from .model import Model, model_from
 from .pipeline import DECIDED_BY, Evaluation, evaluate
 
 log = logging.getLogger(__name__)
@@ -274,6 +274,7 @@ def evaluate_dataset(
     certified: bool = False,
     metric: str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
     max_iter: int = 400,
     client: Any = None,
     scheduler: str | None = None,
@@ -293,6 +294,7 @@ def evaluate_dataset(
     certified: bool = False,
     metric: str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
     max_iter: int = 400,
     client: Any = None,
     scheduler: str | None = None,
@@ -311,6 +313,7 @@ def evaluate_dataset(
     certified: bool = False,
     metric: str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
     max_iter: int = 400,
     client: Any = None,
     scheduler: str | None = None,
@@ -345,7 +348,7 @@ def evaluate_dataset(
         data = dataset if isinstance(dataset, Dataset) else open_dataset(dataset)
         root_name = str(data.root.resolve())
         chunks = data.chunks
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     edges = check_edges(edges)  # before any task: a bad argument is the caller's, not a chunk's
     certified = validate.flag("certified", certified)
     settings = _settings(int(edges), certified, model.metric, model.torque_scale)

@@ -10,10 +10,11 @@ import numpy as np
 
 from .grasp import GraspBatch
 from .model import (
+    Model,
     arms,
     check_scale,
     frames_of,
-    model_of,
+    model_from,
 )
 from .tolerances import tol
 from .wrench import row_norms
@@ -56,14 +57,19 @@ def pinch_pairs(batch: GraspBatch) -> np.ndarray:
 
 
 def pinch_support(
-    batch: GraspBatch, directions: bool = True, metric: Any = "L1", torque_scale: Any = 1.0
+    batch: GraspBatch,
+    directions: bool = True,
+    metric: Any = "L1",
+    torque_scale: Any = 1.0,
+    *,
+    model: Model | None = None,
 ) -> Pinch:
     """Closed-form pinch test and, for pinched grasps, the supporting direction at the origin.
 
     Which pairs pinch does not depend on the model; the direction ``u`` uses the model's moment
     arms and ``h`` its support value (``metric``, ``torque_scale``: ``model.model_of``).
     """
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     check_scale(batch, model)
     c, n = batch.contacts, batch.normals
     size = len(batch)

@@ -32,7 +32,7 @@ from .classical import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches,
 from .cones import check_edges
 from .errors import CertificateError, HullError, InvalidArgumentError
 from .grasp import AnyGrasp, GraspBatch, as_batch
-from .model import Metric, Model, check_scale, contact_points, is_paper, model_of, split_by_kind
+from .model import Metric, Model, check_scale, contact_points, is_paper, model_from, split_by_kind
 from .pinch import pinch_support
 from .rejection import reject_polytope, reject_unstable
 
@@ -82,6 +82,7 @@ def evaluate(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
     **cluster: Any,
 ) -> Evaluation:
     """``Q_l^-`` for every grasp of a batch in memory, equal to the naive value (module doc).
@@ -124,7 +125,7 @@ def evaluate(
     max_iter, workers = validate.integer("max_iter", max_iter), validate.workers(workers)
     certified = validate.flag("certified", certified)
     n = len(batch)
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     check_scale(batch, model)
     # the paper's model keeps its one Qhull input for both methods; other models go through
     # hull_quality, which builds each grasp's points the same way for any subset
@@ -140,8 +141,7 @@ def evaluate(
             edges,
             workers=workers,
             progress=progress,
-            metric=model.metric,
-            torque_scale=model.torque_scale,
+            model=model,
         ).value
 
     values = np.zeros(n)
@@ -153,18 +153,14 @@ def evaluate(
         timings["qhull"] = time.perf_counter() - start
     else:
         tick = progress if progress is not None else (lambda k: None)
-        rejected = reject_unstable(
-            batch, max_iter=max_iter, metric=model.metric, torque_scale=model.torque_scale
-        ).unstable
+        rejected = reject_unstable(batch, max_iter=max_iter, model=model).unstable
         decided[rejected] = "witness"
         tick(int(rejected.sum()))
         timings["witness"] = time.perf_counter() - start
         rest = np.flatnonzero(~rejected)
         mark = time.perf_counter()
         if rest.size:
-            pinch = pinch_support(
-                batch.subset(rest), metric=model.metric, torque_scale=model.torque_scale
-            )
+            pinch = pinch_support(batch.subset(rest), model=model)
             scale = roundoff_scale(
                 points[rest]
                 if points is not None
@@ -181,8 +177,7 @@ def evaluate(
                 batch.subset(rest),
                 edges,
                 max_iter,
-                metric=model.metric,
-                torque_scale=model.torque_scale,
+                model=model,
             ).unstable
             decided[rest[separated]] = "polytope"
             tick(int(separated.sum()))
@@ -204,8 +199,7 @@ def evaluate(
             try:
                 cert = certify(
                     batch[k],
-                    metric=model.metric,
-                    torque_scale=model.torque_scale,
+                    model=model,
                     classical=False,  # the values are Q_l^- already
                 )
             except (CertificateError, HullError):  # nothing re-checks: no claim on this grasp

@@ -44,7 +44,7 @@ from .model import (
     contact_points,
     frames_of,
     kind_parts,
-    model_of,
+    model_from,
     wrench_scale,
 )
 from .pinch import pinch_pairs
@@ -90,7 +90,9 @@ class RejectionResult:
     method: Literal["paper", "minnorm", "polytope"]
 
 
-def witness_threshold(batch: GraspBatch, metric: Any = "L1", torque_scale: Any = 1.0) -> np.ndarray:
+def witness_threshold(
+    batch: GraspBatch, metric: Any = "L1", torque_scale: Any = 1.0, *, model: Model | None = None
+) -> np.ndarray:
     """``REJECT_MARGIN L`` per grasp: a witness needs ``max_i h_i(u) < -threshold |u|``.
 
     ``L = model.wrench_scale`` (``max_i (1 + mu_i)(1 + lambda r_i) + gamma_i lambda``; the
@@ -98,7 +100,7 @@ def witness_threshold(batch: GraspBatch, metric: Any = "L1", torque_scale: Any =
     ``|h_i(u)| / |u|``, so the margin is relative to the size of the numbers the closed form adds
     up.  ``metric`` may also be a ``Model``; the threshold does not depend on the metric.
     """
-    return REJECT_MARGIN * wrench_scale(batch, model_of(metric, torque_scale))
+    return REJECT_MARGIN * wrench_scale(batch, model_from(model, metric, torque_scale))
 
 
 def _rejection_model(model: Model) -> Model:
@@ -404,6 +406,8 @@ def reject_unstable(
     method: RejectionMethod = "minnorm",
     metric: Any = "L1",
     torque_scale: Any = 1.0,
+    *,
+    model: Model | None = None,
 ) -> RejectionResult:
     """Reject grasps with ``q < 0`` by a witness ``u``, ``|u| <= 1``, ``h_S(u) < 0`` (Lemma 3.7).
 
@@ -422,7 +426,7 @@ def reject_unstable(
     if method not in METHODS:
         raise InvalidArgumentError("method", f"must be one of {METHODS}, got {method!r}")
     max_iter = validate.integer("max_iter", max_iter)
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     batch = as_batch(g)
     check_scale(batch, model)
     n = len(batch)
@@ -469,7 +473,13 @@ def reject_unstable(
 
 
 def reject_polytope(
-    g: AnyGrasp, edges: int, max_iter: int = 400, metric: Any = "L1", torque_scale: Any = 1.0
+    g: AnyGrasp,
+    edges: int,
+    max_iter: int = 400,
+    metric: Any = "L1",
+    torque_scale: Any = 1.0,
+    *,
+    model: Model | None = None,
 ) -> RejectionResult:
     """Prove that ``S_l^-(g)`` misses the origin, by ``max_ij <u, w_ij> < 0``: then ``Q_l^- = 0``.
 
@@ -487,7 +497,7 @@ def reject_polytope(
     """
     batch = as_batch(g)
     max_iter = validate.integer("max_iter", max_iter)
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     check_scale(batch, model)
     n = len(batch)
     parts = kind_parts(batch)

@@ -11,9 +11,10 @@ import numpy as np
 from . import validate
 from .grasp import AnyGrasp, as_batch
 from .model import (
+    Model,
     check_scale,
     frames_of,
-    model_of,
+    model_from,
 )
 from .wrench import row_norms
 
@@ -37,6 +38,8 @@ def upper_bound(
     seed: int = 0,
     metric: Any = "L1",
     torque_scale: Any = 1.0,
+    *,
+    model: Model | None = None,
 ) -> UpperBoundResult:
     """Algorithm 2: ``q^+ = min h_S(u) >= q`` over ``M = restarts`` subgradient runs on ``S^5``.
 
@@ -50,7 +53,7 @@ def upper_bound(
     """
     restarts, iters = validate.integer("restarts", restarts), validate.integer("iters", iters)
     seed = validate.integer("seed", seed, least=0)
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     batch = as_batch(g)
     check_scale(batch, model)
     n, restarts, iters = len(batch), int(restarts), int(iters)

@@ -151,9 +151,7 @@ def _classical_values(g: Grasp, cert: Certificate, model: Model = DEFAULT) -> bo
 
 
 def _quality_lower(g: Grasp, edges: int, model: Model) -> float:
-    return float(
-        hull_quality(g, edges, metric=model.metric, torque_scale=model.torque_scale).value[0]
-    )
+    return float(hull_quality(g, edges, model=model).value[0])
 
 
 def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:

@@ -188,7 +188,7 @@ def _lower_evidence(
 def classical_points(g: Grasp, edges: int, model: Model = DEFAULT) -> np.ndarray:
     """The inscribed discretisation's points: the ``m l`` edge wrenches (L1) or their Linf
     Minkowski sums (``model.minkowski_points``)."""
-    points = polytope_wrenches(g, edges, metric=model.metric, torque_scale=model.torque_scale)[0]
+    points = polytope_wrenches(g, edges, model=model)[0]
     return model.rule.polytope(points.reshape(g.m, -1, 6))
 
 

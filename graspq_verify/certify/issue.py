@@ -19,7 +19,7 @@ from ..model import (
     flat_by_count,
     frames_of,
     lipschitz_constants,
-    model_of,
+    model_from,
     store_moments,
 )
 from ..rejection import witness_threshold
@@ -179,6 +179,7 @@ def witness_certificate(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> Certificate | None:
     """An ``unstable`` certificate from a rejection witness alone, without a bracket: ``q <=
     h_S(u) + 2 B < -tol`` and ``max_i h_i(u) < -threshold`` (Lemma 3.7), so ``Q = 0`` and every
@@ -190,7 +191,7 @@ def witness_certificate(
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     tol = float(validate.number("tol", tol, positive=True))
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     direction = unit_direction(np.asarray(u, dtype=float).reshape(6))
     if direction is None:
         return None
@@ -238,6 +239,7 @@ def certify(
     *,
     metric: Metric | str = "L1",
     torque_scale: float = 1.0,
+    model: Model | None = None,
     classical: bool = True,
 ) -> Certificate:
     """Bracket ``q`` to ``tol``, gather the evidence, re-check it, and issue a verdict.
@@ -260,14 +262,14 @@ def certify(
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     classical = validate.flag("classical", classical)
     socp.reset_solvers()
     # the stated bounds carry 2 B of round-off margin each (``float_bound``): the bracket aims
     # that much inside ``tol`` so that the certificate's width still reaches it
     reserve = 4.0 * float_bound(g, model)
     aim = tol - reserve if reserve < 0.5 * tol else tol
-    bracket = exact_bracket(g, aim, metric=model.metric, torque_scale=model.torque_scale)
+    bracket = exact_bracket(g, aim, model=model)
     r = contact_radius(g)
     batch = g.as_batch()
     L = float(lipschitz_constants(batch, model)[0])
@@ -289,7 +291,7 @@ def certify(
     lower, upper, evidence = _bounds(g, bracket, values, model)
     verdict = verdict_for(lower, upper, tol)
     if verdict == "stable":
-        margin = socp.force_closure_margin(g, metric=model.metric, torque_scale=model.torque_scale)
+        margin = socp.force_closure_margin(g, model=model)
         if margin.extra["sign"] == "positive":
             evidence["internal_forces"] = margin.forces
             store_moments(g, evidence, "internal_moments", margin.extra.get("moments"))

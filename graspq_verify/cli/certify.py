@@ -86,7 +86,7 @@ def run(args: argparse.Namespace) -> int:
         g = _physics(_indexed_grasp(args.file, args.index), args)
     model = _model(args, obj)
     # the library checks tol (a positive finite number)
-    cert = certify(g, tol=args.tol, metric=model.metric, torque_scale=model.torque_scale)
+    cert = certify(g, tol=args.tol, model=model)
     checks = check_certificate(g, cert)
     if args.json:
         print(cert.to_json())

@@ -102,12 +102,14 @@ from .spec import (
     Model,
     check_metric,
     check_torque_scale,
+    model_from,
     model_from_keywords,
     model_of,
 )
 from .support import is_paper, support_function
 
 __all__ = [
+    "model_from",
     "PointOf",
     "register",
     "NormalForces",

@@ -104,3 +104,28 @@ def model_from_keywords(metric: Any, torque_scale: Any) -> Model:
         check_metric(metric)
         check_torque_scale(torque_scale)
     return model_of(metric, torque_scale)
+
+
+def model_from(model: Any, metric: Any, torque_scale: Any) -> Model:
+    """The ``Model`` of a public function's keywords, turned into one once at the boundary:
+    ``model=`` (a ``Model``), or the public spelling ``metric=`` / ``torque_scale=``.
+
+    Both at once are refused (``InvalidArgumentError`` naming ``model``) when ``metric`` or
+    ``torque_scale`` is not its default: the call would state two models.  (A default value
+    given explicitly beside ``model=`` cannot be told from an omitted one.)
+    """
+    if model is None:
+        return model_from_keywords(metric, torque_scale)
+    if not isinstance(model, Model):
+        raise InvalidArgumentError(
+            "model", f"must be a graspq_verify.Model, got {type(model).__name__}"
+        )
+    if not (isinstance(metric, str) and metric == "L1") or not (
+        type(torque_scale) in (int, float) and torque_scale == 1.0
+    ):
+        raise InvalidArgumentError(
+            "model",
+            f"given together with metric={metric!r} / torque_scale={torque_scale!r}: pass the "
+            "model once, as model= or as metric= and torque_scale=",
+        )
+    return model

@@ -11,7 +11,7 @@ from ..grasp import AnyGrasp, Grasp, GraspBatch
 from ..wrench import batch_directions, contact_support
 from .frames import frames_of
 from .scale import check_scale
-from .spec import Model, model_of
+from .spec import Model, model_from
 
 
 def is_paper(batch: GraspBatch, model: Model) -> bool:
@@ -26,18 +26,33 @@ def is_paper(batch: GraspBatch, model: Model) -> bool:
 
 @overload
 def support_function(
-    g: GraspBatch, u: npt.ArrayLike, *, metric: str = "L1", torque_scale: float = 1.0
+    g: GraspBatch,
+    u: npt.ArrayLike,
+    *,
+    metric: str = "L1",
+    torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> np.ndarray: ...
 
 
 @overload
 def support_function(
-    g: Grasp, u: npt.ArrayLike, *, metric: str = "L1", torque_scale: float = 1.0
+    g: Grasp,
+    u: npt.ArrayLike,
+    *,
+    metric: str = "L1",
+    torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> float | np.ndarray: ...
 
 
 def support_function(
-    g: AnyGrasp, u: npt.ArrayLike, *, metric: str = "L1", torque_scale: float = 1.0
+    g: AnyGrasp,
+    u: npt.ArrayLike,
+    *,
+    metric: str = "L1",
+    torque_scale: float = 1.0,
+    model: Model | None = None,
 ) -> float | np.ndarray:
     """``h_S(u) = max_i <n_i, v_i> + mu ||n_i x v_i||`` (Lemma 3.5), for a grasp or a batch.
 
@@ -51,7 +66,7 @@ def support_function(
     where every ``h_i <= 0``).
     """
     batch, dirs, shape = batch_directions(g, u)
-    model = model_of(metric, torque_scale)
+    model = model_from(model, metric, torque_scale)
     if is_paper(batch, model):
         h = contact_support(batch.offsets, batch.normals, batch.mu, dirs).max(axis=-1)
     else:

@@ -62,6 +62,7 @@ def support_function(
     *,
     metric: Any = "L1",
     torque_scale: Any = 1.0,
+    model: Model | None = None,
 ) -> SocpResult:
     """``h(u) = max <u, G x>`` over the model's set (checks the closed forms of ``model``).
 
@@ -73,7 +74,7 @@ def support_function(
     """
     g = _check(g, path)
     u = _vector(u, "u", 6)
-    setup = GraspSetup(g, contact_model.model_from_keywords(metric, torque_scale))
+    setup = GraspSetup(g, contact_model.model_from(model, metric, torque_scale))
     prog = program(setup, path)
     norm = prog.normalisation(setup.rule)
     prog.cones()
@@ -125,7 +126,12 @@ def _distance(setup: GraspSetup, w: np.ndarray, with_origin: bool, path: SolverP
 
 
 def distance_to_wrench_set(
-    g: Grasp, path: SolverPath = "fast", *, metric: Any = "L1", torque_scale: Any = 1.0
+    g: Grasp,
+    path: SolverPath = "fast",
+    *,
+    metric: Any = "L1",
+    torque_scale: Any = 1.0,
+    model: Model | None = None,
 ) -> SocpResult:
     """``dist(0, S) = min ||G x||`` over the L1 set ``S``; ``q = -dist`` when ``q <= 0``.
 
@@ -142,7 +148,7 @@ def distance_to_wrench_set(
     distance from a wrench to ``S_inf`` itself is ``contains_wrench(g, w, metric="Linf")``.
     """
     g = _check(g, path)
-    model = contact_model.model_from_keywords(metric, torque_scale)
+    model = contact_model.model_from(model, metric, torque_scale)
     return _distance(GraspSetup(g, model.l1), np.zeros(6), False, path)
 
 
@@ -154,6 +160,7 @@ def contains_wrench(
     *,
     metric: Any = "L1",
     torque_scale: Any = 1.0,
+    model: Model | None = None,
 ) -> SocpResult:
     """Is ``w`` in the model's set (``with_origin``: in ``conv({0} ∪ set)``)?  By ``min ||G x -
     w||``.
@@ -166,7 +173,7 @@ def contains_wrench(
     """
     g = _check(g, path)
     w = _vector(w, "w", 6)
-    setup = GraspSetup(g, contact_model.model_from_keywords(metric, torque_scale))
+    setup = GraspSetup(g, contact_model.model_from(model, metric, torque_scale))
     res = _distance(setup, w, validate.flag("with_origin", with_origin), path)
     contained = None if not res.optimal or res.value is None else bool(res.value <= MEMBERSHIP_TOL)
     return SocpResult(
@@ -188,6 +195,7 @@ def ray_length(
     *,
     metric: Any = "L1",
     torque_scale: Any = 1.0,
+    model: Model | None = None,
 ) -> SocpResult:
     """``rho(u) = max {t : t u in conv({0} ∪ S)}``; for a unit ``u``, ``Q <= rho(u)``.
 
@@ -195,7 +203,7 @@ def ray_length(
     """
     g = _check(g, path)
     u = _vector(u, "u", 6, nonzero=True)
-    setup = GraspSetup(g, contact_model.model_from_keywords(metric, torque_scale))
+    setup = GraspSetup(g, contact_model.model_from(model, metric, torque_scale))
     prog = program(setup, path, extra=1)
     prog.along(0, u)
     prog.normalisation(setup.rule, with_origin=True)
@@ -217,7 +225,9 @@ def ray_length(
     )
 
 
-def grasp_matrix_rank(g: Grasp, *, metric: Any = "L1", torque_scale: Any = 1.0) -> int:
+def grasp_matrix_rank(
+    g: Grasp, *, metric: Any = "L1", torque_scale: Any = 1.0, model: Model | None = None
+) -> int:
     """``rank G`` of the model's wrench matrix (``model.wrench_matrix``: with a column per soft
     finger's moment), singular values below ``RANK_TOL`` of the largest counted as zero.
 
@@ -225,13 +235,18 @@ def grasp_matrix_rank(g: Grasp, *, metric: Any = "L1", torque_scale: Any = 1.0) 
     (it is accepted so that the rank is taken of exactly the matrix the programs use).
     """
     g = _check(g, "fast")
-    setup = GraspSetup(g, contact_model.model_from_keywords(metric, torque_scale))
+    setup = GraspSetup(g, contact_model.model_from(model, metric, torque_scale))
     sv = np.linalg.svd(setup.G, compute_uv=False)
     return int(np.sum(sv > RANK_TOL * sv[0]))
 
 
 def force_closure_margin(
-    g: Grasp, path: SolverPath = "fast", *, metric: Any = "L1", torque_scale: Any = 1.0
+    g: Grasp,
+    path: SolverPath = "fast",
+    *,
+    metric: Any = "L1",
+    torque_scale: Any = 1.0,
+    model: Model | None = None,
 ) -> SocpResult:
     """The force-closure margin: ``max s`` with ``G x = 0`` and ``sum <F_i, n_i> = 1`` in cones
     shrunk by ``s``: ``||F_i - <F_i, n_i> n_i|| <= mu_i <F_i, n_i> - s`` for a hard contact,
@@ -249,7 +264,7 @@ def force_closure_margin(
     torque rows are scaled, so the margin does not depend on ``torque_scale`` either.
     """
     g = _check(g, path)
-    setup = GraspSetup(g, contact_model.model_from_keywords(metric, torque_scale))
+    setup = GraspSetup(g, contact_model.model_from(model, metric, torque_scale))
     G = setup.G
     sv = np.linalg.svd(G, compute_uv=False)
     rank = int(np.sum(sv > RANK_TOL * sv[0]))
@@ -316,6 +331,7 @@ def circle_wrenches(
     *,
     metric: Any = "L1",
     torque_scale: Any = 1.0,
+    model: Model | None = None,
 ) -> np.ndarray:
     """``w_i(n_i + mu_i (cos a t1_i + sin a t2_i))``: points of the set on the friction circles.
 
@@ -329,7 +345,7 @@ def circle_wrenches(
     metric (it is validated only).
     """
     g = _check(g, "fast")
-    model = contact_model.model_from_keywords(metric, torque_scale)
+    model = contact_model.model_from(model, metric, torque_scale)
     idx, angle, el = _atoms(g, contact, angle, elevation)
     return contact_model.atom_points(_frames(g, model), idx, angle, el)
 
@@ -346,6 +362,7 @@ def contains_ball(
     group: Any = None,
     metric: Any = "L1",
     torque_scale: Any = 1.0,
+    model: Model | None = None,
 ) -> SocpResult:
     """Certified ``B(0, r) ⊆ conv(points) ⊆ S`` (the model's set), hence ``Q >= r``.
 
@@ -360,7 +377,7 @@ def contains_ball(
     decided.  Linf: ``S_inf`` and ``Q_inf >= r``.
     """
     g = _check(g, path)
-    model = contact_model.model_from_keywords(metric, torque_scale)
+    model = contact_model.model_from(model, metric, torque_scale)
     pts = validate.number("points", points)
     if pts.ndim != 2 or pts.shape[1] != 6 or pts.shape[0] < 7:
         raise InvalidArgumentError(
