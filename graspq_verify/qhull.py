@@ -1,6 +1,6 @@
 """The one Qhull wrapper: options and retries, wrench scaling, the supporting-facet check.
 
-Every convex hull of the library is built here (``hull`` for ``Q_l^-``, ``bracket`` and
+Every convex hull of the library is built here (``classical`` for ``Q_l^-``, ``bracket`` and
 ``certify`` for inner polytopes, ``solid_hull`` for the objects' 3-D mass properties).  One
 retry policy (``OPTIONS``): scipy's default options, then option sets that keep facets exact or
 merge within 1e-12, then (only for callers that accept approximate facets: ``exact=False``)

@@ -21,7 +21,7 @@ normals.  On the paper's U' this halves the min-norm steps (``benchmarks/rejecti
 
 Contact models (``model/``).  The identity ``h_{S'}(u') = h_S(B u')`` holds for every set and
 every invertible ``B``, so whitening is sound under any model; only its conditioning depends on
-the choice.  ``subgradient`` passes the model's moment arms ``lambda r_i`` as the offsets: the
+the choice.  ``rejection`` passes the model's moment arms ``lambda r_i`` as the offsets: the
 frame rows ``(t, lambda r_i x t)`` are the hard-contact rows at the contacts ``z + lambda r_i``,
 which ``B`` whitens exactly as above (a torque scale is a change of the contacts' scale, which
 ``test_whitening_loses_no_rejection_at_any_scale`` covers).  A soft finger's twist row

@@ -47,7 +47,7 @@ solver status, the contact forces (and moments), and, where one exists, the dual
 a status other than optimal is reported as such and its ``value`` is ``None`` — never a silent
 number.
 
-This package shares no code with ``hull`` or ``subgradient``: agreement between them means
+This package shares no code with ``classical`` or ``rejection``: agreement between them means
 something.  (It asks ``model`` for the wrench matrix only, never for a support function.)
 """
 
