@@ -120,9 +120,12 @@ def model_from(model: Any, metric: Any, torque_scale: Any) -> Model:
         raise InvalidArgumentError(
             "model", f"must be a graspq_verify.Model, got {type(model).__name__}"
         )
-    if not (isinstance(metric, str) and metric == "L1") or not (
-        type(torque_scale) in (int, float) and torque_scale == 1.0
-    ):
+    default_scale = (
+        isinstance(torque_scale, (int, float))
+        and not isinstance(torque_scale, bool)
+        and torque_scale == 1.0
+    )
+    if not (isinstance(metric, str) and metric == "L1") or not default_scale:
         raise InvalidArgumentError(
             "model",
             f"given together with metric={metric!r} / torque_scale={torque_scale!r}: pass the "
