@@ -124,6 +124,19 @@ def read_npz(path: str | Path, field: str = "file") -> dict[str, np.ndarray]:
     return data
 
 
+def json_record(text: Any, known: Collection[str], field: str, where: str) -> dict[str, Any]:
+    """A JSON object of a record type (a certificate, a minimum-friction result) read from
+    ``text``: JSON text only, one object, no key outside ``known``; every refusal names
+    ``field`` (``parse_json``, ``check_keys``)."""
+    if not isinstance(text, (str, bytes, bytearray)):
+        raise InvalidArgumentError(field, f"expected JSON text, got {type(text).__name__}")
+    data = parse_json(text, field, where)
+    if not isinstance(data, dict):
+        raise InvalidArgumentError(field, "must be a JSON object")
+    check_keys(data, known, where, field=field)
+    return data
+
+
 def check_keys(
     keys: Iterable[str],
     known: Collection[str],

@@ -114,15 +114,8 @@ class MinFriction:
 
     @classmethod
     def from_json(cls, text: str) -> MinFriction:
-        if not isinstance(text, (str, bytes, bytearray)):
-            raise InvalidArgumentError(
-                "min_friction", f"expected JSON text, got {type(text).__name__}"
-            )
-        data = files.parse_json(text, "min_friction", "the minimum-friction result")
-        if not isinstance(data, dict):
-            raise InvalidArgumentError("min_friction", "must be a JSON object")
         names = set(cls.__dataclass_fields__)
-        files.check_keys(data, names, "the minimum-friction result", field="min_friction")
+        data = files.json_record(text, names, "min_friction", "the minimum-friction result")
         missing = names - set(data) - {"steps", "versions"}
         if missing:
             raise InvalidArgumentError(

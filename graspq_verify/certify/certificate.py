@@ -102,15 +102,8 @@ class Certificate:
 
     @classmethod
     def from_json(cls, text: str) -> Certificate:
-        if not isinstance(text, (str, bytes, bytearray)):
-            raise InvalidArgumentError(
-                "certificate", f"expected JSON text, got {type(text).__name__}"
-            )
-        data = files.parse_json(text, "certificate", "the certificate")
-        if not isinstance(data, dict):
-            raise InvalidArgumentError("certificate", "must be a JSON object")
         names = set(cls.__dataclass_fields__)
-        files.check_keys(data, names, "the certificate", field="certificate")
+        data = files.json_record(text, names, "certificate", "the certificate")
         missing = names - set(data) - {"versions", "width", "converged", "model"}
         if missing:
             raise InvalidArgumentError("certificate", f"missing keys: {', '.join(sorted(missing))}")

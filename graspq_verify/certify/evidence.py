@@ -171,9 +171,10 @@ def _lower_evidence(
         elevation = _optional(evidence, "inner_elevation", contact.shape)
         group = evidence.get("inner_group")
         groups = None if group is None else _indices(group)
-        if not evidence_matches(frames_of(g.as_batch(), model), elevation, groups):
+        frames = frames_of(g.as_batch(), model)  # once, for the check and the points
+        if not evidence_matches(frames, elevation, groups):
             raise ValueError("inner_elevation goes with soft fingers, inner_group with Linf")
-        points = inner_points(g, contact, angle, elevation, groups, model)
+        points = evidence_points(frames, contact, angle, elevation, groups)
         if len(points) < 7:
             return name, -np.inf
         return name, lower_from_points(points, 2.0 * float_bound(g, model))
