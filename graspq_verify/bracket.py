@@ -187,6 +187,10 @@ def _initial_angles(m: int, k: int) -> tuple[np.ndarray, np.ndarray]:
     return contact, angle
 
 
+#: The first polytope's circle points (also the robustness layer's first polytope).
+initial_angles = _initial_angles
+
+
 def supporting_facets(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
     """Facet distances and unit normals of ``conv(points)``, checked to support it
     (``qhull.supporting``: exact option sets only; None for flat points)."""

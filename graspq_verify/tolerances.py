@@ -117,6 +117,16 @@ class Tolerances:
     #: A triangle is binned by its bounding box widened by this fraction of the mesh's
     #: diagonal, so that one lying on a cell boundary is in both cells (objects.raycast).
     grid_slack: float = 1e-9
+    #: A gripper pose is rigid when its rotation block ``R`` has ``max |R^T R - I|`` and its last
+    #: row ``max |(r_30, r_31, r_32, r_33) - (0, 0, 0, 1)|`` at most this and ``det R > 0``:
+    #: poses stored in float32 (Contact-GraspNet's) are orthonormal to ~1e-7, a scaled or sheared
+    #: matrix is off by far more; also how far a gripper's axes may be from unit and
+    #: perpendicular (objects.gripper).
+    rigid: float = 1e-6
+    #: An opening width up to the gripper's maximum times ``1 + opening`` is accepted: a width
+    #: clipped to the maximum and stored in float32 (GraspNet-1Billion's, clipped to 0.1) rounds
+    #: up by up to 6e-8 of it (objects.gripper).
+    opening: float = 1e-6
 
     # --- The report's checks (report.claims, report.experiments) --------------------------------
     #: The spread of Fig. 3's limits is floored at this (``max - min + report_spread``): on the
@@ -188,6 +198,19 @@ class Tolerances:
     #: A separation margin ``t`` at most this (relative to the wrench scale) is no separation
     #: (the minimum friction's strict-separation SOCP).
     separation: float = 1e-11
+    #: The robustness attack pushes every ``h_i(u)`` at its witness ``u`` below ``-`` this times
+    #: the grasp's wrench scale, so that the counterexample's own certificate proves ``q < 0``
+    #: beyond the bracket's width instead of calling it marginal (robustness.attack).  It only
+    #: lengthens the attack's moves (its upper bound) by about this much.
+    counterexample_margin: float = 1e-5
+    #: A root of an attack move is lengthened by this fraction (and by ``tiny``) so that
+    #: round-off cannot leave the moved ``h_i(u)`` a hair above its target; each move is then
+    #: re-evaluated, and the counterexample re-certified (model.perturbation).
+    move_overshoot: float = 1e-12
+    #: The attack's polish minimises ``sum_i sqrt(|dr_i|^2 + s^2) + sqrt(|dn_i|^2 + s^2)`` with
+    #: this ``s`` (the distance is not differentiable at a contact that does not move); it
+    #: decides nothing: the polished grasp is re-evaluated and certified (robustness.attack).
+    polish_smoothing: float = 1e-9
 
 
 #: The tolerances every module uses.

@@ -35,6 +35,7 @@ from .evidence import (
     unit_direction,
     upper_from_direction,
 )
+from .robust_evidence import check_robustness
 
 
 def _check_witness(g: Grasp, cert: Certificate, model: Model = DEFAULT) -> bool:
@@ -211,6 +212,8 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
             checks["force closure: internal forces inside the cones"] = _check_internal_forces(
                 g, cert, model
             )
+        if "robustness" in cert.evidence:  # docs/theory.md, "Robustness"
+            checks.update(check_robustness(g, model, cert.evidence["robustness"]))
     except (
         ValueError,
         TypeError,

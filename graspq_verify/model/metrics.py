@@ -116,6 +116,12 @@ class MetricRule:
         ``decided_by_l1``; for L1, as ``facet_margins`` returned them)."""
         raise NotImplementedError
 
+    def drop_count(self, m: int) -> int:
+        """How many times the largest drop of one contact's ``h_i(u)`` the set's support value
+        can lose when every contact's drops at most that much (``docs/theory.md``, R.3): the
+        robustness layer's worst-case value over a box.  A metric without the bound raises."""
+        raise NotImplementedError
+
 
 class L1(MetricRule):
     """``S = conv(∪ W_i)``: the paper's metric."""
@@ -151,6 +157,10 @@ class L1(MetricRule):
 
     def from_l1(self, l1: np.ndarray, signed: bool) -> np.ndarray:
         return l1
+
+    def drop_count(self, m: int) -> int:
+        """A max of the ``h_i`` drops by at most the largest drop."""
+        return 1
 
 
 class Linf(MetricRule):
@@ -210,6 +220,10 @@ class Linf(MetricRule):
     def from_l1(self, l1: np.ndarray, signed: bool) -> np.ndarray:
         """The signed extension: the L1 value where it is ``<= 0`` (its positive part unsigned)."""
         return l1.copy() if signed else np.maximum(l1, 0.0)
+
+    def drop_count(self, m: int) -> int:
+        """``max(0, .)`` is 1-Lipschitz: each of the ``m`` terms drops by at most its own drop."""
+        return m
 
 
 #: Every metric's rule, by name (``register`` adds one).

@@ -1,0 +1,330 @@
+"""``robustness(g)``: how far a grasp can be off and provably keep (or lose) force closure.
+
+The stability radius ``rho*(g) = inf { d(g, g') : g' not force closure }`` in the paper's
+distance (Theorem 3.6's ``d``) is bracketed:
+
+- ``lower``, certified (``docs/theory.md``, R.1-R.2): ``min_F b_F / K(u_F)`` over the facets of
+  an inner polytope of the Minkowski sum ``⊕ conv({0} ∪ W_i)``, ``K`` the norm of
+  ``model.radius_norm``; re-checked from the atoms stored in the certificate;
+- ``upper``, attained (R.4): the distance of a concrete ``g'`` that is not force closure, found
+  by ``attack.search``, whose own certificate says ``unstable`` (or ``marginal``).
+
+Unstable grasps get the radius within which they stay not force closure, from a witness ``u``
+(``-max_i h_i(u) / K(u)``); their upper end is not searched (``inf``).
+
+With a box in the user's units (``position``, ``normal``, ``friction``, ``com``) the same question
+is asked of every grasp in the box (R.3): ``holds`` (True when proven, False when a grasp of the
+box is certified unstable, None otherwise), the certified worst-case ``q`` (``q_worst_lower``) and
+an attained one (``q_worst_upper``, the certified upper end of the attack's grasp), and the
+largest scale of the box that provably holds (``scale``).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from .. import norm_bounds, validate
+from ..bounds import grasp_distance
+from ..certify import Certificate, certify
+from ..certify.robust_evidence import (
+    atoms_to_json,
+    box_chord,
+    box_margins,
+    radius_from_witness,
+)
+from ..errors import InvalidArgumentError, InvalidGraspError
+from ..grasp import Grasp
+from ..model import Metric, Model, frames_of, model_from
+from ..model.perturbation import (
+    box_norm,
+    contact_norms,
+    radius_norm,
+    sum_model,
+    union_model,
+    weighted_frames,
+)
+from . import attack
+
+#: Facet normals of the certified polytope the attack starts from (least bound first).
+ATTACK_STARTS = 6
+#: Bisection steps for the largest provable scale of a box.
+SCALE_STEPS = 40
+
+
+@dataclass(frozen=True)
+class Box:
+    """A perturbation box in the grasp's units: every contact within ``position``, every normal
+    within ``normal`` radians, friction down to ``(1 - friction) mu_i``, the centre of mass within
+    ``com``."""
+
+    position: float = 0.0
+    normal: float = 0.0
+    friction: float = 0.0
+    com: float = 0.0
+
+    def as_dict(self) -> dict[str, float]:
+        return {
+            "position": self.position,
+            "normal": self.normal,
+            "friction": self.friction,
+            "com": self.com,
+        }
+
+
+@dataclass(frozen=True)
+class Robustness:
+    """``lower <= rho*(g) <= upper`` and, with a box, whether every grasp in it holds.
+
+    ``ratio = upper / lower``; ``counterexample`` is the attack's grasp (not force closure) at
+    distance ``upper`` with its ``counterexample_certificate``; ``global_radius`` is Theorem 3.6's
+    ``|q| / L`` of ``certificate`` (``g``'s own).  ``evidence`` is the JSON the certificate
+    carries under ``"robustness"`` (``certificate.evidence["robustness"]``), re-checked by
+    ``verify_certificate``.
+    """
+
+    lower: float
+    upper: float
+    counterexample: Grasp | None
+    counterexample_certificate: Certificate | None
+    certificate: Certificate
+    global_radius: float
+    reason: str
+    box: Box | None = None
+    holds: bool | None = None
+    q_worst_lower: float | None = None
+    q_worst_upper: float | None = None
+    scale: float | None = None
+    box_counterexample: Grasp | None = None
+    box_certificate: Certificate | None = None
+    evidence: dict[str, Any] = field(default_factory=dict)
+
+    @property
+    def ratio(self) -> float:
+        """``upper / lower`` (inf when ``lower`` is 0)."""
+        return self.upper / self.lower if self.lower > 0 else np.inf
+
+
+def _size(name: str, value: Any, most: float | None = None) -> float:
+    x = validate.number(name, value, nonnegative=True)
+    if x.ndim:
+        raise InvalidArgumentError(name, f"must be one number, got shape {x.shape}")
+    out = float(x)
+    if most is not None and not out < most:
+        raise InvalidArgumentError(name, f"must be below {most:g}, got {out:g}")
+    return out
+
+
+#: Re-weightings of the contacts tried for the radius's bound (R.2: any positive weights give a
+#: bound; the next weights are ``1 / K_i(u)`` at the direction the last bound was least).
+WEIGHTINGS = 3
+
+
+def _stable_radius(
+    g: Grasp, model: Model, seed: int
+) -> tuple[float, float, Grasp | None, Certificate | None, str, dict[str, Any]]:
+    batch = g.as_batch()
+    base = frames_of(batch, sum_model(model))
+    weights = np.ones(g.m)
+    best: norm_bounds.PolytopeBound | None = None
+    best_weights = weights
+    starts: list[np.ndarray] = []
+    for _ in range(WEIGHTINGS):
+        w = weights
+
+        def norm(u: np.ndarray, w: np.ndarray = w) -> np.ndarray:
+            return np.asarray(radius_norm(batch, model, u[None], w)[0])
+
+        found = norm_bounds.refine(weighted_frames(base, w), norm)
+        starts.append(found.direction[None])
+        if best is None or found.quotient > best.quotient:
+            best, best_weights = found, w
+        per = contact_norms(batch, model, found.direction[None, None])[0, 0]
+        if not np.all(per > 0):
+            break
+        weights = per.max() / per
+    assert best is not None
+    lower = max(best.quotient, 0.0)
+    evidence: dict[str, Any] = {
+        "lower": lower,
+        "weights": [float(x) for x in best_weights],
+        "atoms": atoms_to_json(best.atoms),
+    }
+    # the attack starts where the bounds were least: their facet normals
+    points = best.atoms.points(weighted_frames(base, best_weights))
+    facets = norm_bounds.facet_list(points)
+    if facets is not None:
+        lam, normals = facets
+        k = radius_norm(batch, model, normals[None], best_weights)[0]
+        score = np.where(lam > 0, lam / k, np.inf)
+        starts.append(normals[np.argsort(score)[:ATTACK_STARTS]])
+    upper, _, moved = attack.search(g, model, np.concatenate(starts), seed)
+    if moved is None:
+        return lower, np.inf, None, None, "the attack found no move", evidence
+    moved_cert = certify(moved, model=model)
+    if moved_cert.verdict not in ("unstable", "marginal"):
+        reason = f"the attack's grasp certifies {moved_cert.verdict}, not a counterexample"
+        return lower, np.inf, None, moved_cert, reason, evidence
+    distance = float(grasp_distance(g, moved))
+    return lower, distance, moved, moved_cert, best.reason, evidence
+
+
+def _unstable_radius(
+    g: Grasp, model: Model, cert: Certificate, seed: int
+) -> tuple[float, dict[str, Any]]:
+    witness = cert.evidence.get("witness") or cert.evidence.get("upper_direction")
+    if witness is None:
+        return 0.0, {}
+    u0 = np.asarray(witness, dtype=float)
+    u0 = u0 / np.linalg.norm(u0)
+
+    def cost(u: np.ndarray) -> np.ndarray:
+        return np.asarray([-radius_from_witness(g, model, x) for x in u])
+
+    best, u = attack.local_search(cost, u0[None], seed)
+    if -best <= radius_from_witness(g, model, u0):
+        u = u0
+    value = radius_from_witness(g, model, u)
+    if not value > 0:
+        return 0.0, {}
+    return value, {"lower": value, "witness": [float(x) for x in u]}
+
+
+def _box(
+    g: Grasp, model: Model, box: Box, seed: int
+) -> tuple[
+    bool | None, float | None, float | None, float, Grasp | None, Certificate | None, dict[str, Any]
+]:
+    batch = g.as_batch()
+    chord = box_chord(box.normal)
+    shift = box.position + box.com
+
+    def k_box(u: np.ndarray) -> np.ndarray:
+        return np.asarray(box_norm(batch, model, u[None], chord, shift, box.friction)[0])
+
+    union = norm_bounds.refine(frames_of(batch, union_model(model)), k_box)
+    sizes = box.as_dict()
+    margin = box_margins(g, model, union.atoms, sizes, 1.0, True)
+    holds: bool | None = True if margin > 0 else None
+    q_worst_lower: float | None = margin if margin > 0 else None
+    evidence: dict[str, Any] = dict(sizes, atoms=atoms_to_json(union.atoms))
+    try:
+        count = model.rule.drop_count(g.m)
+    except NotImplementedError:
+        count = 0
+    if count > 1:  # the metric's own polytope may give a larger worst-case value
+        own = norm_bounds.refine(frames_of(batch, model), lambda u: count * k_box(u))
+        value = box_margins(g, model, own.atoms, sizes, 1.0, False)
+        if value > 0 and (q_worst_lower is None or value > q_worst_lower):
+            q_worst_lower = value
+            evidence["metric_atoms"] = atoms_to_json(own.atoms)
+    elif count == 0:
+        q_worst_lower = None
+    # the largest scale that provably holds: bisection on the union polytope's margins
+    lo, hi = 0.0, 1.0
+    while box_margins(g, model, union.atoms, sizes, hi, True) > 0 and hi < 2**20:
+        lo, hi = hi, 2 * hi
+    for _ in range(SCALE_STEPS):
+        mid = 0.5 * (lo + hi)
+        if box_margins(g, model, union.atoms, sizes, mid, True) > 0:
+            lo = mid
+        else:
+            hi = mid
+    scale = lo
+    evidence.update(holds=holds, q_worst_lower=q_worst_lower, scale=scale)
+    # the attack: the grasp of the box whose support is least at the best direction found
+    points = union.atoms.points(frames_of(batch, union_model(model)))
+    facets = norm_bounds.facet_list(points)
+    starts = [union.direction[None]]
+    if facets is not None:
+        lam, normals = facets
+        starts.append(normals[np.argsort(lam - k_box(normals))[:ATTACK_STARTS]])
+    _, _, moved = attack.box_search(
+        g, model, np.concatenate(starts), box.normal, box.position, box.friction, seed
+    )
+    moved_cert = certify(moved, model=model)
+    q_worst_upper = moved_cert.q_upper
+    if moved_cert.verdict == "unstable":
+        holds = False
+        evidence["holds"] = None
+    return holds, q_worst_lower, q_worst_upper, scale, moved, moved_cert, evidence
+
+
+def robustness(
+    g: Grasp,
+    position: float | None = None,
+    normal: float | None = None,
+    friction: float | None = None,
+    com: float | None = None,
+    *,
+    metric: Metric | str = "L1",
+    torque_scale: float = 1.0,
+    model: Model | None = None,
+    seed: int = 0,
+) -> Robustness:
+    """The stability radius of ``g`` bracketed, and (with any of ``position``, ``normal``,
+    ``friction``, ``com``) whether every grasp in that box is force closure.
+
+    ``position`` and ``com`` are lengths in the grasp's units, ``normal`` an angle in radians
+    (below pi), ``friction`` the fraction of every ``mu_i`` that may be lost (below 1).  The
+    certificate of ``g`` (``.certificate``) carries the robustness evidence under
+    ``evidence["robustness"]``; ``verify_certificate`` re-checks it.  The attack is seeded
+    (``seed``): the same call gives the same counterexample.
+    """
+    if not isinstance(g, Grasp):
+        raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
+    model = model_from(model, metric, torque_scale)
+    seed = validate.integer("seed", seed, least=0)
+    asked = {"position": position, "normal": normal, "friction": friction, "com": com}
+    box = None
+    if any(v is not None for v in asked.values()):
+        box = Box(
+            position=_size("position", position or 0.0),
+            normal=_size("normal", normal or 0.0, np.pi),
+            friction=_size("friction", friction or 0.0, 1.0),
+            com=_size("com", com or 0.0),
+        )
+    cert = certify(g, model=model)
+    evidence: dict[str, Any] = {}
+    moved: Grasp | None = None
+    moved_cert: Certificate | None = None
+    if cert.verdict == "stable":
+        lower, upper, moved, moved_cert, reason, radius = _stable_radius(g, model, seed)
+    elif cert.verdict == "unstable":
+        lower, radius = _unstable_radius(g, model, cert, seed)
+        upper, reason = (
+            np.inf,
+            "unstable: the upper end (a nearby force-closure grasp) is not searched",
+        )
+    else:
+        lower, upper, radius = 0.0, np.inf, {}
+        reason = f"{cert.verdict}: no radius is certified"
+    if radius:
+        evidence["radius"] = radius
+    fields: dict[str, Any] = {}
+    if box is not None:
+        holds, qlo, qhi, scale, bmoved, bcert, box_evidence = _box(g, model, box, seed)
+        evidence["box"] = box_evidence
+        fields = dict(
+            box=box,
+            holds=holds,
+            q_worst_lower=qlo,
+            q_worst_upper=qhi,
+            scale=scale,
+            box_counterexample=bmoved if holds is False else None,
+            box_certificate=bcert,
+        )
+    cert.evidence["robustness"] = evidence
+    return Robustness(
+        lower=lower,
+        upper=upper,
+        counterexample=moved,
+        counterexample_certificate=moved_cert,
+        certificate=cert,
+        global_radius=float(cert.certified_radius),
+        reason=reason,
+        evidence=evidence,
+        **fields,
+    )
