@@ -17,6 +17,7 @@ from __future__ import annotations
 from ..errors import MissingExtraError
 from .contacts import PoseContacts, cast_rays, finger_rays, parallel_jaw
 from .errors import ContactError, ObjectError, ObjectWarning
+from .gripper import GRIPPERS, Gripper, jaw_from_pose
 from .mesh import CENTER_SOURCES, TORQUE_CONVENTIONS, GraspObject, load_object
 from .raycast import RayHits
 from .samplers import sample_antipodal, sample_surface_grasps
@@ -26,6 +27,9 @@ __all__ = [
     "GraspObject",
     "load_object",
     "parallel_jaw",
+    "jaw_from_pose",
+    "Gripper",
+    "GRIPPERS",
     "finger_rays",
     "sample_antipodal",
     "sample_surface_grasps",
