@@ -49,7 +49,7 @@ def _parts(batch: GraspBatch, model: Model, u: np.ndarray) -> tuple[np.ndarray, 
     broadcasting to ``(n, k, m)``."""
     arm = arms(batch, model)  # (n, m, 3)
     a, b = u[..., None, :3], u[..., None, 3:]
-    v = a + model.torque_scale * np.cross(b, arm[:, None, :, :])
+    v = a + np.cross(b, arm[:, None, :, :])  # the arm already carries lam
     s = np.sqrt(1.0 + batch.contact_mu**2)[:, None, :]
     twist = (batch.contact_torsion * model.torque_scale)[:, None, :]
     return _norm(v), _norm(b), s, twist
