@@ -27,6 +27,13 @@ from .minimum_friction import MinFriction, min_friction, verify_min_friction
 from .model import METRICS, Model, error_bounds, lipschitz_constants, support_function
 from .pipeline import Evaluation, evaluate
 from .rejection import RejectionResult, reject_unstable
+from .robustness import (
+    ExpectedQuality,
+    Robustness,
+    expected_pose_quality,
+    expected_quality,
+    robustness,
+)
 from .sampling import sample_grasps
 from .upper_bound import UpperBoundResult, upper_bound
 from .wrench import grasp_matrix, support_subgradient
@@ -75,6 +82,11 @@ __all__ = [
     "min_friction",
     "MinFriction",
     "verify_min_friction",
+    "robustness",
+    "Robustness",
+    "expected_quality",
+    "expected_pose_quality",
+    "ExpectedQuality",
     "socp",
     "audit",
     "__version__",
