@@ -198,12 +198,12 @@ def test_the_radius_is_translation_invariant() -> None:
 
 
 def test_a_pinch_has_radius_zero() -> None:
-    """A grasp with ``q = 0`` (the bundled pinch) has ``lower = 0`` (nothing certified) and the
-    attack finds a counterexample within a short distance."""
+    """A grasp with ``q = 0`` (the bundled pinch, certified marginal) is its own counterexample:
+    ``lower = upper = 0``."""
     g = Grasp.load("examples/pinch_marginal.json")
     r = robustness(g)
-    assert r.lower == 0
-    assert r.ratio == np.inf
+    assert r.certificate.verdict == "marginal"
+    assert r.lower == 0 and r.upper == 0 and r.counterexample is g
 
 
 def test_box_in_scaled_units_says_the_same() -> None:

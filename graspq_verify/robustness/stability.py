@@ -50,6 +50,8 @@ from . import attack
 
 #: Facet normals of the certified polytope the attack starts from (least bound first).
 ATTACK_STARTS = 6
+#: Distance from a near-zero grasp's upper direction at which the attack starts (radians).
+NEAR_ZERO_STEP = 0.001
 #: Bisection steps for the largest provable scale of a box.
 SCALE_STEPS = 40
 
@@ -192,6 +194,27 @@ def _unstable_radius(
     return value, {"lower": value, "witness": [float(x) for x in u]}
 
 
+def _near_zero(
+    g: Grasp, model: Model, cert: Certificate, seed: int
+) -> tuple[float, Grasp | None, Certificate | None]:
+    """A marginal or undecided grasp (``q`` near 0): the attack from the certificate's upper
+    direction, which gives the (short) distance to a grasp certified not force closure."""
+    u = cert.evidence.get("upper_direction")
+    if u is None:
+        return np.inf, None, None
+    u0 = np.asarray(u, dtype=float)
+    # h_S(u0) ~ 0, so directions just off u0 need only tiny moves (at u0 itself a move may not
+    # exist: a pinch's pure moment about its axis); the search starts there
+    near = u0 + NEAR_ZERO_STEP * np.random.default_rng(seed).standard_normal((attack.CANDIDATES, 6))
+    _, _, moved = attack.search(g, model, np.concatenate([u0[None], near]), seed)
+    if moved is None:
+        return np.inf, None, None
+    moved_cert = certify(moved, model=model)
+    if moved_cert.verdict not in ("unstable", "marginal"):
+        return np.inf, None, moved_cert
+    return float(grasp_distance(g, moved)), moved, moved_cert
+
+
 def _box(
     g: Grasp, model: Model, box: Box, seed: int
 ) -> tuple[
@@ -298,9 +321,14 @@ def robustness(
             np.inf,
             "unstable: the upper end (a nearby force-closure grasp) is not searched",
         )
+    elif cert.verdict == "marginal":
+        # |q| <= tol: g itself is the counterexample its own certificate calls marginal
+        lower, radius, upper, moved, moved_cert = 0.0, {}, 0.0, g, cert
+        reason = "marginal: q is 0 to within the certificate's tolerance"
     else:
-        lower, upper, radius = 0.0, np.inf, {}
+        lower, radius = 0.0, {}
         reason = f"{cert.verdict}: no radius is certified"
+        upper, moved, moved_cert = _near_zero(g, model, cert, seed)
     if radius:
         evidence["radius"] = radius
     fields: dict[str, Any] = {}
