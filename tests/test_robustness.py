@@ -20,6 +20,7 @@ from graspq_verify import (
     certify,
     norm_bounds,
     quality_outer,
+    sample_grasps,
     verify_certificate,
 )
 from graspq_verify.bounds import grasp_distance
@@ -315,8 +316,19 @@ def test_an_unstable_grasp_stays_unstable_within_its_radius() -> None:
     g = Grasp.load("examples/unstable_top.json")
     r = robustness(g)
     assert r.certificate.verdict == "unstable"
-    assert r.lower > 0 and r.upper == np.inf
+    assert 0 < r.lower <= r.upper
     assert verify_certificate(g, r.certificate)
+    found = 0
+    for h in sample_grasps(40, m=3, r=2.0, mu=1.0, seed=3)[:3]:  # unstable, with an upper end
+        rh = robustness(h)
+        assert rh.certificate.verdict == "unstable"
+        if rh.counterexample is not None:
+            # the upper end is attained by a grasp certified stable
+            found += 1
+            assert rh.counterexample_certificate is not None
+            assert rh.counterexample_certificate.verdict == "stable"
+            assert rh.lower <= rh.upper == float(grasp_distance(h, rh.counterexample))
+    assert found == 3
     u = np.asarray(r.evidence["radius"]["witness"])
     rng = np.random.default_rng(2)
     for _ in range(5):

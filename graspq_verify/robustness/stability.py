@@ -52,6 +52,8 @@ from . import attack
 ATTACK_STARTS = 6
 #: Distance from a near-zero grasp's upper direction at which the attack starts (radians).
 NEAR_ZERO_STEP = 0.001
+#: Fractions of the inward turn tried for an unstable grasp's upper end, then bisections.
+INWARD_STEPS, INWARD_BISECTIONS = 5, 4
 #: Bisection steps for the largest provable scale of a box.
 SCALE_STEPS = 40
 
@@ -194,6 +196,50 @@ def _unstable_radius(
     return value, {"lower": value, "witness": [float(x) for x in u]}
 
 
+def _turned_inwards(g: Grasp, t: float) -> Grasp:
+    """``g`` with each normal turned a fraction ``t`` of the way to ``-(c_i - z) / |c_i - z|``
+    (along the great circle)."""
+    offsets = g.contacts - g.center_of_mass
+    lengths = np.linalg.norm(offsets, axis=1, keepdims=True)
+    inward = -offsets / np.where(lengths > 0, lengths, 1.0)
+    inward = np.where(lengths > 0, inward, g.normals)
+    cos = np.clip(np.einsum("ij,ij->i", g.normals, inward), -1.0, 1.0)
+    angle = np.arccos(cos)
+    tangent = inward - cos[:, None] * g.normals
+    size = np.linalg.norm(tangent, axis=1, keepdims=True)
+    tangent = np.where(size > 0, tangent / np.where(size > 0, size, 1.0), 0.0)
+    turn = (t * angle)[:, None]
+    normals = np.cos(turn) * g.normals + np.sin(turn) * tangent
+    return Grasp(g.contacts, normals, g.mu, g.center_of_mass, g.torsion, meta=dict(g.meta))
+
+
+def _toward_closure(g: Grasp, model: Model) -> tuple[float, Grasp | None, Certificate | None]:
+    """An unstable grasp's upper end: the first grasp on the way that turns every normal towards
+    the centre of mass (``_turned_inwards``, ``INWARD_STEPS`` fractions, then bisected) whose own
+    certificate says ``stable``; its distance bounds the radius within which ``g`` stays not force
+    closure from above (inf when none on the way is)."""
+    found: tuple[Grasp, Certificate] | None = None
+    below = 0.0
+    for k in range(1, INWARD_STEPS + 1):
+        trial = _turned_inwards(g, k / INWARD_STEPS)
+        cert = certify(trial, model=model)
+        if cert.verdict == "stable":
+            found, above = (trial, cert), k / INWARD_STEPS
+            break
+        below = k / INWARD_STEPS
+    if found is None:
+        return np.inf, None, None
+    for _ in range(INWARD_BISECTIONS):
+        mid = 0.5 * (below + above)
+        trial = _turned_inwards(g, mid)
+        cert = certify(trial, model=model)
+        if cert.verdict == "stable":
+            found, above = (trial, cert), mid
+        else:
+            below = mid
+    return float(grasp_distance(g, found[0])), found[0], found[1]
+
+
 def _near_zero(
     g: Grasp, model: Model, cert: Certificate, seed: int
 ) -> tuple[float, Grasp | None, Certificate | None]:
@@ -317,10 +363,8 @@ def robustness(
         lower, upper, moved, moved_cert, reason, radius = _stable_radius(g, model, seed)
     elif cert.verdict == "unstable":
         lower, radius = _unstable_radius(g, model, cert, seed)
-        upper, reason = (
-            np.inf,
-            "unstable: the upper end (a nearby force-closure grasp) is not searched",
-        )
+        upper, moved, moved_cert = _toward_closure(g, model)
+        reason = "" if moved is not None else "no force-closure grasp found on the way inwards"
     elif cert.verdict == "marginal":
         # |q| <= tol: g itself is the counterexample its own certificate calls marginal
         lower, radius, upper, moved, moved_cert = 0.0, {}, 0.0, g, cert
