@@ -11,7 +11,8 @@ command is run without and with the option, and
 where the answer is the exit code, the printed output without the ``model:`` line (a command
 that stated the option without applying it would otherwise pass) and without timings, and the
 content of the files it wrote.  ``bench`` and ``report`` run for minutes: their library entry
-points are replaced by recorders, and the answer is what reached them.
+points are replaced by recorders, and the answer is what reached them.  ``robust`` takes seconds a
+run: each of its options runs on the kinds that reach different code for it (``ONLY``).
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ SAME_ANSWER = {
     ("", "--quiet"): "logging and progress bars only",
     ("quality", "--json"): "the same values as JSON (test_cli compares them with the library)",
     ("certify", "--json"): "the certificate as JSON (test_cli re-checks it)",
+    ("robust", "--json"): "the same numbers as JSON (test_cli_robust re-checks its certificate)",
     ("evaluate", "--json"): "the summary as JSON",
     ("evaluate", "--out"): "where the values are written (test_cli reads them back)",
     ("evaluate", "--jobs"): "the same values on local Dask workers (test_distributed: bitwise)",
@@ -64,6 +66,19 @@ TRIALS: dict[tuple[str, str], str | None] = {
     ("certify", "--torsion"): "0.3",
     ("certify", "--metric"): "Linf",
     ("certify", "--torque-scale"): "0.5",
+    ("robust", "--index"): "0",
+    ("robust", "--position"): "0.002",
+    ("robust", "--normal-deg"): "2",
+    ("robust", "--friction"): "0.1",
+    ("robust", "--com"): "0.002",
+    ("robust", "--samples"): "5",
+    ("robust", "--seed"): "1",
+    ("robust", "--object"): "MESH2",
+    ("robust", "--rays"): "RAYS2",
+    ("robust", "--mu"): "0.1",
+    ("robust", "--torsion"): "0.05",
+    ("robust", "--metric"): "Linf",
+    ("robust", "--torque-scale"): "0.5",
     ("evaluate", "--edges"): "6",
     ("evaluate", "--mu"): "0.1",
     ("evaluate", "--torsion"): "0.05",
@@ -110,12 +125,32 @@ TRIALS: dict[tuple[str, str], str | None] = {
 KINDS = {
     "quality": ("json", "npz", "csv"),
     "certify": ("json", "npz", "csv", "dataset", "object"),
+    "robust": ("npz", "object"),
     "evaluate": ("json", "npz", "csv", "dataset", "object"),
     "min-friction": ("json", "npz", "csv"),
     "sample": ("none",),
     "bench": ("none",),
     "report": ("none",),
     "audit": ("claims_csv", "claims_npz"),
+}
+
+#: Options run on some of their command's kinds only.  ``robust`` reads its grasp with certify's
+#: readers (``_indexed_grasp``, ``_rays_grasp``: certify's rows prove ``--mu`` and ``--torsion``
+#: on every kind) and its runs take seconds, so each of its options runs where it reaches different
+#: code: the file options on the batch (an unstable grasp, no box: its run takes a second), the box
+#: and ``--samples`` where the base has a box and draws (the object's grasp), ``--metric`` where it
+#: is cheapest (the same ``_model`` call on either).  ``--index``, ``--object`` and ``--rays`` run
+#: on both: where they do not apply they are refused.
+ONLY = {
+    ("robust", option): kinds
+    for kinds, options in (
+        (("npz",), ("--mu", "--torsion", "--torque-scale", "--seed")),
+        (
+            ("object",),
+            ("--position", "--normal-deg", "--friction", "--com", "--samples", "--metric"),
+        ),
+    )
+    for option in options
 }
 
 #: Options that need an extra (the dataset directory: pyarrow; --object: trimesh).
@@ -147,7 +182,7 @@ def _cases() -> list[tuple[str, str, str]]:
         for option in _options(parser):
             if (command, option) in SAME_ANSWER or command == "":
                 continue
-            for kind in KINDS[command]:
+            for kind in ONLY.get((command, option), KINDS[command]):
                 cases.append((command, option, kind))
     return cases
 
@@ -161,6 +196,8 @@ def test_every_option_is_tried_or_excused() -> None:
     stale = sorted((set(TRIALS) | set(SAME_ANSWER)) - known)
     assert not stale, f"entries for options that do not exist: {stale}"
     assert all(c in KINDS for c, _ in known if c)
+    stale = sorted(k for k in ONLY if k not in known or not set(ONLY[k]) <= set(KINDS[k[0]]))
+    assert not stale, f"ONLY names options or kinds that do not exist: {stale}"
     print(f"{len(known)} options, {len(_cases())} option/input cases")
 
 
@@ -239,6 +276,15 @@ def _base(command: str, kind: str, inputs: dict[str, Any], out: Path) -> list[st
             mesh, rays = _mesh(inputs, "box", 1.0), _rays(inputs, "rays", 0.0)
             return [command, "--object", mesh, "--rays", rays, "--mu", "0.5"]
         return [command, inputs[kind], "--index", "0"]
+    if command == "robust":
+        if kind == "object":
+            # a stable grasp with a box and draws, so that every box option and --samples apply
+            mesh, rays = _mesh(inputs, "box", 1.0), _rays(inputs, "rays", 0.0)
+            box = ["--position", "0.001", "--samples", "3"]
+            return [command, "--object", mesh, "--rays", rays, "--mu", "0.5", *box]
+        # grasp 1 is not force closure: its radius (a witness's) takes a second, and moves with
+        # the physics, the model and the seed of its search
+        return [command, inputs[kind], "--index", "1"]
     if command == "evaluate":
         if kind == "dataset":
             return [command, _dataset(inputs)]
