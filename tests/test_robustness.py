@@ -204,7 +204,7 @@ def test_a_pinch_has_radius_zero() -> None:
     g = Grasp.load("examples/pinch_marginal.json")
     r = robustness(g)
     assert r.certificate.verdict == "marginal"
-    assert r.lower == 0 and r.upper == 0 and r.counterexample is g
+    assert r.lower == 0 and r.upper == 0 and r.counterexample is g and r.ratio == 1
 
 
 def test_box_in_scaled_units_says_the_same() -> None:

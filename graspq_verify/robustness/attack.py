@@ -81,6 +81,16 @@ def _unit(x: np.ndarray) -> np.ndarray:
     return x / np.linalg.norm(x, axis=-1, keepdims=True)
 
 
+def _usable(starts: np.ndarray) -> np.ndarray:
+    """The finite non-zero starts, as unit directions (``e_1`` when none is)."""
+    starts = np.asarray(starts, dtype=float).reshape(-1, 6)
+    size = np.linalg.norm(starts, axis=1)
+    keep = np.isfinite(size) & (size > 0)
+    if not np.any(keep):
+        return np.eye(6)[:1]
+    return starts[keep] / size[keep, None]
+
+
 def local_search(
     cost: Callable[[np.ndarray], np.ndarray], starts: np.ndarray, seed: int = 0
 ) -> tuple[float, np.ndarray]:
@@ -88,7 +98,7 @@ def local_search(
     ``CANDIDATES`` random directions around the best one per step, the step shrunk by ``SHRINK``
     when none is better.  Returns the least cost found and its direction."""
     rng = np.random.default_rng(seed)
-    starts = _unit(starts)
+    starts = _usable(starts)
     values = cost(starts)
     i = int(np.argmin(values))
     best_u, best = starts[i], float(values[i])
@@ -197,7 +207,7 @@ def search(
     move was found from any start).  ``starts`` are directions ``(k, 6)``; the local search runs
     from the ``SEARCHES`` best of them and the best result is polished (``_polish``)."""
     margin = _margin(g, model)
-    starts = _unit(starts)
+    starts = _usable(starts)
     first = _moves(g, model, starts, margin).cost
     best, best_u = np.inf, starts[0]
     for k, i in enumerate(np.argsort(first)[:SEARCHES]):

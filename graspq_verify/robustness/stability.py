@@ -10,7 +10,9 @@ distance (Theorem 3.6's ``d``) is bracketed:
   by ``attack.search``, whose own certificate says ``unstable`` (or ``marginal``).
 
 Unstable grasps get the radius within which they stay not force closure, from a witness ``u``
-(``-max_i h_i(u) / K(u)``); their upper end is not searched (``inf``).
+(``-max_i h_i(u) / K(u)``), and as upper end the distance of a grasp certified stable found by
+turning the normals towards the centre of mass (``inf`` when none on the way is).  A marginal
+grasp is its own counterexample (``lower = upper = 0``).
 
 With a box in the user's units (``position``, ``normal``, ``friction``, ``com``) the same question
 is asked of every grasp in the box (R.3): ``holds`` (True when proven, False when a grasp of the
@@ -107,8 +109,10 @@ class Robustness:
 
     @property
     def ratio(self) -> float:
-        """``upper / lower`` (inf when ``lower`` is 0)."""
-        return self.upper / self.lower if self.lower > 0 else np.inf
+        """``upper / lower``: 1 when both are 0 (a marginal grasp), inf when only ``lower`` is."""
+        if self.lower > 0:
+            return self.upper / self.lower
+        return 1.0 if self.upper == 0 else np.inf
 
 
 def _size(name: str, value: Any, most: float | None = None) -> float:
