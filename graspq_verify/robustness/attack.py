@@ -44,6 +44,9 @@ CANDIDATES, STEPS, FIRST_STEP, SHRINK = 24, 40, 0.3, 0.5
 SHORTEST_STEP = 0.001
 #: Starts the local search runs from (the best by their first cost).
 SEARCHES = 3
+#: Points of the segment from ``g`` to the counterexample screened by ``shortcut``, the edges of
+#: their ``Q_l^-`` and how many candidates are certified at most.
+SHORTCUT_POINTS, SHORTCUT_EDGES, SHORTCUT_TRIES = 24, 8, 5
 #: The polish's SLSQP iterations at most and its objective tolerance (it decides nothing: its
 #: grasp is checked and certified).
 POLISH_STEPS, POLISH_FTOL = 200, 0.0000000001
@@ -275,3 +278,49 @@ def witness_values(g: Grasp, model: Model, u: np.ndarray) -> np.ndarray:
     arm = arms(batch, model)[0]
     twist = batch.contact_torsion[0] * model.torque_scale
     return contact_values(g.normals, arm, batch.contact_mu[0], twist, u[None, :])
+
+
+def _along(g: Grasp, moved: Grasp, t: np.ndarray) -> GraspBatch:
+    """The grasps ``g + t (g' - g)`` for each ``t`` (normals interpolated, then normalised)."""
+    tt = t[:, None, None]
+    contacts = g.contacts[None] + tt * (moved.contacts - g.contacts)[None]
+    normals = g.normals[None] + tt * (moved.normals - g.normals)[None]
+    normals = normals / np.linalg.norm(normals, axis=-1, keepdims=True)
+    return GraspBatch(contacts, normals, g.mu, g.center_of_mass, g.torsion)
+
+
+def shortcut(
+    g: Grasp, moved: Grasp, model: Model, verdict: Callable[[Grasp], bool]
+) -> Grasp | None:
+    """The nearest grasp found on the segment from ``g`` to the counterexample ``g'`` that is not
+    force closure, or None: the attack pushes every ``h_i(u)`` strictly below 0 at one ``u``,
+    while ``q`` can reach 0 much earlier along the way (a contact whose ``v_i`` vanishes keeps
+    ``h_i(u) = 0``).  ``SHORTCUT_POINTS`` points of the segment are screened in one batch (the
+    min-norm rejection's witnesses, and ``Q_l^- = 0`` of the pipeline), and ``SHORTCUT_TRIES``
+    of the candidates, chosen by bisection in the order of ``t``, are given to ``verdict`` (the
+    caller's certificate check)."""
+    from ..pipeline import evaluate
+    from ..rejection import reject_unstable
+
+    t = np.arange(1, SHORTCUT_POINTS) / SHORTCUT_POINTS
+    batch = _along(g, moved, t)
+    unstable = reject_unstable(batch, model=model).unstable
+    zero = evaluate(batch, edges=SHORTCUT_EDGES, model=model).values <= 0  # Q_l^- <= Q
+    candidates = np.flatnonzero(unstable | zero)
+    # the nearest candidate that certifies: a bisection over the candidates in the order of t
+    # (force closure is usually lost once along the segment; a miss only costs distance)
+    best: Grasp | None = None
+    lo, hi = 0, len(candidates)
+    for _ in range(SHORTCUT_TRIES):
+        if lo >= hi:
+            break
+        mid = (lo + hi) // 2
+        trial = batch[int(candidates[mid])]
+        trial = Grasp(
+            trial.contacts, trial.normals, g.mu, g.center_of_mass, g.torsion, meta=dict(g.meta)
+        )
+        if verdict(trial):
+            best, hi = trial, mid
+        else:
+            lo = mid + 1
+    return best

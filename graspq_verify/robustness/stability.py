@@ -171,12 +171,22 @@ def _stable_radius(
     upper, _, moved = attack.search(g, model, np.concatenate(starts), seed)
     if moved is None:
         return lower, np.inf, None, None, "the attack found no move", evidence
-    moved_cert = certify(moved, model=model)
-    if moved_cert.verdict not in ("unstable", "marginal"):
-        reason = f"the attack's grasp certifies {moved_cert.verdict}, not a counterexample"
-        return lower, np.inf, None, moved_cert, reason, evidence
+    certificates: dict[int, Certificate] = {}
+
+    def counterexample(trial: Grasp) -> bool:
+        cert = certify(trial, model=model)
+        certificates[id(trial)] = cert
+        return cert.verdict in ("unstable", "marginal")
+
+    if not counterexample(moved):
+        verdict = certificates[id(moved)].verdict
+        reason = f"the attack's grasp certifies {verdict}, not a counterexample"
+        return lower, np.inf, None, certificates[id(moved)], reason, evidence
+    nearer = attack.shortcut(g, moved, model, counterexample)
+    if nearer is not None:
+        moved = nearer
     distance = float(grasp_distance(g, moved))
-    return lower, distance, moved, moved_cert, best.reason, evidence
+    return lower, distance, moved, certificates[id(moved)], best.reason, evidence
 
 
 def _unstable_radius(
