@@ -52,6 +52,17 @@ MODULE_ORDER = (
 )  # fmt: skip
 
 
+#: Tests marked ``slow`` run only when asked: ``GRASPQ_SLOW=1``, or the thorough profile.
+RUN_SLOW = (
+    os.environ.get("GRASPQ_SLOW") == "1" or os.environ.get("HYPOTHESIS_PROFILE") == "thorough"
+)
+
+
 def pytest_collection_modifyitems(items: list[pytest.Item]) -> None:
     rank = {name: k for k, name in enumerate(MODULE_ORDER)}
     items.sort(key=lambda item: rank.get(item.path.stem, len(rank)))  # stable within a module
+    if not RUN_SLOW:
+        skip = pytest.mark.skip(reason="slow: set GRASPQ_SLOW=1 (or HYPOTHESIS_PROFILE=thorough)")
+        for item in items:
+            if "slow" in item.keywords:
+                item.add_marker(skip)

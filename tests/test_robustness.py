@@ -295,18 +295,27 @@ def test_the_offset_sensitivity_is_attained() -> None:
     assert after - before == pytest.approx(k * delta, rel=1e-9)
 
 
-def test_soft_fingers_and_linf_are_bracketed() -> None:
-    """Every model: ``0 < lower <= upper`` with a counterexample that certifies not force
-    closure under the same model, and the radius evidence verifies."""
+def _bracketed(g: Grasp, metric: str, lam: float) -> None:
+    r = robustness(g, metric=metric, torque_scale=lam)
+    assert 0 < r.lower <= r.upper < np.inf
+    assert r.counterexample_certificate is not None
+    assert r.counterexample_certificate.verdict in ("unstable", "marginal")
+    assert r.counterexample_certificate.contact_model == Model(metric, lam)
+    assert verify_certificate(g, r.certificate)
+
+
+def test_linf_is_bracketed() -> None:
+    """Linf with a torque scale: ``0 < lower <= upper`` with a counterexample that certifies not
+    force closure under the same model, and the radius evidence verifies."""
+    _bracketed(EXAMPLE, "Linf", 0.7)
+
+
+@pytest.mark.slow
+def test_soft_fingers_are_bracketed() -> None:
+    """The same for soft fingers (slow: soft-finger certificates take 5-60 s each, issue 29,
+    and the radius certifies the grasp, its counterexample and the shortcut's candidates)."""
     soft = Grasp(EXAMPLE.contacts, EXAMPLE.normals, EXAMPLE.mu, EXAMPLE.center_of_mass, 0.05)
-    # soft fingers certify slowly (5-60 s a grasp, issue 29): one soft case, at a fast scale
-    for g, metric, lam in ((soft, "L1", 0.5), (EXAMPLE, "Linf", 0.7)):
-        r = robustness(g, metric=metric, torque_scale=lam)
-        assert 0 < r.lower <= r.upper < np.inf
-        assert r.counterexample_certificate is not None
-        assert r.counterexample_certificate.verdict in ("unstable", "marginal")
-        assert r.counterexample_certificate.contact_model == Model(metric, lam)
-        assert verify_certificate(g, r.certificate)
+    _bracketed(soft, "L1", 0.5)
 
 
 def test_an_unstable_grasp_stays_unstable_within_its_radius() -> None:

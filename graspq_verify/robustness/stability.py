@@ -171,22 +171,24 @@ def _stable_radius(
     upper, _, moved = attack.search(g, model, np.concatenate(starts), seed)
     if moved is None:
         return lower, np.inf, None, None, "the attack found no move", evidence
-    certificates: dict[int, Certificate] = {}
+    # force closure does not depend on the metric: candidates are screened under the union
+    # model (fast under every metric), the counterexample returned is certified under ``model``
+    union = union_model(model)
 
     def counterexample(trial: Grasp) -> bool:
-        cert = certify(trial, model=model)
-        certificates[id(trial)] = cert
-        return cert.verdict in ("unstable", "marginal")
+        return certify(trial, model=union).verdict in ("unstable", "marginal")
 
-    if not counterexample(moved):
-        verdict = certificates[id(moved)].verdict
-        reason = f"the attack's grasp certifies {verdict}, not a counterexample"
-        return lower, np.inf, None, certificates[id(moved)], reason, evidence
-    nearer = attack.shortcut(g, moved, model, counterexample)
+    moved_cert = certify(moved, model=model)
+    if moved_cert.verdict not in ("unstable", "marginal"):
+        reason = f"the attack's grasp certifies {moved_cert.verdict}, not a counterexample"
+        return lower, np.inf, None, moved_cert, reason, evidence
+    nearer = attack.shortcut(g, moved, union, counterexample)
     if nearer is not None:
-        moved = nearer
+        nearer_cert = certify(nearer, model=model)
+        if nearer_cert.verdict in ("unstable", "marginal"):
+            moved, moved_cert = nearer, nearer_cert
     distance = float(grasp_distance(g, moved))
-    return lower, distance, moved, certificates[id(moved)], best.reason, evidence
+    return lower, distance, moved, moved_cert, best.reason, evidence
 
 
 def _unstable_radius(
