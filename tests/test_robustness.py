@@ -310,6 +310,13 @@ def test_linf_is_bracketed() -> None:
     _bracketed(EXAMPLE, "Linf", 0.7)
 
 
+def test_per_contact_friction_is_bracketed() -> None:
+    """Per-contact ``mu`` (four contacts): the same (the attack's segment keeps each contact's
+    friction)."""
+    c = np.array([[1.0, 0, 0], [-1, 0, 0], [0, 1, 0], [0, 0, 1]])
+    _bracketed(Grasp(c, -c, [0.8, 0.7, 0.9, 0.6]), "L1", 1.0)
+
+
 @pytest.mark.slow
 def test_soft_fingers_are_bracketed() -> None:
     """The same for soft fingers (slow: soft-finger certificates take 5-60 s each, issue 29,

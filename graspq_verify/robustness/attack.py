@@ -286,7 +286,10 @@ def _along(g: Grasp, moved: Grasp, t: np.ndarray) -> GraspBatch:
     contacts = g.contacts[None] + tt * (moved.contacts - g.contacts)[None]
     normals = g.normals[None] + tt * (moved.normals - g.normals)[None]
     normals = normals / np.linalg.norm(normals, axis=-1, keepdims=True)
-    return GraspBatch(contacts, normals, g.mu, g.center_of_mass, g.torsion)
+    shape = (len(t), g.m)
+    mu = np.broadcast_to(g.contact_mu, shape)
+    torsion = np.broadcast_to(g.contact_torsion, shape)
+    return GraspBatch(contacts, normals, mu, g.center_of_mass, torsion)
 
 
 def shortcut(
