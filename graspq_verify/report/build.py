@@ -43,7 +43,7 @@ from .claims import (
     cross_check,
 )
 from .compare import PAPER, comparisons, rejection_breakdown, speedups, stable_breakdown
-from .figures import OBJECT_FIGURES, draw_all, error_series, short_name
+from .figures import OBJECT_FIGURES, ROBUST_FIGURES, draw_all, error_series, short_name
 from .profiles import PROFILES, Profile, ProfileName
 from .render import Block, markdown, to_html
 from .store import Store, Tick, default_store
@@ -357,6 +357,13 @@ def _stages(store: Store, p: Profile, seed: int, bars: _Bars | None) -> dict[str
             LONG,
         ),
         ("objects", "YCB objects", ex.objects_ticks(p), partial(ex.objects, store, p, seed), 0),
+        (
+            "robustness",
+            "robustness",
+            ex.robust_ticks(p),
+            partial(ex.robustness_part, store, p, seed),
+            LONG,
+        ),
     ]
     if bars is not None:
         for key, name, total, run, _ in plan:
@@ -606,6 +613,8 @@ def document(result: dict[str, Any]) -> list[Block]:
         blocks += model_section(beyond, result)
     if "objects" in result["data"]:
         blocks += objects_section(on_objects, result)
+    if "robustness" in result["data"]:
+        blocks += robustness_section(result)
     blocks += [
         ("h2", "Published figures beside ours"),
         (
@@ -631,7 +640,7 @@ def document(result: dict[str, Any]) -> list[Block]:
     blocks += [("h2", "Figures")]
     notes = result.get("figure_notes") or figure_notes(result)
     for fig in result["figures"]:
-        if fig["file"] in OBJECT_FIGURE_FILES:
+        if fig["file"] in OBJECT_FIGURE_FILES + ROBUST_FIGURE_FILES:
             continue  # drawn in their own part
         blocks.append(("img", fig["file"], fig["caption"]))
         if fig["file"] in notes:
@@ -688,8 +697,10 @@ def model_section(claims: list[Claim], result: dict[str, Any]) -> list[Block]:
     return blocks
 
 
-#: The real objects' figures, shown in their part rather than under "Figures".
+#: The real objects' figures, shown in their part rather than under "Figures"; and the
+#: robustness part's.
 OBJECT_FIGURE_FILES = tuple(f"{draw.__name__}.png" for draw in OBJECT_FIGURES)
+ROBUST_FIGURE_FILES = tuple(f"{draw.__name__}.png" for draw in ROBUST_FIGURES)
 
 
 def _share(count: int, n: int) -> float:
@@ -1074,3 +1085,264 @@ def figure_notes(result: dict[str, Any]) -> dict[str, str]:
     )
     notes["fig8.png"] = notes["fig10.png"]
     return notes
+
+
+# --- beyond the paper: robustness (issue 28) ------------------------------------------------------
+
+#: The title of the report's part on robustness (no claims: its goal is a measured mark).
+ROBUST_PART = "Robustness"
+
+
+def _inf(value: Any) -> float:
+    """A ratio statistic as read back from data.json: None is an infinite ratio (the summary is
+    written only for sets with grasps, so no statistic is undefined)."""
+    return float("inf") if value is None else float(value)
+
+
+def _met(ok: bool) -> str:
+    return "met" if ok else "NOT met"
+
+
+def robustness_tables(d: dict[str, Any]) -> dict[str, list[dict[str, Any]]]:
+    """The robustness part's tables (rows of plain values) from its sets' summaries."""
+    ratio, radius, rankings, box, timing = [], [], [], [], []
+    for key, row in d["sets"].items():
+        s = row["summary"]
+        if not s["grasps"]:
+            continue
+        label, r = ex.ROBUST_LABELS[key], s["ratio"]
+        ratio.append(
+            {
+                "grasps": label,
+                "n": s["grasps"],
+                "median": _inf(r["median"]),
+                "p90": _inf(r["p90"]),
+                "p95": _inf(r["p95"]),
+                "max": _inf(r["max"]),
+                "infinite": r["infinite"],
+                f"share <= {d['goal_median']:g}": r["share_median_goal"],
+                f"share <= {d['goal_p95']:g}": r["share_p95_goal"],
+                f"goal: median <= {d['goal_median']:g}": r["median_goal_met"],
+                f"goal: p95 <= {d['goal_p95']:g}": r["p95_goal_met"],
+            }
+        )
+        g = s["radius"]
+        radius.append(
+            {
+                "grasps": label,
+                "n": s["grasps"],
+                "median lower / global": _nan(g["median_gain"]),
+                "min": _nan(g["min_gain"]),
+                "max": _nan(g["max_gain"]),
+                "lower < global": g["below_global"],
+                "certificates re-checked": f"{s['verified']}/{s['grasps']}",
+                "counterexamples": ", ".join(f"{v} {c}" for v, c in s["counterexamples"].items()),
+            }
+        )
+        for pair in s["rankings"]:
+            rankings.append(
+                {
+                    "grasps": label,
+                    "qualities": pair["pair"],
+                    "n": pair["grasps"],
+                    "Spearman": _nan(pair["spearman"]),
+                    "top-k overlap": f"{pair['top_overlap']}/{pair['top_k']}",
+                }
+            )
+        b = s["box"]
+        box.append(
+            {
+                "grasps": label,
+                "n": s["grasps"],
+                "box holds": b["holds"],
+                "box broken": b["broken"],
+                "undecided": b["undecided"],
+                "worst-case Q > 0": b["worst_positive"],
+                "box scale t (median)": _nan(b["median_scale"]),
+                "t min": _nan(b["min_scale"]),
+                "t max": _nan(b["max_scale"]),
+            }
+        )
+        timing.append(
+            {
+                "grasps": label,
+                "n": s["grasps"],
+                "certified on the way": row["tried"],
+                "robustness s/grasp (median)": _nan(s["median_robust_s"]),
+                "expected_quality s/grasp (median)": _nan(s["median_mc_s"]),
+                "robustness + re-check s (all)": _nan(s["robust_total_s"]),
+            }
+        )
+    return {"ratio": ratio, "radius": radius, "rankings": rankings, "box": box, "timing": timing}
+
+
+def robustness_section(result: dict[str, Any]) -> list[Block]:
+    """The robustness part: what was run, the radius bracket's ratio against the issue's goal,
+    the certified radius against Theorem 3.6's, the rankings, and the time per grasp."""
+    d = result["data"]["robustness"]
+    sets = d["sets"]
+    blocks: list[Block] = [("h2", ROBUST_PART)]
+    done = [key for key, row in sets.items() if row["summary"]["grasps"]]
+    if not done:
+        return blocks + [
+            (
+                "p",
+                "No grasp was bracketed: the profile asks for none, or none of its draws "
+                "certified stable.",
+            )
+        ]
+    degrees = float(np.degrees(d["normal"]))
+    parts = []
+    if "d2" in sets:
+        r = sets["d2"]
+        verdicts = ", ".join(f"{c} {v}" for v, c in sorted(r["verdicts"].items()))
+        parts.append(
+            f"on D(2) at mu = {d['mu']:g}, the first {r['summary']['grasps']} grasps certified "
+            f"stable (certify) of a seeded draw of {r['drawn']} (of the {r['tried']} certified "
+            f"on the way: {verdicts}), with the box: every contact within "
+            f"{d['d2_position']:g} (D(2)'s lengths have no unit: 2 mm on an object of radius "
+            f"{100 * d['object_radius']:g} cm, scaled to D(2)'s radius {d['d2_radius']:g}) "
+            f"and every normal within {degrees:g} degrees"
+        )
+    for kind in ("surface", "jaw"):
+        if kind not in sets:
+            continue
+        r = sets[kind]
+        what = (
+            f"{d['contacts']} hard contacts (the real-objects part's surface grasps)"
+            if kind == "surface"
+            else f"two soft fingers, gamma = {d['torsion']:g} m (the real-objects part's jaws)"
+        )
+        parts.append(
+            f"on {len(r['objects'])} YCB objects ({', '.join(short_name(n) for n in r['objects'])}"
+            f"), the first {r['asked']} grasp(s) per object of {what} certified stable at mu = "
+            f"{d['object_mu']:g}, {r['summary']['grasps']} in all ({r['tried']} certified on the "
+            f"way), in metres with the unit torque convention (lambda = 1), with the box: every "
+            f"contact within {1000 * d['position']:g} mm and every normal within {degrees:g} "
+            "degrees"
+        )
+    text = (
+        "Beyond the paper (issue 28): how far a grasp can be off and provably keep force "
+        "closure. Each grasp goes through robustness(g, position=, normal=) (the stability "
+        "radius rho* in Theorem 3.6's distance d, bracketed: lower certified, R.2 of "
+        "docs/theory.md; upper the distance of a counterexample the attack found and certified "
+        "not force closure; and the box decided, with the certified worst-case q over it), its "
+        "certificate re-checked with the robustness evidence (verify_certificate), and "
+        f"expected_quality with {d['samples']} draws and the box's sizes as sigmas (the mean "
+        f"of Q_{d['edges']}^-, as Dex-Net's robust quality). The grasps: " + "; ".join(parts) + "."
+    )
+    if not d["objects_run"] and d.get("missing"):
+        text += (
+            f" Not run on YCB objects: {d['missing']} is not installed (the 'objects' extra, "
+            'pip install "graspq-verify[objects]").'
+        )
+    elif not d["objects"]:
+        text += " The YCB grasps are in the quick and full profiles (none in this one)."
+    elif "jaw" not in sets:
+        text += (
+            " The parallel-jaw grasps (soft fingers) are bracketed in the full profile only: "
+            "certify and robustness on soft fingers (4-D cones) take several times as long as "
+            "on hard contacts, beyond this profile's time."
+        )
+    text += (
+        " Nothing in this part is a claim of the report: the goal below is a measured mark, "
+        "not in the claims table or the pass/fail count."
+    )
+    blocks.append(("p", text))
+    tables = robustness_tables(d)
+
+    def table(name: str) -> Block:
+        rows = tables[name]
+        return ("table", list(rows[0]) if rows else [], rows)
+
+    figures = {f["file"]: f["caption"] for f in result["figures"]}
+
+    def figure(name: str) -> list[Block]:
+        return [("img", name, figures[name])] if name in figures else []
+
+    goal = (
+        f"The goal of issue 28: median upper / lower <= {d['goal_median']:g} on the stable "
+        f"grasps of D(2), and at most {d['goal_p95']:g} on 95% of them. Quantiles are the "
+        "empirical ones (the smallest ratio with at least that share of the grasps at or "
+        "below it; numpy's inverted_cdf), so a goal met says that share of grasps is at or "
+        "below the mark; an infinite ratio is a grasp whose attack found no counterexample."
+    )
+    if "d2" in sets:
+        r = sets["d2"]["summary"]["ratio"]
+        goal += (
+            f" Measured on D(2) in this run ({sets['d2']['summary']['grasps']} grasps): median "
+            f"{_inf(r['median']):.3g}, the goal's median mark {_met(r['median_goal_met'])}; "
+            f"p95 {_inf(r['p95']):.3g} ({100 * r['share_p95_goal']:.0f}% of the grasps at or "
+            f"below {d['goal_p95']:g}), the goal's 95% mark {_met(r['p95_goal_met'])}; p90 "
+            f"{_inf(r['p90']):.3g}, max {_inf(r['max']):.3g}."
+        )
+    for kind in ("surface", "jaw"):
+        if kind in sets and sets[kind]["summary"]["grasps"]:
+            r = sets[kind]["summary"]["ratio"]
+            goal += (
+                f" {ex.ROBUST_LABELS[kind]} (the issue sets no goal there): median "
+                f"{_inf(r['median']):.3g}, p95 {_inf(r['p95']):.3g}, max {_inf(r['max']):.3g}."
+            )
+    radius = "The certified radius lower against Theorem 3.6's global radius |q| / L of the "
+    radius += "same certificate (both in d; the global one is what a certificate stated before):"
+    for key in done:
+        g = sets[key]["summary"]["radius"]
+        if g["compared"]:
+            radius += (
+                f" {ex.ROBUST_LABELS[key]}: lower / global has median "
+                f"{_nan(g['median_gain']):.3g} (from {_nan(g['min_gain']):.3g} to "
+                f"{_nan(g['max_gain']):.3g}), below 1 on {g['below_global']} of {g['compared']};"
+            )
+    radius = radius.rstrip(";") + "."
+    ranks = (
+        "How the order of the grasps changes between the nominal Q (the certificate's "
+        "max(0, q_lower)), the certified worst-case Q over the box (max(0, q_worst_lower), 0 "
+        "where robustness proves no positive value), the Monte-Carlo robust Q "
+        "(expected_quality's mean of Q_8^-) and the largest scale t of the box that provably "
+        "holds (robustness's scale: the box with each of its sizes times t provably holds; "
+        "t >= 1 where the box itself does): Spearman's rank correlation (scipy.stats."
+        f"spearmanr; nan where one of them is constant) and the overlap of the top k, k = "
+        f"min({d['top_k']}, n // 2) (the top half when a set is small; ties in draw order). "
+        "The YCB sets are pooled over their objects."
+    )
+    for key in done:
+        b = sets[key]["summary"]["box"]
+        n = sets[key]["summary"]["grasps"]
+        ranks += (
+            f" {ex.ROBUST_LABELS[key]}: the box provably holds on {b['holds']} of {n} grasps "
+            f"(worst-case Q > 0 on {b['worst_positive']}), a certified counterexample in it "
+            f"breaks {b['broken']}, {b['undecided']} undecided; t from "
+            f"{_nan(b['min_scale']):.3g} to {_nan(b['max_scale']):.3g} (median "
+            f"{_nan(b['median_scale']):.3g})."
+        )
+        if not b["worst_positive"]:
+            ranks += (
+                " No grasp of this set has a certified positive worst-case Q over the box, so "
+                "that ranking is all ties at 0 (Spearman nan) and its top-k overlap is the draw "
+                "order's, not a measurement."
+            )
+    blocks += [
+        ("h3", "The radius bracket: upper / lower"),
+        ("p", goal),
+        table("ratio"),
+        *figure("robustness_ratio.png"),
+        ("h3", "The certified radius against Theorem 3.6's"),
+        ("p", radius),
+        table("radius"),
+        *figure("robustness_radius.png"),
+        ("h3", "Rankings: nominal, certified worst-case and Monte-Carlo Q"),
+        ("p", ranks),
+        table("rankings"),
+        table("box"),
+        *figure("robustness_rankings.png"),
+        ("h3", "Time per grasp"),
+        (
+            "p",
+            "Measured in this run (the machine is shared: compare ratios, not seconds): "
+            "robustness with the box, and expected_quality, per grasp; the last column adds the "
+            "certificates' re-checks. The certify calls that picked the stable grasps are not "
+            "in it.",
+        ),
+        table("timing"),
+    ]
+    return blocks

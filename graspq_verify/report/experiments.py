@@ -38,6 +38,17 @@ from .profiles import (
     PERTURBATION_STEPS,
     POLE_APPROACH,
     QUOTIENT_STEPS,
+    ROBUST_D2_POSITION,
+    ROBUST_D2_RADIUS,
+    ROBUST_DRAW,
+    ROBUST_EDGES,
+    ROBUST_GOAL_MEDIAN,
+    ROBUST_GOAL_P95,
+    ROBUST_MU,
+    ROBUST_NORMAL,
+    ROBUST_OBJECT_RADIUS,
+    ROBUST_POSITION,
+    ROBUST_TOP_K,
     STRICT,
     Profile,
 )
@@ -822,6 +833,21 @@ def _socp_ends(g: Grasp, result: MinFriction) -> dict[str, Any]:
     }
 
 
+def object_batch(obj: Any, kind: str, profile: Profile, seed: int) -> GraspBatch:
+    """The section's grasps of one object and kind: ``profile.object_jaw`` antipodal
+    parallel-jaw grasps (``sample_antipodal``, soft fingers of ``JAW_TORSION``) or
+    ``profile.object_surface`` surface grasps of ``SURFACE_CONTACTS`` hard contacts
+    (``sample_surface_grasps``), at ``OBJECT_MU``, seeded by ``object_seed``."""
+    from ..objects import sample_antipodal, sample_surface_grasps
+
+    s = object_seed(seed, obj.name, kind)
+    if kind == "jaw":
+        return sample_antipodal(obj, profile.object_jaw, mu=OBJECT_MU, seed=s, torsion=JAW_TORSION)
+    return sample_surface_grasps(
+        obj, profile.object_surface, m=SURFACE_CONTACTS, mu=OBJECT_MU, seed=s
+    )
+
+
 def _object_kind(
     obj: Any,
     kind: str,
@@ -832,25 +858,12 @@ def _object_kind(
 ) -> dict[str, Any]:
     """One object and kind: the sampled grasps' ``Q_8^-`` under each torque convention, and the
     certified minimum friction of the first ``profile.object_friction`` of them."""
-    from ..objects import ObjectWarning, sample_antipodal, sample_surface_grasps
+    from ..objects import ObjectWarning
 
     s = object_seed(seed, obj.name, kind)
     with warnings.catch_warnings(record=True) as caught:
         warnings.simplefilter("always", ObjectWarning)
-        if kind == "jaw":
-            draw = partial(
-                sample_antipodal, obj, profile.object_jaw, mu=OBJECT_MU, seed=s, torsion=JAW_TORSION
-            )
-        else:
-            draw = partial(
-                sample_surface_grasps,
-                obj,
-                profile.object_surface,
-                m=SURFACE_CONTACTS,
-                mu=OBJECT_MU,
-                seed=s,
-            )
-        batch, sample_s = _seconds(draw)
+        batch, sample_s = _seconds(partial(object_batch, obj, kind, profile, seed))
     values, seconds, decided = {}, {}, {}
     for conv in CONVENTIONS:
         ev = evaluate(
@@ -1101,3 +1114,430 @@ def objects_ticks(profile: Profile) -> int:
     minimum friction."""
     per = len(CONVENTIONS) * (profile.object_jaw + profile.object_surface)
     return len(profile.objects) * (per + 2 * profile.object_friction)
+
+
+# --- beyond the paper: robustness (issue 28) ------------------------------------------------------
+
+#: The sets of grasps of the robustness part: the stable grasps of D(2) at ``ROBUST_MU``, and the
+#: stable surface and jaw grasps of the real-objects part's draws.
+ROBUST_SETS = ("d2", "surface", "jaw")
+#: The sets' names in the section's tables and figures.
+ROBUST_LABELS = {
+    "d2": "D(2), mu = 1",
+    "surface": "YCB surface, 3 hard contacts",
+    "jaw": "YCB parallel jaw, soft fingers",
+}
+#: What the section measures of each grasp (the columns of a set's ``grasps``).
+ROBUST_COLUMNS = (
+    "index",
+    "verdict",
+    "q_lower",
+    "q_upper",
+    "lower",
+    "upper",
+    "global_radius",
+    "reason",
+    "counterexample",
+    "holds",
+    "q_worst_lower",
+    "q_worst_upper",
+    "scale",
+    "mean_Q",
+    "mean_Q_low",
+    "mean_Q_high",
+    "p_force_closure",
+    "verified",
+    "robust_s",
+    "verify_s",
+    "mc_s",
+)
+#: The qualities ranked against each other: the certificate's ``max(0, q_lower)``, the
+#: certified worst case over the box ``max(0, q_worst_lower)`` (0 where it is None), the
+#: Monte-Carlo mean of ``Q_l^-`` (``expected_quality``), and the largest scale ``t`` of the box
+#: that provably holds (``Robustness.scale``: certified too, and positive where the box itself
+#: does not hold, so it still orders the grasps when every worst case is 0).
+ROBUST_QUALITIES = ("nominal", "worst-case", "Monte-Carlo", "box scale")
+#: Their names on the figure's axes.
+ROBUST_QUALITY_NAMES = {
+    "nominal": "nominal Q",
+    "worst-case": "worst-case Q",
+    "Monte-Carlo": "Monte-Carlo Q",
+    "box scale": "box scale t",
+}
+
+
+def robust_seed(seed: int, *words: int) -> int:
+    """The attack's and the Monte-Carlo draws' seed for one grasp: the run's seed, 28 (the
+    issue) and the grasp's words (set, object, index), so a chunking or profile that holds the
+    grasp gives it the same numbers."""
+    state = np.random.SeedSequence([int(seed), 28, *map(int, words)]).generate_state(1)
+    return int(state[0])
+
+
+def stable_walk(batch: GraspBatch, want: int) -> dict[str, Any]:
+    """The first ``want`` grasps of ``batch`` (in order) whose certificate says ``stable``: their
+    indices, how many grasps were certified on the way and each verdict's count."""
+    found: list[int] = []
+    verdicts: dict[str, int] = {}
+    tried = 0
+    start = time.perf_counter()
+    for k in range(len(batch)):
+        if len(found) >= want:
+            break
+        tried += 1
+        verdict = certify(batch[k]).verdict
+        verdicts[verdict] = verdicts.get(verdict, 0) + 1
+        if verdict == "stable":
+            found.append(k)
+    return {
+        "index": found,
+        "drawn": len(batch),
+        "tried": tried,
+        "verdicts": verdicts,
+        "walk_s": time.perf_counter() - start,
+    }
+
+
+def robust_row(
+    g: Grasp, position: float, normal: float, samples: int, s: int, workers: int | None
+) -> dict[str, Any]:
+    """One grasp of the robustness part: ``robustness(g, position=, normal=, seed=s)`` (the
+    radius bracket, Theorem 3.6's radius, the box), its certificate re-checked with the
+    robustness evidence (``verify_certificate``), and ``expected_quality`` with the box's sizes
+    as sigmas (``samples`` draws, seed ``s``, ``ROBUST_EDGES``)."""
+    from ..robustness import expected_quality, robustness
+
+    r, robust_s = _seconds(partial(robustness, g, position=position, normal=normal, seed=s))
+    cert = r.certificate
+    verified, verify_s = _seconds(partial(verify_certificate, g, cert))
+    mc, mc_s = _seconds(
+        partial(
+            expected_quality,
+            g,
+            samples,
+            position_sigma=position,
+            normal_sigma=normal,
+            seed=s,
+            edges=ROBUST_EDGES,
+            workers=workers,
+        )
+    )
+    counter = r.counterexample_certificate if r.counterexample is not None else None
+    low, high = mc.mean_Q_interval
+    return {
+        "verdict": cert.verdict,
+        "q_lower": cert.q_lower,
+        "q_upper": cert.q_upper,
+        "lower": r.lower,
+        "upper": r.upper,
+        "global_radius": r.global_radius,
+        "reason": r.reason,
+        "counterexample": None if counter is None else counter.verdict,
+        "holds": r.holds,
+        "q_worst_lower": r.q_worst_lower,
+        "q_worst_upper": r.q_worst_upper,
+        "scale": r.scale,
+        "mean_Q": float(mc.mean_Q),
+        "mean_Q_low": float(low),
+        "mean_Q_high": float(high),
+        "p_force_closure": float(mc.p_force_closure),
+        "verified": bool(verified),
+        "robust_s": robust_s,
+        "verify_s": verify_s,
+        "mc_s": mc_s,
+    }
+
+
+def _robust_rows(
+    batch: GraspBatch,
+    index: list[int],
+    box: tuple[float, float],
+    samples: int,
+    words: tuple[int, ...],
+    seed: int,
+    workers: int | None,
+    tick: Tick,
+) -> dict[str, list[Any]]:
+    """``robust_row`` of the grasps ``index`` of ``batch``, as columns (``ROBUST_COLUMNS``)."""
+    out: dict[str, list[Any]] = {key: [] for key in ROBUST_COLUMNS}
+    for k in index:
+        row = robust_row(batch[int(k)], *box, samples, robust_seed(seed, *words, int(k)), workers)
+        row["index"] = int(k)
+        for key in ROBUST_COLUMNS:
+            out[key].append(row[key])
+        if tick is not None:
+            tick(1)
+    return out
+
+
+def robust_d2_batch(profile: Profile, seed: int) -> GraspBatch:
+    """The D(2) draw of the robustness part (``ROBUST_DRAW`` grasps per stable one asked for)."""
+    return sample_grasps(ROBUST_DRAW * max(profile.robust_d2, 1), mu=ROBUST_MU, seed=seed + 28)
+
+
+def robust_d2_select(
+    profile: Profile, seed: int, *, workers: int | None, tick: Tick
+) -> dict[str, Any]:
+    """The first ``profile.robust_d2`` stable grasps of the D(2) draw (a piece)."""
+    return stable_walk(robust_d2_batch(profile, seed), profile.robust_d2)
+
+
+def robust_d2_chunk(
+    profile: Profile,
+    seed: int,
+    index: list[int],
+    a: int,
+    b: int,
+    *,
+    workers: int | None,
+    tick: Tick,
+) -> dict[str, Any]:
+    """The robustness rows of the selected D(2) grasps ``index[a:b]`` (a chunk)."""
+    box = (ROBUST_D2_POSITION, ROBUST_NORMAL)
+    batch = robust_d2_batch(profile, seed)
+    picked = [int(k) for k in index[a:b]]
+    return _robust_rows(batch, picked, box, profile.robust_samples, (0,), seed, workers, tick)
+
+
+def _robust_asked(profile: Profile, kind: str) -> int:
+    return profile.robust_surface if kind == "surface" else profile.robust_jaw
+
+
+def robust_object(
+    name: str, kind: str, profile: Profile, seed: int, *, workers: int | None, tick: Tick
+) -> dict[str, Any]:
+    """One YCB object and kind of the robustness part (a piece): the first stable grasps of the
+    real-objects part's draw (``object_batch``) and their robustness rows."""
+    from ..objects import ObjectWarning
+
+    obj = _loaded_object(name)[0]
+    with warnings.catch_warnings():
+        warnings.simplefilter("ignore", ObjectWarning)  # the objects part reports them
+        batch = object_batch(obj, kind, profile, seed)
+    walk = stable_walk(batch, _robust_asked(profile, kind))
+    words = (1 + ROBUST_SETS.index(kind), zlib.crc32(name.encode()))
+    box = (ROBUST_POSITION, ROBUST_NORMAL)
+    samples = profile.robust_samples
+    rows = _robust_rows(batch, walk["index"], box, samples, words, seed, workers, tick)
+    return {**walk, "grasps": rows}
+
+
+def _nones_to_inf(values: list[Any]) -> np.ndarray:
+    return np.array([np.inf if v is None else v for v in values], dtype=float)
+
+
+def robust_arrays(grasps: Mapping[str, Any]) -> dict[str, np.ndarray]:
+    """A set's columns as arrays: ``ratio = upper / lower`` (inf where the attack found no
+    counterexample or ``lower`` is 0), and the ranked qualities (``ROBUST_QUALITIES``)."""
+    lower = np.asarray(grasps["lower"], dtype=float)
+    upper = _nones_to_inf(grasps["upper"])
+    with np.errstate(divide="ignore", invalid="ignore"):
+        ratio = np.where(lower > 0, upper / np.where(lower > 0, lower, 1.0), np.inf)
+    worst = np.array([0.0 if v is None else max(0.0, v) for v in grasps["q_worst_lower"]])
+    return {
+        "lower": lower,
+        "upper": upper,
+        "ratio": ratio,
+        "global_radius": np.asarray(grasps["global_radius"], dtype=float),
+        "nominal": np.maximum(np.asarray(grasps["q_lower"], dtype=float), 0.0),
+        "worst-case": worst,
+        "Monte-Carlo": np.asarray(grasps["mean_Q"], dtype=float),
+        "box scale": np.array([0.0 if v is None else v for v in grasps["scale"]], dtype=float),
+    }
+
+
+def empirical_quantile(values: np.ndarray, q: float) -> float:
+    """The smallest value with at least a share ``q`` of ``values`` at or below it (numpy's
+    ``inverted_cdf``; inf is a value like any other), nan for no values."""
+    if not values.size:
+        return float("nan")
+    return float(np.quantile(values, q, method="inverted_cdf"))
+
+
+def robust_rankings(arrays: Mapping[str, np.ndarray], top_k: int) -> list[dict[str, Any]]:
+    """Per pair of ``ROBUST_QUALITIES``: Spearman's rank correlation (``scipy.stats.spearmanr``;
+    nan below 3 grasps or where one quality is constant) and the overlap of the top ``k``
+    (``k = min(top_k, n // 2)``; ties in draw order)."""
+    from scipy.stats import spearmanr
+
+    rows = []
+    for x, a in enumerate(ROBUST_QUALITIES):
+        for b in ROBUST_QUALITIES[x + 1 :]:
+            qa, qb = arrays[a], arrays[b]
+            n = int(qa.size)
+            rho = float("nan")
+            if n >= 3 and np.ptp(qa) > 0 and np.ptp(qb) > 0:
+                rho = float(spearmanr(qa, qb).statistic)
+            k = min(top_k, n // 2)
+            rows.append(
+                {
+                    "pair": f"{a} vs {b}",
+                    "grasps": n,
+                    "spearman": rho,
+                    "top_k": k,
+                    "top_overlap": _top_overlap(qa, qb, k) if k else 0,
+                }
+            )
+    return rows
+
+
+def robust_summary(grasps: Mapping[str, Any]) -> dict[str, Any]:
+    """A set's numbers, from every grasp measured (so that ``data.json`` need not keep them):
+    the distribution of ``upper / lower`` against the issue's goal, the certified radius against
+    Theorem 3.6's, the box's verdicts and the rankings."""
+    a = robust_arrays(grasps)
+    ratio, n = a["ratio"], int(a["ratio"].size)
+    glob = a["global_radius"]
+    with np.errstate(divide="ignore", invalid="ignore"):
+        gain = a["lower"][glob > 0] / glob[glob > 0]
+    holds = list(grasps["holds"])
+    counter = ["none found" if v is None else str(v) for v in grasps["counterexample"]]
+    quantiles = {f"p{round(100 * q)}": empirical_quantile(ratio, q) for q in (0.5, 0.9, 0.95)}
+    return {
+        "grasps": n,
+        "ratio": {
+            "median": quantiles["p50"],
+            "p90": quantiles["p90"],
+            "p95": quantiles["p95"],
+            "max": float(ratio.max()) if n else float("nan"),
+            "infinite": int(np.sum(~np.isfinite(ratio))),
+            "share_median_goal": float(np.mean(ratio <= ROBUST_GOAL_MEDIAN)) if n else float("nan"),
+            "share_p95_goal": float(np.mean(ratio <= ROBUST_GOAL_P95)) if n else float("nan"),
+            "median_goal_met": bool(n) and quantiles["p50"] <= ROBUST_GOAL_MEDIAN,
+            "p95_goal_met": bool(n) and quantiles["p95"] <= ROBUST_GOAL_P95,
+        },
+        "radius": {
+            "compared": int(gain.size),
+            "median_gain": float(np.median(gain)) if gain.size else float("nan"),
+            "min_gain": float(gain.min()) if gain.size else float("nan"),
+            "max_gain": float(gain.max()) if gain.size else float("nan"),
+            "below_global": int(np.sum(gain < 1)),
+        },
+        "box": {
+            "holds": sum(h is True for h in holds),
+            "broken": sum(h is False for h in holds),
+            "undecided": sum(h is None for h in holds),
+            "worst_positive": int(np.sum(a["worst-case"] > 0)),
+            "median_scale": float(np.median(a["box scale"])) if n else float("nan"),
+            "min_scale": float(a["box scale"].min()) if n else float("nan"),
+            "max_scale": float(a["box scale"].max()) if n else float("nan"),
+        },
+        "verified": int(np.sum(np.asarray(grasps["verified"], dtype=bool))),
+        "counterexamples": {v: counter.count(v) for v in sorted(set(counter))},
+        "rankings": robust_rankings(a, ROBUST_TOP_K),
+        "median_robust_s": float(np.median(grasps["robust_s"])) if n else float("nan"),
+        "median_mc_s": float(np.median(grasps["mc_s"])) if n else float("nan"),
+        "robust_total_s": float(np.sum(grasps["robust_s"]) + np.sum(grasps["verify_s"])),
+    }
+
+
+def robust_ticks(profile: Profile) -> int:
+    """The progress bar's total for ``robustness_part``: one per grasp bracketed."""
+    per = profile.robust_surface + profile.robust_jaw
+    return profile.robust_d2 + profile.robust_objects * per
+
+
+def _empty_columns() -> dict[str, list[Any]]:
+    return {key: [] for key in ROBUST_COLUMNS}
+
+
+def robustness_part(store: Store, profile: Profile, seed: int, tick: Tick = None) -> dict[str, Any]:
+    """The robustness part: ``profile.robust_d2`` stable grasps of D(2) at ``ROBUST_MU`` (the
+    first of a seeded draw), and the first ``profile.robust_surface`` stable surface grasps and
+    ``profile.robust_jaw`` stable jaw grasps of the real-objects part's draws on the first
+    ``profile.robust_objects`` objects: each through ``robust_row`` (the radius bracketed, the box
+    ``ROBUST_D2_POSITION`` or ``ROBUST_POSITION`` with ``ROBUST_NORMAL``, and the Monte-Carlo
+    robust ``Q`` with those sigmas), summarised per set (``robust_summary``).
+
+    The YCB sets need the ``objects`` extra; without it they are not run (``objects_run``
+    False, ``missing``) and D(2) still is.
+    """
+    spec: dict[str, Any] = {
+        "mu": ROBUST_MU,
+        "object_mu": OBJECT_MU,
+        "torsion": JAW_TORSION,
+        "contacts": SURFACE_CONTACTS,
+        "position": ROBUST_POSITION,
+        "d2_position": ROBUST_D2_POSITION,
+        "object_radius": ROBUST_OBJECT_RADIUS,
+        "d2_radius": ROBUST_D2_RADIUS,
+        "normal": ROBUST_NORMAL,
+        "samples": profile.robust_samples,
+        "edges": ROBUST_EDGES,
+        "draw": ROBUST_DRAW,
+        "goal_median": ROBUST_GOAL_MEDIAN,
+        "goal_p95": ROBUST_GOAL_P95,
+        "top_k": ROBUST_TOP_K,
+        "qualities": list(ROBUST_QUALITIES),
+    }
+    sets: dict[str, Any] = {}
+    if profile.robust_d2:
+        walk = store.run([Job("robustness-d2-select", robust_d2_select, (profile, seed))])[0]
+        index = [int(k) for k in walk["index"]]
+        grasps = (
+            store.chunks(
+                "robustness-d2",
+                len(index),
+                profile.robust_chunk,
+                robust_d2_chunk,
+                profile,
+                seed,
+                index,
+                tick=tick,
+            )
+            if index
+            else _empty_columns()
+        )
+        sets["d2"] = {"asked": profile.robust_d2, **walk, "grasps": grasps}
+    names = list(profile.objects[: profile.robust_objects])
+    kinds = [kind for kind in ROBUST_SETS[1:] if _robust_asked(profile, kind)]
+    objects_run, missing = bool(names and kinds), None
+    if objects_run:
+        from ..errors import MissingExtraError
+        from ..objects import ycb_names
+
+        jobs = [
+            Job(
+                f"robustness-{name}-{kind}",
+                robust_object,
+                (name, kind, profile, seed),
+                _robust_asked(profile, kind),
+            )
+            for kind in kinds
+            for name in names
+        ]
+        try:
+            ycb_names()
+            if store.client is not None:
+                from ..objects.optional import require
+
+                require("trimesh")
+            pieces = iter(store.run(jobs, tick))
+            for kind in kinds:
+                rows = [next(pieces) for _ in names]
+                grasps = join([r["grasps"] for r in rows])
+                grasps["object"] = [n for n, r in zip(names, rows) for _ in r["grasps"]["index"]]
+                sets[kind] = {
+                    "asked": _robust_asked(profile, kind),
+                    "objects": {
+                        n: {key: r[key] for key in ("drawn", "tried", "verdicts", "walk_s")}
+                        | {"found": len(r["index"])}
+                        for n, r in zip(names, rows)
+                    },
+                    "tried": sum(r["tried"] for r in rows),
+                    "walk_s": sum(r["walk_s"] for r in rows),
+                    "grasps": grasps,
+                }
+        except MissingExtraError as err:
+            objects_run, missing = False, err.name
+        finally:
+            _loaded_object.cache_clear()
+    for row in sets.values():
+        row["summary"] = robust_summary(row["grasps"])
+    return {
+        "sets": sets,
+        "objects": names,
+        "objects_run": objects_run,
+        "missing": missing,
+        **spec,
+    }

@@ -20,7 +20,12 @@ from ..bounds import error_bound  # noqa: E402
 from ..cones import friction_edges  # noqa: E402
 from .claims import exact_arrays, naive_values, objects_run  # noqa: E402
 from .compare import PAPER, speedups  # noqa: E402
-from .experiments import friction_arrays  # noqa: E402
+from .experiments import (  # noqa: E402
+    ROBUST_LABELS,
+    ROBUST_QUALITY_NAMES,
+    friction_arrays,
+    robust_arrays,
+)
 
 DPI = 110
 #: Fig. 2b draws a worst observed ``Q - Q_l^-`` of 0 at this height of its log axis: a plotted
@@ -419,8 +424,136 @@ OBJECT_FIGURES = (objects_quality, objects_friction, objects_rankings)
 
 
 def draw_all(data: dict[str, Any], out: Path) -> list[tuple[str, str]]:
-    """Every figure as ``(file name, caption)``; the real objects' only when that part ran."""
+    """Every figure as ``(file name, caption)``; the real objects' only when that part ran, the
+    robustness part's when it measured any grasp."""
     drawn = [draw(data, out) for draw in FIGURES]
     if objects_run(data):
         drawn += [draw(data, out) for draw in OBJECT_FIGURES]
+    if robustness_run(data):
+        drawn += [draw(data, out) for draw in ROBUST_FIGURES]
     return drawn
+
+
+# --- beyond the paper: robustness (issue 28) ------------------------------------------------------
+
+#: Marker and colour of each set of the robustness part.
+ROBUST_STYLE = {"d2": ("o", "tab:blue"), "surface": ("s", "tab:orange"), "jaw": ("^", "tab:green")}
+
+
+def _robust_sets(data: dict[str, Any]) -> list[tuple[str, str, dict[str, np.ndarray]]]:
+    """``(key, label, arrays)`` of each set of the robustness part with grasps."""
+    sets = data["robustness"]["sets"]
+    return [
+        (key, ROBUST_LABELS[key], robust_arrays(row["grasps"]))
+        for key, row in sets.items()
+        if row["summary"]["grasps"]
+    ]
+
+
+def robustness_ratio(data: dict[str, Any], out: Path) -> tuple[str, str]:
+    d = data["robustness"]
+    fig, ax = plt.subplots(figsize=(5.5, 3.6))
+    for key, label, a in _robust_sets(data):
+        ratio = np.sort(a["ratio"])
+        n = ratio.size
+        finite = ratio[np.isfinite(ratio)]
+        marker, color = ROBUST_STYLE[key]
+        share = np.arange(1, finite.size + 1) / n
+        if finite.size:  # the empirical distribution rises from 0 at the least ratio
+            steps = np.concatenate([finite[:1], finite]), np.concatenate([[0.0], share])
+            ax.step(*steps, where="post", color=color, label=f"{label} ({n})")
+        ax.plot(finite, share, marker, color=color, ms=3)
+    goals = ((d["goal_median"], 0.5), (d["goal_p95"], 0.95))
+    ax.plot(*zip(*goals), "k*", ms=9, label="goal: at or above")
+    for x, y in goals:
+        ax.plot([x, x], [0, y], color="gray", ls=":", lw=0.8)
+        ax.plot([1, x], [y, y], color="gray", ls=":", lw=0.8)
+    ax.set_xscale("log")
+    ax.xaxis.set_major_formatter(_PlainLog())
+    ax.xaxis.set_minor_formatter(_PlainLog(labelOnlyBase=False))
+    ax.set_ylim(0, 1.02)
+    ax.set_xlabel("upper / lower (the radius bracket's ratio)")
+    ax.set_ylabel("share of grasps at or below")
+    ax.legend(fontsize=7, loc="lower right")
+    ax.set_title("Robustness: how tight the certified radius is", fontsize=10)
+    return (
+        _save(fig, out, "robustness_ratio.png"),
+        "Robustness: the empirical distribution of upper / lower (robustness(g): the attained "
+        "counterexample's distance over the certified radius) on each set of stable grasps; the "
+        f"stars are the goal of issue 28 (at least half at or below {d['goal_median']:g}, 95% "
+        f"at or below {d['goal_p95']:g}), met where the curve passes at or above them. A curve "
+        "that ends below 1 has grasps with no counterexample found (infinite ratio).",
+    )
+
+
+def robustness_radius(data: dict[str, Any], out: Path) -> tuple[str, str]:
+    fig, ax = plt.subplots(figsize=(5.5, 4.0))
+    ends = []
+    for key, label, a in _robust_sets(data):
+        marker, color = ROBUST_STYLE[key]
+        ok = (a["global_radius"] > 0) & (a["lower"] > 0)
+        ax.plot(a["global_radius"][ok], a["lower"][ok], marker, color=color, ms=4, label=label)
+        ends += [a["global_radius"][ok], a["lower"][ok]]
+    if ends and np.concatenate(ends).size:
+        both = np.concatenate(ends)
+        line = np.array([both.min() / 2, both.max() * 2])
+        ax.plot(line, line, color="gray", lw=0.8, label="$y = x$")
+    ax.set_xscale("log")
+    ax.set_yscale("log")
+    ax.set_xlabel(r"Theorem 3.6's radius $|q| / L$ (global_radius)")
+    ax.set_ylabel("certified radius (robustness: lower)")
+    ax.legend(fontsize=7)
+    ax.set_title("Robustness: certified radius against Theorem 3.6's", fontsize=10)
+    return (
+        _save(fig, out, "robustness_radius.png"),
+        "Robustness: the certified stability radius (lower, R.2 of docs/theory.md) against "
+        "Theorem 3.6's |q| / L of the same certificate, per grasp, both in the paper's distance "
+        "d (D(2)'s lengths, metres on YCB); above the line the local bound is the larger.",
+    )
+
+
+def robustness_rankings(data: dict[str, Any], out: Path) -> tuple[str, str]:
+    from scipy.stats import rankdata
+
+    d = data["robustness"]
+    nominal, others = d["qualities"][0], d["qualities"][1:]
+    fig, axes = plt.subplots(1, len(others), figsize=(4 * len(others), 4.2), squeeze=False)
+    for c, other in enumerate(others):
+        ax = axes[0][c]
+        for key, label, a in _robust_sets(data):
+            n = a[nominal].size
+            marker, color = ROBUST_STYLE[key]
+            x, y = rankdata(-a[nominal]) / n, rankdata(-a[other]) / n
+            row = next(
+                r
+                for r in d["sets"][key]["summary"]["rankings"]
+                if r["pair"] == f"{nominal} vs {other}"
+            )
+            rho = row["spearman"]
+            text = "nan" if rho is None or not np.isfinite(rho) else f"{rho:.2f}"
+            ax.plot(x, y, marker, color=color, ms=4, label=f"{label}: Spearman {text}")
+        ax.plot([0, 1], [0, 1], color="gray", lw=0.8)
+        ax.set_xlim(0, 1.05), ax.set_ylim(0, 1.05)
+        names = ROBUST_QUALITY_NAMES[nominal], ROBUST_QUALITY_NAMES[other]
+        ax.set_xlabel(f"rank by {names[0]} / grasps (best first)", fontsize=8)
+        ax.set_ylabel(f"rank by {names[1]} / grasps", fontsize=8)
+        ax.legend(fontsize=6, loc="lower right")
+        ax.set_title(f"{names[0]} vs {names[1]}", fontsize=9)
+    return (
+        _save(fig, out, "robustness_rankings.png"),
+        "Robustness: each grasp's rank (best first, over the grasps of its set; ties share the "
+        "mean rank) by its nominal Q (the certificate's max(0, q_lower)) against its rank by "
+        "the certified worst-case Q over the box (max(0, q_worst_lower), 0 where not proven), "
+        "by the Monte-Carlo robust Q (expected_quality: the mean of Q_8^- over draws with the "
+        "box's sizes as sigmas) and by the largest scale t of the box that provably holds "
+        "(robustness: scale); on the diagonal the ranking is unchanged.",
+    )
+
+
+ROBUST_FIGURES = (robustness_ratio, robustness_radius, robustness_rankings)
+
+
+def robustness_run(data: dict[str, Any]) -> bool:
+    """Whether the robustness part measured any grasp."""
+    sets = data.get("robustness", {}).get("sets", {})
+    return any(row["summary"]["grasps"] for row in sets.values())

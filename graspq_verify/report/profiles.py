@@ -8,6 +8,7 @@ resumes from its last finished chunk (the real-objects part saves one piece per 
 
 from __future__ import annotations
 
+import math
 from dataclasses import asdict, dataclass
 from typing import Any, Literal
 
@@ -35,6 +36,35 @@ PERTURBATION_STEPS = (1e-3, 1e-2, 1e-1)
 #: exact_bracket's 1e-6): their width enters the checked bound on ``|q - q'|``, against ``L d``
 #: of 1e-2 and more at these steps.
 NEIGHBOUR_TOL = 1e-4
+
+# The robustness part (issue 28): its box, its Monte-Carlo draws and the goal it is measured
+# against, the same in every profile (the sizes are ``Profile.robust_*``).
+
+#: The perturbation box on YCB objects (metres and radians): every contact within 2 mm, every
+#: normal within 5 degrees (``robustness(g, position=, normal=)``); the Monte-Carlo robust ``Q``
+#: draws with these as its sigmas (``expected_quality(position_sigma=, normal_sigma=)``).
+ROBUST_POSITION = 0.002
+ROBUST_NORMAL = math.radians(5.0)
+#: D(2)'s lengths have no unit and its radius is 2: its box's position is ``ROBUST_POSITION``
+#: relative to an object of radius ``ROBUST_OBJECT_RADIUS`` (10 cm), scaled to radius 2, i.e.
+#: 2 mm on a 10 cm object is 0.04 in D(2); the angle needs no scaling.
+ROBUST_OBJECT_RADIUS = 0.1
+ROBUST_D2_RADIUS = 2.0
+ROBUST_D2_POSITION = ROBUST_POSITION * ROBUST_D2_RADIUS / ROBUST_OBJECT_RADIUS
+#: The friction of the D(2) grasps (the issue's goal is stated at mu = 1).
+ROBUST_MU = 1.0
+#: D(2) grasps drawn per stable grasp asked for: the certified stable share at mu = 1 is about
+#: 15%, so the walk through the draw (in order, until enough are stable) rarely runs out.
+ROBUST_DRAW = 20
+#: The ``l`` of the Monte-Carlo robust ``Q`` (``expected_quality``: the mean of ``Q_l^-``).
+ROBUST_EDGES = 8
+#: The goal of issue 28 for ``upper / lower`` on stable grasps: median at most 2, 95% at most 4
+#: (a measured mark of the section, not a claim of the report).
+ROBUST_GOAL_MEDIAN = 2.0
+ROBUST_GOAL_P95 = 4.0
+#: The top-k of the section's rankings (fewer when a set has fewer than ``2 k`` grasps: the
+#: overlap of the top half, so that it can differ from k).
+ROBUST_TOP_K = 10
 
 
 @dataclass(frozen=True)
@@ -65,6 +95,13 @@ class Profile:
     object_jaw: int = 0  # antipodal parallel-jaw grasps per object (Q_8^- under each convention)
     object_friction: int = 0  # grasps per kind and object with a certified minimum friction
     object_socp: int = 0  # of those, checked at both ends by the force-closure SOCP
+    robust_d2: int = 0  # stable grasps of D(2) (mu = 1) in the robustness part (robustness with
+    # the box, expected_quality), the first stable ones of a draw of ROBUST_DRAW times as many
+    robust_objects: int = 0  # the first this many of ``objects`` in the robustness part
+    robust_surface: int = 0  # stable surface grasps per object (the objects part's draw)
+    robust_jaw: int = 0  # stable jaw grasps per object (soft fingers: the slowest to certify)
+    robust_samples: int = 0  # Monte-Carlo draws per grasp (expected_quality)
+    robust_chunk: int = 1  # D(2) grasps per saved piece of the robustness part
 
     def __post_init__(self) -> None:
         # the exact layer reuses the timed naive values, Algorithm 2 and Q_40 the exact subset
@@ -76,6 +113,10 @@ class Profile:
             <= min(self.object_surface, self.object_jaw)
         ):
             raise ValueError(f"profile {self.name}: need object_socp <= object_friction <= grasps")
+        if self.robust_objects > len(self.objects) or self.robust_chunk < 1:
+            raise ValueError(
+                f"profile {self.name}: need robust_objects <= objects and robust_chunk >= 1"
+            )
 
     def to_dict(self) -> dict[str, Any]:
         return asdict(self)
@@ -126,6 +167,12 @@ PROFILES: dict[str, Profile] = {
         object_jaw=20,
         object_friction=6,
         object_socp=3,
+        robust_d2=3,  # the YCB sets are left to quick and full (a grasp costs seconds)
+        robust_objects=0,
+        robust_surface=0,
+        robust_jaw=0,
+        robust_samples=20,
+        robust_chunk=3,
     ),
     "quick": Profile(
         "quick",
@@ -151,6 +198,12 @@ PROFILES: dict[str, Profile] = {
         object_jaw=200,  # soft fingers: Qhull on 52 points per grasp, ~10 ms a convention
         object_friction=100,
         object_socp=10,
+        robust_d2=10,
+        robust_objects=4,
+        robust_surface=1,
+        robust_jaw=0,  # full only: a soft-finger grasp took 12-33 s here (robustness and 100 draws)
+        robust_samples=100,
+        robust_chunk=5,
     ),
     "full": Profile(
         "full",
@@ -176,5 +229,11 @@ PROFILES: dict[str, Profile] = {
         object_jaw=1000,
         object_friction=1000,
         object_socp=100,
+        robust_d2=200,
+        robust_objects=12,
+        robust_surface=10,
+        robust_jaw=3,
+        robust_samples=100,
+        robust_chunk=10,
     ),
 }
