@@ -369,3 +369,25 @@ def test_bad_boxes_are_refused_naming_the_field() -> None:
             robustness(EXAMPLE, **kwargs)
         assert info.value.field == field
     assert check_certificate(EXAMPLE, certify(EXAMPLE))  # the plain certificate has no claim
+
+
+def test_no_radius_is_claimed_when_no_polytope_holds_the_origin(monkeypatch) -> None:
+    """When the cutting planes end without a polytope around the origin (a nearly marginal
+    stable grasp), ``lower`` is 0 and the certificate claims no radius, so it still verifies."""
+    from graspq_verify import norm_bounds as nb
+    from graspq_verify.robustness import stability
+
+    real = nb.refine
+
+    def failing(frames, norm, max_rounds=nb.MAX_ROUNDS):
+        found = real(frames, norm, max_rounds)
+        # three points: a flat polytope, which holds no ball around the origin
+        return nb.PolytopeBound(
+            -np.inf, -np.inf, found.direction, found.estimate, found.atoms.prefix(3), 0, "planted"
+        )
+
+    monkeypatch.setattr(stability.norm_bounds, "refine", failing)
+    r = robustness(EXAMPLE)
+    assert r.lower == 0
+    assert "radius" not in r.evidence
+    assert verify_certificate(EXAMPLE, r.certificate)

@@ -37,7 +37,7 @@ from ..certify.robust_evidence import (
     box_margins,
     radius_from_witness,
 )
-from ..errors import InvalidArgumentError, InvalidGraspError
+from ..errors import HullError, InvalidArgumentError, InvalidGraspError
 from ..grasp import Grasp
 from ..model import Metric, Model, frames_of, model_from
 from ..model.perturbation import (
@@ -130,6 +130,15 @@ def _size(name: str, value: Any, most: float | None = None) -> float:
 WEIGHTINGS = 3
 
 
+def _facets_or_none(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """The polytope's checked facets for the attack's starts, or None (flat, or Qhull failed:
+    the attack then starts from the bound's direction alone)."""
+    try:
+        return norm_bounds.facet_list(points)
+    except HullError:
+        return None
+
+
 def _stable_radius(
     g: Grasp, model: Model, seed: int
 ) -> tuple[float, float, Grasp | None, Certificate | None, str, dict[str, Any]]:
@@ -155,14 +164,16 @@ def _stable_radius(
         weights = per.max() / per
     assert best is not None
     lower = max(best.quotient, 0.0)
-    evidence: dict[str, Any] = {
-        "lower": lower,
-        "weights": [float(x) for x in best_weights],
-        "atoms": atoms_to_json(best.atoms),
-    }
+    evidence: dict[str, Any] = {}
+    if lower > 0:  # no polytope held the origin: nothing is claimed (a radius of 0 needs none)
+        evidence = {
+            "lower": lower,
+            "weights": [float(x) for x in best_weights],
+            "atoms": atoms_to_json(best.atoms),
+        }
     # the attack starts where the bounds were least: their facet normals
     points = best.atoms.points(weighted_frames(base, best_weights))
-    facets = norm_bounds.facet_list(points)
+    facets = _facets_or_none(points)
     if facets is not None:
         lam, normals = facets
         k = radius_norm(batch, model, normals[None], best_weights)[0]
@@ -321,7 +332,7 @@ def _box(
     evidence.update(holds=holds, q_worst_lower=q_worst_lower, scale=scale)
     # the attack: the grasp of the box whose support is least at the best direction found
     points = union.atoms.points(frames_of(batch, union_model(model)))
-    facets = norm_bounds.facet_list(points)
+    facets = _facets_or_none(points)
     starts = [union.direction[None]]
     if facets is not None:
         lam, normals = facets
