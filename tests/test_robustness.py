@@ -173,6 +173,12 @@ def test_tampered_robustness_claims_are_refused() -> None:
     assert not altered(scale("box.position", 4.0))
     assert not altered(scale("box.q_worst_lower", 1.5))
     assert not altered(lambda e: e.__setitem__("radius", "big"))
+    # negative sizes shrink K_box: a box that does not hold would re-check (the reviewer's case)
+    assert not altered(lambda e: e["box"].__setitem__("com", -0.009))
+    assert not altered(lambda e: e["box"].__setitem__("normal", -0.3))
+    assert not altered(lambda e: e["box"].__setitem__("friction", -0.5))
+    assert not altered(lambda e: e["box"].__setitem__("normal", 4.0))
+    assert not altered(lambda e: e["box"].__setitem__("holds", "true"))
 
 
 def test_the_radius_is_translation_invariant() -> None:

@@ -102,6 +102,18 @@ def check_weights(data: Any, m: int) -> np.ndarray:
     return w
 
 
+def box_sizes_valid(sizes: Mapping[str, float]) -> bool:
+    """A box R.3 speaks of: finite sizes >= 0, the angle below pi, the friction loss below 1 (a
+    negative size would shrink ``K_box`` and let a false claim re-check)."""
+    values = np.array(list(sizes.values()), dtype=float)
+    return bool(
+        np.all(np.isfinite(values))
+        and np.all(values >= 0)
+        and sizes["normal"] < np.pi
+        and sizes["friction"] < 1.0
+    )
+
+
 def box_chord(normal: float) -> float:
     """The chord ``|n - n'| = 2 sin(theta / 2)`` of a normal turned by at most ``theta``."""
     return 2.0 * float(np.sin(min(normal, np.pi) / 2.0))
@@ -152,6 +164,8 @@ def check_robustness(g: Grasp, model: Model, claim: Any) -> dict[str, bool]:
         box = claim.get("box")
         if box is not None:
             sizes = {k: float(box[k]) for k in ("position", "normal", "friction", "com")}
+            if not box_sizes_valid(sizes) or box.get("holds") not in (True, False, None):
+                return {"robustness evidence": False}
             atoms = atoms_from_json(box["atoms"], g.m, "box")
             if box.get("holds") is True:
                 out["box holds"] = box_margins(g, model, atoms, sizes, 1.0, True) > 0
@@ -161,6 +175,7 @@ def check_robustness(g: Grasp, model: Model, claim: Any) -> dict[str, bool]:
                 )
             if box.get("q_worst_lower") is not None:
                 own = box.get("metric_atoms")
+                model.rule.drop_count(g.m)  # a metric without R.3's bound states no worst q
                 if own is None:
                     recomputed = box_margins(g, model, atoms, sizes, 1.0, True)
                 else:
