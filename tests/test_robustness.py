@@ -374,7 +374,8 @@ def test_bad_boxes_are_refused_naming_the_field() -> None:
         with pytest.raises(InvalidArgumentError) as info:
             robustness(EXAMPLE, **kwargs)
         assert info.value.field == field
-    assert check_certificate(EXAMPLE, certify(EXAMPLE))  # the plain certificate has no claim
+    plain = check_certificate(EXAMPLE, certify(EXAMPLE))  # a certificate without robustness claims
+    assert all(plain.values()) and not any(name.startswith(("radius", "box")) for name in plain)
 
 
 def test_no_radius_is_claimed_when_no_polytope_holds_the_origin(monkeypatch) -> None:
