@@ -287,10 +287,84 @@ def _meta_from_file(data: Any, n: int) -> dict[str, Any]:
 class Grasp:
     """One grasp with ``m >= 1`` contacts (arrays of shape ``(m, 3)``).
 
-    ``mu`` and ``torsion`` are numbers or one value per contact (``(m,)``); they are kept as
-    given (a float or a read-only array) and ``contact_mu`` / ``contact_torsion`` give ``(m,)``.
-    ``meta`` (keyword only) is a dict of JSON-able metadata, kept as a copy with numpy values
-    converted; no computation reads it and equality ignores it.
+    The grasp ``g = (c_1..c_m, n_1..n_m, z, mu)`` of Eq. (1) of the paper, validated on
+    construction; its arrays are read-only.
+
+    Parameters
+    ----------
+    contacts : array_like, shape (m, 3)
+        Contact points ``c_i`` (metres for meshes of ``graspq_verify.objects``; any length
+        unit, torques are then in force times that unit).
+    normals : array_like, shape (m, 3)
+        Inward unit normals ``n_i`` (pointing into the object); lengths within
+        ``UNIT_TOLERANCE`` (1e-6) of 1 are normalised, others refused.
+    mu : float or array_like, shape (m,)
+        Coulomb friction coefficient, one for the grasp or one per contact, each ``> 0``.
+    center_of_mass : array_like, shape (3,), optional
+        The centre of mass ``z`` (torques are taken about it); default the origin.
+    torsion : float or array_like, shape (m,), optional
+        Torsional friction ``gamma_i >= 0`` (a soft finger, moment ``tau`` about ``n_i`` with
+        ``|f_t|^2 / mu_i^2 + tau^2 / gamma_i^2 <= f_n^2``); default 0, the paper's hard point
+        contact.
+    meta : dict, optional
+        Keyword only: JSON-able metadata (which object, pose, finger), kept as a copy with numpy
+        values converted.  No computation reads it.
+
+    Attributes
+    ----------
+    contacts, normals : numpy.ndarray, shape (m, 3)
+        As given (normals normalised), read-only.
+    mu, torsion : float or numpy.ndarray, shape (m,)
+        Kept as given: a float, or a read-only array.
+    center_of_mass : numpy.ndarray, shape (3,)
+        As given, read-only.
+    meta : dict
+        Plain JSON values.
+
+    Raises
+    ------
+    InvalidGraspError
+        A field of the wrong shape, a non-finite or too large number, a normal that is not a
+        unit vector, ``mu <= 0``, ``torsion < 0``, a contact farther than ``1e100`` from the
+        centre of mass or a wrench scale ``(1 + mu)(1 + r)`` beyond ``MAX_WRENCH_SCALE``, or
+        ``meta`` that is not a dict of JSON-able values.  ``err.field`` names the field and
+        ``err.index`` the first bad entry.
+
+    See Also
+    --------
+    GraspBatch : ``n`` grasps of ``m`` contacts each, as ``(n, m, 3)`` arrays.
+
+    Notes
+    -----
+    ``contact_mu`` and ``contact_torsion`` give ``mu`` and ``torsion`` per contact, ``(m,)``,
+    whatever was stored; ``offsets`` is ``c_i - z``.  ``to_dict`` / ``from_dict`` and ``save`` /
+    ``load`` use JSON with the keys ``contacts``, ``normals``, ``mu``, ``center_of_mass``,
+    ``torsion`` (written only when nonzero) and ``meta`` (only when non-empty); an unknown key
+    is refused.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    Two opposite contacts on the unit sphere and one on its top, friction 0.5:
+
+    >>> import graspq_verify as gv
+    >>> g = gv.Grasp(
+    ...     contacts=[[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+    ...     normals=[[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]],
+    ...     mu=0.5,
+    ... )
+    >>> g.m, g.contact_mu.tolist(), g.has_torsion
+    (3, [0.5, 0.5, 0.5], False)
+    >>> again = gv.Grasp.from_dict(g.to_dict())
+    >>> bool((again.contacts == g.contacts).all() and again.mu == g.mu)
+    True
+    >>> soft = gv.Grasp(g.contacts, g.normals, mu=[0.5, 0.5, 0.8], torsion=0.01)
+    >>> soft.contact_torsion.tolist(), soft.has_torsion
+    ([0.01, 0.01, 0.01], True)
     """
 
     contacts: np.ndarray
@@ -437,14 +511,78 @@ class Grasp:
 class GraspBatch:
     """``n >= 1`` grasps of ``m >= 1`` contacts each: arrays of shape ``(n, m, 3)``.
 
-    ``mu`` and ``torsion`` are numbers, one value per grasp (stored as ``(n,)``) or one per
-    contact (stored as ``(n, m)``); ``center_of_mass`` is stored as ``(n, 3)``.
-    ``contact_mu`` and ``contact_torsion`` give ``(n, m)`` either way.
+    The vectorised form of ``Grasp`` that the batch functions (``evaluate``, ``hull_quality``,
+    ``reject_unstable``) take; validated on construction, with read-only arrays.
 
-    ``meta`` (keyword only) is a dict: an entry whose value is a numpy array with ``n`` rows is
-    per grasp (kept as a read-only copy; ``subset`` and ``batch[i]`` slice it), any other entry
-    is shared (plain JSON, numpy values converted).  No computation reads it and equality
-    ignores it.
+    Parameters
+    ----------
+    contacts : array_like, shape (n, m, 3)
+        Contact points ``c_i`` of every grasp (metres for ``graspq_verify.objects``).
+    normals : array_like, shape (n, m, 3)
+        Inward unit normals (lengths within 1e-6 of 1 are normalised, others refused).
+    mu : float or array_like, shape (n,) or (n, m)
+        Friction coefficients ``> 0``: one number, one per grasp or one per contact.
+    center_of_mass : array_like, shape (3,) or (n, 3), optional
+        The centre of mass of every grasp (one shared or one per grasp); default the origin.
+    torsion : float or array_like, shape (n,) or (n, m), optional
+        Torsional friction ``gamma_i >= 0`` (soft fingers); default 0, hard contacts.
+    meta : dict, optional
+        Keyword only.  An entry whose value is a numpy array with ``n`` rows (numbers, bools or
+        strings) is per grasp: kept as a read-only copy, sliced by ``subset`` and
+        ``batch[i]``.  Any other entry is shared (plain JSON).  No computation reads it.
+
+    Attributes
+    ----------
+    contacts, normals : numpy.ndarray, shape (n, m, 3)
+        As given (normals normalised).
+    mu, torsion : numpy.ndarray, shape (n,) or (n, m)
+        Per grasp (a number is broadcast to ``(n,)``) or per contact.
+    center_of_mass : numpy.ndarray, shape (n, 3)
+        Broadcast to one row per grasp.
+    meta : dict
+        Per-grasp arrays and shared plain values.
+
+    Raises
+    ------
+    InvalidGraspError
+        An empty batch, or any of the refusals of ``Grasp`` (shapes, non-finite numbers, normals
+        that are not unit vectors, ``mu <= 0``, ``torsion < 0``, a wrench scale beyond
+        ``MAX_WRENCH_SCALE``, bad ``meta``); ``err.index`` starts with the grasp's row.
+    InvalidArgumentError
+        From ``batch[i]`` or ``subset``: an index that is not an integer, mask, index array or
+        slice, is out of range, or selects no grasp.
+
+    See Also
+    --------
+    Grasp : One grasp; ``Grasp.as_batch`` is a batch of one.
+
+    Notes
+    -----
+    ``len(batch)`` is ``n``; ``batch[i]`` is a ``Grasp`` (with its row of ``meta``),
+    ``batch[a:b]`` and ``subset(index)`` are batches, iteration yields grasps.
+    ``contact_mu`` and ``contact_torsion`` are ``(n, m)`` either way.  ``save`` / ``load`` read
+    and write ``.npz`` and JSON (``load`` also reads the CSV of ``batch_from_table``), by
+    extension.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> rng = np.random.default_rng(0)
+    >>> points = rng.normal(size=(4, 3, 3))
+    >>> points /= np.linalg.norm(points, axis=-1, keepdims=True)
+    >>> batch = gv.GraspBatch(points, -points, mu=[0.3, 0.5, 0.7, 1.0],
+    ...                       meta={"id": np.array(["a", "b", "c", "d"])})
+    >>> len(batch), batch.m, batch.contact_mu.shape
+    (4, 3, (4, 3))
+    >>> g = batch[2]
+    >>> type(g).__name__, g.mu, g.meta
+    ('Grasp', 0.7, {'id': 'c'})
+    >>> batch.subset(batch.mu > 0.4).meta["id"].tolist()
+    ['b', 'c', 'd']
+    >>> again = gv.GraspBatch.from_grasps(list(batch))
+    >>> bool((again.contacts == batch.contacts).all()), again.meta
+    (True, {})
     """
 
     contacts: np.ndarray
