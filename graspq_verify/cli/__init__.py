@@ -4,10 +4,10 @@ Exit codes: 0 success (or a stable verdict), 1 not stable / failure, 2 bad input
 
 ``build_parser`` assembles the sub-commands; each one's module holds its parser
 (``add_parser``) beside its handler (``run``): ``quality``, ``certify``, ``robust``,
-``evaluate``, ``min_friction``, ``sample``, ``bench``, ``report`` and ``audit``.  ``common``
-holds what they share (exit codes, the parser class, the option sets, the output helpers) and
-``inputs`` reads the files and objects named on the command line.  ``main`` runs a command and
-turns its errors into one line on stderr and an exit code.
+``evaluate``, ``min_friction``, ``sample``, ``bench``, ``report``, ``audit`` and ``verify``.
+``common`` holds what they share (exit codes, the parser class, the option sets, the output
+helpers) and ``inputs`` reads the files and objects named on the command line.  ``main`` runs a
+command and turns its errors into one line on stderr and an exit code.
 """
 
 from __future__ import annotations
@@ -19,13 +19,24 @@ from collections.abc import Sequence
 
 from .. import __version__
 from ..errors import GraspqError, HullError, InvalidArgumentError
-from . import audit, bench, certify, evaluate, min_friction, quality, report, robust, sample
+from . import (
+    audit,
+    bench,
+    certify,
+    evaluate,
+    min_friction,
+    quality,
+    report,
+    robust,
+    sample,
+    verify,
+)
 from .common import EXIT_BAD_INPUT, EXIT_NOT_STABLE, EXIT_OK, _Parser, model_line
 
 __all__ = ["EXIT_BAD_INPUT", "EXIT_NOT_STABLE", "EXIT_OK", "build_parser", "main", "model_line"]
 
 #: The sub-commands, in the order ``--help`` lists them.
-COMMANDS = (quality, certify, robust, evaluate, min_friction, sample, bench, report, audit)
+COMMANDS = (quality, certify, robust, evaluate, min_friction, sample, bench, report, audit, verify)
 
 
 def build_parser() -> argparse.ArgumentParser:
