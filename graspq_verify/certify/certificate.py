@@ -61,6 +61,81 @@ class Certificate:
     the points also have ``inner_elevation`` and the forces ``lower_moments`` /
     ``internal_moments``; for Linf the points are sums of atoms grouped by ``inner_group``.
     ``model`` is the metric and torque scale everything was computed under.
+
+    Made by ``certify`` (or ``witness_certificate``); read back with ``from_json``; re-checked
+    without a solver by ``check_certificate`` / ``verify_certificate``.  The fields below are
+    its constructor's parameters and its attributes.
+
+    Parameters
+    ----------
+    verdict : {"stable", "unstable", "marginal", "undecided"}
+        What the bracket proves at ``tolerance`` (``verdict_for``).
+    q_lower, q_upper : float
+        The bracket ``q_lower <= q <= q_upper`` of the signed quality ``q = min_{|u|=1} h_S(u)``
+        (``-inf`` / ``inf``: no claim; ``null`` in JSON).
+    Q_lower, Q_upper : float
+        ``max(0, q_lower)`` and ``max(0, q_upper)``: the bracket of ``Q``.
+    tolerance : float
+        The tolerance the verdict is stated at (``marginal`` means ``|q| <= tolerance``).
+    width : float
+        ``q_upper - q_lower``.
+    converged : bool
+        ``width <= tolerance``.
+    quality_lower : dict of int to float
+        The classical ``Q_l^-`` for ``l`` in ``EDGES`` = (4, 8, 20) (NaN: no claim).
+    error_bound : dict of int to float
+        ``Err(r, l)`` of Lemma 3.2 for the same ``l``: ``Q - Err <= Q_l^- <= Q``.
+    lipschitz_constant : float
+        ``L`` of Theorem 3.6 under the certificate's model.
+    contact_radius : float
+        ``r = max_i |c_i - z|`` (the grasp's length unit).
+    certified_radius : float
+        ``q_lower / L`` (stable) or ``-q_upper / L`` (unstable), else 0: every grasp within
+        that distance ``d(g, g')`` keeps the sign of ``q``.
+    reason : str
+        Why this verdict, in words (and why not a stronger one).
+    method : str
+        How the bracket was found (``"cutting-plane"``, ``"witness"``, ``"pinch"``, ...;
+        ``"+edges"`` when the lower end is the inscribed pyramids').
+    evidence : dict
+        Plain lists from which every number above is recomputed (described above).
+    grasp : dict
+        The grasp, as ``Grasp.to_dict``.
+    versions : dict of str to str
+        The versions of graspq-verify, numpy, scipy, clarabel and cvxpy that issued it.
+    model : dict
+        ``{"metric": .., "torque_scale": ..}``; ``contact_model`` is it as a ``Model``.
+
+    Notes
+    -----
+    The evidence proves the bracket by the results in ``docs/theory.md``: ``q <= h_S(u)`` for
+    the unit ``upper_direction`` (section 1); exact points of ``S`` whose hull holds
+    ``B(0, q_lower)``, or forces with ``q >= -|G F|`` (section 2); a witness ``u`` with
+    ``max_i h_i(u) < 0`` proves ``q < 0`` (Lemma 3.7 of the paper); internal forces strictly
+    inside the cones with ``G F = 0`` prove force closure.  The certified radius is Theorem
+    3.6's ``|q(g) - q(g')| <= L d(g, g')``.
+
+    ``to_json`` writes the certificate (infinities as ``null``); ``from_json`` reads it back
+    and raises ``InvalidArgumentError`` naming the first bad or missing key.
+
+    Examples
+    --------
+    Three fingers on the unit sphere, normals pointing to its centre:
+
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)
+    >>> cert = gv.certify(g, tol=0.05)
+    >>> cert.verdict, cert.converged
+    ('stable', True)
+    >>> bool(cert.q_lower <= cert.q_upper <= cert.q_lower + cert.tolerance)
+    True
+    >>> again = gv.Certificate.from_json(cert.to_json())
+    >>> gv.verify_certificate(g, again)
+    True
     """
 
     verdict: Verdict
@@ -183,15 +258,58 @@ def package_versions() -> dict[str, str]:
 
 
 def verdict_counts(verdicts: Any) -> dict[str, int]:
-    """How many of ``verdicts`` (an array of verdict names) are each of ``VERDICTS``."""
+    """How many of ``verdicts`` (an array of verdict names) are each of ``VERDICTS``.
+
+    Parameters
+    ----------
+    verdicts : array_like of str
+        Verdict names, e.g. ``Evaluation.verdict``.
+
+    Returns
+    -------
+    dict of str to int
+        One count per verdict of ``VERDICTS``, in that order (zeros included).
+
+    Examples
+    --------
+    >>> from graspq_verify.certify import verdict_counts
+    >>> verdict_counts(["stable", "unstable", "stable"])
+    {'stable': 2, 'unstable': 1, 'marginal': 0, 'undecided': 0}
+    """
     arr = np.asarray(verdicts, dtype=object)
     return {k: int(np.sum(arr == k)) for k in VERDICTS}
 
 
 def verdict_for(q_lower: float, q_upper: float, tol: float) -> Verdict:
-    """The verdict a bracket proves, whatever its width: ``stable`` when ``q_lower > tol``,
-    ``unstable`` when ``q_upper < -tol``, ``marginal`` when ``[q_lower, q_upper]`` lies within
-    ``[-tol, tol]`` (``Q`` is 0 to within ``tol``), ``undecided`` otherwise."""
+    """The verdict a bracket ``q_lower <= q <= q_upper`` proves, whatever its width.
+
+    Parameters
+    ----------
+    q_lower, q_upper : float
+        The bracket of the signed quality ``q`` (``-inf`` / ``inf`` for no bound).
+    tol : float
+        The tolerance, ``> 0``.
+
+    Returns
+    -------
+    {"stable", "unstable", "marginal", "undecided"}
+        ``stable`` when ``q_lower > tol``, ``unstable`` when ``q_upper < -tol``, ``marginal``
+        when ``[q_lower, q_upper]`` lies within ``[-tol, tol]`` (``Q`` is 0 to within ``tol``),
+        ``undecided`` otherwise (the bracket straddles ``tol`` or ``-tol``).
+
+    Notes
+    -----
+    Section 4 of ``docs/theory.md``: with ``q_lower <= q <= q_upper`` each verdict is implied
+    by the bracket alone, so a wide bracket can still decide.
+
+    Examples
+    --------
+    >>> from graspq_verify.certify import verdict_for
+    >>> verdict_for(0.2, 0.9, 1e-6), verdict_for(-0.5, -0.1, 1e-6)
+    ('stable', 'unstable')
+    >>> verdict_for(-1e-9, 1e-9, 1e-6), verdict_for(-0.1, 0.3, 1e-6)
+    ('marginal', 'undecided')
+    """
     if q_lower > tol:
         return "stable"
     if q_upper < -tol:

@@ -161,6 +161,54 @@ def check_certificate(g: Grasp, cert: Certificate) -> dict[str, bool]:
     Every number the certificate claims is recomputed from its evidence: a finite ``q_lower``
     needs lower-bound evidence and a finite ``q_upper`` a direction; ``stable`` also needs
     internal forces and ``unstable`` a witness (Lemma 3.7).
+
+    Parameters
+    ----------
+    g : Grasp
+        The grasp the certificate is about (checked first: ``"same grasp"``).
+    cert : Certificate
+        The certificate, e.g. ``Certificate.from_json`` of a file someone sent.
+
+    Returns
+    -------
+    dict of str to bool
+        Check name -> passed, in the order run.  When the grasp differs only ``"same grasp"``
+        is returned; when the model is unreadable, ``"model readable"``; evidence of the wrong
+        shape or type is a failed ``"evidence readable (...)"`` entry, never an exception.
+
+    See Also
+    --------
+    verify_certificate : True when every one of these checks passes.
+
+    Notes
+    -----
+    The checks use closed forms and Qhull only (``docs/theory.md``, sections 1-6): the upper
+    bound ``q <= h_S(u)`` at the stored direction; the lower bound from exact points of ``S``
+    whose hull holds ``B(0, q_lower)``, or from forces (``q >= -|G F|``), or from the inscribed
+    pyramids ``S_l^-``, a subset of ``S`` (Lemma 3.1); the verdict from the recomputed bracket
+    (``verdict_for``); the width and convergence; ``r``; ``L`` and the certified radius
+    (Theorem 3.6); ``Q_l^-`` and ``Err(r, l)`` (Lemma 3.2); a witness ``max_i h_i(u) < 0``
+    for ``unstable`` (Lemma 3.7); internal forces strictly inside the cones with ``G F = 0``
+    for ``stable``; and the robustness claims when the evidence has them.  Every stored
+    number is allowed the round-off slack ``CHECK_ATOL`` (``HULL_ATOL`` for ``Q_l^-``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)
+    >>> cert = gv.certify(g, tol=0.05)
+    >>> all(gv.check_certificate(g, cert).values())
+    True
+
+    A tampered lower bound fails the checks that depend on it:
+
+    >>> cert.q_lower = 0.5
+    >>> [name for name, ok in gv.check_certificate(g, cert).items() if not ok][:2]
+    ['lower bound: exact points of S hold B(0, q_lower)', 'verdict follows from the bracket']
     """
     checks: dict[str, bool] = {"same grasp": _same_grasp(g, cert)}
     if not checks["same grasp"]:
@@ -233,6 +281,52 @@ def verify_certificate(g: Grasp, cert: Certificate, tol: float | None = None) ->
     A verdict holds at the certificate's own ``tolerance`` (``marginal`` says ``|q| <= tolerance``),
     which whoever issued it chose; with ``tol``, a certificate issued at a larger tolerance is
     refused too, so that a ``marginal`` at ``tolerance = 1e9`` cannot pass for one at 1e-6.
+
+    Parameters
+    ----------
+    g : Grasp
+        The grasp the certificate claims to be about.
+    cert : Certificate
+        The certificate to re-check.
+    tol : float, optional
+        The largest ``cert.tolerance`` accepted (``> 0``); default: any.
+
+    Returns
+    -------
+    bool
+        Whether ``cert`` is about ``g`` and every claim in it re-checks.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``g`` is not a ``Grasp`` or ``cert`` not a ``Certificate`` (field ``certificate``), or
+        ``tol`` is not a finite number ``> 0`` (field ``tol``).
+
+    See Also
+    --------
+    check_certificate : The checks by name, to see which one failed.
+    certify : Issues certificates that pass these checks.
+
+    Notes
+    -----
+    The verification trusts nothing the sender computed: the bounds are recomputed from the
+    evidence with closed forms and Qhull (``check_certificate``).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)
+    >>> text = gv.certify(g, tol=0.05).to_json()
+    >>> cert = gv.Certificate.from_json(text)
+    >>> gv.verify_certificate(g, cert), gv.verify_certificate(g, cert, tol=1e-3)
+    (True, False)
+    >>> other = gv.Grasp(c, -c, mu=0.3)  # not the grasp it was issued for
+    >>> gv.verify_certificate(other, cert)
+    False
     """
     if not isinstance(g, Grasp) or not isinstance(cert, Certificate):
         raise InvalidArgumentError(

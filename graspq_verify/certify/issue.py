@@ -259,6 +259,85 @@ def certify(
     same bracket, verdict and evidence of ``q`` as ``classical=True`` (the reason lacks only a
     note of a Qhull failure on ``Q_l^-``), without most of the Qhull calls that dominate its cost
     (for ``evaluate(certified=True)``, which has ``Q_l^-`` already).
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (for a batch, ``evaluate(batch, certified=True)``).
+    tol : float, optional
+        The tolerance ``> 0`` of the bracket and of the verdict (default ``1e-6``; a larger
+        one is much faster when only the verdict matters).
+    metric : {"L1", "Linf"}, optional
+        Keyword only.  ``"L1"`` (the paper's: the hull of the contacts' wrench sets, unit total
+        normal force) or ``"Linf"`` (their Minkowski sum: every contact up to unit normal
+        force).
+    torque_scale : float or "unit", optional
+        Keyword only.  ``lambda > 0``: torques are multiplied by it (1 / a length); default 1,
+        torques in force times the contacts' length unit.
+    model : Model, optional
+        Keyword only: the metric and torque scale as one ``Model`` (not with ``metric`` or
+        ``torque_scale``).
+    classical : bool, optional
+        Keyword only.  Whether to compute the classical ``Q_l^-`` for ``l`` in (4, 8, 20)
+        (default True; see above).
+
+    Returns
+    -------
+    Certificate
+        The verdict, the bracket ``q_lower <= q <= q_upper``, the classical values and the
+        evidence; ``verify_certificate(g, cert)`` is True.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        ``tol`` is not a finite number ``> 0``; a ``metric`` other than ``L1`` / ``Linf``; a
+        ``torque_scale`` that is not a finite number ``> 0`` (or ``"unit"``); ``model``
+        together with ``metric`` / ``torque_scale``; ``classical`` not a bool.
+    CertificateError
+        No certificate of this grasp re-checks even after every failing claim was dropped
+        (never seen).
+
+    See Also
+    --------
+    verify_certificate, check_certificate : Re-check a certificate without a solver.
+    witness_certificate : An ``unstable`` certificate from a rejection witness alone.
+
+    Notes
+    -----
+    With ``S`` the grasp wrench set (unit normal force) and ``h_S`` its support function
+    (Lemma 3.5 of the paper), ``q = min_{|u|=1} h_S(u)`` and ``Q = max(0, q)``; ``q_upper`` is
+    ``h_S`` at a direction (``q <= h_S(u)``), ``q_lower`` the radius of a ball about the origin
+    held by the hull of exact points of ``S`` (or ``-|G F|`` for forces ``F``), each stated
+    with a round-off margin (``docs/theory.md``, sections 1-6).  The certified radius is
+    ``|q| / L`` with ``L`` the Lipschitz constant of Theorem 3.6.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)  # three fingers on the unit sphere
+    >>> cert = gv.certify(g, tol=0.05)
+    >>> cert.verdict, round(cert.q_lower, 1), bool(cert.width <= 0.05)
+    ('stable', 0.3, True)
+    >>> bool(cert.certified_radius > 0), gv.verify_certificate(g, cert)
+    (True, True)
+
+    Two opposite fingers cannot resist a torque about the line through them: ``Q = 0``.
+
+    >>> pinch = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]],
+    ...                  [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]], mu=0.5)
+    >>> gv.certify(pinch).verdict
+    'marginal'
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
