@@ -49,6 +49,7 @@ SAME_ANSWER = {
     ("audit", "--out"): "where the report is written",
     ("audit", "--workers"): "threads: the same certificates (certify is deterministic)",
     ("audit", "--json"): "the summary as JSON",
+    ("verify", "--json"): "the same checks as JSON (test_cli_verify compares them)",
 }
 
 #: The non-default value of each option (``None``: a flag), per sub-command.
@@ -119,6 +120,9 @@ TRIALS: dict[tuple[str, str], str | None] = {
     ("audit", "--metric"): "Linf",
     ("audit", "--torque-scale"): "0.5",
     ("audit", "--tol"): "0.01",
+    ("verify", "--tol"): "1e-9",
+    ("verify", "--metric"): "Linf",
+    ("verify", "--torque-scale"): "0.5",
 }
 
 #: The kinds of input each sub-command accepts.
@@ -132,6 +136,7 @@ KINDS = {
     "bench": ("none",),
     "report": ("none",),
     "audit": ("claims_csv", "claims_npz"),
+    "verify": ("certificate",),
 }
 
 #: Options run on some of their command's kinds only.  ``robust`` reads its grasp with certify's
@@ -300,7 +305,19 @@ def _base(command: str, kind: str, inputs: dict[str, Any], out: Path) -> list[st
         return [command, "--out", str(out / "report")]
     if command == "audit":
         return [command, inputs[kind], "--out", str(out / "audit")]
+    if command == "verify":
+        return [command, _certificate(inputs)]
     raise AssertionError(command)
+
+
+def _certificate(inputs: dict[str, Any]) -> str:
+    """``certify --json`` of the grasp JSON (at tolerance 1e-6, metric L1, torque scale 1)."""
+    path = inputs["root"] / "certificate.json"
+    if not path.exists():
+        from graspq_verify import Grasp, certify
+
+        path.write_text(certify(Grasp.load(inputs["json"])).to_json())
+    return str(path)
 
 
 def _with(argv: list[str], option: str, value: str | None) -> list[str]:
