@@ -89,6 +89,50 @@ class MinFriction:
     none), ``forces`` ``(m, 3)`` and ``moments`` ``(m,)`` (internal forces at ``upper``; None when
     ``upper`` is inf) and ``torque_scale`` (the ``lambda`` both were computed with: force closure
     does not depend on it, the round-off does).
+
+    Made by ``min_friction``; re-checked by ``verify_min_friction`` / ``check_min_friction``;
+    ``to_json`` / ``from_json`` write and read it (infinities as ``null``).  The fields below
+    are its constructor's parameters and its attributes.
+
+    Parameters
+    ----------
+    lower, upper : float
+        The bracket ``lower <= mu* < upper`` of the friction scale ``s`` (dimensionless).
+    tolerance : float
+        The width aimed at (``max(tol, rtol * lower)`` of ``min_friction``).
+    width : float
+        ``upper - lower`` (``inf`` when ``upper`` is).
+    converged : bool
+        ``width <= tolerance``.
+    status : {"bracketed", "infinite", "undecided"}
+        As above.
+    reason : str
+        What is proven, in words.
+    weights : list of float
+        ``w_i = mu_i / max_j mu_j`` of the grasp as given, one per contact.
+    evidence : dict
+        ``witness``, ``forces``, ``moments`` and ``torque_scale``, as above (plain lists).
+    grasp : dict
+        The grasp, as ``Grasp.to_dict``.
+    steps : int, optional
+        The number of iteration steps taken.
+    versions : dict of str to str, optional
+        The package versions that computed it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> n = np.array([[-1.0, 0.2, 0.0], [1.0, 0.0, 0.0]])
+    >>> n /= np.linalg.norm(n, axis=1, keepdims=True)
+    >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], n, mu=0.5, torsion=0.1)
+    >>> result = gv.min_friction(g, tol=1e-3)
+    >>> result.status, round(result.lower, 3), bool(result.width <= 1e-3)
+    ('bracketed', 0.2, True)
+    >>> result.mu == result.upper
+    True
+    >>> gv.verify_min_friction(g, gv.MinFriction.from_json(result.to_json()))
+    True
     """
 
     lower: float
@@ -567,6 +611,73 @@ def min_friction(
     Like ``certify``, it starts from fresh SOCP solvers (``socp.reset_solvers``), so the result
     does not depend on what this thread solved before (a reused solver's answer differs in the
     last digits).
+
+    Parameters
+    ----------
+    g : Grasp
+        The grasp; its ``mu`` gives only the weights ``w_i = mu_i / max_j mu_j`` (its scale is
+        what is found), its ``torsion`` is kept.
+    tol : float, optional
+        The absolute width ``> 0`` of the bracket aimed at (default ``1e-6``).
+    rtol : float, optional
+        Keyword only: a relative width in ``[0, 1)`` (see above); default 0.
+    mu_max : float, optional
+        Keyword only: the largest friction ``> 0`` searched (default ``1e4``); beyond it the
+        result is ``undecided`` with ``upper = inf``.
+
+    Returns
+    -------
+    MinFriction
+        The bracket ``lower <= mu* < upper`` with its evidence, status and reason;
+        ``verify_min_friction(g, result)`` is True.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        ``tol`` or ``mu_max`` not a finite number ``> 0``, or ``rtol`` not one number in
+        ``[0, 1)``.
+
+    See Also
+    --------
+    verify_min_friction : Re-check a result without a solver.
+
+    Notes
+    -----
+    The lower end is a direction ``u`` with ``max_i h_i(u) <= 0`` at ``s = lower``, ``h_i`` the
+    closed-form support function of contact ``i`` (Lemma 3.5 of the paper): the origin is not
+    interior to the wrench set at that friction or any smaller one.  The upper end is internal
+    forces strictly inside the cones of ``s = upper`` with ``G F = 0`` and ``rank G = 6``:
+    force closure.  The iteration between them is Dinkelbach's for the generalised fractional
+    program ``mu* = max_u min_i l_i(u)`` ([2]_); ``docs/theory.md``, "Minimum friction".
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+    .. [2] J. P. Crouzeix, J. A. Ferland and S. Schaible, "An algorithm for generalized
+       fractional programs", Journal of Optimization Theory and Applications 47, 1985.
+
+    Examples
+    --------
+    Two soft fingers whose normals make an angle ``atan(0.2)`` with the line through them:
+    ``mu* = 0.2``.
+
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> n = np.array([[-1.0, 0.2, 0.0], [1.0, 0.0, 0.0]])
+    >>> n /= np.linalg.norm(n, axis=1, keepdims=True)
+    >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], n, mu=0.5, torsion=0.1)
+    >>> result = gv.min_friction(g, tol=1e-3)
+    >>> result.status, round(result.lower, 3), round(result.upper, 3)
+    ('bracketed', 0.2, 0.2)
+
+    Two hard contacts are never force closure:
+
+    >>> pinch = gv.Grasp(g.contacts, [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]], mu=0.5)
+    >>> gv.min_friction(pinch).status
+    'infinite'
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
@@ -623,7 +734,40 @@ def min_friction(
 
 
 def check_min_friction(g: Grasp, result: MinFriction) -> dict[str, bool]:
-    """Every check of ``result`` against ``g``, by name -> passed; no solver is called."""
+    """Every check of ``result`` against ``g``, by name -> passed; no solver is called.
+
+    Parameters
+    ----------
+    g : Grasp
+        The grasp the result claims to be about.
+    result : MinFriction
+        The result to re-check.
+
+    Returns
+    -------
+    dict of str to bool
+        Check name -> passed: the same grasp, the weights, ``0 <= lower <= upper``, the lower
+        end's witness (in exact rational arithmetic), the upper end's internal forces, the
+        width and status.  Unreadable evidence is a failed ``"evidence readable (...)"``
+        entry, never an exception.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> n = np.array([[-1.0, 0.2, 0.0], [1.0, 0.0, 0.0]])
+    >>> n /= np.linalg.norm(n, axis=1, keepdims=True)
+    >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], n, mu=0.5, torsion=0.1)
+    >>> result = gv.min_friction(g, tol=1e-3)
+    >>> from graspq_verify.minimum_friction import check_min_friction
+    >>> result.lower = 0.3  # a tampered lower end, above the upper one
+    >>> for name, ok in check_min_friction(g, result).items():
+    ...     if not ok:
+    ...         print(name)
+    0 <= lower <= upper
+    lower end: a witness separates the origin (exact)
+    width and status recomputed
+    """
     checks: dict[str, bool] = {}
     try:
         checks["same grasp"] = same_grasp(g, result.grasp)
@@ -687,7 +831,39 @@ def check_min_friction(g: Grasp, result: MinFriction) -> dict[str, bool]:
 
 def verify_min_friction(g: Grasp, result: MinFriction, tol: float | None = None) -> bool:
     """True when every check of ``check_min_friction`` passes; with ``tol``, a bracket issued
-    at a larger tolerance is refused too."""
+    at a larger tolerance is refused too.
+
+    Parameters
+    ----------
+    g : Grasp
+        The grasp the result claims to be about.
+    result : MinFriction
+        The result to re-check (e.g. ``MinFriction.from_json`` of a file).
+    tol : float, optional
+        The largest ``result.tolerance`` accepted (``> 0``); default: any.
+
+    Returns
+    -------
+    bool
+        Whether every check passes.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``g`` is not a ``Grasp`` or ``result`` not a ``MinFriction`` (field ``min_friction``),
+        or ``tol`` is not a finite number ``> 0``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> n = np.array([[-1.0, 0.2, 0.0], [1.0, 0.0, 0.0]])
+    >>> n /= np.linalg.norm(n, axis=1, keepdims=True)
+    >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], n, mu=0.5, torsion=0.1)
+    >>> result = gv.min_friction(g, tol=1e-3)
+    >>> gv.verify_min_friction(g, result), gv.verify_min_friction(g, result, tol=1e-6)
+    (True, False)
+    """
     if not isinstance(g, Grasp) or not isinstance(result, MinFriction):
         raise InvalidArgumentError(
             "min_friction", "verify_min_friction takes a Grasp and a MinFriction"
