@@ -27,6 +27,58 @@ def sample_grasps(n: int, m: int = 3, r: float = 2.0, mu: float = 1.0, seed: int
 
     The centre of mass is the origin (``z = 0``).  The draw is determined by ``seed`` (numpy's
     ``default_rng``).
+
+    Parameters
+    ----------
+    n : int
+        The number of grasps, ``>= 1``.
+    m : int, optional
+        Contacts per grasp, ``>= 1`` (default 3, as in the paper's experiments).
+    r : float, optional
+        The radius ``> 0`` of the ball the contacts are drawn in (the grasps' length unit;
+        default 2).
+    mu : float, optional
+        The friction coefficient ``> 0`` of every contact (default 1).
+    seed : int, optional
+        The seed ``>= 0`` of ``numpy.random.default_rng`` (default 0).
+
+    Returns
+    -------
+    GraspBatch
+        ``n`` grasps of ``m`` contacts: arrays of shape ``(n, m, 3)``.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``n`` or ``m`` not an integer ``>= 1``, ``seed`` not an integer ``>= 0``, ``r`` not a
+        finite number ``> 0``.
+    InvalidGraspError
+        ``mu`` not a finite number ``> 0``.
+
+    Notes
+    -----
+    Contacts are a uniform direction times ``r U^(1/3)`` with ``U`` uniform on [0, 1] (uniform
+    in the ball), normals normalised Gaussian vectors (uniform on the sphere), drawn
+    independently of the contacts (no object surface): the paper's distribution for comparing
+    the algorithms, not a model of real grasps.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013, Section IV.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> batch = gv.sample_grasps(5, m=4, r=0.1, mu=0.5, seed=1)
+    >>> len(batch), batch.contacts.shape
+    (5, (5, 4, 3))
+    >>> bool(np.linalg.norm(batch.contacts, axis=-1).max() <= 0.1)
+    True
+    >>> again = gv.sample_grasps(5, m=4, r=0.1, mu=0.5, seed=1)
+    >>> bool(np.array_equal(batch.normals, again.normals))
+    True
     """
     n, m = validate.integer("n", n), validate.integer("m", m)
     r = float(validate.number("r", r, positive=True))
