@@ -332,6 +332,23 @@ def test_robust_record_verifies(files) -> None:
 
 
 @pytest.mark.parametrize(
+    ("argv", "holds"),
+    [
+        (["unstable", "--json"], None),  # a witness's radius, no box
+        (["stable", "--json", "--position", "0.3"], False),  # the attack breaks the box
+    ],
+)
+def test_other_robust_records_verify(files, argv, holds, tmp_path) -> None:
+    """An unstable grasp's record (radius from a witness) and a record whose box the attack
+    broke (holds false: the certificate claims nothing of the box's holding) both verify."""
+    code, text, err = _cli(["robust", files["grasps"][argv[0]], *argv[1:]])
+    assert json.loads(text)["holds"] is holds, err
+    code, out, err = _cli(["verify", _write(tmp_path, "r.json", text)])
+    assert code == 0 and VERIFIED in out, out + err
+    assert ("[ok] radius (witness)" in out) is (argv[0] == "unstable")
+
+
+@pytest.mark.parametrize(
     ("where", "change", "check"),
     [
         ("record", {"lower": 0.5}, "robust record: lower is its certificate's"),

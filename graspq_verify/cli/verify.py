@@ -61,6 +61,7 @@ ROBUST_UNCHECKED = {
     "record.counterexample_verdict": "the counterexample's certificate is not in the record",
     "record.q_worst_upper": "attained by a grasp in the box: not a claim of the certificate",
     "record.box_counterexample": "a grasp; certify it to re-check it",
+    "record.holds": "false only: found by box_counterexample (true is the certificate's claim)",
     "record.expected": "a Monte-Carlo estimate (seeded), not a proof",
     "record.reason": "the sender's sentence",
     "record.seed": "the attack's seed",
@@ -406,6 +407,10 @@ def _record_checks(record: dict[str, Any], cert: Certificate) -> list[Check]:
     checks = []
     for key, value in expected.items():
         ok = _equal(stated[key], value)
+        if key == "holds" and value is None and box is not None:
+            # a box the attack broke: the record says false, the certificate claims nothing (the
+            # counterexample's certificate is not in the record)
+            ok = stated[key] in (False, None)
         checks.append(
             Check(
                 f"robust record: {key} is its certificate's",
