@@ -19,9 +19,11 @@ import pytest
 
 import graspq_verify
 
-#: Modules (by prefix) whose examples need optional packages: skipped without them.
+#: Docstrings (by dotted prefix: a module, or one object of it) whose examples need optional
+#: packages: skipped without them.
 NEEDS = {
     "graspq_verify.objects": ("trimesh", "rtree"),
+    "graspq_verify.robustness.expected.expected_pose_quality": ("trimesh", "rtree"),
     "graspq_verify.distributed": ("dask", "distributed", "pyarrow"),
     "graspq_verify.dataset": ("pyarrow",),
     "graspq_verify.audit.fuzz": ("hypothesis",),
@@ -43,10 +45,12 @@ def _modules() -> list[str]:
     return sorted(names)
 
 
-def _missing(module: str) -> list[str]:
+def _missing(name: str) -> list[str]:
+    """The optional packages that the examples of ``name`` (a module or a docstring's dotted
+    name) need and that are not installed."""
     missing: list[str] = []
     for prefix, packages in NEEDS.items():
-        if module == prefix or module.startswith(prefix + "."):
+        if name == prefix or name.startswith(prefix + "."):
             missing += [p for p in packages if importlib.util.find_spec(p) is None]
     return missing
 
@@ -73,9 +77,9 @@ def test_docstring_examples(module: str) -> None:
     missing = _missing(module)
     if missing:
         pytest.skip(f"needs {', '.join(missing)} (an optional extra)")
-    tests = _tests(module)
+    tests = [t for t in _tests(module) if not _missing(t.name)]
     if not tests:
-        pytest.skip("no examples")
+        pytest.skip("every example needs an optional extra that is not installed")
     runner = doctest.DocTestRunner(optionflags=FLAGS)
     out = io.StringIO()
     for test in tests:

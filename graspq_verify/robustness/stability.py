@@ -64,7 +64,27 @@ SCALE_STEPS = 40
 class Box:
     """A perturbation box in the grasp's units: every contact within ``position``, every normal
     within ``normal`` radians, friction down to ``(1 - friction) mu_i``, the centre of mass within
-    ``com``."""
+    ``com``.
+
+    Made by ``robustness`` from its box arguments (``Robustness.box``).
+
+    Parameters
+    ----------
+    position : float, optional
+        How far every contact may move, ``>= 0`` (the grasp's length unit, e.g. metres).
+    normal : float, optional
+        How far every normal may turn, in radians, ``0 <= normal < pi``.
+    friction : float, optional
+        The fraction of every ``mu_i`` that may be lost, ``0 <= friction < 1``.
+    com : float, optional
+        How far the centre of mass may move, ``>= 0`` (the grasp's length unit).
+
+    Examples
+    --------
+    >>> from graspq_verify.robustness import Box
+    >>> Box(position=0.002, normal=0.087).as_dict()
+    {'position': 0.002, 'normal': 0.087, 'friction': 0.0, 'com': 0.0}
+    """
 
     position: float = 0.0
     normal: float = 0.0
@@ -89,6 +109,54 @@ class Robustness:
     ``|q| / L`` of ``certificate`` (``g``'s own).  ``evidence`` is the JSON the certificate
     carries under ``"robustness"`` (``certificate.evidence["robustness"]``), re-checked by
     ``verify_certificate``.
+
+    For an unstable grasp the bracket is of the radius within which it stays not force
+    closure, and ``counterexample`` is a grasp certified stable (see ``robustness``).
+
+    Parameters
+    ----------
+    lower : float
+        The certified lower end of the radius (in the distance ``d`` of Theorem 3.6).
+    upper : float
+        The attained upper end: the distance of ``counterexample`` (``inf`` when none).
+    counterexample : Grasp or None
+        The grasp at distance ``upper``.
+    counterexample_certificate : Certificate or None
+        Its certificate.
+    certificate : Certificate
+        The certificate of ``g``, with the robustness evidence.
+    global_radius : float
+        ``certificate.certified_radius``: ``|q| / L`` (Theorem 3.6).
+    reason : str
+        Why an end is missing, or how the lower end was found.
+    box : Box or None, optional
+        The box asked about (None: no box).
+    holds : bool or None, optional
+        True when every grasp in the box is proven force closure, False when one is certified
+        unstable, None otherwise (or without a box).
+    q_worst_lower : float or None, optional
+        A certified lower bound on ``q`` over the box.
+    q_worst_upper : float or None, optional
+        The certified ``q_upper`` of the attack's grasp in the box: an attained worst case.
+    scale : float or None, optional
+        The largest factor of the box that provably holds (a bisection).
+    box_counterexample : Grasp or None, optional
+        A grasp of the box certified unstable (when ``holds`` is False).
+    box_certificate : Certificate or None, optional
+        The certificate of the attack's grasp in the box.
+    evidence : dict, optional
+        The JSON evidence stored in the certificate under ``"robustness"``.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> g = gv.Grasp([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]],
+    ...              [[0.0, 0.0, -1.0]] * 3, mu=0.5)  # three fingers pressing down only
+    >>> result = gv.robustness(g)
+    >>> result.certificate.verdict, round(result.lower, 3), result.upper, result.ratio
+    ('unstable', 0.894, inf, inf)
+    >>> result.box is None, round(result.global_radius, 3)  # |q| / L: lower is larger
+    (True, 0.276)
     """
 
     lower: float
@@ -368,6 +436,75 @@ def robustness(
     certificate of ``g`` (``.certificate``) carries the robustness evidence under
     ``evidence["robustness"]``; ``verify_certificate`` re-checks it.  The attack is seeded
     (``seed``): the same call gives the same counterexample.
+
+    Parameters
+    ----------
+    g : Grasp
+        The grasp.
+    position : float, optional
+        The box: how far every contact may move (``>= 0``, the grasp's length unit).
+    normal : float, optional
+        The box: how far every normal may turn (radians, ``0 <= normal < pi``).
+    friction : float, optional
+        The box: the fraction of every ``mu_i`` that may be lost (``0 <= friction < 1``).
+    com : float, optional
+        The box: how far the centre of mass may move (``>= 0``, the grasp's length unit).
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric (as in ``certify``).
+    torque_scale : float or "unit", optional
+        Keyword only: the torque scale ``lambda > 0`` (as in ``certify``).
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+    seed : int, optional
+        Keyword only: the seed ``>= 0`` of the attack (default 0).
+
+    Returns
+    -------
+    Robustness
+        ``lower <= rho*(g) <= upper``, the counterexample, ``g``'s certificate with the
+        evidence and, with a box, ``holds``, ``q_worst_lower``, ``q_worst_upper`` and ``scale``.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A box size that is not one finite number ``>= 0`` (``normal`` not below pi,
+        ``friction`` not below 1), ``seed`` not an integer ``>= 0``, or bad model keywords.
+
+    See Also
+    --------
+    expected_quality : The Monte-Carlo robust quality of random perturbations.
+
+    Notes
+    -----
+    The stability radius is ``rho*(g) = inf { d(g, g') : g' not force closure }`` with ``d``
+    the distance of Theorem 3.6 of the paper, for which ``global_radius = |q| / L`` is a lower
+    bound.  ``lower`` comes from the facets of an inner polytope of the Minkowski sum of the
+    contacts' sets ``conv({0} U W_i)``, each facet's offset over a norm of its normal
+    (``docs/theory.md``, "Robustness", R.1-R.2); the box uses that polytope's margins (R.3);
+    ``upper`` is the distance of a grasp found by a seeded search and certified not force
+    closure (R.4).  Stable grasps take seconds (the attack certifies many grasps).
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    An unstable grasp stays unstable within ``lower`` of itself:
+
+    >>> import graspq_verify as gv
+    >>> g = gv.Grasp([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]],
+    ...              [[0.0, 0.0, -1.0]] * 3, mu=0.5)  # three fingers pressing down only
+    >>> result = gv.robustness(g)
+    >>> result.certificate.verdict, round(result.lower, 3), result.holds
+    ('unstable', 0.894, None)
+    >>> sorted(result.certificate.evidence["robustness"])
+    ['radius']
+    >>> gv.verify_certificate(g, result.certificate)
+    True
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
