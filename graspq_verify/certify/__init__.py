@@ -24,8 +24,9 @@ Every contact model is certified the same way (``graspq_verify.model``): the cer
 ``torsion``), and the checks recompute everything under them.
 
 The package's modules: ``certificate`` (the type, its verdicts and JSON), ``evidence`` (the
-bounds each kind of evidence proves), ``checks`` (``check_certificate``, ``verify_certificate``)
-and ``issue`` (``certify``, ``witness_certificate``).
+bounds each kind of evidence proves), ``checks`` (``check_certificate``, ``verify_certificate``),
+``issue`` (``certify``, ``witness_certificate``) and ``schema`` (``certificate_schema``: the
+JSON Schema shipped as ``certificate.schema.json``).
 """
 
 from __future__ import annotations
@@ -64,10 +65,12 @@ from .issue import (
     certify,
     witness_certificate,
 )
+from .schema import certificate_schema
 
 __all__ = [
     "package_versions",
     "Certificate",
+    "certificate_schema",
     "certify",
     "CHECK_ATOL",
     "check_certificate",
