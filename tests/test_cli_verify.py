@@ -267,11 +267,11 @@ def test_grasp_that_differs_is_caught(files, field, tmp_path) -> None:
     code, text, err = _cli(["verify", files["stable"], str(path)])
     assert code == 1, err
     (line,) = _failed(text)
-    assert line.startswith(f"[FAILED] grasp is {path}'s: {field} differs")
+    assert line.startswith(f"[FAILED] grasp is {path}'s: {field}: differs from the certificate's")
     assert "[ok]" not in text and VERIFIED not in text
     result = json.loads(_cli(["verify", files["stable"], str(path), "--json"])[1])
     assert result["verified"] is False and len(result["checks"]) == 1
-    assert result["checks"][0]["detail"].startswith(f"{field} differs")
+    assert result["checks"][0]["detail"].startswith(f"{field}: differs")
 
 
 def test_fewer_contacts_is_caught(files, tmp_path) -> None:
@@ -279,7 +279,7 @@ def test_fewer_contacts_is_caught(files, tmp_path) -> None:
     path = tmp_path / "two.json"
     Grasp(g.contacts[:2], g.normals[:2], g.mu, g.center_of_mass).save(path)
     code, text, _ = _cli(["verify", files["stable"], str(path)])
-    assert code == 1 and "number of contacts differs (3 stated, 2 given)" in text
+    assert code == 1 and "contacts: 2 given, the certificate's grasp has 3" in text
 
 
 def test_a_certificate_of_another_grasp_does_not_verify_for_this_one(files, tmp_path) -> None:
@@ -293,7 +293,7 @@ def test_a_certificate_of_another_grasp_does_not_verify_for_this_one(files, tmp_
     path = _write(tmp_path, "mu06.cert.json", cert)
     assert _cli(["verify", path])[0] == 0
     code, text, _ = _cli(["verify", path, files["grasps"]["undecided"]])
-    assert code == 1 and "mu differs (largest difference 0.1)" in text
+    assert code == 1 and "mu: differs from the certificate's by up to 0.1" in text
 
 
 @pytest.mark.parametrize(
@@ -492,3 +492,27 @@ def test_bad_grasp_file_exits_2(files, tmp_path) -> None:
     assert code == 2 and "invalid input: grasp" in err
     code, _, err = _cli(["verify", files["stable"], str(tmp_path / "missing.json")])
     assert code == 2 and len(err.strip().splitlines()) == 1
+
+
+# --- the certificates shipped for the guide -------------------------------------------------------
+
+
+def test_example_certificates() -> None:
+    """``examples/certificates`` (docs/guide/certificates.md runs them): the certificate of
+    ``three_finger_stable.json`` verifies against that file, and ``forged.cert.json`` is it with
+    a higher ``q_lower`` (and what follows from it), which fails on the lower bound."""
+    folder = EXAMPLES / "certificates"
+    grasp = str(EXAMPLES / "three_finger_stable.json")
+    good = folder / "three_finger_stable.cert.json"
+    assert _cli(["verify", str(good), grasp])[0] == 0
+    shipped, forged = (
+        json.loads((folder / n).read_text()) for n in (good.name, "forged.cert.json")
+    )
+    assert (
+        Grasp.from_dict(shipped["grasp"]).contacts.tolist() == Grasp.load(grasp).contacts.tolist()
+    )
+    changed = {k for k in shipped if forged[k] != shipped[k]}
+    assert changed == {"q_lower", "Q_lower", "width", "certified_radius", "reason"}
+    assert forged["q_lower"] > shipped["q_upper"]
+    code, text, _ = _cli(["verify", str(folder / "forged.cert.json")])
+    assert code == 1 and "[FAILED] lower bound: exact points of S hold B(0, q_lower)" in text

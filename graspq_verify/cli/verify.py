@@ -271,7 +271,7 @@ def grasp_difference(stated: Grasp, given: Grasp) -> tuple[str, str] | None:
     """The first field in which ``given`` is not the grasp ``stated`` (``same_grasp``'s
     comparison, field by field), with the largest difference; None when it is the same grasp."""
     if stated.m != given.m:
-        return "contacts", f"the number of contacts differs ({stated.m} stated, {given.m} given)"
+        return "contacts", f"contacts: {given.m} given, the certificate's grasp has {stated.m}"
     for name, a, b, atol in (
         ("contacts", stated.contacts, given.contacts, 0.0),
         ("normals", stated.normals, given.normals, tol.normal_match),
@@ -283,7 +283,7 @@ def grasp_difference(stated: Grasp, given: Grasp) -> tuple[str, str] | None:
         same = np.array_equal(a, b) if atol == 0.0 else np.allclose(a, b, rtol=0.0, atol=atol)
         if not same:
             gap = float(np.max(np.abs(a - b)))
-            return name, f"{name} differs (largest difference {gap:.6g})"
+            return name, f"{name}: differs from the certificate's by up to {gap:.6g}"
     return None
 
 
