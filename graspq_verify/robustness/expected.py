@@ -80,6 +80,36 @@ class ExpectedQuality:
       or started inside it), counted as ``Q = q = 0``, not force closure (Dex-Net's quality of a
       grasp whose contacts are not found is 0); always 0 for ``expected_quality``;
     - ``method`` states the intervals; ``confidence`` and ``edges`` what they were computed at.
+
+    Made by ``expected_quality`` and ``expected_pose_quality``; the fields below are its
+    constructor's parameters and its attributes (``Value``: a float, or an ``(n,)`` array).
+
+    Parameters
+    ----------
+    mean_Q : float or numpy.ndarray
+        The mean of ``Q_l^-`` over the draws.
+    mean_Q_interval : tuple
+        ``(lo, hi)`` of its Student t interval (``lo >= 0``).
+    mean_q : float or numpy.ndarray
+        The mean of the signed ``Q_l^-``.
+    mean_q_interval : tuple
+        ``(lo, hi)`` of its Student t interval.
+    p_force_closure : float or numpy.ndarray
+        The share of draws with ``Q_l^- > 0``.
+    p_interval : tuple
+        ``(lo, hi)`` of its Wilson score interval.
+    samples : int
+        Draws per grasp.
+    std_Q, std_q : float or numpy.ndarray
+        The sample standard deviations (``ddof = 1``).
+    method : str
+        The intervals, in words.
+    missed : int or numpy.ndarray, optional
+        Draws that gave no grasp (``expected_pose_quality``).
+    confidence : float, optional
+        The intervals' confidence level.
+    edges : int, optional
+        The ``l`` of ``Q_l^-``.
     """
 
     mean_Q: Value
@@ -109,6 +139,32 @@ def wilson_interval(
     the ``p0`` with ``|p - p0| <= z sqrt(p0 (1 - p0) / n)``, clipped to ``[0, 1]`` (it lies
     there in exact arithmetic; the clip removes round-off at ``k = 0`` and ``k = n``).
     Vectorised over ``successes``.
+
+    Parameters
+    ----------
+    successes : int or array_like
+        ``k``, the successes (``0 <= k <= n``).
+    n : int
+        The number of draws, ``>= 1``.
+    confidence : float
+        The confidence level ``c`` in ``(0, 1)``.
+
+    Returns
+    -------
+    lo, hi : numpy.ndarray
+        The interval's ends, of the shape of ``successes``.
+
+    References
+    ----------
+    .. [1] E. B. Wilson, "Probable inference, the law of succession, and statistical
+       inference", Journal of the American Statistical Association 22, 1927.
+
+    Examples
+    --------
+    >>> from graspq_verify.robustness import wilson_interval
+    >>> lo, hi = wilson_interval(20, 20, 0.95)
+    >>> round(float(lo), 3), float(hi)
+    (0.839, 1.0)
     """
     k = np.asarray(successes, dtype=float)
     z = float(scipy.special.ndtri(0.5 + 0.5 * confidence))
@@ -127,6 +183,26 @@ def t_interval(
 
     The sums are taken about the first sample, so ``N`` equal values give that value exactly
     (and ``std = 0``); one sample gives ``std = NaN`` and ``(-inf, inf)``.
+
+    Parameters
+    ----------
+    x : numpy.ndarray, shape (..., N)
+        The samples, along the last axis.
+    confidence : float
+        The confidence level ``c`` in ``(0, 1)``.
+
+    Returns
+    -------
+    mean, std, lo, hi : numpy.ndarray
+        Of shape ``x.shape[:-1]``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from graspq_verify.robustness import t_interval
+    >>> mean, std, lo, hi = t_interval(np.array([1.0, 2.0, 3.0]), 0.95)
+    >>> float(mean), float(std), round(float(lo), 3), round(float(hi), 3)
+    (2.0, 1.0, -0.484, 4.484)
     """
     n = x.shape[-1]
     shift = x[..., :1]
@@ -243,6 +319,51 @@ def perturb_grasps(
     The standard normals are drawn from ``numpy.random.default_rng(seed)`` in this order
     (positions, angles, axes, friction, centre of mass) whatever the sigmas, and a sigma of 0
     leaves its part bit for bit as given.  Arguments are ``expected_quality``'s.
+
+    Parameters
+    ----------
+    g : Grasp or GraspBatch
+        The ``n`` grasps (a grasp is a batch of one).
+    samples : int
+        Draws per grasp, ``>= 1``.
+    position_sigma : float, optional
+        The standard deviation ``>= 0`` of the contacts' moves (the grasp's length unit, e.g.
+        metres).
+    normal_sigma : float, optional
+        The scale ``>= 0`` of the normals' half-normal turn, in radians.
+    friction_sigma : float, optional
+        The relative standard deviation ``>= 0`` of the friction (dimensionless).
+    com_sigma : float, optional
+        The standard deviation ``>= 0`` of the centre of mass's move (the grasp's length unit).
+    seed : int, optional
+        The seed ``>= 0`` of ``numpy.random.default_rng``.
+
+    Returns
+    -------
+    GraspBatch
+        ``n * samples`` grasps.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A sigma negative, NaN, infinite or not one number; ``samples`` not an integer
+        ``>= 1``; ``seed`` not an integer ``>= 0``; sigmas so large that a drawn grasp's
+        wrench scale would overflow.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)  # three fingers on the unit sphere
+    >>> from graspq_verify.robustness import perturb_grasps
+    >>> draws = perturb_grasps(g, 4, position_sigma=0.01, normal_sigma=0.05, seed=0)
+    >>> len(draws), bool(np.allclose(np.linalg.norm(draws.normals, axis=-1), 1.0))
+    (4, True)
+    >>> bool(np.array_equal(perturb_grasps(g, 2).contacts[1], g.contacts))  # sigmas 0
+    True
     """
     batch = as_batch(g)
     samples = validate.integer("samples", samples)
@@ -370,6 +491,83 @@ def expected_quality(
     integer ``>= 1``, ``seed`` not an integer ``>= 0``, ``confidence`` outside ``(0, 1)``, bad
     ``edges``, ``workers`` or model keywords, and sigmas so large that a perturbed grasp's
     wrench scale would overflow.
+
+    Parameters
+    ----------
+    g : Grasp or GraspBatch
+        The grasp, or ``n`` grasps.
+    samples : int, optional
+        Draws per grasp, ``>= 1`` (default 100).
+    position_sigma : float, optional
+        The standard deviation ``>= 0`` of the contacts' isotropic Gaussian moves (the grasp's
+        length unit, e.g. metres); default 0.
+    normal_sigma : float, optional
+        The scale ``>= 0`` of the normals' half-normal turn, in radians; default 0.
+    friction_sigma : float, optional
+        The relative standard deviation ``>= 0`` of the friction; default 0.
+    com_sigma : float, optional
+        The standard deviation ``>= 0`` of the centre of mass's move (the grasp's length
+        unit); default 0.
+    seed : int, optional
+        The seed ``>= 0`` of ``numpy.random.default_rng`` (default 0).
+    edges : int, optional
+        The ``l`` of the evaluated ``Q_l^-`` (default 8).
+    confidence : float, optional
+        The level of the intervals, in ``(0, 1)`` (default 0.95).
+    workers : int, optional
+        Threads of ``evaluate`` (None: one per core).
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric (as in ``evaluate``).
+    torque_scale : float or "unit", optional
+        Keyword only: the torque scale ``lambda > 0``.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    ExpectedQuality
+        The means with their intervals and the probability of force closure: floats for a
+        ``Grasp``, ``(n,)`` arrays for a batch.
+
+    Raises
+    ------
+    InvalidArgumentError
+        As listed above, naming the argument.
+    InvalidGraspError
+        ``g`` is neither a ``Grasp`` nor a ``GraspBatch``.
+
+    See Also
+    --------
+    perturb_grasps : The draws.
+    robustness : A certified radius and box instead of a sample.
+
+    Notes
+    -----
+    A sample statistic, not a certificate: the Student t interval is asymptotic (module doc).
+    ``p_force_closure`` counts ``Q_l^- > 0``, which proves ``q > 0``; a draw within Lemma
+    3.2's ``Err(r, l)`` of the boundary may count as not force closure.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)  # three fingers on the unit sphere
+    >>> e = gv.expected_quality(g, samples=50, position_sigma=0.02, normal_sigma=0.05,
+    ...                         seed=0, workers=1)
+    >>> round(e.mean_Q, 2), e.p_force_closure, e.samples
+    (0.25, 1.0, 50)
+    >>> lo, hi = e.mean_Q_interval
+    >>> bool(lo <= e.mean_Q <= hi)
+    True
+
+    With every sigma 0 each draw is the grasp itself: the mean is its ``Q_l^-``.
+
+    >>> e0 = gv.expected_quality(g, samples=5, workers=1)
+    >>> bool(e0.mean_Q == gv.quality_lower(g, 8)), e0.std_Q
+    (True, 0.0)
     """
     single = isinstance(g, Grasp)
     batch = as_batch(g)
@@ -484,6 +682,80 @@ def expected_pose_quality(
     whose jaws give a grasp (``missed == samples`` otherwise).  Refused naming the argument: what
     ``jaw_from_pose`` refuses (checked once, before drawing), a bad sigma, ``samples``, ``seed``
     or ``confidence``.
+
+    Parameters
+    ----------
+    obj : GraspObject, trimesh.Trimesh, str or path
+        The object (``objects.load_object``'s sources, e.g. ``"ycb:mustard_bottle"``).
+    pose : array_like, shape (4, 4) or (n, 4, 4)
+        Rigid transforms from the gripper frame to the object's (translations in metres).
+    width : float or array_like, shape (n,)
+        The opening, ``> 0`` and at most the gripper's ``max_width`` (metres).
+    gripper : Gripper or str
+        A ``Gripper`` or a preset's name (``"franka_panda"``, ``"graspnet"``, ``"dexnet"``).
+    samples : int, optional
+        Draws per pose, ``>= 1`` (default 100).
+    translation_sigma : float, optional
+        The standard deviation ``>= 0`` of the jaw centre's move (metres); default 0.
+    rotation_sigma : float, optional
+        The standard deviation ``>= 0`` of the rotation vector's entries (radians); default 0.
+    friction_sigma : float, optional
+        The relative standard deviation ``>= 0`` of the friction; default 0.
+    seed : int, optional
+        The seed ``>= 0`` of ``numpy.random.default_rng`` (default 0).
+    torsion : float or array_like, shape (2,), optional
+        The fingers' torsional friction ``>= 0`` (metres: a moment per unit normal force);
+        jaws need ``torsion > 0`` for force closure.
+    edges : int, optional
+        The ``l`` of ``Q_l^-`` (default 8).
+    confidence : float, optional
+        The level of the intervals, in ``(0, 1)`` (default 0.95).
+    mu : float or array_like, shape (2,), optional
+        The fingers' friction ``> 0`` (default the object's ``mu``).
+    depth : float or array_like, shape (n,), optional
+        The contact offset along the approach axis (metres; default the gripper's ``offset``).
+    workers : int, optional
+        Threads of ``evaluate`` (None: one per core).
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric (as in ``evaluate``).
+    torque_scale : float or "unit", optional
+        Keyword only: the torque scale ``lambda > 0``.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    ExpectedQuality
+        Floats for one pose, ``(n,)`` arrays for ``n``; ``missed`` counts the draws whose jaws
+        gave no grasp.
+
+    Raises
+    ------
+    InvalidArgumentError
+        What ``jaw_from_pose`` refuses, a bad sigma, ``samples``, ``seed``, ``confidence``,
+        ``edges``, ``workers`` or model keywords, naming the argument.
+    MissingExtraError
+        The ``objects`` extra (trimesh) is not installed.
+
+    References
+    ----------
+    .. [1] J. Mahler et al., "Dex-Net 2.0: Deep Learning to Plan Robust Grasps with Synthetic
+       Point Clouds and Analytic Grasp Metrics", Robotics: Science and Systems, 2017.
+
+    Examples
+    --------
+    A jaw closing on a 4 cm x 4 cm x 10 cm box, with soft fingers:
+
+    >>> import numpy as np
+    >>> import trimesh
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import objects
+    >>> box = objects.load_object(trimesh.creation.box(extents=[0.04, 0.04, 0.1]), mu=0.5)
+    >>> e = gv.expected_pose_quality(box, np.eye(4), 0.05, "dexnet", samples=10,
+    ...                              translation_sigma=0.005, rotation_sigma=0.05,
+    ...                              torsion=0.005, edges=4, workers=1)
+    >>> e.samples, bool(0.0 <= e.p_force_closure <= 1.0), bool(e.mean_Q > 0)
+    (10, True, True)
     """
     from ..objects.contacts import as_object
     from ..objects.errors import ContactError
