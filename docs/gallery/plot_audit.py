@@ -55,7 +55,7 @@ def unsigned(contacts, normals, mu, center_of_mass):
 # Claims on grasps of D(2), refereed
 # ----------------------------------
 # ``edges=8`` states the claimants' discretisation, so inconsistent claims are sought as well.
-batch = sample_grasps(60, m=3, r=2.0, mu=1.0, seed=1)
+batch = sample_grasps(50, m=3, r=2.0, mu=1.0, seed=1)
 audits = {}
 for fn in (honest, friction_angle, unsigned):
     claims = np.array([fn(g.contacts, g.normals, float(g.mu), g.center_of_mass) for g in batch])

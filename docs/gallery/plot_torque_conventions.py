@@ -31,7 +31,7 @@ from graspq_verify.objects import ObjectWarning, load_object, sample_antipodal
 with warnings.catch_warnings():
     warnings.simplefilter("ignore", ObjectWarning)  # not watertight: the hull's centre of mass
     obj = load_object("ycb:cracker_box", mu=0.5)
-jaws = sample_antipodal(obj, 24, seed=0, torsion=0.005)
+jaws = sample_antipodal(obj, 16, seed=0, torsion=0.005)
 scales = obj.torque_scales  # {"unit": 1.0, "graspit": ..., "dexnet": ...}
 values = {}
 for name, lam in scales.items():

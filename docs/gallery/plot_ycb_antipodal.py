@@ -38,7 +38,7 @@ print(
 )
 print(f"torque scale (GraspIt!, 1 / max radius): {lam:.3f} per metre")
 
-jaws = sample_antipodal(obj, 10, mu=0.5, seed=0, torsion=0.005)
+jaws = sample_antipodal(obj, 8, mu=0.5, seed=0, torsion=0.005)
 
 # %%
 # Certify each grasp
