@@ -500,7 +500,7 @@ def test_bad_grasp_file_exits_2(files, tmp_path) -> None:
 def test_example_certificates() -> None:
     """``examples/certificates`` (docs/guide/certificates.md runs them): the certificate of
     ``three_finger_stable.json`` verifies against that file, and ``forged.cert.json`` is it with
-    a higher ``q_lower`` (and what follows from it), which fails on the lower bound."""
+    a higher bracket (and what follows from it), which fails on the lower bound only."""
     folder = EXAMPLES / "certificates"
     grasp = str(EXAMPLES / "three_finger_stable.json")
     good = folder / "three_finger_stable.cert.json"
@@ -512,7 +512,12 @@ def test_example_certificates() -> None:
         Grasp.from_dict(shipped["grasp"]).contacts.tolist() == Grasp.load(grasp).contacts.tolist()
     )
     changed = {k for k in shipped if forged[k] != shipped[k]}
-    assert changed == {"q_lower", "Q_lower", "width", "certified_radius", "reason"}
+    assert changed == {"q_lower", "Q_lower", "q_upper", "Q_upper", "width", "converged"} | {
+        "certified_radius",
+        "reason",
+    }
     assert forged["q_lower"] > shipped["q_upper"]
     code, text, _ = _cli(["verify", str(folder / "forged.cert.json")])
-    assert code == 1 and "[FAILED] lower bound: exact points of S hold B(0, q_lower)" in text
+    assert code == 1 and _failed(text) == [
+        "[FAILED] lower bound: exact points of S hold B(0, q_lower)"
+    ]
