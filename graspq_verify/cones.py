@@ -22,6 +22,44 @@ def rotation_to_normal(normals: np.ndarray) -> np.ndarray:
     as ``(1 - c) / (n_x^2 + n_y^2)``, which keeps full precision, and within 1e-75 of the pole
     (where ``n_x^2 + n_y^2`` underflows) through the unit direction of ``(n_x, n_y)``; at
     ``n = -e3`` exactly the paper's choice ``diag(1, -1, -1)`` is returned.
+
+    Parameters
+    ----------
+    normals : numpy.ndarray, shape (..., 3)
+        Unit vectors (within 1e-6).
+
+    Returns
+    -------
+    numpy.ndarray, shape (..., 3, 3)
+        Rotations with ``R(n) e3 = n``; their first two columns are the tangents ``t1, t2``
+        the friction-cone edges are placed on.
+
+    Raises
+    ------
+    InvalidGraspError
+        A normal that is not a finite unit vector, or a last axis other than 3.
+
+    Notes
+    -----
+    The assignment ``n -> R(n)`` of Section III ("Continuity") of [1]_: continuous on the
+    sphere without the south pole (Lemma 3.4), which makes ``Q_l^-`` continuous there.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> R = gv.rotation_to_normal(np.array([0.0, 1.0, 0.0]))
+    >>> bool(np.allclose(R @ [0.0, 0.0, 1.0], [0.0, 1.0, 0.0]))
+    True
+    >>> bool(np.allclose(R @ R.T, np.eye(3)))
+    True
+    >>> gv.rotation_to_normal(np.array([0.0, 0.0, -1.0])).diagonal().tolist()
+    [1.0, -1.0, -1.0]
     """
     return rotation_of_unit(validate.vectors("normals", normals, unit=True))
 
@@ -94,6 +132,51 @@ def friction_edges(
     result has shape ``(n, m, l, 3)``.  ``rho = mu`` gives the inscribed polygon
     ``D_l(n) ⊂ D(n)`` on the circle ``C(n)``; ``circumscribed=True`` uses
     ``rho = mu / cos(pi / l)``, a polygon containing ``D(n)``.
+
+    Parameters
+    ----------
+    normals : numpy.ndarray, shape (n, m, 3)
+        Unit inward normals of ``n`` grasps of ``m`` contacts.
+    mu : numpy.ndarray, shape (n,) or (n, m)
+        Friction coefficients ``> 0``.
+    edges : int
+        The number of edges ``l``, ``3 <= l <= MAX_EDGES`` (256).
+    circumscribed : bool, optional
+        Whether to return the circumscribed polygon (default: the inscribed one).
+
+    Returns
+    -------
+    numpy.ndarray, shape (n, m, l, 3)
+        The edge forces (unit normal component).
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``edges`` not an integer in ``[3, 256]``.
+    InvalidGraspError
+        ``normals`` not unit vectors of shape ``(n, m, 3)``; ``mu`` not ``> 0`` or of another
+        shape.
+
+    Notes
+    -----
+    The hull of the wrenches of these edges is ``S_l^-`` (inscribed) or ``S_l^+``
+    (circumscribed), with ``S_l^- ⊂ S ⊂ S_l^+`` (Lemma 3.1 of [1]_).
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> normals = np.array([[[0.0, 0.0, -1.0], [0.0, 0.0, 1.0]]])
+    >>> f = gv.friction_edges(normals, np.array([0.5]), 4)
+    >>> f.shape
+    (1, 2, 4, 3)
+    >>> bool(np.allclose(np.linalg.norm(f[0, 0] - normals[0, 0], axis=-1), 0.5))
+    True
     """
     edges = check_edges(edges)
     rot = rotation_to_normal(normals)  # (n, m, 3, 3)

@@ -67,7 +67,38 @@ def wrenches(offsets: np.ndarray, forces: np.ndarray) -> np.ndarray:
 
 
 def grasp_matrix(g: AnyGrasp) -> np.ndarray:
-    """The grasp matrix ``G`` (``6 x 3m``; ``(n, 6, 3m)`` for a batch): ``G F = sum_i w_i(F_i)``."""
+    """The grasp matrix ``G`` (``6 x 3m``; ``(n, 6, 3m)`` for a batch): ``G F = sum_i w_i(F_i)``.
+
+    Parameters
+    ----------
+    g : Grasp or GraspBatch
+        The grasp, or ``n`` grasps.
+
+    Returns
+    -------
+    numpy.ndarray, shape (6, 3m) or (n, 6, 3m)
+        Columns ``3i .. 3i+2`` map the force ``F_i`` at contact ``i`` (newtons, or per unit
+        normal force) to its wrench ``(F_i, (c_i - z) x F_i)``: force rows, then torque rows
+        (force times the contacts' length unit).
+
+    Notes
+    -----
+    The paper's model: no torque scale and no soft-finger moments (``socp.grasp_matrix_rank``
+    and the models of ``graspq_verify.model`` add those).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+    ...              [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]], mu=0.5)
+    >>> G = gv.grasp_matrix(g)
+    >>> G.shape, gv.grasp_matrix(g.as_batch()).shape
+    ((6, 9), (1, 6, 9))
+    >>> squeeze = np.array([[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, 0.0]])
+    >>> bool(np.allclose(G @ squeeze.ravel(), 0.0))  # an internal force: no net wrench
+    True
+    """
     if isinstance(g, Grasp):
         return grasp_matrix_of(g.offsets)
     return grasp_matrix_of(as_batch(g).offsets)
@@ -192,6 +223,53 @@ def support_subgradient(g: AnyGrasp, u: npt.ArrayLike) -> np.ndarray:
     It is the wrench of the support point (Lemma 3.5): ``(x, (c_i - z) x x)`` with
     ``x = n_i + mu t`` on the friction circle of the first maximising contact; the paper's
     ``(n_i, (c_i - z) x n_i)`` where ``n_i x v_i = 0``.
+
+    Parameters
+    ----------
+    g : Grasp or GraspBatch
+        The grasp (hard contacts, one ``mu`` per grasp: the paper's model; ``torsion`` is not
+        read), or ``n`` grasps.
+    u : array_like, shape (6,) or (k, 6); (n, 6) or (n, k, 6) for a batch
+        Wrench-space directions ``(force, torque)``; need not be unit.
+
+    Returns
+    -------
+    numpy.ndarray
+        The subgradients, shaped like ``u``.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``u`` not finite, or of another shape.
+
+    See Also
+    --------
+    support_function : ``h_S(u)`` itself.
+
+    Notes
+    -----
+    ``h_S(u) = max_i h_i(u)`` with ``h_i(u) = <n_i, v_i> + mu |n_i x v_i|`` and
+    ``v_i = a + b x (c_i - z)`` for ``u = (a, b)`` (Lemma 3.5 of [1]_); ``h_S`` is convex and
+    positively homogeneous, and the wrench returned satisfies ``<w, u> = h_S(u)``; its contact
+    is the first maximising one, as in Algorithm 1 of [1]_.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]],
+    ...              [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0], [0.0, 0.0, -1.0]], mu=0.5)
+    >>> u = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+    >>> w = gv.support_subgradient(g, u)
+    >>> bool(np.isclose(w @ u, gv.support_function(g, u)))
+    True
+    >>> gv.support_subgradient(g, np.eye(6)).shape
+    (6, 6)
     """
     batch, dirs, shape = batch_directions(g, u)
     n, k = dirs.shape[:2]
