@@ -1,4 +1,5 @@
-"""Every code block of ``README.md`` and of ``examples/**/*.md`` runs as printed.
+"""Every code block of ``README.md``, of the user guide (``docs/guide/**/*.md``) and of
+``examples/**/*.md`` runs as printed.
 
 The blocks are enumerated, so that a new one is covered without a change here:
 
@@ -12,7 +13,8 @@ The blocks are enumerated, so that a new one is covered without a change here:
   said to be CI's must be one of ``.ci/run``).  An unlisted command fails its block;
 * a ``text`` block is what the preceding shell block's last command prints, compared line by line.
 
-Any other kind of block fails.  No block may leave files in the repository.
+A MyST directive (an info string in braces, such as ``{note}``) is the docs build's, not code,
+and is not run.  Any other kind of block fails.  No block may leave files in the repository.
 """
 
 from __future__ import annotations
@@ -33,7 +35,11 @@ import numpy as np
 import pytest
 
 ROOT = Path(__file__).resolve().parents[1]
-DOCS = ["README.md", *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "examples").rglob("*.md"))]
+DOCS = [
+    "README.md",
+    *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "docs" / "guide").rglob("*.md")),
+    *sorted(str(p.relative_to(ROOT)) for p in (ROOT / "examples").rglob("*.md")),
+]
 SHELL = {"bash", "sh", "shell", ""}
 #: Commands that run with smaller sizes: the options replaced (or added), and why.
 REDUCED: dict[str, tuple[dict[str, str], str]] = {
@@ -63,7 +69,11 @@ NOT_RUN: dict[str, str] = {
     ),
     "python benchmarks/rejection.py": "a benchmark: timings, longer than a test should take",
     "bash .ci/run": "builds a fresh virtualenv and runs all of CI",
+    'pip install -e ".[docs]"': f"set-up of the docs build: {CI}",
+    "sphinx-build -W -b html docs docs/_build/html": f"the docs build (about a minute): {CI}",
 }
+#: What a command that is not run writes (exempt from the check that the files it names exist).
+OUTPUTS = {"docs/_build/html"}
 #: A ``graspq-verify`` command that draws more grasps than this must be listed in ``REDUCED``.
 MOST_GRASPS = 10_000
 #: The module of an extra that a command needs (skipped without it), by subcommand or option.
@@ -158,8 +168,11 @@ def test_every_block_is_known() -> None:
     """Every block is of a kind this module runs, every text block follows a shell block, every
     shell command is classified, and every listed command still appears in a document."""
     assert "README.md" in DOCS and "examples/audit/README.md" in DOCS
+    assert "docs/guide/getting-started.md" in DOCS
     seen: set[str] = set()
     for block in ALL:
+        if block.lang.startswith("{"):
+            continue  # a MyST directive: rendered by the docs build
         assert block.lang in SHELL | {"python", "text"}, f"{block.id}: unknown block {block.lang!r}"
         if block.lang == "text":
             assert block.follows is not None, f"{block.id}: a text block that follows no command"
@@ -223,7 +236,7 @@ def _audit_snippet(ns: dict[str, Any]) -> None:
 #: Assertions on what a python block computes, by a line it contains (each must match a block).
 PYTHON_CHECKS: dict[tuple[str, str], Callable[[dict[str, Any]], None]] = {
     ("README.md", 'g = Grasp.load("examples/three_finger_stable.json")'): _library,
-    ("README.md", 'obj = load_object("ycb:mustard_bottle")'): _objects,
+    ("docs/guide/objects.md", 'obj = load_object("ycb:mustard_bottle")'): _objects,
     ("examples/audit/README.md", "from implementations import signed_magnitude"): _audit_snippet,
 }
 
@@ -335,6 +348,8 @@ def test_shell_block_runs(
             if CI in NOT_RUN[command.text]:
                 assert command.text in ci, f"{command.text!r} is not a step of .ci/run"
             for arg in command.argv:
+                if arg in OUTPUTS:
+                    continue
                 if "/" in arg or arg.endswith((".py", ".json", ".csv")):
                     assert (ROOT / arg).exists(), f"{command.text!r}: {arg} does not exist"
             output = None

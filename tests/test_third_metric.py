@@ -1,7 +1,7 @@
 """A third metric is one class: the L1 metric over a weighted sum of normal forces.
 
-The class is the README's (its "Extending" block, which this module runs to obtain it): one
-definition, shown to users and tested here.  It is not shipped: each test registers it
+The class is the Extending guide's (``docs/guide/extending.md``, the block this module runs to
+obtain it): one definition, shown to users and tested here.  It is not shipped: each test registers it
 (``model.register``) and removes it again.  The metric bounds ``sum_i w_i <F_i, n_i> <= 1``
 (``w_i > 0``: e.g. a finger ``i`` that costs ``w_i`` per unit of force), so its set is
 
@@ -44,14 +44,14 @@ from .strategies import directions, examples, grasps
 
 
 def _readme_metric() -> type[MetricRule]:
-    """The README's ``WeightedL1`` (its "Extending" block, run as written: it registers the
+    """The Extending guide's ``WeightedL1`` (its block, run as written: it registers the
     metric, prints two values and removes it again)."""
     blocks = re.findall(r"^```python\n(.*?)^```", README.read_text(), re.S | re.M)
     found = [b for b in blocks if "class WeightedL1(MetricRule)" in b]
-    assert len(found) == 1, "README.md: one block defines the third metric"
+    assert len(found) == 1, f"{README.name}: one block defines the third metric"
     namespace: dict[str, Any] = {}
     cwd = os.getcwd()
-    os.chdir(README.parent)  # its paths are the repository's
+    os.chdir(ROOT)  # its paths are the repository's
     try:
         exec(compile(found[0], str(README), "exec"), namespace)
     finally:
@@ -60,7 +60,8 @@ def _readme_metric() -> type[MetricRule]:
     return cast("type[MetricRule]", namespace["WeightedL1"])
 
 
-README = Path(__file__).resolve().parents[1] / "README.md"
+ROOT = Path(__file__).resolve().parents[1]
+README = ROOT / "docs" / "guide" / "extending.md"  # the block moved there from the README
 WeightedL1 = _readme_metric()
 
 
