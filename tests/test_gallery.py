@@ -10,7 +10,6 @@ from __future__ import annotations
 import ast
 import importlib.util
 import re
-import runpy
 import warnings
 from pathlib import Path
 
@@ -65,9 +64,25 @@ def _missing_extra(path: Path) -> str | None:
     return None
 
 
+def _cells(path: Path) -> list[str]:
+    """The example's code cells, as sphinx-gallery runs them: split at the ``# %%`` lines (the
+    docstring is the first cell; blank lines keep the line numbers of tracebacks)."""
+    cells, current = [], []
+    for line in path.read_text().splitlines(keepends=True):
+        if line.startswith("# %%"):
+            cells.append("".join(current))
+            current = ["\n"] * (sum(c.count("\n") for c in cells) + 1)
+        else:
+            current.append(line)
+    cells.append("".join(current))
+    return cells
+
+
 @pytest.mark.slow
 @pytest.mark.parametrize("path", EXAMPLES, ids=_ids(EXAMPLES))
 def test_example_runs(path: Path) -> None:
+    """Each cell runs, as in the built gallery: its figures are saved and closed after it, so a
+    figure a later cell draws on would be missing from the page (each cell completes its own)."""
     missing = _missing_extra(path)
     if missing is not None:
         pytest.skip(f"needs {missing}")
@@ -77,10 +92,18 @@ def test_example_runs(path: Path) -> None:
     import matplotlib.pyplot as plt
 
     plt.close("all")
+    namespace = {"__name__": "__main__", "__file__": str(path)}
+    done: dict[int, tuple[object, int]] = {}  # figures of earlier cells and their artist counts
+    drawn = 0
     with warnings.catch_warnings():
         warnings.simplefilter("ignore", UserWarning)  # Agg cannot show: plt.show() warns
-        runpy.run_path(str(path), run_name="__main__")
-    try:
-        assert plt.get_fignums(), "the example drew no figure"
-    finally:
-        plt.close("all")
+        for k, cell in enumerate(_cells(path)):
+            exec(compile(cell, str(path), "exec"), namespace)
+            for fig, count in done.values():
+                assert len(fig.findobj()) == count, f"cell {k} draws on an earlier cell's figure"
+            for num in plt.get_fignums():
+                fig = plt.figure(num)
+                done[id(fig)] = (fig, len(fig.findobj()))
+                drawn += 1
+            plt.close("all")
+    assert drawn, "the example drew no figure"

@@ -16,6 +16,7 @@ cluster replace it by ``Client("tcp://HOST:8786")``, with the dataset on a share
 # %%
 # A dataset of D(2) in chunks
 # ---------------------------
+import shutil
 import tempfile
 from pathlib import Path
 
@@ -61,6 +62,7 @@ print(
 )
 client.close()
 cluster.close()
+shutil.rmtree(work)  # the example's dataset and results were temporary
 
 fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(10, 3.8))
 ax1.hist(q[q > 0], bins=30, color="tab:blue")

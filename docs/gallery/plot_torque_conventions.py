@@ -56,7 +56,7 @@ top = {name: set(np.argsort(-values[name])[:5].tolist()) for name in names}
 for a in names:
     print(f"{a:>8}: top 5 {sorted(top[a])}, shared with unit: {len(top[a] & top['unit'])}")
 
-fig, (ax1, ax2) = plt.subplots(1, 2, figsize=(11, 4.2), gridspec_kw={"width_ratios": [1, 1.4]})
+fig, ax1 = plt.subplots(figsize=(5, 4.2))
 image = ax1.imshow(rho, vmin=min(0.5, rho.min()), vmax=1.0, cmap="viridis")
 ax1.set_xticks(range(len(names)), names)
 ax1.set_yticks(range(len(names)), names)
@@ -65,11 +65,13 @@ for i in range(len(names)):
         ax1.text(j, i, f"{rho[i, j]:.2f}", ha="center", va="center", color="w")
 ax1.set_title("Spearman rank correlation")
 fig.colorbar(image, ax=ax1, shrink=0.8)
+fig.tight_layout()
 
 # %%
 # The ranks themselves
 # --------------------
 # Each line is a grasp: its rank (1 = best) under each convention.
+fig, ax2 = plt.subplots(figsize=(7, 4.2))
 ranks = {n: np.argsort(np.argsort(-values[n][stable])) + 1 for n in names}
 for k in range(int(stable.sum())):
     path = [ranks[n][k] for n in names]
