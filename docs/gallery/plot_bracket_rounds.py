@@ -31,9 +31,11 @@ for k in stable:
     final = exact_bracket(g)  # the full run, to tol = 1e-6
     rounds = [exact_bracket(g, max_rounds=r) for r in range(1, final.rounds + 1)]
     history[f"D(2) grasp {k}"] = rounds
+    gaps = np.array([b.width for b in rounds])
+    shrink = (gaps[0] / gaps[-1]) ** (1.0 / (len(gaps) - 1))  # geometric mean per round
     print(
         f"grasp {k}: {final.lower:.8f} <= q <= {final.upper:.8f} after {final.rounds} rounds "
-        f"(converged: {final.converged}); gap after round 1: {rounds[0].width:.3g}"
+        f"(converged: {final.converged}); the gap shrank {shrink:.2f}x a round"
     )
 
 # %%

@@ -23,7 +23,7 @@ import matplotlib.pyplot as plt
 import numpy as np
 from scipy.spatial import ConvexHull
 
-from graspq_verify import Grasp, certify, friction_edges, support_function
+from graspq_verify import Grasp, certify, friction_edges, rotation_to_normal, support_function
 from graspq_verify.classical import polytope_wrenches
 
 azimuth = np.radians([0.0, 125.0, 240.0])
@@ -51,9 +51,7 @@ ax.plot_wireframe(
 length = 0.45  # drawn length of the cones along the normal
 for c, n, e in zip(grasp.contacts, grasp.normals, edges):
     # the circular cone, drawn as a surface from its apex at the contact
-    t1 = np.cross(n, [0.0, 0.0, 1.0])
-    t1 /= np.linalg.norm(t1)
-    t2 = np.cross(n, t1)
+    t1, t2 = rotation_to_normal(n)[:, :2].T  # the tangents of the paper's frame R(n)
     a = np.linspace(0, 2 * np.pi, 40)
     rim = c + length * (n + grasp.mu * (np.outer(np.cos(a), t1) + np.outer(np.sin(a), t2)))
     for k in range(len(a) - 1):
@@ -63,7 +61,7 @@ for c, n, e in zip(grasp.contacts, grasp.normals, edges):
     for f in e:
         ax.plot(*np.column_stack([c, c + length * f]), color="tab:red", linewidth=1.2)
     ax.scatter(*c, color="k", s=30)
-ax.set_box_aspect((1, 1, 1))
+ax.set_box_aspect((1, 1, 1), zoom=1.4)
 ax.set_title("friction cones (blue) and their 8-edge pyramids (red)")
 ax.set_axis_off()
 

@@ -32,7 +32,8 @@ from graspq_verify import (
 )
 
 batch = sample_grasps(40, m=3, r=2.0, mu=1.0, seed=3)
-g = batch[20]
+index = 20
+g = batch[index]
 rb = robustness(g)
 print(f"certified {rb.lower:.4f} <= rho* <= {rb.upper:.4f} (ratio {rb.ratio:.3f})")
 print(f"Theorem 3.6's |q| / L = {rb.global_radius:.4f}, {rb.lower / rb.global_radius:.1f}x smaller")
@@ -79,7 +80,7 @@ ax.scatter([rb.upper], [0.0], color="tab:red", marker="*", s=120, label="the cou
 ax.axvline(rb.global_radius, color="k", linestyle=":", label="Theorem 3.6: |q| / L")
 ax.set_xlabel("distance d(g, g') from the grasp")
 ax.set_ylabel("Q_8^-")
-ax.set_title("stability radius of grasp 20 of D(2)")
+ax.set_title(f"stability radius of grasp {index} of D(2)")
 ax.legend(fontsize=8)
 fig.tight_layout()
 
