@@ -246,7 +246,18 @@ def _csc(dense: np.ndarray, structural: bool = False) -> sp.csc_matrix:
 
 
 def reset_solvers() -> None:
-    """Drop this thread's persistent Clarabel solvers (the next solve of each sets up anew)."""
+    """Drop this thread's persistent Clarabel solvers (the next solve of each sets up anew).
+
+    The fast path keeps one Clarabel solver per program structure and thread and updates its
+    data between solves; a reused solver's answer can differ from a fresh one's in the last
+    digits.  ``certify`` and ``min_friction`` call this first, so that their numbers do not
+    depend on what the thread solved before.
+
+    Examples
+    --------
+    >>> from graspq_verify import socp
+    >>> socp.reset_solvers()
+    """
     _LOCAL.solvers = {}
 
 

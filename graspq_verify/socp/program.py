@@ -62,6 +62,35 @@ class SocpResult:
     moments ``tau_i`` about their normals (0 for a hard contact), so that the primal point is
     ``G x`` with ``x = (F, tau)``: the wrench of contact ``i`` is ``(F_i, lambda ((c_i - z) x
     F_i + tau_i n_i))``.
+
+    Parameters
+    ----------
+    value : float or None
+        The optimal value (None unless ``optimal``).
+    status : str
+        The solver's status word.
+    optimal : bool
+        Whether the last attempt solved the program.
+    forces : numpy.ndarray of shape (m, 3), or None
+        The primal contact forces (per unit total normal force under L1).
+    dual : numpy.ndarray or None
+        The function's certificate (each function says which).
+    path : {"fast", "cvxpy"}
+        The back-end that solved it.
+    extra : dict, optional
+        Problem-specific fields (``moments``, ``contained``, ``sign``, ``rank``, ``point``).
+    attempts : tuple of str, optional
+        The status of every attempt.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> g = gv.Grasp([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]],
+    ...              [[0.0, 0.0, -1.0]] * 3, mu=0.5)
+    >>> res = socp.force_closure_margin(g)  # pressing down only: no internal forces exist
+    >>> res.optimal, res.value, res.extra["sign"]
+    (False, None, 'negative')
     """
 
     value: float | None

@@ -71,6 +71,47 @@ def support_function(
     ``h_i <= 0``: the unsigned support function of ``S_inf``, not the signed extension).
     ``dual`` holds the normalisation's multipliers: one for L1 (``= h_S(u)``), one per contact
     for Linf (``= max(0, h_i(u))``).  ``extra["moments"]``: see ``SocpResult``.
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (loop over a batch).
+    u : array_like, shape (6,)
+        A wrench-space direction ``(force, torque)``.
+    path : {"fast", "cvxpy"}, optional
+        The back-end: Clarabel's own API (default) or a cvxpy model solved by Clarabel.
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric, i.e. the set (module doc).
+    torque_scale : float or "unit", optional
+        Keyword only: ``lambda > 0``, multiplying the torque rows.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    SocpResult
+        ``value`` is ``h(u)``; ``forces`` the maximising contact forces ``(m, 3)``.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A bad ``path``, model keyword or vector argument, naming it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)  # three fingers on the unit sphere
+    >>> u = np.array([0.0, 0.0, 1.0, 0.0, 0.0, 0.0])
+    >>> res = socp.support_function(g, u)
+    >>> res.status, bool(abs(res.value - gv.support_function(g, u)) < 1e-7)
+    ('Solved', True)
     """
     g = _check(g, path)
     u = _vector(u, "u", 6)
@@ -146,6 +187,44 @@ def distance_to_wrench_set(
     depend on the metric (``Q_inf > 0`` iff ``Q_1 > 0``).  At the optimum every ``h_i(dual)``
     is at most ``-dist < 0``, so the signed Linf support at ``dual`` is ``-dist`` as well.  The
     distance from a wrench to ``S_inf`` itself is ``contains_wrench(g, w, metric="Linf")``.
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (loop over a batch).
+    path : {"fast", "cvxpy"}, optional
+        The back-end: Clarabel's own API (default) or a cvxpy model solved by Clarabel.
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric, i.e. the set (module doc).
+    torque_scale : float or "unit", optional
+        Keyword only: ``lambda > 0``, multiplying the torque rows.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    SocpResult
+        ``value`` is ``dist(0, S)``, ``dual`` the unit separating direction.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A bad ``path``, model keyword or vector argument, naming it.
+
+    Examples
+    --------
+    Three fingers that only press down: the origin is 1 away from ``S``, so ``q = -1``.
+
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> g = gv.Grasp([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]],
+    ...              [[0.0, 0.0, -1.0]] * 3, mu=0.5)
+    >>> res = socp.distance_to_wrench_set(g)
+    >>> round(res.value, 6), round(float(res.dual[2]), 3)  # dual: the direction +f_z
+    (1.0, 1.0)
     """
     g = _check(g, path)
     model = contact_model.model_from(model, metric, torque_scale)
@@ -170,6 +249,50 @@ def contains_wrench(
     ``extra["contained"]`` is True when the distance is at most ``MEMBERSHIP_TOL``, False
     beyond it, ``None`` when the solver did not succeed.  ``dual`` is the unit separating
     direction ``u``: ``h(u) = <u, w> - dist`` at the optimum, ``h`` the set's support function.
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (loop over a batch).
+    w : array_like, shape (6,)
+        The wrench ``(force, torque)``.
+    with_origin : bool, optional
+        Whether to test ``conv({0} U S)`` instead of ``S`` (L1 only).
+    path : {"fast", "cvxpy"}, optional
+        The back-end: Clarabel's own API (default) or a cvxpy model solved by Clarabel.
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric, i.e. the set (module doc).
+    torque_scale : float or "unit", optional
+        Keyword only: ``lambda > 0``, multiplying the torque rows.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    SocpResult
+        ``value`` is the distance, ``extra["contained"]`` the answer.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A bad ``path``, model keyword or vector argument, naming it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)  # three fingers on the unit sphere
+    >>> socp.contains_wrench(g, np.zeros(6)).extra["contained"]  # force closure
+    True
+    >>> far = socp.contains_wrench(g, [0.0, 0.0, 5.0, 0.0, 0.0, 0.0])
+    >>> far.extra["contained"], round(far.value, 2)
+    (False, 4.46)
     """
     g = _check(g, path)
     w = _vector(w, "w", 6)
@@ -200,6 +323,46 @@ def ray_length(
     """``rho(u) = max {t : t u in conv({0} ∪ S)}``; for a unit ``u``, ``Q <= rho(u)``.
 
     Linf: ``max {t : t u in S_inf}`` (``<F_i, n_i> <= 1`` each), and ``Q_inf <= rho(u)``.
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (loop over a batch).
+    u : array_like, shape (6,)
+        A non-zero direction (``rho`` scales with ``1 / |u|``).
+    path : {"fast", "cvxpy"}, optional
+        The back-end: Clarabel's own API (default) or a cvxpy model solved by Clarabel.
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric, i.e. the set (module doc).
+    torque_scale : float or "unit", optional
+        Keyword only: ``lambda > 0``, multiplying the torque rows.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    SocpResult
+        ``value`` is ``rho(u)``.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A bad ``path``, model keyword or vector argument, naming it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)  # three fingers on the unit sphere
+    >>> rho = socp.ray_length(g, [0.0, 0.0, 1.0, 0.0, 0.0, 0.0]).value
+    >>> round(rho, 3), bool(gv.quality_lower(g, 8) <= rho)
+    (0.49, True)
     """
     g = _check(g, path)
     u = _vector(u, "u", 6, nonzero=True)
@@ -233,6 +396,41 @@ def grasp_matrix_rank(
 
     The metric does not enter; the torque scale multiplies rows, which leaves the rank alone
     (it is accepted so that the rank is taken of exactly the matrix the programs use).
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (loop over a batch).
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric, i.e. the set (module doc).
+    torque_scale : float or "unit", optional
+        Keyword only: ``lambda > 0``, multiplying the torque rows.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    int
+        The rank, at most 6 (force closure needs 6).
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A bad ``path``, model keyword or vector argument, naming it.
+
+    Examples
+    --------
+    Two hard contacts cannot resist a torque about the line through them; soft fingers can:
+
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> contacts, normals = [[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]]
+    >>> socp.grasp_matrix_rank(gv.Grasp(contacts, normals, mu=0.5))
+    5
+    >>> socp.grasp_matrix_rank(gv.Grasp(contacts, normals, mu=0.5, torsion=0.1))
+    6
     """
     g = _check(g, "fast")
     setup = GraspSetup(g, contact_model.model_from(model, metric, torque_scale))
@@ -262,6 +460,45 @@ def force_closure_margin(
     Force closure is a property of the cones and ``G`` alone: the program is the same for both
     metrics (``metric`` is validated, then unused), and ``G x = 0`` does not change when the
     torque rows are scaled, so the margin does not depend on ``torque_scale`` either.
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (loop over a batch).
+    path : {"fast", "cvxpy"}, optional
+        The back-end: Clarabel's own API (default) or a cvxpy model solved by Clarabel.
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric, i.e. the set (module doc).
+    torque_scale : float or "unit", optional
+        Keyword only: ``lambda > 0``, multiplying the torque rows.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    SocpResult
+        ``value`` is ``s`` (None when infeasible or failed), ``extra["rank"]`` and
+        ``extra["sign"]`` (``"positive"``, ``"zero"``, ``"negative"`` or ``"undecided"``).
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A bad ``path``, model keyword or vector argument, naming it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)  # three fingers on the unit sphere
+    >>> res = socp.force_closure_margin(g)
+    >>> res.extra["sign"], res.extra["rank"], round(res.value, 3)
+    ('positive', 6, 0.166)
     """
     g = _check(g, path)
     setup = GraspSetup(g, contact_model.model_from(model, metric, torque_scale))
@@ -343,6 +580,50 @@ def circle_wrenches(
     ``bracket`` and ``certify``.  At a hard contact such a point lies inside the disc, still in
     ``W_i``.  Every ``W_i`` lies in ``S`` and in ``S_inf``, so the points do not depend on the
     metric (it is validated only).
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (loop over a batch).
+    contact : array_like of int, shape (k,)
+        Contact indices in ``[0, m)``.
+    angle : array_like, shape (k,)
+        Azimuths ``a`` on the friction circle, in radians.
+    elevation : array_like, shape (k,), optional
+        Polar angles ``theta`` (radians) for soft fingers.
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric, i.e. the set (module doc).
+    torque_scale : float or "unit", optional
+        Keyword only: ``lambda > 0``, multiplying the torque rows.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    numpy.ndarray, shape (k, 6)
+        The wrenches.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A bad ``path``, model keyword or vector argument, naming it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)  # three fingers on the unit sphere
+    >>> w = socp.circle_wrenches(g, [0, 1, 2], [0.0, 1.0, 2.0])
+    >>> w.shape  # one wrench (force, torque) per atom
+    (3, 6)
+    >>> bool(np.allclose(np.sum(w[:, :3] * g.normals, axis=1), 1.0))  # unit normal force
+    True
     """
     g = _check(g, "fast")
     model = contact_model.model_from(model, metric, torque_scale)
@@ -375,6 +656,67 @@ def contains_ball(
     origin.  ``value`` is that radius; ``extra["contained"]`` is True when every point is a
     member and the radius is ``>= r``, None when a membership or the hull could not be
     decided.  Linf: ``S_inf`` and ``Q_inf >= r``.
+
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (loop over a batch).
+    r : float
+        The radius to certify.
+    points : array_like, shape (k, 6)
+        At least 7 points of R^6.
+    contact : array_like of int, shape (k,), optional
+        Atom labels: the contact of each point (then ``angle`` too).
+    angle : array_like, shape (k,), optional
+        The atoms' azimuths (radians).
+    path : {"fast", "cvxpy"}, optional
+        The back-end: Clarabel's own API (default) or a cvxpy model solved by Clarabel.
+    elevation : array_like, shape (k,), optional
+        Keyword only: the atoms' elevations (soft fingers).
+    group : array_like of int, shape (k,), optional
+        Keyword only, Linf: the group of each atom (its points are sums per group).
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric, i.e. the set (module doc).
+    torque_scale : float or "unit", optional
+        Keyword only: ``lambda > 0``, multiplying the torque rows.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    SocpResult
+        ``value`` is the inscribed radius of ``conv(points)`` about the origin,
+        ``extra["contained"]`` whether ``B(0, r)`` is proven inside ``S``,
+        ``extra["members"]`` which points were shown to lie in the set.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A bad ``path``, model keyword or vector argument, naming it.
+
+    Notes
+    -----
+    ``docs/theory.md``, section 2: if every point lies in ``S`` then so does their hull, and a
+    hull whose facets are all at least ``r`` from the origin holds ``B(0, r)``; hence
+    ``h_S(u) >= r`` for every unit ``u`` and ``Q >= r``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)  # three fingers on the unit sphere
+    >>> k = np.repeat(np.arange(3), 8)
+    >>> a = np.tile(np.linspace(0.0, 2.0 * np.pi, 8, endpoint=False), 3)
+    >>> points = socp.circle_wrenches(g, k, a)
+    >>> res = socp.contains_ball(g, 0.1, points, contact=k, angle=a)
+    >>> res.extra["contained"], round(res.value, 3)
+    (True, 0.266)
     """
     g = _check(g, path)
     model = contact_model.model_from(model, metric, torque_scale)
