@@ -6,9 +6,10 @@ A grasp that is force closure stays so under small errors of its contacts and no
 small? ``robustness(g)`` brackets the *stability radius* ``rho*(g)``, the distance (Theorem 3.6's
 ``d(g, g') = sum_i |c_i - c'_i| + sum_i |n_i - n'_i|``, ``grasp_distance``) to the nearest grasp
 that is not force closure: ``lower`` is certified (every grasp closer is force closure, proven
-from an inner polytope of the wrench set and the contacts' local sensitivities, and re-checked by
-``verify_certificate``), ``upper`` is attained by a ``counterexample`` whose own certificate says
-``unstable``. Theorem 3.6 alone gives the much smaller ``|q| / L`` (``global_radius``).
+from an inner polytope of the Minkowski sum of the contacts' sets and the contacts' local
+sensitivities, and re-checked by ``verify_certificate``), ``upper`` is attained by a
+``counterexample`` whose own certificate says ``unstable``. Theorem 3.6 alone gives the much
+smaller ``|q| / L`` (``global_radius``).
 
 This example brackets the radius of one grasp of ``D(2)``, then perturbs the grasp at random and
 plots the perturbed grasps' quality against their distance, with the bracket drawn in.

@@ -6,9 +6,9 @@ A contact force ``f`` at ``c`` exerts the wrench ``(f, lambda (c - z) x f)``: fo
 have different units, and every implementation picks the torque scale ``lambda`` its own way.
 The paper takes ``lambda = 1`` (torques in the units of the contacts: metres for a YCB mesh);
 GraspIt! divides torques by the object's largest vertex radius; Dex-Net, when its configuration
-sets none, by the median extent of the bounding box. ``obj.torque_scale(name)`` gives each
-(``graspq_verify.conventions`` defines them once), and every function takes it as
-``torque_scale=``.
+sets none, by a median size of the bounding box (here ``"dexnet"`` is one over the median extent;
+``graspq_verify.conventions`` says how that relates to Dex-Net's code). ``obj.torque_scale(name)``
+gives each, and every function takes it as ``torque_scale=``.
 
 Force closure does not depend on ``lambda``, but ``Q`` does, and not by one common factor: a grasp
 limited by the torques it resists gains more from a larger ``lambda`` than one limited by forces.
