@@ -49,7 +49,42 @@ def cast_rays(
     """Every hit of the rays ``origins + t d`` (``(k, 3)`` each, ``d`` the unit direction) with
     ``min_distance <= t <= max_distance`` (``-inf`` casts whole lines), sorted by ray and
     distance; ``engine="trimesh"`` uses trimesh's intersector instead of the grid
-    (``raycast.py``)."""
+    (``raycast.py``).
+
+    Parameters
+    ----------
+    obj : GraspObject, trimesh.Trimesh, str or path
+        The object, or a source for ``load_object`` (a mesh file, ``"ycb:<name>"``).
+    origins : array_like, shape (k, 3)
+        The rays' origins (the mesh's units).
+    directions : array_like, shape (k, 3)
+        Their directions (normalised here; none may be zero).
+    min_distance, max_distance : float, optional
+        The range of ``t`` (default ``[0, inf]``).
+    engine : {"grid", "trimesh"}, optional
+        The ray caster.
+
+    Returns
+    -------
+    RayHits
+        Every hit, sorted by ray and distance.
+
+    Raises
+    ------
+    InvalidArgumentError
+        Origins or directions of other shapes, not finite or a zero direction;
+        ``min_distance > max_distance``; an unknown engine.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import trimesh
+    >>> from graspq_verify import objects
+    >>> box = objects.load_object(trimesh.creation.box(extents=[0.04, 0.04, 0.1]), mu=0.5)
+    >>> hits = objects.cast_rays(box, [[0.0, -1.0, 0.0]], [[0.0, 1.0, 0.0]])
+    >>> hits.n_rays, hits.surfaces(1e-9).distance.round(3).tolist()  # in at y = -0.02, out at 0.02
+    (1, [0.98, 1.02])
+    """
     obj = as_object(obj)
     o = _points("origins", origins, finite=True)
     d = _points("directions", directions, finite=True)
@@ -322,6 +357,54 @@ def parallel_jaw(
     i.e. the object is wider than the opening; jaws that close on nothing) or ``"center"``,
     ``"axis"``, ``"width"`` (NaN or infinity, a zero axis, a width that is not positive).
     ``obj`` may be a source for ``load_object`` instead of a ``GraspObject``.
+
+    Parameters
+    ----------
+    obj : GraspObject, trimesh.Trimesh, str or path
+        The object, or a source for ``load_object`` (a mesh file, ``"ycb:<name>"``).
+    center : array_like, shape (3,) or (n, 3)
+        The jaw centre (the mesh's units, metres for YCB).
+    axis : array_like, shape (3,) or (n, 3)
+        The closing axis (normalised here).
+    width : float or array_like, shape (n,)
+        The opening, ``> 0``.
+    mu : float or array_like, shape (2,), optional
+        The fingers' friction (default ``obj.mu``).
+    torsion : float or array_like, shape (2,), optional
+        The fingers' torsional friction ``gamma >= 0`` (a moment per unit normal force, in
+        the mesh's length unit); default 0, hard contacts.
+
+    Returns
+    -------
+    Grasp or GraspBatch
+        A ``Grasp`` of two contacts for one pose; a ``GraspBatch`` of the valid poses for many.
+
+    Raises
+    ------
+    ContactError
+        A single pose that gives no grasp, naming the finger or field.
+    InvalidArgumentError
+        Arrays of the wrong shapes.
+
+    See Also
+    --------
+    jaw_from_pose : The same from a gripper pose as the datasets store it.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import trimesh
+    >>> from graspq_verify import objects
+    >>> box = objects.load_object(trimesh.creation.box(extents=[0.04, 0.04, 0.1]), mu=0.5)
+    >>> g = objects.parallel_jaw(box, center=[0.0, 0.0, 0.0], axis=[0.0, 1.0, 0.0], width=0.06,
+    ...                          torsion=0.005)
+    >>> g.contacts.round(3).tolist(), g.normals[0].tolist()
+    ([[0.0, -0.02, 0.0], [0.0, 0.02, 0.0]], [0.0, 1.0, 0.0])
+    >>> try:
+    ...     objects.parallel_jaw(box, [0.0, 0.0, 0.0], [0.0, 1.0, 0.0], width=0.03)
+    ... except objects.ContactError as err:
+    ...     print(err.field)
+    finger 0
     """
     obj = as_object(obj)
     c, a = _points("center", center), _points("axis", axis)
@@ -372,6 +455,44 @@ def finger_rays(
     hit within ``max_distance``, default unbounded), a NaN in its ray or a zero direction
     fails its pose, naming ``"finger i"``.  A ray that starts inside the object meets the surface
     from within; unlike ``parallel_jaw``'s jaws, that is not checked.
+
+    Parameters
+    ----------
+    obj : GraspObject, trimesh.Trimesh, str or path
+        The object, or a source for ``load_object`` (a mesh file, ``"ycb:<name>"``).
+    origins : array_like, shape (m, 3) or (n, m, 3)
+        Where each finger starts (the mesh's units).
+    directions : array_like, shape (m, 3) or (n, m, 3)
+        Where it moves.
+    mu : float or array_like, shape (m,), optional
+        The fingers' friction (default ``obj.mu``).
+    torsion : float or array_like, shape (m,), optional
+        The fingers' torsional friction ``>= 0``.
+    max_distance : float, optional
+        How far a finger may move, ``> 0`` (default unbounded).
+
+    Returns
+    -------
+    Grasp or GraspBatch
+        One grasp for ``(m, 3)``; a batch of the valid rows for ``(n, m, 3)``.
+
+    Raises
+    ------
+    ContactError
+        A single pose that gives no grasp, naming the finger.
+    InvalidArgumentError
+        Arrays of other shapes, or a bad ``max_distance``.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import trimesh
+    >>> from graspq_verify import objects
+    >>> box = objects.load_object(trimesh.creation.box(extents=[0.04, 0.04, 0.1]), mu=0.5)
+    >>> g = objects.finger_rays(box, [[0.0, -1.0, 0.0], [0.0, 1.0, 0.0], [1.0, 0.0, 0.0]],
+    ...                         [[0.0, 1.0, 0.0], [0.0, -1.0, 0.0], [-1.0, 0.0, 0.0]])
+    >>> g.m, g.contacts.round(3).tolist()
+    (3, [[0.0, -0.02, 0.0], [0.0, 0.02, 0.0], [0.02, 0.0, 0.0]])
     """
     obj = as_object(obj)
     o, d = _points("origins", origins), _points("directions", directions)

@@ -17,7 +17,20 @@ from ..errors import InvalidArgumentError
 
 class ObjectError(InvalidArgumentError):
     """A bad object (``err.field == "object"``): missing or unreadable file, empty or
-    degenerate mesh, NaN vertices, unknown YCB name."""
+    degenerate mesh, NaN vertices, unknown YCB name.
+
+    Parameters
+    ----------
+    message : str
+        What is wrong.
+
+    Examples
+    --------
+    >>> from graspq_verify import objects
+    >>> err = objects.ObjectError("no YCB object named 'mug'")
+    >>> err.field, isinstance(err, ValueError)
+    ('object', True)
+    """
 
     def __init__(self, message: str) -> None:
         super().__init__("object", message)

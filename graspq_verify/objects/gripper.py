@@ -55,6 +55,31 @@ class Gripper:
       (GraspNet-1Billion's ``depth``), given to ``jaw_from_pose`` as ``depth=``;
     - ``max_width``: the largest opening (in the units of the poses, metres for the presets);
     - ``source``: where the numbers come from (repository, file, what it states).
+
+    Parameters
+    ----------
+    name : str
+        Non-empty.
+    approach, closing : tuple of float
+        Unit 3-vectors, perpendicular.
+    offset : float or None
+        ``d`` (the poses' units).
+    max_width : float
+        ``> 0`` (the poses' units).
+    source : str
+        Where the numbers come from.
+
+    Raises
+    ------
+    InvalidArgumentError
+        An empty name, axes that are not unit or not perpendicular, a bad offset or width.
+
+    Examples
+    --------
+    >>> from graspq_verify import objects
+    >>> panda = objects.GRIPPERS["franka_panda"]
+    >>> panda.approach, panda.closing, panda.offset, panda.max_width
+    ((0.0, 0.0, 1.0), (1.0, 0.0, 0.0), 0.1034, 0.08)
     """
 
     name: str
@@ -277,6 +302,47 @@ def jaw_from_pose(
     is not positive or above the gripper's ``max_width`` (a width up to ``max_width (1 +
     tol.opening)`` passes: float32 storage), a ``width`` or ``depth`` of another shape, an
     unknown gripper.
+
+    Parameters
+    ----------
+    obj : GraspObject, trimesh.Trimesh, str or path
+        The object, or a source for ``load_object`` (a mesh file, ``"ycb:<name>"``).
+    pose : array_like, shape (4, 4) or (n, 4, 4)
+        Rigid transforms from the gripper frame to the object's (translations in metres).
+    width : float or array_like, shape (n,)
+        The opening (metres), ``0 < width <= gripper.max_width``.
+    gripper : Gripper or str
+        A ``Gripper`` or a preset's name.
+    mu : float or array_like, shape (2,), optional
+        The fingers' friction (default ``obj.mu``).
+    torsion : float or array_like, shape (2,), optional
+        The fingers' torsional friction ``>= 0``.
+    depth : float or array_like, shape (n,), optional
+        The contact offset ``d`` (metres; default the gripper's ``offset``).
+
+    Returns
+    -------
+    Grasp or GraspBatch
+        As ``parallel_jaw`` returns.
+
+    Raises
+    ------
+    InvalidArgumentError
+        As above, naming the field.
+    ContactError
+        A single pose whose jaws give no grasp.
+
+    Examples
+    --------
+    Dex-Net's frame is centred on the jaws, its ``y`` axis the closing axis:
+
+    >>> import numpy as np
+    >>> import trimesh
+    >>> from graspq_verify import objects
+    >>> box = objects.load_object(trimesh.creation.box(extents=[0.04, 0.04, 0.1]), mu=0.5)
+    >>> g = objects.jaw_from_pose(box, np.eye(4), 0.05, "dexnet", torsion=0.005)
+    >>> g.contacts.round(3).tolist()
+    [[0.0, -0.02, 0.0], [0.0, 0.02, 0.0]]
     """
     g = as_gripper(gripper)
     obj = as_object(obj)

@@ -58,6 +58,28 @@ class RayHits:
     ``ray[k]``, ``distance[k]`` (signed, along the unit direction), ``face[k]`` and
     ``points[k]`` (``origin + distance * direction``) describe hit ``k``.  A ray through a
     shared edge hits both faces at the same distance; ``surfaces`` merges such hits.
+
+    Parameters
+    ----------
+    n_rays : int
+        The number of rays cast.
+    ray : numpy.ndarray of int, shape (k,)
+        The ray of each hit.
+    distance : numpy.ndarray, shape (k,)
+        Its signed distance along the ray's unit direction.
+    face : numpy.ndarray of int, shape (k,)
+        The face hit.
+    points : numpy.ndarray, shape (k, 3)
+        The hit points.
+
+    Examples
+    --------
+    >>> import trimesh
+    >>> from graspq_verify import objects
+    >>> box = objects.load_object(trimesh.creation.box(extents=[0.04, 0.04, 0.1]))
+    >>> hits = objects.cast_rays(box, [[0.0, -1.0, 0.0]], [[0.0, 1.0, 0.0]]).surfaces(1e-9)
+    >>> hits.count().tolist(), hits.first().tolist()
+    ([2], [0])
     """
 
     n_rays: int

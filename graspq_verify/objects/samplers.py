@@ -101,6 +101,61 @@ def sample_antipodal(
     ``"axis"``, ``"width"`` (the jaw pose) and ``"faces"`` (the faces of the contacts); shared
     ``"object"``, ``"finger": [0, 1]``, ``"sampler": "antipodal"``, ``"seed"``,
     ``"candidates"`` (how many were drawn).
+
+    Parameters
+    ----------
+    obj : GraspObject, trimesh.Trimesh, str or path
+        The object, or a source for ``load_object`` (a mesh file, ``"ycb:<name>"``).
+    n : int
+        How many grasps, ``>= 1``.
+    mu : float, optional
+        The friction ``> 0`` of the cones and of the grasps (default ``obj.mu``).
+    seed : int or numpy.random.Generator, optional
+        The seed (default 0), or a generator to draw from.
+    max_width : float, optional
+        The largest ``|p2 - p1|`` (the gripper's opening, the mesh's units).
+    torsion : float or array_like, shape (2,), optional
+        The fingers' torsional friction ``>= 0``.
+    clearance : float, optional
+        How far beyond the surface points the jaws start (``>= 0``, the mesh's units).
+    max_rounds : int, optional
+        Rounds of candidates before giving up (default 20).
+
+    Returns
+    -------
+    GraspBatch
+        Up to ``n`` grasps of two contacts.
+
+    Raises
+    ------
+    ContactError
+        No grasp at all was found (field ``"object"``).
+    InvalidArgumentError
+        A bad ``n``, ``max_rounds``, ``mu``, ``max_width``, ``clearance``, ``torsion`` or seed.
+
+    Warns
+    -----
+    ObjectWarning
+        Fewer than ``n`` grasps were found.
+
+    References
+    ----------
+    .. [1] J. Mahler et al., "Dex-Net 2.0: Deep Learning to Plan Robust Grasps with Synthetic
+       Point Clouds and Analytic Grasp Metrics", Robotics: Science and Systems, 2017.
+    .. [2] V.-D. Nguyen, "Constructing force-closure grasps", International Journal of
+       Robotics Research 7(3), 1988.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import trimesh
+    >>> from graspq_verify import objects
+    >>> box = objects.load_object(trimesh.creation.box(extents=[0.04, 0.04, 0.1]), mu=0.5)
+    >>> batch = objects.sample_antipodal(box, 4, seed=0, torsion=0.005)
+    >>> len(batch), batch.m, batch.meta["sampler"]
+    (4, 2, 'antipodal')
+    >>> bool(np.all(batch.meta["width"] < 0.05))  # across the 4 cm faces
+    True
     """
     obj = as_object(obj)
     n = validate.integer("n", n)
@@ -206,6 +261,41 @@ def sample_surface_grasps(
     The surface analogue of the paper's ``D(r)``: no gripper, no reachability, each contact a
     uniform point of the surface.  ``mu`` defaults to ``obj.mu``; ``meta``: per grasp
     ``"faces"`` ``(n, m)``, shared ``"object"``, ``"sampler": "surface"``, ``"seed"``.
+
+    Parameters
+    ----------
+    obj : GraspObject, trimesh.Trimesh, str or path
+        The object, or a source for ``load_object`` (a mesh file, ``"ycb:<name>"``).
+    n : int
+        How many grasps, ``>= 1``.
+    m : int, optional
+        Contacts per grasp, ``>= 1`` (default 3).
+    mu : float, optional
+        Their friction ``> 0`` (default ``obj.mu``).
+    seed : int or numpy.random.Generator, optional
+        The seed (default 0), or a generator to draw from.
+    torsion : float or array_like, shape (m,), optional
+        Torsional friction ``>= 0``.
+
+    Returns
+    -------
+    GraspBatch
+        ``n`` grasps of ``m`` contacts: ``(n, m, 3)`` arrays.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A bad ``n``, ``m``, ``mu``, ``torsion`` or seed.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import trimesh
+    >>> from graspq_verify import objects
+    >>> box = objects.load_object(trimesh.creation.box(extents=[0.04, 0.04, 0.1]), mu=0.5)
+    >>> batch = objects.sample_surface_grasps(box, 3, m=4, seed=1)
+    >>> batch.contacts.shape, batch.meta["faces"].shape, batch.meta["sampler"]
+    ((3, 4, 3), (3, 4), 'surface')
     """
     obj = as_object(obj)
     n, m = validate.integer("n", n), validate.integer("m", m)
