@@ -26,7 +26,39 @@ def write_report(
     worst: int = 20,
 ) -> dict[str, Path]:
     """Write the audit report into the directory ``out`` (``document.write_report``; matplotlib
-    is imported only here)."""
+    is imported only here).
+
+    Parameters
+    ----------
+    result : Audit
+        What ``audit`` returned.
+    out : str or path
+        The directory (made if missing).
+    ids : list of str, optional
+        Grasp labels (ignored unless one per grasp).
+    source : str, optional
+        Where the claims came from, for the report's text.
+    worst : int, optional
+        How many of the worst claims to list (default 20).
+
+    Returns
+    -------
+    dict of str to pathlib.Path
+        ``"html"`` (``index.html``), ``"markdown"``, ``"json"``, ``"plot"`` and one
+        ``"certificate <i>"`` per impossible claim.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import audit
+    >>> batch = gv.sample_grasps(20, seed=0)
+    >>> claims = gv.evaluate(batch, 8, workers=1).values
+    >>> claims[0] = 0.3
+    >>> paths = audit.write_report(audit.audit(batch, claims, workers=1), tempfile.mkdtemp())
+    >>> sorted(paths)
+    ['certificate 0', 'html', 'json', 'markdown', 'plot']
+    """
     from .document import write_report as write
 
     return write(result, out, ids, source, worst)

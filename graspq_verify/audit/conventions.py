@@ -83,7 +83,37 @@ def _rule_name(value: str) -> str:
 
 @dataclass(frozen=True)
 class Convention:
-    """How a claimant states ``Q`` (module doc); ``CONVENTIONS`` holds the peers' presets."""
+    """How a claimant states ``Q`` (module doc); ``CONVENTIONS`` holds the peers' presets.
+
+    Parameters
+    ----------
+    name : str
+        A label.
+    normals : {"inward", "outward"}, optional
+        The claimant's normals (outward ones are flipped before anything is computed).
+    negative : {"not_fc", "invalid", "signed"}, optional
+        What a negative claim means.
+    torque_scale : float, str or None, optional
+        ``None`` (the audit's argument), a number ``> 0``, ``"unit"``, ``"graspit"`` or
+        ``"contact_radius"``.
+    metric : {"L1", "Linf"}, optional
+        The claimant's metric.
+    description : str, optional
+        In words.
+
+    Raises
+    ------
+    InvalidArgumentError
+        An unknown ``normals``, ``negative``, ``metric`` or torque-scale name, or a scale that
+        is not a number ``> 0``.
+
+    Examples
+    --------
+    >>> from graspq_verify import audit
+    >>> mine = audit.Convention("mine", normals="outward", negative="signed")
+    >>> mine.signed, mine.metric, mine.torque_scale
+    (True, 'L1', None)
+    """
 
     name: str
     normals: Normals = "inward"
@@ -153,7 +183,34 @@ CONVENTIONS: dict[str, Convention] = {
 
 def convention_of(value: str | Convention, normals: str | None = None) -> Convention:
     """The ``Convention`` of a preset name or of a ``Convention``; ``normals`` overrides its
-    normals."""
+    normals.
+
+    Parameters
+    ----------
+    value : str or Convention
+        A preset name of ``CONVENTIONS`` (case-insensitive) or a ``Convention``.
+    normals : {"inward", "outward"}, optional
+        Overrides the convention's normals.
+
+    Returns
+    -------
+    Convention
+        The convention.
+
+    Raises
+    ------
+    InvalidArgumentError
+        An unknown name or ``normals``.
+
+    Examples
+    --------
+    >>> from graspq_verify import audit
+    >>> dexnet = audit.convention_of("dexnet")
+    >>> dexnet.normals, dexnet.negative
+    ('outward', 'invalid')
+    >>> audit.convention_of("dexnet", normals="inward").normals
+    'inward'
+    """
     if isinstance(value, Convention):
         conv = value
     elif isinstance(value, str) and value.strip().lower() in CONVENTIONS:

@@ -51,7 +51,25 @@ from .conventions import claim_numbers, claimed_flags
 
 @dataclass(frozen=True)
 class Claims:
-    """A claims file as read: the batch (normals as the file states them) and the claims."""
+    """A claims file as read: the batch (normals as the file states them) and the claims.
+
+    Parameters
+    ----------
+    batch : GraspBatch
+        The ``n`` grasps.
+    claimed_q : numpy.ndarray of shape (n,), or None
+        The claimed qualities.
+    claimed_fc : numpy.ndarray of bool, shape (n,), optional
+        The claimed force closure.
+    torque_scale : numpy.ndarray of shape (n,), optional
+        Per-grasp torque scales.
+    edges : int or numpy.ndarray, optional
+        The claimant's edges ``l`` or edge forces (NPZ only).
+    convention : str, optional
+        A preset of ``CONVENTIONS`` (NPZ only).
+    ids : list of str, optional
+        Grasp labels.
+    """
 
     batch: GraspBatch
     claimed_q: np.ndarray | None
@@ -69,7 +87,35 @@ _TRUE, _FALSE = {"true", "yes", "1", "1.0", "t", "y"}, {"false", "no", "0", "0.0
 
 
 def read_claims(path: str | Path) -> Claims:
-    """Read a claims file (``.npz`` or ``.csv``, by extension; module doc for the format)."""
+    """Read a claims file (``.npz`` or ``.csv``, by extension; module doc for the format).
+
+    Parameters
+    ----------
+    path : str or path
+        The file.
+
+    Returns
+    -------
+    Claims
+        The batch and the claims, for ``audit``.
+
+    Raises
+    ------
+    InvalidArgumentError
+        Another extension, a missing, unknown or bad column or key (naming it and the row).
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import audit
+    >>> batch = gv.sample_grasps(3, seed=0)
+    >>> path = os.path.join(tempfile.mkdtemp(), "claims.csv")
+    >>> audit.write_claims(path, batch, claimed_q=[0.0, 0.1, 0.0], ids=["a", "b", "c"])
+    >>> claims = audit.read_claims(path)
+    >>> len(claims), claims.claimed_q.tolist(), claims.ids
+    (3, [0.0, 0.1, 0.0], ['a', 'b', 'c'])
+    """
     path = Path(path)
     if path.suffix.lower() == ".npz":
         return _read_npz(path)
@@ -88,7 +134,43 @@ def write_claims(
     edges: int | None = None,
     convention: str | None = None,
 ) -> None:
-    """Write a claims file (``.npz`` or ``.csv``); normals are written as given."""
+    """Write a claims file (``.npz`` or ``.csv``); normals are written as given.
+
+    Parameters
+    ----------
+    path : str or path
+        The file to write (by extension).
+    batch : GraspBatch
+        The ``n`` grasps.
+    claimed_q : array_like, shape (n,), optional
+        The claimed qualities.
+    claimed_fc : array_like of bool, shape (n,), optional
+        The claimed force closure.
+    torque_scale : float or array_like, shape (n,), optional
+        Torque scales.
+    ids : list of str, optional
+        Grasp labels.
+    edges : int, optional
+        The claimant's edges (NPZ only).
+    convention : str, optional
+        A preset name (NPZ only).
+
+    Raises
+    ------
+    InvalidArgumentError
+        Neither claim given, another extension, or ``edges`` / ``convention`` for a CSV file.
+
+    Examples
+    --------
+    >>> import os, tempfile
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import audit
+    >>> path = os.path.join(tempfile.mkdtemp(), "claims.npz")
+    >>> audit.write_claims(path, gv.sample_grasps(2, seed=0), claimed_fc=[False, True], edges=8)
+    >>> claims = audit.read_claims(path)
+    >>> claims.claimed_fc.tolist(), claims.edges
+    ([False, True], 8)
+    """
     path = Path(path)
     n = len(batch)
     if claimed_q is None and claimed_fc is None:

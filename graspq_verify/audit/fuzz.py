@@ -65,7 +65,29 @@ def _hypothesis() -> Any:
 @dataclass(frozen=True)
 class Violation:
     """One property's violation, shrunk: the grasp(s) (inward normals, as this project states
-    them), the value(s) ``fn`` returned, and the certificates of the grasps."""
+    them), the value(s) ``fn`` returned, and the certificates of the grasps.
+
+    Parameters
+    ----------
+    property : str
+        The property violated (``"sound on <strategy>"`` or one of ``INVARIANCES``).
+    kind : str
+        One of ``VIOLATIONS``.
+    message : str
+        In words.
+    grasp : Grasp
+        The minimal example.
+    value : float or None
+        What ``fn`` returned on it.
+    other : Grasp, optional
+        The transformed grasp of an invariance.
+    other_value : float, optional
+        What ``fn`` returned on it.
+    certificates : tuple of Certificate, optional
+        The grasps' certificates.
+    finding : Finding, optional
+        The audit's finding, for an impossible value.
+    """
 
     property: str
     kind: str
@@ -98,7 +120,27 @@ class Violation:
 @dataclass(frozen=True)
 class CallableAudit:
     """The violations found (at most one per property, shrunk) and, per property, how many
-    times it ran (generated examples plus shrinking steps)."""
+    times it ran (generated examples plus shrinking steps).
+
+    Parameters
+    ----------
+    violations : list of Violation
+        At most one per property.
+    examples : dict of str to int
+        Runs per property.
+    seed : int
+        The seed.
+    seconds : float
+        Wall time.
+    tol : float
+        The resolution.
+    edges : int, optional
+        The claimant's edges.
+    convention : str, optional
+        The claimant's convention.
+    properties : list of str, optional
+        Every property run.
+    """
 
     violations: list[Violation]
     examples: dict[str, int]
@@ -360,6 +402,57 @@ def audit_callable(
     ``torque_scale``, ``tol`` and ``convention`` state the claimant's model as for ``audit``.
     ``strategies`` (names of ``strategies.STRATEGIES``; default all) choose the soundness
     properties and ``invariances`` (of ``INVARIANCES``; default all) the invariance ones.
+
+    Parameters
+    ----------
+    fn : callable
+        ``fn(contacts, normals, mu, center_of_mass) -> Q`` with ``(m, 3)``, ``(m, 3)``, a
+        number and ``(3,)``.
+    n : int, optional
+        Examples per property, ``>= 1`` (default 50).
+    seed : int, optional
+        The seed ``>= 0`` (default 0).
+    edges : int, optional
+        Keyword only: the claimant's ``l`` (allows ``Err(r, l)`` under rotation).
+    metric : {"L1", "Linf"}, optional
+        Keyword only.
+    torque_scale : float or str, optional
+        Keyword only.
+    tol : float, optional
+        Keyword only: the resolution ``> 0``.
+    convention : str or Convention, optional
+        Keyword only: how ``fn`` states ``Q``.
+    strategies : sequence of str, optional
+        Keyword only: grasp strategies for the soundness properties.
+    invariances : sequence of str, optional
+        Keyword only: of ``INVARIANCES``.
+    shrink_seconds : float, optional
+        Keyword only: shrinking time per property, ``>= 0`` (default 30).
+
+    Returns
+    -------
+    CallableAudit
+        ``passed``, the violations and the example counts.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``fn`` not callable, a bad ``n``, ``seed``, ``tol``, ``shrink_seconds``, ``edges``,
+        convention, metric, torque scale, or an unknown strategy or invariance.
+    MissingExtraError
+        Hypothesis (the ``audit`` extra) is not installed.
+
+    Examples
+    --------
+    A function that says 1 whatever the grasp is refuted by a certificate:
+
+    >>> from graspq_verify import audit
+    >>> def always_one(contacts, normals, mu, center_of_mass):
+    ...     return 1.0
+    >>> result = audit.audit_callable(always_one, n=5, strategies=["generic"], invariances=[],
+    ...                               shrink_seconds=2)
+    >>> result.passed, result.violated(), result.violations[0].kind
+    (False, ['sound on generic'], 'impossible')
     """
     hypothesis = _hypothesis()
     from . import strategies as s

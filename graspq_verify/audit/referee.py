@@ -99,6 +99,42 @@ class Finding:
     ``grasp`` is the grasp the certificate is of (inward normals, as this project states them);
     ``edges`` the ``l`` of the ``below`` rules; ``signed`` whether the claim is the signed ``q``.
     ``check()`` re-verifies it without a solver.
+
+    Parameters
+    ----------
+    index : int
+        The grasp's row in the audited batch.
+    rule : str
+        One of ``RULES``.
+    claimed : float
+        The claim as audited.
+    bound : float
+        The certified number it contradicts.
+    excess : float
+        By how much, ``> tol``.
+    tol : float
+        The audit's tolerance.
+    certificate : Certificate
+        The certificate of ``grasp``.
+    grasp : Grasp
+        The grasp (inward normals).
+    edges : int or None
+        The ``l`` of the ``below`` rules.
+    signed : bool
+        Whether the claim is the signed ``q``.
+    message : str
+        The finding in one sentence.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import audit
+    >>> batch = gv.sample_grasps(20, seed=0)
+    >>> claims = gv.evaluate(batch, 8, workers=1).values  # honest Q_8^- values
+    >>> claims[0] = 0.3  # a positive Q for grasp 0, which is not force closure
+    >>> finding = audit.audit(batch, claims, workers=1).findings[0]
+    >>> finding.index, finding.rule, finding.certificate.verdict, finding.check()
+    (0, 'above', 'unstable', True)
     """
 
     index: int
@@ -167,6 +203,63 @@ class Audit:
     consistent), ``stage`` what decided it (``STAGES``).  ``certificates`` holds every certificate
     issued, ``findings`` one per impossible claim.  ``grasps`` is the batch as audited (inward
     normals), ``torque_scale`` one value per grasp.
+
+    Made by ``audit``; the fields below are its constructor's parameters and its attributes
+    (arrays of shape ``(n,)``, one entry per grasp).
+
+    Parameters
+    ----------
+    kind : numpy.ndarray of str
+        One of ``KINDS`` per claim.
+    rule : numpy.ndarray of str
+        The deciding rule (``""`` when consistent).
+    reason : list of str
+        One sentence per claim.
+    claimed : numpy.ndarray
+        The claims as audited.
+    claimed_fc : numpy.ndarray of bool or None
+        The force-closure claims.
+    q_lower, q_upper : numpy.ndarray
+        The bracket on the signed ``q`` (see ``bounds_from``).
+    quality_lower : numpy.ndarray
+        The stated discretisation's ``Q_l^-`` (NaN without edges).
+    error_bound : numpy.ndarray
+        Its ``Err(r, l)`` (NaN without edges).
+    excess : numpy.ndarray
+        The deciding contradiction (NaN when consistent).
+    stage : numpy.ndarray of str
+        What decided each claim (``STAGES``).
+    certificates : dict of int to Certificate
+        Every certificate issued, by grasp index.
+    findings : list of Finding
+        One per impossible claim.
+    grasps : GraspBatch
+        The batch as audited (inward normals).
+    torque_scale : numpy.ndarray
+        The torque scale of each grasp.
+    metric : {"L1", "Linf"}
+        The metric.
+    tol : float
+        The resolution.
+    edges : int, str or None
+        The stated discretisation.
+    convention : Convention
+        The claimant's convention.
+    timings : dict of str to float, optional
+        Seconds per phase.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import audit
+    >>> batch = gv.sample_grasps(20, seed=0)
+    >>> claims = gv.evaluate(batch, 8, workers=1).values  # honest Q_8^- values
+    >>> claims[0] = 0.3  # a positive Q for grasp 0, which is not force closure
+    >>> result = audit.audit(batch, claims, workers=1)
+    >>> len(result), result.counts["impossible"], bool(result.impossible[0])
+    (20, 1, True)
+    >>> result.worst(1), sorted(result.summary()["counts"])
+    ([0], ['consistent', 'impossible', 'inconsistent', 'undetermined'])
     """
 
     kind: np.ndarray
@@ -404,6 +497,75 @@ def audit(
     ``tol`` is the resolution: a claim is impossible only when a certificate contradicts it by
     more than ``tol``.  ``certify_all`` certifies every grasp instead of triaging first;
     ``workers`` is the thread count (None: one per core).
+
+    Parameters
+    ----------
+    batch : Grasp or GraspBatch
+        The ``n`` grasps, normals in the claimant's direction (``convention``).
+    claimed_q : array_like, shape (n,), or None
+        The claimed qualities (sentinels as the convention defines them).
+    claimed_fc : array_like of bool, shape (n,), optional
+        Claimed force closure.
+    edges : int or array_like, optional
+        The claimant's discretisation: ``l``, or edge forces ``(m, l, 3)`` / ``(n, m, l, 3)``.
+    metric : {"L1", "Linf"}, optional
+        Default the convention's.
+    torque_scale : float, array_like of shape (n,), or "contact_radius", optional
+        Default the convention's.
+    tol : float, optional
+        The resolution ``> 0`` (default ``1e-6``).
+    convention : str or Convention, optional
+        Keyword only: a preset of ``CONVENTIONS`` (``"graspq"``, ``"signed"``, ``"dexnet"``,
+        ``"graspit"``) or a ``Convention``.
+    certify_all : bool, optional
+        Keyword only: certify every grasp (the slow baseline).
+    workers : int, optional
+        Keyword only: threads (None: one per core).
+
+    Returns
+    -------
+    Audit
+        Every claim classified, with a certificate per impossible one.
+
+    Raises
+    ------
+    InvalidArgumentError
+        Neither ``claimed_q`` nor ``claimed_fc``; claims of the wrong length, NaN or a value
+        the convention forbids; a bad ``tol``, ``edges``, ``metric``, ``torque_scale``,
+        ``convention`` or ``workers``; the ``graspit`` convention without ``torque_scale``.
+    InvalidGraspError
+        ``batch`` is neither a ``Grasp`` nor a ``GraspBatch``.
+
+    See Also
+    --------
+    audit_callable : Drive a quality function instead of reading its values.
+
+    Notes
+    -----
+    Soundness: a claim is ``impossible`` only with a certificate that ``verify_certificate``
+    accepts and that contradicts it by more than ``tol``: above ``Q_upper`` (no sound ``Q``
+    exceeds ``Q``), force closure where ``q_upper < -tol``, or with ``edges = l`` below
+    ``Q_lower - Err(r, l)`` (Lemma 3.2 of [1]_: every inscribed ``l``-edge discretisation
+    has ``Q_l^- >= Q - Err``).  Triage (the rejection witness of Lemma 3.7, and ``Q_l^-``
+    as a sound lower bound) only ever clears a claim, never condemns one.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import audit
+    >>> batch = gv.sample_grasps(20, seed=0)
+    >>> claims = gv.evaluate(batch, 8, workers=1).values  # honest Q_8^- values
+    >>> claims[0] = 0.3  # a positive Q for grasp 0, which is not force closure
+    >>> result = audit.audit(batch, claims, workers=1)
+    >>> result.counts
+    {'impossible': 1, 'inconsistent': 0, 'undetermined': 0, 'consistent': 19}
+    >>> str(result.kind[0]), str(result.rule[0]), str(result.stage[0])
+    ('impossible', 'above', 'certificate')
     """
     start = time.perf_counter()
     conv = convention_of(convention)
