@@ -6,14 +6,16 @@ certified ``Q_inf`` against naive Qhull ``Q_inf,8``.
 On grasps of D(2) (m = 3, mu = 1), for hard contacts under L1 (the paper's model), soft fingers
 (torsion 0.3) under L1, hard contacts under Linf and soft fingers under Linf:
 
-(a) ``evaluate`` (pipeline) against ``evaluate(method="naive")`` at l = 8 (l = 4 for soft Linf:
-    its Minkowski sums have ``(N + 1)^3`` points) on the same ``n`` grasps: times, ratio, equal
-    values, stable fraction;
+(a) ``evaluate`` at l = 8 (l = 4 for soft Linf: its naive Minkowski sums have ``(N + 1)^3``
+    points) on the same ``n`` grasps: ``method="naive"`` and the pipeline with every set handed to
+    Qhull whole (``facet_search.ENABLED = False``: the path before the cutting-plane search), and
+    today's pipeline; times per grasp, today against before and against L1 hard, equal values (to
+    1e-12 relative: the searched sets' Qhull calls see fewer points), stable fraction;
 (b) ``exact_bracket`` at 1e-6 per grasp on the stable ones (certified ``Q_l^-(8) > 0``) and on
     the others: mean time, how many closed;
-(c) certified ``Q_inf`` against a naive Qhull ``Q_inf,8`` that builds the 729-point Minkowski
-    sum for every grasp (no L1 pre-check), on the same grasps: time per grasp, ratio, and
-    ``Q_inf,8^- <= Q_inf``.
+(c) certified ``Q_inf`` and the searched ``Q_inf,8^-`` (``quality_lower``) against a naive Qhull
+    ``Q_inf,8`` that builds the 729-point Minkowski sum for every grasp (no L1 pre-check), on the
+    same grasps: time per grasp, ratios, equal values, and ``Q_inf,8^- <= Q_inf``.
 
 Every ratio is of two times measured in this run (the machine is shared and noisy).
 """
@@ -25,7 +27,7 @@ import time
 
 import numpy as np
 
-from graspq_verify import GraspBatch, exact_bracket, sample_grasps
+from graspq_verify import GraspBatch, exact_bracket, facet_search, quality_lower, sample_grasps
 from graspq_verify.classical import facet_margins
 from graspq_verify.model import Model, contact_points, minkowski_points
 from graspq_verify.pipeline import evaluate
@@ -43,19 +45,36 @@ def _batch(n: int, seed: int, torsion: float) -> GraspBatch:
     return GraspBatch(b.contacts, b.normals, b.mu, b.center_of_mass, torsion)
 
 
+def _search(on: bool) -> None:
+    """The cutting-plane search on (today) or off (Qhull on every set whole, as before it)."""
+    facet_search.ENABLED = on
+
+
+def _equal(a: np.ndarray, b: np.ndarray) -> bool:
+    """Equal to 1e-12 relative (both searches' Qhull calls see different points)."""
+    return bool(np.all(np.abs(a - b) <= 1e-12 * np.abs(b)))
+
+
 def pipeline_rows(n: int, seed: int) -> None:
-    print(f"(a) pipeline vs naive on {n} grasps of D(2), m = 3, mu = 1 (same thread pool)")
-    print(f"{'model':>10} {'l':>3} {'naive s':>8} {'pipeline s':>10} {'ratio':>6} {'equal':>6} "
-          f"{'stable %':>8}  decided by")  # fmt: skip
+    print(f"(a) evaluate on {n} grasps of D(2), m = 3, mu = 1 (same thread pool), ms per grasp:")
+    print("    'naive' and 'before' hand every set to Qhull whole (facet_search.ENABLED False)")
+    print(f"{'model':>10} {'l':>3} {'naive':>8} {'before':>8} {'now':>8} {'now/before':>10} "
+          f"{'x L1 hard':>9} {'equal':>6} {'stable %':>8}  decided by")  # fmt: skip
+    base = None
     for name, metric, torsion, edges in MODELS:
         batch = _batch(n, seed, torsion)
+        _search(False)
         naive = evaluate(batch, edges, method="naive", metric=metric)
-        fast = evaluate(batch, edges, metric=metric)
-        t_naive, t_fast = naive.timings["total"], fast.timings["total"]
+        before = evaluate(batch, edges, metric=metric)
+        _search(True)
+        now = evaluate(batch, edges, metric=metric)
+        t = [1e3 * e.timings["total"] / n for e in (naive, before, now)]
+        base = t[2] if base is None else base
+        same = _equal(now.values, naive.values) and np.array_equal(before.values, naive.values)
         print(
-            f"{name:>10} {edges:>3} {t_naive:>8.2f} {t_fast:>10.2f} {t_naive / t_fast:>6.1f} "
-            f"{str(bool(np.array_equal(naive.values, fast.values))):>6} "
-            f"{100 * np.mean(naive.values > 0):>8.1f}  {fast.counts}"
+            f"{name:>10} {edges:>3} {t[0]:>8.2f} {t[1]:>8.2f} {t[2]:>8.2f} {t[1] / t[2]:>10.1f} "
+            f"{t[2] / base:>9.1f} {str(same):>6} {100 * np.mean(naive.values > 0):>8.1f}  "
+            f"{now.counts}"
         )
 
 
@@ -92,6 +111,16 @@ def linf_rows(n: int, seed: int) -> None:
     start = time.perf_counter()
     naive = np.array([facet_margins(minkowski_points(p)[None], workers=1).value[0] for p in points])
     t_naive = (time.perf_counter() - start) / len(idx)
+    start = time.perf_counter()
+    searched = np.array([quality_lower(grasps[k], 8, metric="Linf") for k in range(len(idx))])
+    t_search = (time.perf_counter() - start) / len(idx)
+    naive_q = np.maximum(naive, quality_lower(grasps, 8))  # hull_quality's max(own, L1)
+    naive_q[quality_lower(grasps, 8) <= 0] = 0.0
+    print(
+        f"searched Q_inf,8^- (quality_lower): {1e3 * t_search:.1f} ms/grasp, "
+        f"{t_naive / t_search:.1f}x the naive hull; equal to it (1e-12 relative): "
+        f"{_equal(searched, naive_q)}"
+    )
     start = time.perf_counter()
     brackets = [exact_bracket(grasps[k], metric="Linf") for k in range(len(idx))]
     t_bracket = (time.perf_counter() - start) / len(idx)

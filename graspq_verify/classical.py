@@ -21,7 +21,7 @@ from typing import Callable, overload
 
 import numpy as np
 
-from . import qhull, validate
+from . import facet_search, qhull, validate
 from .cones import check_edges
 from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
@@ -38,6 +38,7 @@ __all__ = [
     "quality_lower",
     "quality_outer",
     "roundoff_scale",
+    "searched_margins",
     "scaled_equations",
     "thread_map",
     "wrench_scaling",
@@ -175,7 +176,10 @@ def hull_quality(
         part = batch if len(idx) == n else batch.subset(idx)
         points = contact_points(part, mod, edges, circumscribed)  # (k, m, N, 6)
         union = points.reshape(len(part), -1, 6)
-        res = facet_margins(union, signed or rule.decided_by_l1, workers, progress)
+        if signed or rule.decided_by_l1 or not facet_search.worth_searching(*points.shape[1:3]):
+            res = facet_margins(union, signed or rule.decided_by_l1, workers, progress)
+        else:
+            res = searched_margins(points, workers, progress)
         value[idx], rank[idx], method[idx] = res.value, res.rank, res.method
         value[idx] = _own_margins(rule, points, res.value, signed, workers)
     return HullResult(value, rank, method)
@@ -184,27 +188,54 @@ def hull_quality(
 def _own_margins(
     rule: MetricRule, points: np.ndarray, l1: np.ndarray, signed: bool, workers: int | None
 ) -> np.ndarray:
-    """The metric's facet margins from the L1 ones (``facet_margins`` of the union), with Qhull
-    on the metric's own polytope where it asks for it (Linf: where the L1 margin is positive)."""
+    """The metric's facet margins from the L1 ones (``facet_margins`` of the union), with the
+    metric's own polytope where it asks for it (Linf: where the L1 margin is positive).
+
+    The own polytope's nearest facet comes from the cutting-plane search
+    (``facet_search.nearest_facet``); Qhull runs on all of its points only where the search
+    cannot answer or finds the origin not interior (``MAX_POLYTOPE_POINTS``).
+    """
     size = rule.polytope_size(points.shape[1], points.shape[2])
     closed = rule.own_polytope(l1)
-    if len(closed) and size > MAX_POLYTOPE_POINTS:
-        raise InvalidArgumentError(
-            "edges",
-            f"the naive {rule.name} hull needs {size} points per grasp (N = "
-            f"{points.shape[2]} per contact, m = {points.shape[1]}), beyond {MAX_POLYTOPE_POINTS}; "
-            "use fewer edges, or exact_bracket / certify (support points only)",
-        )
     out = rule.from_l1(l1, signed)
 
     def one(k: int) -> float:
-        sums = rule.polytope(points[closed[k]])
+        grasp = points[closed[k]]
+        contact = np.repeat(np.arange(grasp.shape[0]), grasp.shape[1])
+        diag = wrench_scaling(rule.place(grasp.reshape(-1, grasp.shape[-1]), contact))
+        scaled = bool(np.any(diag != 1.0))
+        found = facet_search.nearest_facet(grasp, rule, diag=diag if scaled else None)
+        # a positive value is the signed one too; else the origin is not interior and the
+        # signed margin needs every facet
+        if found is not None and found.value > 0:
+            return _roundoff_own(rule, grasp, found.value, diag)
+        if size > MAX_POLYTOPE_POINTS:
+            raise InvalidArgumentError(
+                "edges",
+                f"the naive {rule.name} hull needs {size} points per grasp (N = "
+                f"{points.shape[2]} per contact, m = {points.shape[1]}), beyond "
+                f"{MAX_POLYTOPE_POINTS}, and the cutting-plane search did not close; use fewer "
+                "edges, or exact_bracket / certify (support points only)",
+            )
+        sums = rule.polytope(grasp)
         return float(facet_margins(sums[None], signed=True, workers=1).value[0])
 
     values = thread_map(one, len(closed), workers)
     if len(closed):
         out[closed] = rule.own_margins(np.array(values, dtype=float), l1[closed], signed)
     return out
+
+
+def _roundoff_own(rule: MetricRule, grasp: np.ndarray, value: float, diag: np.ndarray) -> float:
+    """``facet_margins``' round-off rule on a cutting-plane value: 0 within ``ROUNDOFF`` of the
+    own polytope's largest point norm (as Qhull would see it).  The sum of the contacts' largest
+    norms bounds that norm, so the polytope's points are formed only when the value is that
+    close to 0."""
+    bound = float(np.sum(np.max(np.linalg.norm(grasp * diag, axis=-1), axis=-1)))
+    if value > ROUNDOFF * bound:
+        return value
+    sums = rule.polytope(grasp)
+    return 0.0 if value <= ROUNDOFF * float(roundoff_scale(sums[None])[0]) else value
 
 
 def facet_margins(
@@ -243,6 +274,38 @@ def facet_margins(
     if not signed:
         value = np.maximum(value, 0.0)
     return HullResult(value, ranks, np.array([m for _, m in out], dtype=object))
+
+
+def searched_margins(
+    points: np.ndarray,
+    workers: int | None = None,
+    progress: Callable[[int], object] | None = None,
+) -> HullResult:
+    """``facet_margins`` (unsigned) of the union of the contacts' points ``(n, m, N, 6)``, the
+    nearest facet found by cutting planes (``facet_search``, method ``"cutting-plane"``) and
+    Qhull on all the points only where the search cannot answer.  The same rank test and
+    round-off rule as ``facet_margins``; the values equal its to Qhull's round-off."""
+    union = points.reshape(len(points), -1, 6)
+    diag = wrench_scaling(union)
+    ranks = _affine_ranks(union * diag[:, None, :])
+    scaled = np.any(diag != 1.0, axis=1)
+    scale = roundoff_scale(union, diag)
+    origin = np.zeros(6)
+
+    def one(i: int) -> tuple[float, str]:
+        if ranks[i] < 6:
+            return 0.0, "flat"
+        d = diag[i] if scaled[i] else None
+        found = facet_search.nearest_facet(points[i], None, diag=d, scale=float(scale[i]))
+        if found is not None:
+            return found.value, "cutting-plane"
+        value, method = _min_facet_distance(union[i], origin, d)
+        return (0.0, "flat") if value is None else (value, method)
+
+    out = thread_map(one, len(points), workers, progress)
+    value = np.array([v for v, _ in out], dtype=float)
+    value[np.abs(value) <= ROUNDOFF * scale] = 0.0
+    return HullResult(np.maximum(value, 0.0), ranks, np.array([m for _, m in out], dtype=object))
 
 
 def _scalar_or_array(g: AnyGrasp, values: np.ndarray) -> float | np.ndarray:

@@ -211,6 +211,11 @@ class Tolerances:
     #: this ``s`` (the distance is not differentiable at a contact that does not move); it
     #: decides nothing: the polished grasp is re-evaluated and certified (robustness.attack).
     polish_smoothing: float = 1e-9
+    #: The cutting-plane search for ``Q_l^-`` stops when the support function at the inner
+    #: polytope's nearest facet normal exceeds that facet's distance by at most this fraction of
+    #: the points' scale: the facet is then one of the discretised set's (facet_search).  Far
+    #: below ``roundoff``, so the value is the full hull's to Qhull's own round-off.
+    facet_gap: float = 1e-14
 
 
 #: The tolerances every module uses.
