@@ -1,9 +1,10 @@
 """A third metric is one class: the L1 metric over a weighted sum of normal forces.
 
 The class is the Extending guide's (``docs/guide/extending.md``, the block this module runs to
-obtain it): one definition, shown to users and tested here.  It is not shipped: each test registers it
-(``model.register``) and removes it again.  The metric bounds ``sum_i w_i <F_i, n_i> <= 1``
-(``w_i > 0``: e.g. a finger ``i`` that costs ``w_i`` per unit of force), so its set is
+obtain it): one definition, shown to users and tested here.  It is not shipped: each test
+registers it (``model.register``) and removes it again.  The metric bounds
+``sum_i w_i <F_i, n_i> <= 1`` (``w_i > 0``: e.g. a finger ``i`` that costs ``w_i`` per unit of
+force), so its set is
 
     S_w = conv(W_1 / w_1 ∪ .. ∪ W_m / w_m),    h_w(u) = max_i h_i(u) / w_i,
 
