@@ -140,6 +140,8 @@ def _tamper(cert: dict[str, Any], kind: str) -> None:
         cert["quality_lower"]["8"] += 1e-3
     elif kind == "radius":
         cert["certified_radius"] *= 2.0
+    elif kind == "error bound null":  # read as NaN: it used to pass as "recomputed"
+        cert["error_bound"]["8"] = None
     elif kind == "forces":  # internal forces that do not balance
         cert["evidence"]["internal_forces"][0] = [0.0, 0.0, 5.0]
     elif kind == "points":  # inner points at other angles
@@ -165,6 +167,7 @@ TAMPERED = {
     "verdict": "verdict follows from the bracket",
     "classical": "Q_l^- and Err(r, l) recomputed",
     "radius": "Lipschitz radius (Theorem 3.6)",
+    "error bound null": "Q_l^- and Err(r, l) recomputed",
     "forces": "force closure: internal forces inside the cones",
     "points": "lower bound: exact points of S hold B(0, q_lower)",
     "direction": "upper bound: h_S(direction) <= q_upper",
@@ -357,6 +360,7 @@ def test_other_robust_records_verify(files, argv, holds, tmp_path) -> None:
         ("radius", {"lower": 0.5}, "radius (polytope)"),
         ("box", {"position": 0.5}, "box holds"),
         ("box", {"scale": 1e4}, "box scale"),
+        ("box", {"scale": -1.0}, "robustness evidence"),  # was skipped, unchecked
     ],
 )
 def test_tampered_robust_record_fails(files, where, change, check, tmp_path) -> None:

@@ -131,8 +131,9 @@ def _classical_values(g: Grasp, cert: Certificate, model: Model = DEFAULT) -> bo
     if set(cert.quality_lower) != set(EDGES) or set(cert.error_bound) != set(EDGES):
         return False
     batch = g.as_batch()
-    if any(
-        abs(cert.error_bound[l] - float(error_bounds(batch, model, l)[0])) > CHECK_ATOL
+    # written so that a NaN (null) Err fails: it is recomputed, never "no claim"
+    if not all(
+        abs(cert.error_bound[l] - float(error_bounds(batch, model, l)[0])) <= CHECK_ATOL
         for l in EDGES
     ):
         return False

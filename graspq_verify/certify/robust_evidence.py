@@ -169,6 +169,8 @@ def check_robustness(g: Grasp, model: Model, claim: Any) -> dict[str, bool]:
             atoms = atoms_from_json(box["atoms"], g.m, "box")
             if box.get("holds") is True:
                 out["box holds"] = box_margins(g, model, atoms, sizes, 1.0, True) > 0
+            if box.get("scale") is not None and not float(box["scale"]) >= 0:
+                return {"robustness evidence": False}  # 0 claims nothing; below 0 or NaN is void
             if box.get("scale") is not None and float(box["scale"]) > 0:
                 out["box scale"] = (
                     box_margins(g, model, atoms, sizes, float(box["scale"]), True) > 0
