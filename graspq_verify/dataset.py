@@ -53,7 +53,37 @@ def chunk_name(index: int) -> str:
 
 @dataclass(frozen=True)
 class Dataset:
-    """A chunked grasp dataset on disk: ``root`` and its manifest's fields."""
+    """A chunked grasp dataset on disk: ``root`` and its manifest's fields.
+
+    Made by ``open_dataset``, ``write_batch`` and ``sample_dataset``; ``read(c)`` reads chunk
+    ``c``.
+
+    Parameters
+    ----------
+    root : pathlib.Path
+        The directory.
+    m : int
+        Contacts per grasp.
+    chunk : int
+        Grasps per chunk.
+    n : int
+        Grasps in all.
+    chunks : int
+        The number of chunk files, ``ceil(n / chunk)``.
+    info : dict
+        The manifest.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> from graspq_verify import dataset
+    >>> data = dataset.sample_dataset(tempfile.mkdtemp(), 250, chunk=100, seed=1)
+    >>> data.n, data.chunks, data.info["distribution"]
+    (250, 3, 'D(2)')
+    >>> indices, batch = data.read(2)
+    >>> int(indices[0]), len(batch)
+    (200, 50)
+    """
 
     root: Path
     m: int
@@ -98,7 +128,34 @@ def _span(indices: np.ndarray) -> str:
 
 def open_dataset(root: str | os.PathLike[str]) -> Dataset:
     """The dataset in directory ``root`` (``InvalidArgumentError`` naming ``dataset`` if it is
-    not one: no manifest, a bad manifest or a missing chunk)."""
+    not one: no manifest, a bad manifest or a missing chunk).
+
+    Parameters
+    ----------
+    root : str or path
+        The directory.
+
+    Returns
+    -------
+    Dataset
+        Its layout (the chunks are read on demand).
+
+    Raises
+    ------
+    InvalidArgumentError
+        As above (field ``dataset``).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import dataset
+    >>> root = tempfile.mkdtemp()
+    >>> _ = dataset.write_batch(gv.sample_grasps(10, seed=0), root, chunk=4)
+    >>> data = dataset.open_dataset(root)
+    >>> data.m, data.n, data.chunks, dataset.chunk_name(2)
+    (3, 10, 3, 'part-00002.parquet')
+    """
     path = Path(root)
     manifest = path / MANIFEST
     if not path.is_dir():
@@ -196,7 +253,37 @@ def read_chunk(path: Path, m: int) -> tuple[np.ndarray, GraspBatch]:
 
 def load_dataset(root: str | os.PathLike[str] | Dataset) -> GraspBatch:
     """The whole dataset as one ``GraspBatch``, the chunks' arrays exactly as ``read`` gives
-    them (the single-process path the chunked one is compared with, bitwise)."""
+    them (the single-process path the chunked one is compared with, bitwise).
+
+    Parameters
+    ----------
+    root : str, path or Dataset
+        The dataset.
+
+    Returns
+    -------
+    GraspBatch
+        Every grasp, in index order.
+
+    Raises
+    ------
+    InvalidArgumentError
+        Not a dataset, or a damaged chunk (field ``dataset``).
+    MissingExtraError
+        pyarrow (the ``distributed`` extra) is not installed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import dataset
+    >>> batch = gv.sample_grasps(10, seed=0)
+    >>> root = tempfile.mkdtemp()
+    >>> _ = dataset.write_batch(batch, root, chunk=4)
+    >>> bool(np.array_equal(dataset.load_dataset(root).contacts, batch.contacts))
+    True
+    """
     data = root if isinstance(root, Dataset) else open_dataset(root)
     parts = [data.read(c)[1] for c in range(data.chunks)]
 
@@ -217,7 +304,38 @@ def load_dataset(root: str | os.PathLike[str] | Dataset) -> GraspBatch:
 
 
 def write_batch(batch: GraspBatch, root: str | os.PathLike[str], chunk: int = CHUNK) -> Dataset:
-    """Store ``batch`` as a chunked dataset in ``root`` (created; existing chunks replaced)."""
+    """Store ``batch`` as a chunked dataset in ``root`` (created; existing chunks replaced).
+
+    Parameters
+    ----------
+    batch : GraspBatch
+        The grasps.
+    root : str or path
+        The directory.
+    chunk : int, optional
+        Grasps per chunk, ``>= 1`` (default ``CHUNK``, 20000).
+
+    Returns
+    -------
+    Dataset
+        The dataset written.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``chunk`` not an integer ``>= 1``.
+    MissingExtraError
+        pyarrow (the ``distributed`` extra) is not installed.
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import dataset
+    >>> data = dataset.write_batch(gv.sample_grasps(10, seed=0), tempfile.mkdtemp(), chunk=4)
+    >>> data.chunks, data.info["made_by"]
+    (3, 'write_batch')
+    """
     chunk = validate.integer("chunk", chunk)
     path = Path(root)
     path.mkdir(parents=True, exist_ok=True)
@@ -249,7 +367,53 @@ def sample_dataset(
 ) -> Dataset:
     """Write ``n`` grasps of the paper's ``D(r)`` to ``root`` in chunks of ``chunk`` (module
     doc); a chunk file that exists already is kept (an interrupted run resumes).  ``progress``,
-    if given, is called with the grasps of each chunk written."""
+    if given, is called with the grasps of each chunk written.
+
+    Parameters
+    ----------
+    root : str or path
+        The directory (created; if it holds a manifest, it must be this dataset's).
+    n : int
+        Grasps, ``>= 1``.
+    m : int, optional
+        Contacts per grasp (default 3).
+    r : float, optional
+        The ball's radius ``> 0`` (default 2).
+    mu : float, optional
+        The friction ``> 0`` (default 1).
+    seed : int, optional
+        The seed ``>= 0`` (default 0).
+    chunk : int, optional
+        Grasps per chunk (default 20000).
+    progress : callable, optional
+        Called with each chunk's number of grasps.
+
+    Returns
+    -------
+    Dataset
+        The dataset.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A bad number, or a directory that holds another dataset (field ``out``).
+    MissingExtraError
+        pyarrow (the ``distributed`` extra) is not installed.
+
+    See Also
+    --------
+    graspq_verify.sample_grasps : ``D(r)`` in memory (other draws: one seed, not per chunk).
+
+    Examples
+    --------
+    >>> import tempfile
+    >>> import numpy as np
+    >>> from graspq_verify import dataset
+    >>> a = dataset.sample_dataset(tempfile.mkdtemp(), 300, chunk=100, seed=3)
+    >>> b = dataset.sample_dataset(tempfile.mkdtemp(), 150, chunk=100, seed=3)
+    >>> bool(np.array_equal(a.read(0)[1].contacts, b.read(0)[1].contacts))  # chunk by chunk
+    True
+    """
     n, m = validate.integer("n", n), validate.integer("m", m)
     chunk = validate.integer("chunk", chunk)
     seed = validate.integer("seed", seed, least=0)

@@ -60,7 +60,33 @@ COMMITS = "_commits.log"
 class ChunkSummary:
     """What ``evaluate_dataset(out=...)`` did: per-stage counts, the stable grasps, the chunks
     computed now and those found done, the seconds (wall time and summed task time), and with
-    ``certified`` the grasps per certificate verdict."""
+    ``certified`` the grasps per certificate verdict.
+
+    Parameters
+    ----------
+    out : pathlib.Path
+        The results directory.
+    grasps : int
+        Grasps evaluated (now or before).
+    chunks : int
+        Chunks in all.
+    computed : int
+        Chunks computed by this call.
+    skipped : int
+        Chunks found already written.
+    stable : int
+        Grasps with ``Q_l^- > 0``.
+    counts : dict of str to int
+        Grasps per deciding stage (``Evaluation.decided_by``).
+    seconds : float
+        Wall time.
+    task_seconds : float
+        Summed task time.
+    timings : dict of str to float, optional
+        Seconds per stage, summed over the tasks.
+    verdicts : dict of str to int, optional
+        Grasps per verdict (``certified`` only).
+    """
 
     out: Path
     grasps: int
@@ -257,6 +283,34 @@ def make_client(jobs: int | None = None, scheduler: str | None = None) -> tuple[
     core), one thread each.  Returns ``(client, closers)``: call ``close()`` on each of
     ``closers`` in order at the end (the client, then a cluster made here).  Giving both is an
     ``InvalidArgumentError`` naming ``jobs``.  Needs the ``distributed`` extra.
+
+    Parameters
+    ----------
+    jobs : int, optional
+        Worker processes of the local cluster, ``>= 1``.
+    scheduler : str, optional
+        A scheduler's address, ``tcp://host:8786``.
+
+    Returns
+    -------
+    client : distributed.Client
+        The client.
+    closers : list
+        What to close, in order.
+
+    Raises
+    ------
+    InvalidArgumentError
+        Both given, a bad ``jobs``, or a scheduler that cannot be reached.
+    MissingExtraError
+        Dask (the ``distributed`` extra) is not installed.
+
+    Examples
+    --------
+    >>> from graspq_verify.distributed import make_client
+    >>> client, closers = make_client(jobs=2)  # doctest: +SKIP
+    >>> for thing in closers:  # doctest: +SKIP
+    ...     thing.close()
     """
     if jobs is not None and scheduler is not None:
         raise InvalidArgumentError("jobs", "give jobs or scheduler, not both")
@@ -332,6 +386,68 @@ def evaluate_dataset(
     batch's order).  ``progress``, if given, is called with each finished chunk's number of
     grasps.  ``retries``: how often a task that raised is tried again (a task whose worker died
     is rescheduled by Dask itself).
+
+    Parameters
+    ----------
+    dataset : str, path, Dataset or GraspBatch
+        The grasps.
+    edges : int, optional
+        The ``l`` of ``Q_l^-`` (default 8).
+    certified : bool, optional
+        Keyword only: also bracket and certify each grasp (``evaluate(certified=True)``).
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric.
+    torque_scale : float, optional
+        Keyword only: ``lambda > 0``.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+    max_iter : int, optional
+        Keyword only: passed to ``evaluate``.
+    client : distributed.Client, optional
+        Keyword only: the client to submit to (not closed here).
+    scheduler : str, optional
+        Keyword only: a scheduler's address to connect to.
+    jobs : int, optional
+        Keyword only: processes of the ``LocalCluster`` made otherwise (default one per core).
+    out : str or path, optional
+        Keyword only: write each chunk's results there as Parquet (resumable).
+    progress : callable, optional
+        Keyword only: called with each finished chunk's number of grasps.
+    retries : int, optional
+        Keyword only: retries of a task that raised (default 2).
+    chunk : int, optional
+        Keyword only: grasps per task for a ``GraspBatch`` (default 20000).
+
+    Returns
+    -------
+    Evaluation or ChunkSummary
+        Without ``out`` the values of every grasp in index order; with ``out`` a summary.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A bad argument (before any task runs), ``out`` holding other results or being the
+        dataset itself, a scheduler that cannot be reached, a damaged chunk.
+    MissingExtraError
+        Dask or pyarrow (the ``distributed`` extra) is not installed.
+
+    Notes
+    -----
+    Every stage of ``evaluate`` decides each grasp on its own, so the values are bitwise those
+    of one ``evaluate`` call on the whole batch, whatever the chunking.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from distributed import Client
+    >>> client = Client(processes=False, n_workers=1, threads_per_worker=1,
+    ...                 dashboard_address=":0")
+    >>> batch = gv.sample_grasps(100, seed=0)
+    >>> result = gv.evaluate_dataset(batch, 8, client=client, chunk=40)
+    >>> bool(np.array_equal(result.values, gv.evaluate(batch, 8, workers=1).values))
+    True
+    >>> client.close()
     """
     from .dataset import CHUNK
 
