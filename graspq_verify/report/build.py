@@ -197,6 +197,47 @@ def measure(
     ``client`` (a ``distributed.Client``) each chunk and piece is a Dask task with one thread,
     saved by the task (``store``), and the stages run side by side (those that need another's
     results wait for them); the values are the same.  Needs the ``distributed`` extra.
+
+    Parameters
+    ----------
+    profile : {"tiny", "quick", "full"}, optional
+        The sizes (``PROFILES``; default ``"quick"``).
+    seed : int, optional
+        The seed ``>= 0`` of every draw (default 0).
+    store : str or path, optional
+        The directory of the saved pieces (None: nothing is saved).
+    fresh : bool, optional
+        Empty the store first.
+    progress : bool, optional
+        Show progress bars.
+    client : distributed.Client, optional
+        Keyword only: run the pieces as Dask tasks on it.
+    scheduler : str, optional
+        Keyword only: a Dask scheduler's address.
+    jobs : int, optional
+        Keyword only: a ``LocalCluster`` of that many processes (not with ``client``).
+
+    Returns
+    -------
+    dict
+        The measurements of every experiment, by name.
+
+    Raises
+    ------
+    InvalidArgumentError
+        An unknown profile, a bad seed, or more than one of ``client``, ``jobs``,
+        ``scheduler``.
+
+    See Also
+    --------
+    build_report : Measure, check the claims and write the documents.
+
+    Examples
+    --------
+    Minutes of CPU even for ``tiny``, so not run here:
+
+    >>> from graspq_verify.report import measure
+    >>> data = measure("tiny", seed=0, progress=False)  # doctest: +SKIP
     """
     return _measure(profile, seed, store, fresh, progress, client, scheduler, jobs)[0]
 
@@ -447,6 +488,58 @@ def build_report(
     cross-checks are in the returned dict under ``claims``, ``comparisons`` and
     ``cross_check``.  ``jobs``, ``scheduler`` or ``client``: the measurements as Dask tasks
     (``measure``), the same values; the environment then says how many workers and tasks.
+
+    Parameters
+    ----------
+    profile : {"tiny", "quick", "full"}, optional
+        The sizes (``PROFILES``; default ``"quick"``, a few minutes).
+    out : str or path, optional
+        The report's directory (default ``reports/<profile>``).
+    seed : int, optional
+        The seed ``>= 0`` (default 0).
+    fresh : bool, optional
+        Empty the store first (recompute everything).
+    progress : bool, optional
+        Show progress bars.
+    client : distributed.Client, optional
+        Keyword only: run the pieces as Dask tasks on it.
+    scheduler : str, optional
+        Keyword only: a Dask scheduler's address.
+    jobs : int, optional
+        Keyword only: a ``LocalCluster`` of that many processes (not with ``client``).
+    store : str or path, optional
+        Keyword only: the directory of the saved pieces (not ``out`` or a parent of it).
+
+    Returns
+    -------
+    dict
+        ``claims``, ``cross_check``, ``comparisons``, the breakdowns, ``figures``,
+        ``environment``, ``data`` (the measurements) and the tables the documents show.
+
+    Raises
+    ------
+    InvalidArgumentError
+        An unknown profile, a bad seed, an ``out`` that cannot be created, a bad ``store``,
+        or more than one of ``client``, ``jobs``, ``scheduler``.
+
+    Notes
+    -----
+    Each claim of Pokorny & Kragic (2013) the report checks (among them the stable fractions
+    of ``D(2)``, Theorem 3.6's Lipschitz bound on nearby pairs, Lemma 3.5's support function
+    and the running times of the algorithms) is re-measured and stated as holding or not,
+    with the figures redrawn from the new numbers.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    Minutes of CPU even for ``tiny``, so not run here:
+
+    >>> from graspq_verify.report import build_report
+    >>> result = build_report("tiny", out="reports/tiny", progress=False)  # doctest: +SKIP
     """
     start = time.perf_counter()
     _check_profile(profile)  # before a directory is made for it

@@ -69,7 +69,90 @@ ROBUST_TOP_K = 10
 
 @dataclass(frozen=True)
 class Profile:
-    """How many grasps each experiment of the report uses."""
+    """How many grasps each experiment of the report uses.
+
+    Each field is a count of grasps (or edges, restarts, iterations) of one experiment; the
+    comment beside it in the source says which.  ``build_report`` takes a profile by its name
+    in ``PROFILES``.
+
+    Parameters
+    ----------
+    name : str
+        The profile's name.
+    survey : int
+        Grasps of D(2) for the stable fractions under Q_20^- (mu = 1; U' comes from them).
+    survey_low_mu : int
+        The same at mu = 0.2.
+    timing : int
+        Grasps on which naive Q_l^- and the pipeline are timed (per mu), Figs. 2a, 8-10.
+    edges : tuple of int
+        The l of Figs. 2a, 5, 6, 8-10.
+    exact : int
+        Grasps with certified brackets, SOCP margins and distances (<= timing).
+    upper : int
+        Grasps for Algorithm 2 (Figs. 5, 6), <= exact.
+    restarts : tuple of int
+        M of Algorithm 2.
+    iters : int
+        N of Algorithm 2.
+    reference : int
+        Grasps on which Q_40^- (the paper's ground truth) is computed, <= exact.
+    reference_edges : int
+        The paper's 40.
+    rejection : int
+        Grasps of U' for Fig. 7 (taken from the survey).
+    rejection_iters : tuple of int
+        The N of Fig. 7.
+    variants : int
+        Grasps per sampling variant (the breakdown of the mu = 1 stable fraction).
+    pairs : int
+        Nearby pairs for Theorem 3.6.
+    directions : int
+        Directions for Lemma 3.5.
+    models : int
+        Grasps of D(2) for the contact-model part (each under every model, with a perturbed
+        neighbour: two certified brackets per model).
+    chunk : int
+        Grasps per saved chunk.
+    objects : tuple of str, optional
+        YCB objects of the real-objects section (the objects extra).
+    object_surface : int, optional
+        3-contact surface grasps per object (Q_8^- under each convention).
+    object_jaw : int, optional
+        Antipodal parallel-jaw grasps per object (Q_8^- under each convention).
+    object_friction : int, optional
+        Grasps per kind and object with a certified minimum friction.
+    object_socp : int, optional
+        Of those, checked at both ends by the force-closure SOCP.
+    robust_d2 : int, optional
+        Stable grasps of D(2) (mu = 1) in the robustness part (robustness with the box,
+        expected_quality), the first stable ones of a draw of ROBUST_DRAW times as many.
+    robust_objects : int, optional
+        The first this many of ``objects`` in the robustness part.
+    robust_surface : int, optional
+        Stable surface grasps per object (the objects part's draw).
+    robust_jaw : int, optional
+        Stable jaw grasps per object (soft fingers: the slowest to certify).
+    robust_samples : int, optional
+        Monte-Carlo draws per grasp (expected_quality).
+    robust_chunk : int, optional
+        D(2) grasps per saved piece of the robustness part.
+
+    Raises
+    ------
+    ValueError
+        Sizes out of order (``upper <= exact <= timing <= survey``, ``object_socp <=
+        object_friction <= object grasps``, ``robust_objects <= len(objects)``).
+
+    Examples
+    --------
+    >>> from graspq_verify.report import PROFILES
+    >>> sorted(PROFILES)
+    ['full', 'quick', 'tiny']
+    >>> tiny = PROFILES["tiny"]
+    >>> tiny.survey, tiny.edges
+    (120, (3, 4, 8))
+    """
 
     name: str
     survey: int  # grasps of D(2) for the stable fractions under Q_20^- (mu = 1; U' comes from them)
