@@ -525,3 +525,16 @@ def test_example_certificates() -> None:
     assert code == 1 and _failed(text) == [
         "[FAILED] lower bound: exact points of S hold B(0, q_lower)"
     ]
+
+
+def test_what_no_check_reads_is_listed(files, tmp_path) -> None:
+    """An evidence key this version does not know and the grasp's ``meta`` are listed as not
+    checked (the reader ignores them), never among the checks that passed."""
+    cert = json.loads(Path(files["stable"]).read_text())
+    cert["evidence"]["proof_of_Q"] = 0.9
+    cert["grasp"]["meta"] = {"Q": 0.9}
+    code, text, _ = _cli(["verify", _write(tmp_path, "extra.json", cert), "--json"])
+    result = json.loads(text)
+    assert code == 0 and result["verified"] is True
+    assert {"evidence.proof_of_Q", "grasp.meta", "reason", "method"} <= set(result["not_checked"])
+    assert not any("proof_of_Q" in c["name"] for c in result["checks"])

@@ -36,7 +36,7 @@ from typing import Any
 
 import numpy as np
 
-from ..certify import Certificate, check_certificate
+from ..certify import LOWER_KEYS, Certificate, check_certificate
 from ..errors import InvalidArgumentError
 from ..files import parse_json, read_text
 from ..grasp import Grasp
@@ -52,6 +52,19 @@ UNCHECKED = {
     "method": "how the sender computed the bracket",
     "versions": "the sender's package versions",
 }
+
+#: The evidence keys some check reads (``check_certificate``); any other is listed as not checked.
+EVIDENCE_KEYS = {
+    *LOWER_KEYS,
+    "upper_direction",
+    "witness",
+    "internal_forces",
+    "internal_moments",
+    "robustness",
+}
+
+#: The robustness claims ``check_robustness`` reads.
+ROBUSTNESS_KEYS = {"radius", "box"}
 
 #: The fields of a ``robust --json`` record that the certificate inside it does not prove.
 ROBUST_UNCHECKED = {
@@ -370,6 +383,7 @@ def _verify_certificate(
         checks=checks,
         not_checked=dict(UNCHECKED),
     )
+    result.not_checked.update(_unread(cert))
     if checks and not checks[0].passed:  # about another grasp: nothing else is checked on it
         result.not_checked["every other claim"] = "the certificate is about another grasp"
         return result
@@ -380,6 +394,21 @@ def _verify_certificate(
         result.checks += _record_checks(record, cert)
         result.not_checked.update(ROBUST_UNCHECKED)
     return result
+
+
+def _unread(cert: Certificate) -> dict[str, str]:
+    """What the certificate carries that no check reads: the grasp's ``meta`` and evidence keys
+    (or robustness claims) unknown to this version."""
+    out = {}
+    if cert.grasp.get("meta"):
+        out["grasp.meta"] = "the grasp's provenance"
+    for key in sorted(set(cert.evidence) - EVIDENCE_KEYS):
+        out[f"evidence.{key}"] = "unknown evidence: no check reads it"
+    robust = cert.evidence.get("robustness")
+    if isinstance(robust, dict):
+        for key in sorted(set(robust) - ROBUSTNESS_KEYS):
+            out[f"evidence.robustness.{key}"] = "unknown claim: no check reads it"
+    return out
 
 
 def _record_checks(record: dict[str, Any], cert: Certificate) -> list[Check]:
