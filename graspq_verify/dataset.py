@@ -47,7 +47,24 @@ def require(module: str) -> ModuleType:
 
 
 def chunk_name(index: int) -> str:
-    """The file of chunk ``index``: ``part-00012.parquet``."""
+    """The file of chunk ``index``: ``part-00012.parquet``.
+
+    Parameters
+    ----------
+    index : int
+        The chunk's number.
+
+    Returns
+    -------
+    str
+        Its file name.
+
+    Examples
+    --------
+    >>> from graspq_verify.dataset import chunk_name
+    >>> chunk_name(12)
+    'part-00012.parquet'
+    """
     return f"part-{index:05d}.parquet"
 
 
@@ -212,7 +229,27 @@ def write_parquet(path: Path, columns: dict[str, Any]) -> None:
 
 
 def read_chunk(path: Path, m: int) -> tuple[np.ndarray, GraspBatch]:
-    """A chunk file's global indices and grasps."""
+    """A chunk file's global indices and grasps.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The Parquet file.
+    m : int
+        Contacts per grasp (the manifest's).
+
+    Returns
+    -------
+    index : numpy.ndarray of int, shape (k,)
+        The grasps' global indices.
+    batch : GraspBatch
+        The grasps, validated.
+
+    Raises
+    ------
+    InvalidArgumentError
+        An unreadable file, a missing, unknown or malformed column (field ``dataset``).
+    """
     pq = require("pyarrow.parquet")
     try:
         table = pq.read_table(path)
@@ -350,7 +387,36 @@ def write_batch(batch: GraspBatch, root: str | os.PathLike[str], chunk: int = CH
 
 def sample_chunk(c: int, size: int, m: int, r: float, mu: float, seed: int) -> GraspBatch:
     """Chunk ``c`` of ``sample_dataset``: ``size`` grasps of ``D(r)`` from the seed sequence
-    ``(seed, c)``."""
+    ``(seed, c)``.
+
+    Parameters
+    ----------
+    c : int
+        The chunk's number.
+    size : int
+        Its grasps.
+    m : int
+        Contacts per grasp.
+    r : float
+        The ball's radius.
+    mu : float
+        The friction.
+    seed : int
+        The dataset's seed.
+
+    Returns
+    -------
+    GraspBatch
+        The chunk's grasps (needs no extra).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from graspq_verify.dataset import sample_chunk
+    >>> a, b = sample_chunk(1, 5, 3, 2.0, 1.0, 0), sample_chunk(1, 5, 3, 2.0, 1.0, 0)
+    >>> len(a), bool(np.array_equal(a.contacts, b.contacts))
+    (5, True)
+    """
     rng = np.random.default_rng([seed, c])
     return GraspBatch(points_in_ball(rng, (size, m), r), unit_vectors(rng, (size, m)), mu)
 

@@ -187,7 +187,52 @@ def witness_certificate(
     bracket: about half the time of ``certify`` on ``D(2)`` (the checks dominate); for a verdict,
     not for ``q`` to ``tol``.
     None when ``u`` does not prove ``q < -tol`` or the certificate does not re-check
-    (``check_certificate``, the same checks as every certificate): then use ``certify``."""
+    (``check_certificate``, the same checks as every certificate): then use ``certify``.
+
+    Parameters
+    ----------
+    g : Grasp
+        The grasp.
+    u : array_like, shape (6,)
+        A candidate witness direction (e.g. ``reject_unstable(...).witness[k]``).
+    tol : float, optional
+        The tolerance ``> 0`` (default ``1e-6``).
+    metric : {"L1", "Linf"}, optional
+        Keyword only: the metric.
+    torque_scale : float or "unit", optional
+        Keyword only: the torque scale ``lambda > 0``.
+    model : Model, optional
+        Keyword only: the model, instead of ``metric`` and ``torque_scale``.
+
+    Returns
+    -------
+    Certificate or None
+        An ``unstable`` certificate with ``method = "witness"``, or None.
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp``.
+    InvalidArgumentError
+        A bad ``tol``, model keyword, or ``u`` that is not 6 numbers.
+
+    Notes
+    -----
+    Lemma 3.7 of the paper: if ``max_i h_i(u) < 0`` for some ``u``, every wrench of the grasp
+    has ``<u, w> < 0``, the origin is outside ``S`` and ``Q = 0``.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> from graspq_verify.certify import witness_certificate
+    >>> g = gv.Grasp([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]],
+    ...              [[0.0, 0.0, -1.0]] * 3, mu=0.5)  # pressing down only
+    >>> cert = witness_certificate(g, [0.0, 0.0, 1.0, 0.0, 0.0, 0.0])  # every force has f_z < 0
+    >>> cert.verdict, cert.method, round(cert.q_upper, 6), gv.verify_certificate(g, cert)
+    ('unstable', 'witness', -1.0, True)
+    >>> witness_certificate(g, [0.0, 0.0, -1.0, 0.0, 0.0, 0.0]) is None
+    True
+    """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     tol = float(validate.number("tol", tol, positive=True))

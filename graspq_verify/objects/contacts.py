@@ -111,6 +111,19 @@ class PoseContacts:
     ``contacts`` and ``normals`` (inward, unit) are ``(k, m, 3)`` and ``faces`` ``(k, m)``, valid
     where ``valid``; ``field[i]`` and ``reason[i]`` say why pose ``i`` gives no grasp (``None``
     for a valid pose).
+
+    Parameters
+    ----------
+    valid : numpy.ndarray of bool, shape (k,)
+        Which poses give a grasp.
+    contacts, normals : numpy.ndarray, shape (k, m, 3)
+        The contacts and inward unit normals.
+    faces : numpy.ndarray of int, shape (k, m)
+        The faces hit.
+    field : list of str or None
+        Per pose, the field that failed.
+    reason : list of str or None
+        Per pose, why.
     """
 
     valid: np.ndarray
