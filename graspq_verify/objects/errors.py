@@ -38,9 +38,16 @@ class ObjectError(InvalidArgumentError):
 
 class ContactError(InvalidArgumentError):
     """A gripper pose that gives no grasp; ``err.field`` names the finger (``"finger 1"``) or
-    the pose field (``"center"``, ``"axis"``, ``"width"``, ``"origins"``, ``"directions"``)."""
+    the pose field (``"center"``, ``"axis"``, ``"width"``, ``"origins"``, ``"directions"``).
+
+    An ``InvalidArgumentError`` (a ``ValueError``); see ``parallel_jaw`` for an example.
+    """
 
 
 class ObjectWarning(UserWarning):
     """An object or sampler result that needs the user's attention (e.g. a mesh that is not
-    watertight, whose centre of mass is taken from its convex hull)."""
+    watertight, whose centre of mass is taken from its convex hull).
+
+    A ``UserWarning``: silence it with ``warnings.simplefilter("ignore", ObjectWarning)``
+    inside ``warnings.catch_warnings()`` (see ``graspq_verify.objects.ycb``).
+    """

@@ -209,7 +209,27 @@ class FastProgram(Program):
 
 
 def settings_of(options: Mapping[str, Any], persistent: bool = False) -> Any:
-    """Clarabel settings (a ``clarabel.DefaultSettings``) with ``options`` applied."""
+    """Clarabel settings (a ``clarabel.DefaultSettings``) with ``options`` applied.
+
+    Parameters
+    ----------
+    options : mapping
+        Setting names and values (``SETTINGS``, ``RETRY_SETTINGS``).
+    persistent : bool, optional
+        For a solver whose data is updated between solves (presolve and zero dropping off).
+
+    Returns
+    -------
+    clarabel.DefaultSettings
+        Quiet settings.
+
+    Examples
+    --------
+    >>> from graspq_verify import socp
+    >>> settings = socp.settings_of(socp.SETTINGS)
+    >>> settings.max_iter, settings.verbose
+    (200, False)
+    """
     import clarabel
 
     settings = clarabel.DefaultSettings()

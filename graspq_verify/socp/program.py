@@ -106,7 +106,19 @@ class SocpResult:
 @dataclass(frozen=True)
 class Outcome:
     """How a solve ended: the last attempt's status, whether it is optimal, whether the
-    program was proven infeasible, and every attempt's status."""
+    program was proven infeasible, and every attempt's status.
+
+    Parameters
+    ----------
+    status : str
+        The last attempt's status word.
+    ok : bool
+        Whether it is optimal.
+    infeasible : bool
+        Whether the program was proven infeasible.
+    attempts : tuple of str
+        Every attempt's status.
+    """
 
     status: str
     ok: bool
@@ -118,6 +130,17 @@ class Program:
     """One program of one grasp on one back-end (the interface; see the module docstring).
 
     A handle returned by a constraint names it for ``dual`` / ``ball_direction``.
+
+    Parameters
+    ----------
+    setup : GraspSetup
+        The grasp under its model.
+    extra : int
+        Scalar variables besides ``x = (F, tau)``.
+
+    See Also
+    --------
+    program : Makes one on a back-end.
     """
 
     path: SolverPath

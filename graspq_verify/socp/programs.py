@@ -32,7 +32,41 @@ BACKENDS: dict[str, type[Program]] = {"fast": FastProgram, "cvxpy": CvxpyProgram
 
 
 def program(setup: GraspSetup, path: SolverPath, extra: int = 0) -> Program:
-    """A new program of ``setup`` on the back-end of ``path`` with ``extra`` scalars."""
+    """A new program of ``setup`` on the back-end of ``path`` with ``extra`` scalars.
+
+    Parameters
+    ----------
+    setup : GraspSetup
+        The grasp under its model.
+    path : {"fast", "cvxpy"}
+        The back-end (``BACKENDS``).
+    extra : int, optional
+        Scalar variables besides ``x = (F, tau)``, numbered from 0.
+
+    Returns
+    -------
+    Program
+        An empty program: add constraints, one objective, then ``solve``.
+
+    Examples
+    --------
+    The support function in the direction ``+f_x``, built by hand as ``support_function``
+    builds it:
+
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+    ...              mu=0.5, torsion=0.1)  # two soft fingers
+    >>> setup = socp.GraspSetup(g, gv.Model("L1", 1.0))
+    >>> prog = socp.program(setup, "fast")
+    >>> norm = prog.normalisation(setup.rule)
+    >>> prog.cones()
+    >>> prog.maximise_wrench(np.array([1.0, 0.0, 0.0, 0.0, 0.0, 0.0]))
+    >>> outcome = prog.solve(key=("example",))
+    >>> outcome.ok, round(prog.objective_value(), 6)
+    (True, 1.0)
+    """
     return BACKENDS[path](setup, extra)
 
 

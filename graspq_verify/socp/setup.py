@@ -16,6 +16,24 @@ class GraspSetup:
 
     ``G`` ``(6, 3m + s)`` is ``model.wrench_matrix`` (a soft contact's column per unit moment
     ``tau``), ``soft`` the soft contacts' indices ``(s,)``; ``mu``, ``gamma`` are per contact.
+
+    Parameters
+    ----------
+    g : Grasp
+        The grasp.
+    model : Model
+        The metric and torque scale.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+    ...              mu=0.5, torsion=0.1)  # two soft fingers
+    >>> setup = socp.GraspSetup(g, gv.Model("L1", 1.0))
+    >>> setup.G.shape, setup.soft.tolist(), setup.n_x  # 3 m force columns, one per moment
+    ((6, 8), [0, 1], 8)
     """
 
     def __init__(self, g: Grasp, model: Model) -> None:
