@@ -77,7 +77,26 @@ numpydoc_validation_checks: set[str] = set()
 
 # A name re-exported by two public packages gets one page each; the second is not indexed
 # (one object, one target for cross-references).
-autosummary_context = {"not_indexed": ["graspq_verify.audit.MissingExtraError"]}
+# The subpackages graspq_verify re-exports (socp, audit) have pages of their own.
+autosummary_context = {
+    "not_indexed": ["graspq_verify.audit.MissingExtraError"],
+    "skip_members": ["socp", "audit", "__version__"],
+}
+
+
+def _no_type_docstring(
+    app: Any, what: str, name: str, obj: Any, options: Any, lines: list[str]
+) -> None:
+    """A constant without a doc comment shows its value only, not its type's docstring
+    (``tuple``'s "Built-in immutable sequence" on ``METRICS``)."""
+    doc = getattr(type(obj), "__doc__", None)
+    if what in ("data", "attribute") and doc and "\n".join(lines).strip() == doc.strip():
+        lines.clear()
+
+
+def setup(app: Any) -> None:
+    app.connect("autodoc-process-docstring", _no_type_docstring, priority=100)
+
 
 # --- gallery ---------------------------------------------------------------------------------
 sphinx_gallery_conf = {
