@@ -95,8 +95,9 @@ class Certificate:
     reason : str
         Why this verdict, in words (and why not a stronger one).
     method : str
-        How the bracket was found (``"cutting-plane"``, ``"witness"``, ``"pinch"``, ...;
-        ``"+edges"`` when the lower end is the inscribed pyramids').
+        How the bracket was found: ``exact_bracket``'s method (``"cutting-plane"``,
+        ``"pinch"``, ``"flat"``, ``"socp-distance"``, ...; ``"+edges"`` appended when the lower
+        end is the inscribed pyramids'), or ``"witness"`` (``witness_certificate``).
     evidence : dict
         Plain lists from which every number above is recomputed (described above).
     grasp : dict

@@ -66,7 +66,8 @@ class Box:
     within ``normal`` radians, friction down to ``(1 - friction) mu_i``, the centre of mass within
     ``com``.
 
-    Made by ``robustness`` from its box arguments (``Robustness.box``).
+    Made by ``robustness`` from its box arguments (``Robustness.box``), which checks the
+    ranges below; the class itself does not.
 
     Parameters
     ----------
