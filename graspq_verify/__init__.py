@@ -4,6 +4,22 @@ Re-verifies Pokorny & Kragic, "Classical Grasp Quality Evaluation: New Algorithm
 The public API is ``__all__``: the grasp data, the classical values, the paper's algorithms,
 the batch pipeline (``evaluate``), the certified layer, the contact models (``Model``) and the
 errors (all ``GraspqError``).
+
+Examples
+--------
+Three fingers on the unit sphere (inward normals, friction 0.5), certified and re-checked:
+
+>>> import numpy as np
+>>> import graspq_verify as gv
+>>> a = np.radians([0.0, 120.0, 240.0])
+>>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+>>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+>>> g = gv.Grasp(c, -c, mu=0.5)
+>>> cert = gv.certify(g, tol=0.05)
+>>> cert.verdict, gv.verify_certificate(g, gv.Certificate.from_json(cert.to_json()))
+('stable', True)
+>>> bool(gv.quality_lower(g, 8) <= cert.Q_upper)  # the classical Q_8^- is below Q
+True
 """
 
 from __future__ import annotations
