@@ -144,7 +144,37 @@ def run_chunk(
     thread, commit its results when ``out`` is given; returns the counts (and the values when
     ``out`` is None).  Bad input (a ``GraspqError``: a damaged chunk, a bad value) comes back as
     ``{"error": err}`` for the client to raise: a worker would otherwise log it with its
-    traceback before the client reports it on one line."""
+    traceback before the client reports it on one line.
+
+    Parameters
+    ----------
+    root : str or GraspBatch
+        The dataset's directory, or the chunk's grasps themselves.
+    index : int
+        The chunk's number.
+    edges : int
+        The ``l`` of ``Q_l^-``.
+    certified : bool
+        Whether to certify each grasp too.
+    metric : str
+        The metric.
+    torque_scale : float
+        The torque scale.
+    max_iter : int
+        Passed to ``evaluate``.
+    out : str or None
+        The results directory (None: return the values).
+    first : int, optional
+        The global index of ``root``'s first grasp, for a batch.
+
+    Returns
+    -------
+    dict
+        ``index``, ``n``, ``stable``, the per-stage ``counts``, ``timings``, ``skipped``,
+        ``seconds``, with ``certified`` ``verdicts``; without ``out`` also ``grasp_index``,
+        ``values`` and ``decided_by`` (and the certified arrays), with ``out`` ``committed``;
+        or ``{"index", "error"}`` for bad input.
+    """
     try:
         return _run_chunk(root, index, edges, certified, metric, torque_scale, max_iter, out, first)
     except GraspqError as exc:
@@ -541,7 +571,8 @@ def evaluate_dataset(
         for thing in closing:
             thing.close()
     results.sort(key=lambda p: int(p["index"]))
-    counts = {k: sum(int(p["counts"][k]) for p in results) for k in DECIDED_BY}
+    # a chunk written before a stage existed has no count for it
+    counts = {k: sum(int(p["counts"].get(k, 0)) for p in results) for k in DECIDED_BY}
     verdicts = (
         {k: sum(int(p["verdicts"][k]) for p in results) for k in VERDICTS} if certified else {}
     )
