@@ -12,6 +12,7 @@ one page per public name).
 from __future__ import annotations
 
 import os
+import re
 import sys
 from pathlib import Path
 from typing import Any
@@ -121,7 +122,14 @@ os.environ.setdefault("MPLBACKEND", "Agg")
 
 
 def _plain(text: str) -> list[nodes.paragraph]:
-    return [nodes.paragraph(p, p) for p in text.split("\n\n") if p.strip()]
+    out = []
+    for p in text.split("\n\n"):
+        default = re.fullmatch(r"Default: ``(.*)``", p.strip(), flags=re.S)
+        if default:  # sphinx-argparse's own line: the default value as code
+            out.append(nodes.paragraph("", "Default: ", nodes.literal(p, default.group(1))))
+        elif p.strip():
+            out.append(nodes.paragraph(p, p))
+    return out
 
 
 def _render_list(items: list[Any], markdown_help: bool, settings: Any = None) -> list[Any]:
