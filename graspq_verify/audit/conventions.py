@@ -147,6 +147,7 @@ class Convention:
         return asdict(self)
 
 
+#: The peers' conventions by name: ``graspq``, ``signed``, ``dexnet``, ``graspit``.
 CONVENTIONS: dict[str, Convention] = {
     "graspq": Convention(
         "graspq",

@@ -48,6 +48,7 @@ from .referee import Finding, audit
 
 #: A third-party quality function: ``fn(contacts, normals, mu, center_of_mass) -> Q``.
 QualityFunction = Callable[[np.ndarray, np.ndarray, float, np.ndarray], Any]
+#: The invariance properties ``audit_callable`` checks (module doc).
 INVARIANCES = ("translation", "rotation", "relabelling", "monotone in mu")
 #: Kinds of violation: a certified impossible value, a call that raised, a value that is not a
 #: finite number (or not one the convention allows), a broken invariance.

@@ -77,6 +77,7 @@ from .conventions import (
     torque_scales,
 )
 
+#: The classifications of a claim, strongest first (module doc).
 KINDS = ("impossible", "inconsistent", "undetermined", "consistent")
 #: A claim's classification (``KINDS``).
 Kind = Literal["impossible", "inconsistent", "undetermined", "consistent"]

@@ -34,6 +34,7 @@ if TYPE_CHECKING:
 
 #: Where a ``GraspObject``'s centre of mass comes from.
 CenterSource = Literal["mass properties", "convex hull"]
+#: Where a ``GraspObject``'s centre of mass comes from (``center_of_mass_from``).
 CENTER_SOURCES = ("mass properties", "convex hull")
 
 

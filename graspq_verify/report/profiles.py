@@ -225,6 +225,8 @@ FULL_OBJECTS = QUICK_OBJECTS + (
     "055_baseball",
 )
 
+#: The report's profiles by name: ``tiny`` (tests), ``quick`` (minutes), ``full`` (the paper's
+#: sizes).
 PROFILES: dict[str, Profile] = {
     "tiny": Profile(
         "tiny",

@@ -41,6 +41,7 @@ MEMBERSHIP_TOL = tol.membership
 MARGIN_TOL = tol.margin
 #: ``rank G`` counts singular values above this fraction of the largest.
 RANK_TOL = tol.grasp_rank
+#: The names of the two back-ends (``SolverPath``).
 PATHS = ("fast", "cvxpy")
 #: The two solution paths of every program (``PATHS``).
 SolverPath = Literal["fast", "cvxpy"]
