@@ -42,7 +42,23 @@ CHUNK = 20_000
 
 
 def require(module: str) -> ModuleType:
-    """``import module``, or ``MissingExtraError`` naming the ``distributed`` extra."""
+    """``import module``, or ``MissingExtraError`` naming the ``distributed`` extra.
+
+    Parameters
+    ----------
+    module : str
+        The module (``"pyarrow"``, ``"distributed"``).
+
+    Returns
+    -------
+    module
+        The imported module.
+
+    Raises
+    ------
+    MissingExtraError
+        It is not installed.
+    """
     return errors.require(module, EXTRA)
 
 
@@ -221,7 +237,20 @@ def _columns(batch: GraspBatch, start: int) -> dict[str, Any]:
 
 
 def write_parquet(path: Path, columns: dict[str, Any]) -> None:
-    """Write a table atomically (``atomic.write_replacing``): a file that exists is complete."""
+    """Write a table atomically (``atomic.write_replacing``): a file that exists is complete.
+
+    Parameters
+    ----------
+    path : pathlib.Path
+        The Parquet file (replaced if it exists).
+    columns : dict
+        Column name -> values (anything ``pyarrow.table`` takes).
+
+    Raises
+    ------
+    MissingExtraError
+        pyarrow is not installed.
+    """
     pa = require("pyarrow")
     pq = require("pyarrow.parquet")
     table = pa.table(columns)

@@ -477,6 +477,16 @@ def evaluate_dataset(
     >>> result = gv.evaluate_dataset(batch, 8, client=client, chunk=40)
     >>> bool(np.array_equal(result.values, gv.evaluate(batch, 8, workers=1).values))
     True
+
+    With ``out`` the results go to Parquet files, and a second run resumes (computes nothing):
+
+    >>> import tempfile
+    >>> out = tempfile.mkdtemp()
+    >>> summary = gv.evaluate_dataset(batch, 8, client=client, chunk=40, out=out)
+    >>> summary.grasps, summary.chunks, summary.computed
+    (100, 3, 3)
+    >>> gv.evaluate_dataset(batch, 8, client=client, chunk=40, out=out).skipped
+    3
     >>> client.close()
     """
     from .dataset import CHUNK

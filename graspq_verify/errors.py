@@ -116,6 +116,12 @@ class HullError(GraspqError, RuntimeError):
     Raised by the hull-based values (``quality_lower``, ``hull_quality``) when every Qhull
     option set fails, or when a facet Qhull returns misses one of the input points by more
     than the hull check allows (the hull is then not trusted).  Also a ``RuntimeError``.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> issubclass(gv.HullError, gv.GraspqError), issubclass(gv.HullError, RuntimeError)
+    (True, True)
     """
 
 
@@ -125,6 +131,12 @@ class CertificateError(GraspqError, RuntimeError):
     ``certify`` drops every claim whose evidence fails its check and checks again; this error
     is raised when even that weakened certificate fails (never seen), rather than returning a
     certificate that ``verify_certificate`` would reject.  Also a ``RuntimeError``.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> issubclass(gv.CertificateError, gv.GraspqError)
+    True
     """
 
 

@@ -40,7 +40,14 @@ class ContactError(InvalidArgumentError):
     """A gripper pose that gives no grasp; ``err.field`` names the finger (``"finger 1"``) or
     the pose field (``"center"``, ``"axis"``, ``"width"``, ``"origins"``, ``"directions"``).
 
-    An ``InvalidArgumentError`` (a ``ValueError``); see ``parallel_jaw`` for an example.
+    An ``InvalidArgumentError`` (a ``ValueError``); ``parallel_jaw`` shows one raised.
+
+    Examples
+    --------
+    >>> from graspq_verify import objects
+    >>> err = objects.ContactError("finger 1", "its ray misses the object")
+    >>> print(err)
+    finger 1: its ray misses the object
     """
 
 
@@ -50,4 +57,19 @@ class ObjectWarning(UserWarning):
 
     A ``UserWarning``: silence it with ``warnings.simplefilter("ignore", ObjectWarning)``
     inside ``warnings.catch_warnings()`` (see ``graspq_verify.objects.ycb``).
+
+    Examples
+    --------
+    An open mesh (two triangles) has no volume: its centre of mass is its convex hull's.
+
+    >>> import warnings
+    >>> import trimesh
+    >>> from graspq_verify import objects
+    >>> sheet = trimesh.Trimesh(vertices=[[0, 0, 0], [1, 0, 0], [0, 1, 0], [0, 0, 1]],
+    ...                         faces=[[0, 1, 2], [0, 1, 3]])
+    >>> with warnings.catch_warnings(record=True) as caught:
+    ...     warnings.simplefilter("always")
+    ...     obj = objects.load_object(sheet)
+    >>> caught[0].category.__name__, obj.center_of_mass_from
+    ('ObjectWarning', 'convex hull')
     """

@@ -110,6 +110,14 @@ class ExpectedQuality:
         The intervals' confidence level.
     edges : int, optional
         The ``l`` of ``Q_l^-``.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> batch = gv.sample_grasps(3, seed=0)
+    >>> e = gv.expected_quality(batch, samples=10, position_sigma=0.05, workers=1)
+    >>> e.mean_Q.shape, e.p_interval[0].shape, e.samples, e.confidence
+    ((3,), (3,), 10, 0.95)
     """
 
     mean_Q: Value
