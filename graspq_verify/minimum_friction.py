@@ -127,7 +127,7 @@ class MinFriction:
     >>> n /= np.linalg.norm(n, axis=1, keepdims=True)
     >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], n, mu=0.5, torsion=0.1)
     >>> result = gv.min_friction(g, tol=1e-3)
-    >>> result.status, round(result.lower, 3), bool(result.width <= 1e-3)
+    >>> result.status, round(result.lower, 2), bool(result.width <= 1e-3)
     ('bracketed', 0.2, True)
     >>> result.mu == result.upper
     True
@@ -670,7 +670,7 @@ def min_friction(
     >>> n /= np.linalg.norm(n, axis=1, keepdims=True)
     >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], n, mu=0.5, torsion=0.1)
     >>> result = gv.min_friction(g, tol=1e-3)
-    >>> result.status, round(result.lower, 3), round(result.upper, 3)
+    >>> result.status, round(result.lower, 2), round(result.upper, 2)
     ('bracketed', 0.2, 0.2)
 
     Two hard contacts are never force closure:

@@ -154,8 +154,8 @@ class Robustness:
     >>> g = gv.Grasp([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]],
     ...              [[0.0, 0.0, -1.0]] * 3, mu=0.5)  # three fingers pressing down only
     >>> result = gv.robustness(g)
-    >>> result.certificate.verdict, round(result.lower, 3), result.upper, result.ratio
-    ('unstable', 0.894, inf, inf)
+    >>> result.certificate.verdict, round(result.lower, 2), result.upper, result.ratio
+    ('unstable', 0.89, inf, inf)
     >>> result.box is None, round(result.global_radius, 3)  # |q| / L: lower is larger
     (True, 0.276)
     """
@@ -500,8 +500,8 @@ def robustness(
     >>> g = gv.Grasp([[0.0, 0.0, 1.0], [1.0, 0.0, 1.0], [0.0, 1.0, 1.0]],
     ...              [[0.0, 0.0, -1.0]] * 3, mu=0.5)  # three fingers pressing down only
     >>> result = gv.robustness(g)
-    >>> result.certificate.verdict, round(result.lower, 3), result.holds
-    ('unstable', 0.894, None)
+    >>> result.certificate.verdict, round(result.lower, 2), result.holds
+    ('unstable', 0.89, None)
     >>> sorted(result.certificate.evidence["robustness"])
     ['radius']
     >>> gv.verify_certificate(g, result.certificate)

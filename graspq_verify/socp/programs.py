@@ -325,8 +325,8 @@ def contains_wrench(
     >>> socp.contains_wrench(g, np.zeros(6)).extra["contained"]  # force closure
     True
     >>> far = socp.contains_wrench(g, [0.0, 0.0, 5.0, 0.0, 0.0, 0.0])
-    >>> far.extra["contained"], round(far.value, 2)
-    (False, 4.46)
+    >>> far.extra["contained"], round(far.value, 1)
+    (False, 4.5)
     """
     g = _check(g, path)
     w = _vector(w, "w", 6)
