@@ -17,6 +17,9 @@ On grasps of D(2) (m = 3, mu = 1), for hard contacts under L1 (the paper's model
     ``Q_inf,8`` that builds the 729-point Minkowski sum for every grasp (no L1 pre-check), on the
     same grasps: time per grasp, ratios, equal values, and ``Q_inf,8^- <= Q_inf``.
 
+(d) soft-finger parallel jaws on YCB objects (``sample_antipodal``; Dex-Net's case): ``evaluate``
+    naive, before (Qhull) and now (the closed form of two soft fingers), and ``certify`` on five.
+
 Every ratio is of two times measured in this run (the machine is shared and noisy).
 """
 
@@ -27,7 +30,14 @@ import time
 
 import numpy as np
 
-from graspq_verify import GraspBatch, exact_bracket, facet_search, quality_lower, sample_grasps
+from graspq_verify import (
+    GraspBatch,
+    exact_bracket,
+    facet_search,
+    pair_facets,
+    quality_lower,
+    sample_grasps,
+)
 from graspq_verify.classical import facet_margins
 from graspq_verify.model import Model, contact_points, minkowski_points
 from graspq_verify.pipeline import evaluate
@@ -46,8 +56,10 @@ def _batch(n: int, seed: int, torsion: float) -> GraspBatch:
 
 
 def _search(on: bool) -> None:
-    """The cutting-plane search on (today) or off (Qhull on every set whole, as before it)."""
+    """The cutting-plane search and the two-finger closed form on (today) or off (Qhull on
+    every set whole, as before them)."""
     facet_search.ENABLED = on
+    pair_facets.ENABLED = on
 
 
 def _equal(a: np.ndarray, b: np.ndarray) -> bool:
@@ -136,14 +148,56 @@ def linf_rows(n: int, seed: int) -> None:
     )
 
 
+def jaw_rows(n: int, seed: int, objects: tuple[str, ...]) -> None:
+    """(d) soft-finger parallel jaws (``sample_antipodal``, torsion 0.005, GraspIt!'s torque
+    scale) on YCB objects: ``evaluate`` before and now, and ``certify`` on a few."""
+    try:
+        from graspq_verify import certify
+        from graspq_verify.objects import load_object, sample_antipodal
+    except ImportError:
+        print("\n(d) skipped: the objects extra is not installed")
+        return
+    print(f"\n(d) soft-finger parallel jaws on YCB objects ({n} grasps each), ms per grasp:")
+    print(f"{'object':>22} {'naive':>8} {'before':>8} {'now':>8} {'before/now':>10} {'equal':>6} "
+          f"{'stable %':>8} {'certify':>8}  decided by")  # fmt: skip
+    for name in objects:
+        obj = load_object(name)
+        scale = obj.torque_scale("graspit")
+        jaws = sample_antipodal(obj, n, seed=seed, torsion=0.005)
+        _search(False)
+        naive = evaluate(jaws, 8, method="naive", torque_scale=scale)
+        before = evaluate(jaws, 8, torque_scale=scale)
+        _search(True)
+        now = evaluate(jaws, 8, torque_scale=scale)
+        t = [1e3 * e.timings["total"] / len(jaws) for e in (naive, before, now)]
+        start = time.perf_counter()
+        few = min(5, len(jaws))
+        for k in range(few):
+            certify(jaws[k], torque_scale=scale)
+        t_cert = 1e3 * (time.perf_counter() - start) / few
+        same = _equal(now.values, naive.values) or bool(
+            np.all(np.abs(now.values - naive.values) <= 1e-15 * np.abs(naive.values).max())
+        )
+        print(
+            f"{name:>22} {t[0]:>8.2f} {t[1]:>8.2f} {t[2]:>8.2f} {t[1] / t[2]:>10.1f} "
+            f"{str(same):>6} {100 * np.mean(now.values > 0):>8.1f} {t_cert:>8.0f}  {now.counts}"
+        )
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--n", type=int, default=200)
     parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument(
+        "--objects",
+        nargs="*",
+        default=["ycb:006_mustard_bottle", "ycb:003_cracker_box", "ycb:011_banana"],
+    )
     args = parser.parse_args()
     pipeline_rows(args.n, args.seed)
     bracket_rows(max(4, args.n // 20), args.seed)
     linf_rows(max(4, args.n // 10), args.seed)
+    jaw_rows(args.n, args.seed, tuple(args.objects))
 
 
 if __name__ == "__main__":

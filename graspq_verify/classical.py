@@ -21,11 +21,20 @@ from typing import Callable, overload
 
 import numpy as np
 
-from . import facet_search, qhull, validate
+from . import facet_search, pair_facets, qhull, validate
 from .cones import check_edges
 from .errors import InvalidArgumentError
 from .grasp import AnyGrasp, Grasp, GraspBatch, as_batch
-from .model import Metric, MetricRule, Model, check_scale, contact_points, kind_parts, model_from
+from .model import (
+    Metric,
+    MetricRule,
+    Model,
+    check_scale,
+    contact_maps,
+    contact_points,
+    kind_parts,
+    model_from,
+)
 from .qhull import roundoff_scale, scaled_equations, wrench_scaling
 from .threads import thread_map
 from .tolerances import tol
@@ -36,6 +45,7 @@ __all__ = [
     "hull_quality",
     "polytope_wrenches",
     "quality_lower",
+    "paired_margins",
     "quality_outer",
     "roundoff_scale",
     "searched_margins",
@@ -176,8 +186,14 @@ def hull_quality(
         part = batch if len(idx) == n else batch.subset(idx)
         points = contact_points(part, mod, edges, circumscribed)  # (k, m, N, 6)
         union = points.reshape(len(part), -1, 6)
-        if signed or rule.decided_by_l1 or not facet_search.worth_searching(*points.shape[1:3]):
-            res = facet_margins(union, signed or rule.decided_by_l1, workers, progress)
+        want_signed = signed or rule.decided_by_l1
+        maps = (
+            contact_maps(part, mod, edges, circumscribed) if pair_facets.applies(points) else None
+        )
+        if maps is not None:
+            res = paired_margins(union, maps, edges, circumscribed, want_signed, workers, progress)
+        elif want_signed or not facet_search.worth_searching(*points.shape[1:3]):
+            res = facet_margins(union, want_signed, workers, progress)
         else:
             res = searched_margins(points, workers, progress)
         value[idx], rank[idx], method[idx] = res.value, res.rank, res.method
@@ -306,6 +322,40 @@ def searched_margins(
     value = np.array([v for v, _ in out], dtype=float)
     value[np.abs(value) <= ROUNDOFF * scale] = 0.0
     return HullResult(np.maximum(value, 0.0), ranks, np.array([m for _, m in out], dtype=object))
+
+
+def paired_margins(
+    union: np.ndarray,
+    maps: tuple[np.ndarray, np.ndarray, np.ndarray],
+    edges: int,
+    circumscribed: bool,
+    signed: bool = False,
+    workers: int | None = None,
+    progress: Callable[[int], object] | None = None,
+) -> HullResult:
+    """``facet_margins`` of two soft fingers' union ``(n, 2 N, 6)`` by the closed form
+    (``pair_facets``, method ``"pair"``; ``maps`` from ``model.contact_maps``), with Qhull where
+    it does not solve or, for a signed value, where the origin is not interior (the closed form
+    is the least facet distance there too, but the signed margins of flat sets are Qhull's
+    affine-hull ones).  The same round-off rule as ``facet_margins``."""
+    e, m, _ = maps
+    found = pair_facets.pair_margins(e, m, union, pair_facets.unit_faces(edges, circumscribed))
+    diag = wrench_scaling(union)
+    ranks = _affine_ranks(union * diag[:, None, :])
+    scale = roundoff_scale(union, diag)
+    value = found.value.copy()
+    method = np.full(len(union), "pair", dtype=object)
+    rest = ~found.solved | (ranks < 6) | (signed & ~(value > ROUNDOFF * scale))
+    if progress is not None and np.any(~rest):
+        progress(int(np.sum(~rest)))
+    if np.any(rest):
+        other = facet_margins(union[rest], signed, workers, progress)
+        value[rest], method[rest] = other.value, other.method
+    done = ~rest
+    value[done & (np.abs(value) <= ROUNDOFF * scale)] = 0.0
+    if not signed:
+        value = np.maximum(value, 0.0)
+    return HullResult(value, ranks, method)
 
 
 def _scalar_or_array(g: AnyGrasp, values: np.ndarray) -> float | np.ndarray:

@@ -1,7 +1,9 @@
 """Batch evaluation of ``Q_l^-``: reject what is provably zero first, run Qhull on the rest.
 
-The paper's scheme (Section IV, Figs. 8-10) with one more stage:
+The paper's scheme (Section IV, Figs. 8-10) with two more stages:
 
+0. two soft fingers (a parallel jaw) in closed form (``pair_facets``, ``docs/theory.md`` C.2):
+   every facet of their set is known, so the value needs no rejection and no Qhull;
 1. ``reject_unstable`` on the circular cones: a witness ``h_S(u) < 0`` proves ``q < 0``, so the
    origin is outside ``S ⊇ S_l^-`` and ``Q_l^- = 0``;
 2. pinches in closed form (``pinch_support``): two contacts whose joining line lies in both
@@ -26,13 +28,22 @@ from typing import Any, Callable, Literal
 
 import numpy as np
 
-from . import validate
+from . import pair_facets, validate
 from .certify import certify
 from .classical import ROUNDOFF, facet_margins, hull_quality, polytope_wrenches, roundoff_scale
 from .cones import check_edges
 from .errors import CertificateError, HullError, InvalidArgumentError
 from .grasp import AnyGrasp, GraspBatch, as_batch
-from .model import Metric, Model, check_scale, contact_points, is_paper, model_from, split_by_kind
+from .model import (
+    Metric,
+    Model,
+    check_scale,
+    contact_points,
+    is_paper,
+    model_from,
+    soft_pairs,
+    split_by_kind,
+)
 from .pinch import pinch_support
 from .rejection import reject_polytope, reject_unstable
 
@@ -43,7 +54,7 @@ EvaluationMethod = Literal["pipeline", "naive"]
 #: were ``evaluate``'s in 0.2.0: a call that still passes one is told where they went).
 CLUSTER_KEYWORDS = ("client", "scheduler", "jobs", "chunk", "out")
 #: How each grasp was decided.
-DECIDED_BY = ("witness", "pinch", "polytope", "qhull")
+DECIDED_BY = ("pair", "witness", "pinch", "polytope", "qhull")
 
 
 @dataclass(frozen=True)
@@ -153,11 +164,23 @@ def evaluate(
         timings["qhull"] = time.perf_counter() - start
     else:
         tick = progress if progress is not None else (lambda k: None)
-        rejected = reject_unstable(batch, max_iter=max_iter, model=model).unstable
+        paired = np.flatnonzero(soft_pairs(batch)) if pair_facets.ENABLED else np.zeros(0, int)
+        if paired.size:  # two soft fingers: every facet in closed form, no rejection needed
+            res = hull_quality(batch.subset(paired), edges, workers=workers, model=model)
+            values[paired] = res.value
+            decided[paired] = np.where(res.method == "pair", "pair", "qhull")
+            tick(int(paired.size))
+        timings["pair"] = time.perf_counter() - start
+        mark = time.perf_counter()
+        others = np.setdiff1d(np.arange(n), paired)
+        rejected = np.zeros(n, dtype=bool)
+        if others.size:
+            found = reject_unstable(batch.subset(others), max_iter=max_iter, model=model)
+            rejected[others[found.unstable]] = True
         decided[rejected] = "witness"
         tick(int(rejected.sum()))
-        timings["witness"] = time.perf_counter() - start
-        rest = np.flatnonzero(~rejected)
+        timings["witness"] = time.perf_counter() - mark
+        rest = np.setdiff1d(others, np.flatnonzero(rejected))
         mark = time.perf_counter()
         if rest.size:
             pinch = pinch_support(batch.subset(rest), model=model)

@@ -30,7 +30,7 @@ def test_pipeline_values_equal_naive(edges: int, mu: float) -> None:
     batch = sample_grasps(300, mu=mu, seed=80 + edges)
     fast, naive = evaluate(batch, edges), evaluate(batch, edges, method="naive")
     np.testing.assert_array_equal(fast.values, naive.values)
-    assert set(fast.decided_by) <= {"witness", "pinch", "polytope", "qhull"}
+    assert set(fast.decided_by) <= {"witness", "pinch", "polytope", "qhull"}  # no pairs: m = 3
     assert fast.counts.get("witness", 0) > 100
 
 

@@ -46,9 +46,11 @@ from __future__ import annotations
 from ..wrench import frame_rows, grasp_matrix_of
 from .bounds import error_bounds, lipschitz_constants
 from .discretise import (
+    contact_maps,
     contact_points,
     kind_parts,
     latitude_rings,
+    soft_pairs,
     split_by_kind,
     stated_edges,
     unit_inradius,
@@ -144,6 +146,7 @@ __all__ = [
     "check_metric",
     "check_scale",
     "check_torque_scale",
+    "contact_maps",
     "contact_points",
     "contact_radii",
     "error_bounds",
@@ -158,6 +161,7 @@ __all__ = [
     "minkowski_points",
     "model_of",
     "polytope_size",
+    "soft_pairs",
     "split_by_kind",
     "support_atoms",
     "support_function",

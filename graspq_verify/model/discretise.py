@@ -132,6 +132,42 @@ def contact_points(
     return np.concatenate([f, torques], axis=-1)
 
 
+def soft_pairs(batch: GraspBatch) -> np.ndarray:
+    """Mask of the grasps of two contacts, both soft fingers: their discretised sets are two
+    affine images of the sampled ball (``contact_maps``), which ``pair_facets`` solves."""
+    two = batch.contacts.shape[1] == 2
+    return np.asarray(two & np.all(batch.contact_torsion > 0, axis=1))
+
+
+def contact_maps(
+    batch: GraspBatch, model: Model, edges: int, circumscribed: bool = False
+) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
+    """The soft fingers' discretised ``W_i`` as affine images of one point set: ``(e, M, s)``.
+
+    ``contact_points(batch, model, edges, circumscribed)[k, i] = e[k, i] + s @ M[k, i].T`` (to
+    round-off), with ``e_i = (n_i, lambda r_i x n_i)`` ``(n, m, 6)``, ``M_i = [mu_i T1_i, mu_i
+    T2_i, gamma_i T3_i]`` ``(n, m, 6, 3)`` (the package docstring's frame) and ``s`` the unit
+    points ``(N, 3)`` (scaled by ``1 / unit_inradius`` when circumscribed).  None for a batch
+    with a hard contact (its samples are an ``l``-gon, not the ball's): the closed form of two
+    contacts (``pair_facets``) needs every contact soft.
+    """
+    if not np.all(batch.contact_torsion > 0):
+        return None
+    arm = arms(batch, model)
+    s = unit_points(edges, True)
+    if circumscribed:
+        s = s / unit_inradius(edges, True)
+    rot = rotation_of_unit(batch.normals)  # (n, m, 3, 3)
+    t1, t2, nz = rot[..., :, 0], rot[..., :, 1], rot[..., :, 2]
+    mu = batch.contact_mu[..., None]
+    e = np.concatenate([nz, np.cross(arm, nz)], axis=-1)
+    c1 = np.concatenate([mu * t1, np.cross(arm, mu * t1)], axis=-1)
+    c2 = np.concatenate([mu * t2, np.cross(arm, mu * t2)], axis=-1)
+    moment = (batch.contact_torsion * model.torque_scale)[..., None] * batch.normals
+    c3 = np.concatenate([np.zeros_like(nz), moment], axis=-1)
+    return e, np.stack([c1, c2, c3], axis=-1), s
+
+
 def stated_edges(
     batch: GraspBatch, model: Model, edges: tuple[int, ...], most: dict[str, int]
 ) -> tuple[int, ...]:

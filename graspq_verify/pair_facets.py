@@ -1,0 +1,181 @@
+"""``Q_l^-`` of two soft fingers in closed form: every facet of ``conv(P_1 ∪ P_2)`` by formula.
+
+A parallel jaw with soft fingers (Dex-Net's grasps) has two contacts whose discretised sets are
+affine images of one 3-polytope ``U`` (``model.contact_maps``): ``P_i = e_i + M_i U``.  A facet
+of ``P = conv(P_1 ∪ P_2)`` (``docs/theory.md``, C.2) touches both sets, in faces ``F_1, F_2``
+of dimensions ``(2, 2)``, ``(3, 1)`` or ``(1, 3)``; its normal ``u`` then solves a linear system
+fixed by the faces: ``M_1^T u`` and ``M_2^T u`` are non-negative multiples of facet normals of
+``U`` (or 0, or in an edge's normal cone) and ``h_1(u) = h_2(u)``.  Each pair of ``U``'s facets
+(and each edge beside a whole ``P_i``) gives one candidate normal in closed form, and
+``Q_l^-`` is the least support value ``h_P(u) / |u|`` over the candidates: no Qhull call, all
+grasps at once.  The least candidate's facet is then refitted through the points it touches
+(the same hyperplane, to round-off of the points themselves).
+
+``pair_margins`` answers where the map ``u -> (M_1^T u, M_2^T u)`` has rank 6 or 5 (a
+rank-5 map is the parallel jaw's: opposite normals share the moment axis); elsewhere it says
+it did not solve, and the caller runs Qhull.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from functools import cache
+
+import numpy as np
+
+from . import qhull
+from .model import unit_inradius, unit_points
+from .tolerances import tol
+
+__all__ = ["ENABLED", "PairResult", "UnitFaces", "applies", "pair_margins", "unit_faces"]
+
+#: The closed form runs on two soft fingers; False hands them to Qhull, as before it existed
+#: (the benchmarks' baseline, measured in the same run).
+ENABLED = True
+
+
+@dataclass(frozen=True)
+class UnitFaces:
+    """The facets ``<normals_k, s> <= offsets_k`` of ``conv(U)`` (unit normals, ``(F, 3)``) and
+    its edges as pairs of adjacent facets ``(E, 2)``."""
+
+    normals: np.ndarray
+    offsets: np.ndarray
+    edges: np.ndarray
+
+
+@dataclass(frozen=True)
+class PairResult:
+    """Per grasp: the least facet distance (signed: ``<= 0`` when the origin is not interior)
+    and whether the closed form applied (``solved``; elsewhere ``value`` is NaN)."""
+
+    value: np.ndarray
+    solved: np.ndarray
+
+
+def applies(points: np.ndarray) -> bool:
+    """Whether a part's discretised contacts ``(n, m, N, 6)`` are two (the closed form's case;
+    ``model.contact_maps`` then says whether both are soft fingers)."""
+    return ENABLED and points.ndim == 4 and points.shape[1] == 2
+
+
+@cache
+def unit_faces(edges: int, circumscribed: bool = False) -> UnitFaces:
+    """Facets and edges of the soft finger's sampled ball ``conv(unit_points(l, soft=True))``
+    (scaled by ``1 / unit_inradius`` when circumscribed): Qhull's triangles merged by plane,
+    two facets adjacent when they share two of the points."""
+    s = np.array(unit_points(edges, True))
+    if circumscribed:
+        s = s / unit_inradius(edges, True)
+    found = qhull.facets(s, exact=True)
+    if found is None:  # the sampled ball is never flat
+        raise AssertionError("the soft finger's samples span R^3")
+    planes = np.concatenate([found.normals, found.offsets[:, None]], axis=1)
+    keys = np.round(planes, 9)
+    _, first = np.unique(keys, axis=0, return_index=True)
+    normals, offsets = found.normals[np.sort(first)], found.offsets[np.sort(first)]
+    on = np.abs(s @ normals.T - offsets) <= 1e-9  # (N, F): the points on each facet
+    shared = on.T.astype(int) @ on.astype(int)  # (F, F)
+    a, b = np.nonzero(np.triu(shared >= 2, k=1))
+    pairs = np.stack([a, b], axis=1)
+    for arr in (normals, offsets, pairs):
+        arr.setflags(write=False)
+    return UnitFaces(normals, offsets, pairs)
+
+
+def pair_margins(
+    e: np.ndarray, maps: np.ndarray, points: np.ndarray, faces: UnitFaces
+) -> PairResult:
+    """The least facet distance of ``conv(P_1 ∪ P_2)`` per grasp, by C.2's closed forms.
+
+    ``e`` ``(n, 2, 6)``, ``maps`` ``(n, 2, 6, 3)`` (``model.contact_maps``), ``points`` the
+    union ``(n, 2 N, 6)`` (``e_i + M_i s`` for the unit points ``s`` whose facets are
+    ``faces``).  Every candidate's value is a support value ``h_P(u) / |u|`` (an upper bound of
+    the least one, whatever round-off does to ``u``); C.2 proves that the candidates hold every
+    facet normal.
+    """
+    n = len(e)
+    nt = np.swapaxes(np.concatenate([maps[:, 0], maps[:, 1]], axis=-1), -1, -2)  # z = nt u
+    left, sv, right = np.linalg.svd(nt)
+    big = sv > tol.rank * sv[:, :1]
+    nullity = 6 - big.sum(axis=1)
+    inverse = np.divide(1.0, sv, out=np.zeros_like(sv), where=big)
+    pinv = np.einsum("nji,nj,nkj->nik", right, inverse, left)
+    kappa, y = right[:, -1, :], left[:, :, -1]  # the kernel of nt and of its transpose
+    delta = e[:, 0] - e[:, 1]
+    t = np.einsum("ni,ni->n", delta, kappa)
+    scale = np.max(np.linalg.norm(points, axis=-1), axis=-1)
+    solved = (nullity == 0) | ((nullity == 1) & (np.abs(t) > tol.rank * scale))
+    t = np.where(np.abs(t) > 0, t, 1.0)
+    nu, c = faces.normals, faces.offsets
+    p = nu @ np.swapaxes(pinv[:, :, :3], -1, -2)  # (n, F, 6): M_1^T p_f = nu_f, M_2^T p_f = 0
+    q = nu @ np.swapaxes(pinv[:, :, 3:], -1, -2)  # M_1^T q_f = 0, M_2^T q_f = nu_f
+    a_ = np.einsum("nfi,ni->nf", p, delta) + c  # h_1 - h_2 along p_f (plus the kernel)
+    b_ = np.einsum("nfi,ni->nf", q, delta) - c
+    rank5 = (nullity == 1)[:, None]
+    # the ratio of the two multiples: h_1 = h_2 (rank 6), or the image's constraint (rank 5)
+    r1 = np.where(rank5, np.einsum("nj,fj->nf", y[:, :3], nu), a_)
+    r2 = np.where(rank5, np.einsum("nj,fj->nf", y[:, 3:], nu), b_)
+
+    def kernel(mult1: np.ndarray, h1: np.ndarray, mult2: np.ndarray, h2: np.ndarray) -> np.ndarray:
+        """The kernel's multiple that makes ``h_1 = h_2`` on the rank-5 map (0 on rank 6)."""
+        shape = (n,) + (1,) * (mult1.ndim - 1)
+        return np.where(rank5.reshape(shape), -(mult1 * h1 + mult2 * h2) / t.reshape(shape), 0.0)
+
+    # (2, 2): M_1^T u = alpha_1 nu_a, M_2^T u = alpha_2 nu_b
+    al1, al2 = np.abs(r2)[:, None, :], np.abs(r1)[:, :, None]
+    tau = kernel(al1, a_[:, :, None], al2, b_[:, None, :])
+    u22 = (
+        al1[..., None] * p[:, :, None]
+        + al2[..., None] * q[:, None, :]
+        + tau[..., None] * kappa[:, None, None]
+    )
+    ok22 = _opposite(r1[:, :, None], r2[:, None, :])
+    i, j = faces.edges[:, 0], faces.edges[:, 1]
+    # (3, 1): M_1^T u = 0, M_2^T u in the normal cone of the edge between facets i and j
+    s2 = r2
+    be_i, be_j = np.abs(s2[:, j]), np.abs(s2[:, i])
+    tau31 = kernel(be_i, b_[:, i], be_j, b_[:, j])
+    u31 = be_i[..., None] * q[:, i] + be_j[..., None] * q[:, j] + tau31[..., None] * kappa[:, None]
+    ok31 = _opposite(s2[:, i], s2[:, j])
+    # (1, 3): M_2^T u = 0, M_1^T u in an edge's normal cone
+    s1 = r1
+    ga_i, ga_j = np.abs(s1[:, j]), np.abs(s1[:, i])
+    tau13 = kernel(ga_i, a_[:, i], ga_j, a_[:, j])
+    u13 = ga_i[..., None] * p[:, i] + ga_j[..., None] * p[:, j] + tau13[..., None] * kappa[:, None]
+    ok13 = _opposite(s1[:, i], s1[:, j])
+    u = np.concatenate([u22.reshape(n, -1, 6), u31, u13], axis=1)
+    ok = np.concatenate([ok22.reshape(n, -1), ok31, ok13], axis=1)
+    length = np.linalg.norm(u, axis=-1)
+    ok &= length > tol.tiny
+    unit = u / np.where(ok, length, 1.0)[..., None]
+    h = np.max(unit @ np.swapaxes(points, -1, -2), axis=-1)  # (n, candidates)
+    h = np.where(ok, h, np.inf)
+    best = np.argmin(h, axis=1)
+    rows = np.arange(n)
+    value = np.minimum(h[rows, best], _refit(points, unit[rows, best], h[rows, best]))
+    solved &= np.isfinite(value)
+    return PairResult(np.where(solved, value, np.nan), solved)
+
+
+def _opposite(x: np.ndarray, y: np.ndarray) -> np.ndarray:
+    """``x y <= 0`` with room for round-off: a candidate kept in doubt costs nothing (its value
+    is a support value), one dropped in error could be the nearest facet."""
+    room = tol.roundoff * np.max(np.abs(x)) * np.max(np.abs(y))
+    return np.asarray(x * y <= room)
+
+
+def _refit(points: np.ndarray, normal: np.ndarray, value: np.ndarray) -> np.ndarray:
+    """The support value along the hyperplane refitted through the points within round-off of
+    ``<normal, x> = value`` (the facet's vertices): the least right singular vector of the
+    centred touching points (other rows zeroed), oriented like ``normal``."""
+    dots = np.einsum("npj,nj->np", points, normal)
+    scale = np.max(np.abs(points), axis=(1, 2))
+    touch = dots >= (value - 1e-9 * scale)[:, None]
+    count = touch.sum(axis=1)
+    mean = np.einsum("np,npj->nj", touch, points) / np.maximum(count, 1)[:, None]
+    centred = (points - mean[:, None]) * touch[..., None]
+    _, _, vt = np.linalg.svd(centred)
+    fit = vt[:, -1] * np.sign(np.einsum("nj,nj->n", vt[:, -1], normal))[:, None]
+    refit = np.max(np.einsum("npj,nj->np", points, fit), axis=1)
+    return np.where(count >= 6, refit, value)
