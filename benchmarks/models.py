@@ -159,7 +159,7 @@ def jaw_rows(n: int, seed: int, objects: tuple[str, ...]) -> None:
         return
     print(f"\n(d) soft-finger parallel jaws on YCB objects ({n} grasps each), ms per grasp:")
     print(f"{'object':>22} {'naive':>8} {'before':>8} {'now':>8} {'before/now':>10} {'equal':>6} "
-          f"{'stable %':>8} {'certify':>8}  decided by")  # fmt: skip
+          f"{'stable %':>8} {'certify':>8}  decided by   (certify: ms, 5 grasps)")  # fmt: skip
     for name in objects:
         obj = load_object(name)
         scale = obj.torque_scale("graspit")
@@ -175,9 +175,11 @@ def jaw_rows(n: int, seed: int, objects: tuple[str, ...]) -> None:
         for k in range(few):
             certify(jaws[k], torque_scale=scale)
         t_cert = 1e3 * (time.perf_counter() - start) / few
-        same = _equal(now.values, naive.values) or bool(
-            np.all(np.abs(now.values - naive.values) <= 1e-15 * np.abs(naive.values).max())
-        )
+        # C.2's tolerance: 1e-12 relative or 1e-15 of the points' largest norm
+        points = contact_points(jaws, Model(torque_scale=scale), 8).reshape(len(jaws), -1, 6)
+        unit = np.linalg.norm(points, axis=-1).max(axis=-1)
+        bound = np.maximum(1e-12 * np.abs(naive.values), 1e-15 * unit)
+        same = bool(np.all(np.abs(now.values - naive.values) <= bound))
         print(
             f"{name:>22} {t[0]:>8.2f} {t[1]:>8.2f} {t[2]:>8.2f} {t[1] / t[2]:>10.1f} "
             f"{str(same):>6} {100 * np.mean(now.values > 0):>8.1f} {t_cert:>8.0f}  {now.counts}"
