@@ -338,8 +338,32 @@ def _check_file(path: Path) -> None:
     raise ObjectError(f"{path}: {what}{hint}")
 
 
+def _broken_binary_stl(path: Path) -> str | None:
+    """Why ``path`` is no binary STL although it is not an ASCII one, or None.
+
+    A binary STL is an 80-byte header, a triangle count and 50 bytes per triangle.  trimesh
+    hands a file whose count disagrees with its size to a text decoder, which, depending on
+    the optional packages installed, raises or returns an empty mesh: this check makes the
+    answer the same everywhere.  An empty file and a file starting with ``solid`` (ASCII, or a
+    binary one with such a header) are left to trimesh."""
+    size = path.stat().st_size
+    with path.open("rb") as f:
+        head = f.read(84)
+    if size == 0 or head.lstrip().startswith(b"solid"):
+        return None
+    if size < 84:
+        return f"{size} bytes, shorter than a binary STL's 84-byte header"
+    count = int.from_bytes(head[80:84], "little")
+    if 84 + 50 * count != size:
+        return f"its header counts {count} triangles, its {size} bytes hold {(size - 84) / 50:g}"
+    return None
+
+
 def _read(tm: Any, path: Path, label: str) -> Any:
     """The mesh trimesh reads from ``path`` (unprocessed, so that NaN vertices show)."""
+    broken = _broken_binary_stl(path) if path.suffix.lower() == ".stl" else None
+    if broken is not None:
+        raise ObjectError(f"cannot read {label} as a mesh: not a valid .stl file ({broken})")
     try:
         mesh = tm.load(str(path), force="mesh", process=False)
     except ImportError as exc:  # a broken binary STL sends trimesh to an optional text decoder
