@@ -227,8 +227,8 @@ def support_subgradient(g: AnyGrasp, u: npt.ArrayLike) -> np.ndarray:
     Parameters
     ----------
     g : Grasp or GraspBatch
-        The grasp (hard contacts, one ``mu`` per grasp: the paper's model; ``torsion`` is not
-        read), or ``n`` grasps.
+        The grasp (hard contacts, one ``mu`` per grasp: the paper's model; others are
+        refused), or ``n`` grasps.
     u : array_like, shape (6,) or (k, 6); (n, 6) or (n, k, 6) for a batch
         Wrench-space directions ``(force, torque)``; need not be unit.
 
@@ -240,7 +240,8 @@ def support_subgradient(g: AnyGrasp, u: npt.ArrayLike) -> np.ndarray:
     Raises
     ------
     InvalidArgumentError
-        ``u`` not finite, or of another shape.
+        ``u`` not finite, or of another shape; a per-contact ``mu`` (field ``mu``) or a soft
+        finger (field ``torsion``): outside the paper's model, whose closed form this is.
 
     See Also
     --------
@@ -272,6 +273,16 @@ def support_subgradient(g: AnyGrasp, u: npt.ArrayLike) -> np.ndarray:
     (6, 6)
     """
     batch, dirs, shape = batch_directions(g, u)
+    if batch.mu.ndim > 1:
+        raise InvalidArgumentError(
+            "mu", "support_subgradient is the paper's model: one mu per grasp, not per contact"
+        )
+    if batch.has_torsion:
+        raise InvalidArgumentError(
+            "torsion",
+            "support_subgradient is the paper's model (hard contacts): a soft finger's "
+            "support point is not on the friction circle",
+        )
     n, k = dirs.shape[:2]
     frames = np.repeat(contact_frames(batch.offsets, batch.normals), k, axis=0)
     _, grad = frame_support(frames, np.repeat(batch.mu, k), dirs.reshape(n * k, 6), centre=True)

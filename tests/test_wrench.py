@@ -165,3 +165,22 @@ def test_edge_wrenches_are_points_of_s_in_the_grasp_matrix_convention() -> None:
         u = rng.standard_normal((20, 6))
         u /= np.linalg.norm(u, axis=1, keepdims=True)
         assert np.all(w.reshape(-1, 6) @ u.T <= support_function(g, u)[None, :] + 1e-12)
+
+
+def test_subgradient_refuses_models_outside_the_paper() -> None:
+    """A per-contact ``mu`` or a soft finger is refused naming the field (the closed form is the
+    paper's hard-contact one; a soft finger's support point is elsewhere: no silent answer)."""
+    from graspq_verify import GraspBatch, InvalidArgumentError, support_subgradient
+
+    c = np.array([[[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 0.0, 1.0]]])
+    n = -c
+    for kwargs, field in (
+        ({"mu": np.array([[0.5, 0.6, 0.7]])}, "mu"),
+        ({"torsion": 0.1}, "torsion"),
+    ):
+        batch = GraspBatch(
+            c, n, kwargs.get("mu", 0.5), np.zeros((1, 3)), kwargs.get("torsion", 0.0)
+        )
+        with pytest.raises(InvalidArgumentError) as info:
+            support_subgradient(batch, np.eye(6)[0][None])
+        assert info.value.field == field
