@@ -75,10 +75,37 @@ MAX_POLYTOPE_POINTS = 20_000
 class HullResult:
     """Per-grasp facet margin ``min_k lambda_k`` (or its positive part) and how it was obtained.
 
-    ``rank`` is the affine rank of the wrench points; ``method`` is ``"qhull"`` (default
-    options), ``"qhull:<options>"`` after a retry, or ``"flat"`` (rank < 6: no Qhull call in
-    6-D, ``Q = 0``).  For Linf, ``rank`` and a ``"flat"`` method are those of the L1 polytope,
-    which decides whether the Linf one is full-dimensional around the origin.
+    What ``hull_quality`` and ``facet_margins`` return, one entry per grasp of the batch.
+
+    Attributes
+    ----------
+    value : numpy.ndarray of shape (n,)
+        The facet margin ``min_k lambda_k`` of the polytope, or its positive part
+        ``max(0, min_k lambda_k)`` unless a signed value was asked for (a wrench magnitude: the
+        unit of the forces, torques in the contacts' units times the torque scale).
+    rank : numpy.ndarray of int, shape (n,)
+        The affine rank of the wrench points (at most 6).  For Linf, the rank of the L1
+        polytope, which decides whether the Linf one is full-dimensional around the origin.
+    method : numpy.ndarray of str (object), shape (n,)
+        How the value was obtained: ``"qhull"`` (default options), ``"qhull:<options>"`` after a
+        retry, ``"flat"`` (rank < 6: no Qhull call in 6-D, ``Q = 0``; for Linf, the L1
+        polytope's), ``"cutting-plane"`` (the nearest facet found by ``facet_search``) or
+        ``"pair"`` (two soft fingers in closed form, ``pair_facets``).
+
+    See Also
+    --------
+    hull_quality, facet_margins
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> res = gv.hull_quality(gv.GraspBatch([c, c[[0, 1, 1]]], [-c, -c[[0, 1, 1]]], 0.5))
+    >>> res.value.round(4).tolist(), res.rank.tolist(), res.method.tolist()
+    ([0.266, 0.0], [6, 5], ['qhull', 'flat'])
     """
 
     value: np.ndarray
@@ -168,11 +195,102 @@ def hull_quality(
 ) -> HullResult:
     """Facet margins of ``S_l^-`` (or ``S_l^+``) for every grasp of a batch, rank and method.
 
-    L1: Qhull on the union of the contacts' points.  Linf: the L1 polytope decides first (its
-    margin is ``> 0`` exactly when the Linf polytope's is: both contain the origin in their
-    interior iff the points' cone is all of R^6); where it is, Qhull on the
-    ``(N + 1)^m`` Minkowski-sum points (``MAX_POLYTOPE_POINTS``).  Signed Linf values are the L1
-    ones where those are ``<= 0`` (``model/``: the signed extension).
+    The engine of ``quality_lower`` and ``quality_outer``, with the rank and the method of
+    each grasp kept.
+
+    Parameters
+    ----------
+    g : Grasp or GraspBatch
+        One grasp or ``n`` grasps (contacts and centre of mass in one length unit; inward
+        normals; per-contact ``mu`` and soft-finger ``torsion`` come from the grasp).
+    edges : int, default 8
+        The discretisation ``l``: edges of each friction pyramid (``3 <= l <= 256``); a soft
+        finger is sampled at the same ``l`` (``model.unit_points``).
+    signed : bool, default False
+        Return ``min_k lambda_k`` itself (negative when the origin is outside the polytope;
+        for a flat set, its signed value inside its affine hull) instead of its positive part.
+    circumscribed : bool, default False
+        Use the outer polytope ``S_l^+ ⊇ S`` (``mu / cos(pi / l)``; a soft finger's samples
+        scaled by ``1 / unit_inradius``) instead of the inscribed ``S_l^-``.
+    workers : int, optional
+        Threads for the batch (None: one per core).
+    progress : callable, optional
+        Called with the number of grasps finished, as they finish (e.g. ``tqdm.update``).
+    metric : {"L1", "Linf"}, default "L1"
+        The metric (``Model``); ``"L1"`` is the paper's.
+    torque_scale : float, default 1.0
+        ``lambda > 0``: torques are multiplied by it (the contacts' units when 1).
+    model : Model, optional
+        ``metric`` and ``torque_scale`` as one ``Model`` (not together with them).
+
+    Returns
+    -------
+    HullResult
+        ``value`` (shape ``(n,)``, also for one grasp), ``rank`` and ``method`` per grasp.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``edges`` not an integer in ``[3, 256]``; a bad ``metric``, ``torque_scale`` or
+        ``model`` (or ``model`` together with the other two); a torque scale that makes the
+        wrench scale overflow; ``workers`` not an integer ``>= 1``; for Linf, a grasp whose
+        Minkowski polytope needs more than ``MAX_POLYTOPE_POINTS`` points where the
+        cutting-plane search did not close (named ``edges``).
+    InvalidGraspError
+        ``g`` is neither a ``Grasp`` nor a ``GraspBatch``.
+    HullError
+        Qhull failed on full-rank input under every option set (``qhull.OPTIONS``).
+
+    See Also
+    --------
+    quality_lower, quality_outer : The values alone.
+    facet_margins : The same on wrench points given directly.
+
+    Notes
+    -----
+    Qhull writes each facet ``k`` of ``conv(points)`` as ``normal_k . x + offset_k <= 0`` with a
+    unit normal, so ``lambda_k = -offset_k`` is the origin's distance from the facet's plane
+    (Eq. 3 of [1]_) and ``Q_l^- = max(0, min_k lambda_k)``.
+
+    L1: Qhull on the union of the contacts' points (two soft fingers: every facet in closed
+    form, ``pair_facets``, ``docs/theory.md`` C.2; unsigned, three or more contacts with many
+    points: the nearest facet by cutting planes, ``facet_search``, C.1).  Linf: the L1
+    polytope decides first (its margin is ``> 0`` exactly when the Linf polytope's is: both
+    contain the origin in their interior iff the points' cone is all of R^6); where it is, the
+    nearest facet of the Minkowski polytope by cutting planes, or Qhull on the ``(N + 1)^m``
+    Minkowski-sum points (``MAX_POLYTOPE_POINTS``).  Signed Linf values are the L1 ones where
+    those are ``<= 0`` (``model/``: the signed extension).
+
+    A wrench set of affine rank < 6 has no interior: its unsigned value is 0 (``method``
+    ``"flat"``).
+    Margins within ``ROUNDOFF`` of the largest wrench norm are Qhull round-off and reported as
+    0.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    A stable three-finger grasp and a flat one (two of its contacts coincide):
+
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> batch = gv.GraspBatch([c, c[[0, 1, 1]]], [-c, -c[[0, 1, 1]]], 0.5)
+    >>> res = gv.hull_quality(batch, 8, signed=True)
+    >>> res.value.round(4).tolist(), res.method.tolist()
+    ([0.266, -0.0576], ['qhull', 'flat'])
+
+    Two soft fingers (a parallel jaw) are solved in closed form:
+
+    >>> jaw = gv.Grasp([[0, 0.03, 0], [0, -0.03, 0]], [[0, -1, 0], [0, 1, 0]], 0.5, torsion=0.01)
+    >>> res = gv.hull_quality(jaw, 8)
+    >>> round(float(res.value[0]), 5), res.method.tolist()
+    (0.00958, ['pair'])
     """
     edges = check_edges(edges)
     batch = as_batch(g)
@@ -263,9 +381,59 @@ def facet_margins(
 ) -> HullResult:
     """``min_k lambda_k`` of ``conv(points[i])`` for wrench point sets ``(n, N, 6)``.
 
-    The core of ``hull_quality``.  ``roundoff=False`` keeps Qhull's raw value where it lies within
-    ``ROUNDOFF`` of zero (what an implementation without that rule reports: a pinch's ``+-1e-16``);
-    only the reports use it.
+    The core of ``hull_quality``: Qhull on each point set, as given.
+
+    Parameters
+    ----------
+    points : numpy.ndarray of shape (n, N, 6)
+        ``N`` wrenches (force, then torque) per grasp, e.g. ``polytope_wrenches``.
+    signed : bool, default False
+        Return ``min_k lambda_k`` itself (negative when the origin is outside the hull; for a
+        set of affine rank < 6, its signed margin inside its affine hull, ``<= 0``) instead of
+        its positive part.
+    workers : int, optional
+        Threads for the batch (None: one per core).
+    progress : callable, optional
+        Called with the number of point sets finished, as they finish.
+    roundoff : bool, default True
+        Report margins within ``ROUNDOFF`` of the largest wrench norm as 0.  ``roundoff=False``
+        keeps Qhull's raw value where it lies within ``ROUNDOFF`` of zero (what an
+        implementation without that rule reports: a pinch's ``+-1e-16``); only the reports use
+        it.
+
+    Returns
+    -------
+    HullResult
+        ``value``, ``rank`` and ``method`` (``"qhull"``, ``"qhull:<options>"`` or ``"flat"``)
+        per point set.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``workers`` not an integer ``>= 1``.
+    HullError
+        Qhull failed on full-rank input under every option set (``qhull.OPTIONS``).
+
+    Notes
+    -----
+    Qhull writes each facet as ``normal_k . x + offset_k <= 0`` with a unit normal, so
+    ``lambda_k = -offset_k`` (Eq. 3 of [1]_).  The points are rescaled per coordinate before
+    Qhull sees them (``wrench_scaling``) and the rank is measured on the rescaled points
+    (``RANK_TOLERANCE``); a set of rank < 6, or one Qhull finds flat, gets no 6-D hull.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> from graspq_verify.classical import facet_margins
+    >>> cube = np.array(np.meshgrid(*[[-1.0, 1.0]] * 6)).reshape(6, -1).T  # [-1, 1]^6
+    >>> res = facet_margins(np.stack([cube, cube + 3.0]), signed=True, workers=1)
+    >>> res.value.round(6).tolist(), res.rank.tolist()
+    ([1.0, -2.0], [6, 6])
     """
     diag = wrench_scaling(points)
     ranks = _affine_ranks(points * diag[:, None, :])
@@ -400,10 +568,80 @@ def quality_lower(
 ) -> float | np.ndarray:
     """``Q_l^-(g) = max(0, min_k lambda_k)`` over the inscribed discretisation (Section II, Eq. 3).
 
-    ``signed=True`` returns ``min_k lambda_k`` (negative when the origin is outside
-    ``S_l^-``; not a bound on ``q`` then).  ``metric`` and ``torque_scale`` choose the model
-    (``model/``; soft fingers and per-contact ``mu`` come from the grasp).  Batches are
-    evaluated on a thread pool.
+    The classical Ferrari–Canny value: the radius of the largest ball about the origin inside
+    ``S_l^-(g)``, the convex hull of the ``m * l`` edge wrenches.  Batches are evaluated on a
+    thread pool.
+
+    Parameters
+    ----------
+    g : Grasp or GraspBatch
+        One grasp or ``n`` grasps (contacts and centre of mass in one length unit; inward
+        normals).
+    edges : int, default 8
+        The discretisation ``l``: edges of each inscribed friction pyramid (``3 <= l <= 256``).
+    signed : bool, default False
+        Return ``min_k lambda_k`` (negative when the origin is outside ``S_l^-``; not a bound on
+        ``q`` then).
+    workers : int, optional
+        Threads for a batch (None: one per core).
+    metric : {"L1", "Linf"}, default "L1"
+        The metric (``model/``); ``"L1"`` is the paper's.
+    torque_scale : float, default 1.0
+        ``lambda > 0``: torques are multiplied by it (the contacts' units when 1).
+    model : Model, optional
+        ``metric`` and ``torque_scale`` as one ``Model`` (not together with them).  Soft
+        fingers and per-contact ``mu`` come from the grasp.
+
+    Returns
+    -------
+    float or numpy.ndarray of shape (n,)
+        ``Q_l^-`` (a float for a ``Grasp``, one value per grasp for a batch), in wrench units.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``edges`` not an integer in ``[3, 256]``; ``signed`` not a bool; a bad ``metric``,
+        ``torque_scale``, ``model`` or ``workers``; a torque scale that makes the wrench scale
+        overflow; for Linf, a Minkowski polytope beyond ``MAX_POLYTOPE_POINTS`` points where
+        the cutting-plane search did not close (named ``edges``).
+    InvalidGraspError
+        ``g`` is neither a ``Grasp`` nor a ``GraspBatch``.
+    HullError
+        Qhull failed on full-rank input under every option set.
+
+    See Also
+    --------
+    quality_outer : The upper value ``Q_l^+ >= Q``.
+    hull_quality : The same with rank and method per grasp.
+    exact_bracket : ``Q`` itself, bracketed to a tolerance.
+
+    Notes
+    -----
+    ``S_l^-(g) ⊆ S(g)`` (the pyramids are inscribed in the friction cones), so
+    ``Q_l^- <= Q``, and Lemma 3.2 of [1]_ bounds the loss: ``Q - Q_l^- <= Err(r, l) =
+    mu (1 + r)(1 - cos(pi / l))`` (``error_bound``; ``error_bounds`` for other models).
+    Computed by ``hull_quality`` (module doc: rank < 6 is ``Q_l^- = 0`` without Qhull).
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)
+    >>> round(gv.quality_lower(g, 4), 4), round(gv.quality_lower(g, 8), 4)
+    (0.2141, 0.266)
+    >>> round(gv.quality_lower(g, 8, metric="Linf"), 4)
+    0.6533
+    >>> batch = gv.GraspBatch([c, c[[0, 1, 1]]], [-c, -c[[0, 1, 1]]], 0.5)
+    >>> gv.quality_lower(batch, 8, signed=True).round(4).tolist()
+    [0.266, -0.0576]
     """
     flag = validate.flag("signed", signed)
     result = hull_quality(
@@ -449,10 +687,67 @@ def quality_outer(
     model: Model | None = None,
 ) -> float | np.ndarray:
     """``Q_l^+ >= Q`` from the circumscribed discretisation (``mu / cos(pi / l)``; a soft
-    finger's samples scaled by ``1 / unit_inradius``), by the same Qhull code.
+    finger's samples scaled by ``1 / unit_inradius``), by the same code as ``quality_lower``.
 
-    ``S(g) ⊆ S_l^+(g)``, so the inscribed radius can only grow; the signed value is ``>= q``
-    (outside, every facet margin is at least ``-dist(0, S_l^+) >= -dist(0, S)``).
+    Parameters
+    ----------
+    g : Grasp or GraspBatch
+        One grasp or ``n`` grasps (contacts and centre of mass in one length unit; inward
+        normals).
+    edges : int, default 8
+        The discretisation ``l``: edges of each circumscribed pyramid (``3 <= l <= 256``).
+    signed : bool, default False
+        Return ``min_k lambda_k`` of ``S_l^+`` (``>= q``) instead of its positive part.
+    workers : int, optional
+        Threads for a batch (None: one per core).
+    metric : {"L1", "Linf"}, default "L1"
+        The metric (``model/``).
+    torque_scale : float, default 1.0
+        ``lambda > 0``: torques are multiplied by it.
+    model : Model, optional
+        ``metric`` and ``torque_scale`` as one ``Model`` (not together with them).
+
+    Returns
+    -------
+    float or numpy.ndarray of shape (n,)
+        ``Q_l^+`` (a float for a ``Grasp``, one value per grasp for a batch), in wrench units.
+
+    Raises
+    ------
+    InvalidArgumentError
+        As ``quality_lower``: a bad ``edges``, ``signed``, ``metric``, ``torque_scale``,
+        ``model`` or ``workers``, a torque scale that overflows, or the Linf point limit.
+    InvalidGraspError
+        ``g`` is neither a ``Grasp`` nor a ``GraspBatch``.
+    HullError
+        Qhull failed on full-rank input under every option set.
+
+    See Also
+    --------
+    quality_lower : The inscribed value ``Q_l^- <= Q``.
+
+    Notes
+    -----
+    ``S(g) ⊆ S_l^+(g)``, so the inscribed radius can only grow: ``Q <= Q_l^+`` (the
+    counterpart of Lemma 3.1 of [1]_); the signed value is ``>= q`` (outside, every facet
+    margin is at least ``-dist(0, S_l^+) >= -dist(0, S)``).  With ``quality_lower`` it brackets
+    ``Q`` without a solver: ``Q_l^- <= Q <= Q_l^+``.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)
+    >>> round(gv.quality_lower(g, 8), 4), round(gv.quality_outer(g, 8), 4)
+    (0.266, 0.2891)
     """
     flag = validate.flag("signed", signed)
     result = hull_quality(
