@@ -61,14 +61,46 @@ DECIDED_BY = ("pair", "witness", "pinch", "polytope", "qhull")
 class Evaluation:
     """Values per grasp, the stage that decided each grasp, and the seconds spent per stage.
 
-    ``values`` are ``Q_l^-``; with ``certified``, each grasp's certified bracket and verdict
-    (``certify``; the evidence itself is not kept): ``lower <= q <= upper``, ``converged``
-    (the bracket closed to 1e-6) and ``verdict`` (``stable``, ``unstable``, ``marginal`` or
-    ``undecided``: what the re-checked evidence proves), else None.  ``converged`` is not
-    "decided": a grasp is ``stable`` with an open bracket once ``lower > 1e-6``, and
-    ``undecided`` with a closed one when its force-closure or witness evidence did not
-    re-check.  Where no certificate re-checks at all the bracket is ``(-inf, inf)``.
-    ``counts``: the grasps each stage decided.
+    What ``evaluate`` returns.  ``converged`` is not "decided": a grasp is ``stable`` with an
+    open bracket once ``lower > 1e-6``, and ``undecided`` with a closed one when its
+    force-closure or witness evidence did not re-check.
+
+    Attributes
+    ----------
+    values : numpy.ndarray of shape (n,)
+        ``Q_l^-`` per grasp (wrench units), equal to the naive value.
+    decided_by : numpy.ndarray of str (object), shape (n,)
+        The stage that decided each grasp, one of ``DECIDED_BY``: ``"pair"``, ``"witness"``,
+        ``"pinch"``, ``"polytope"`` or ``"qhull"`` (module doc).
+    timings : dict of str to float
+        Seconds per stage (``"pair"``, ``"witness"``, ``"pinch"``, ``"polytope"``,
+        ``"qhull"``; ``"bracket"`` with ``certified``) and ``"total"``.
+    edges : int
+        The discretisation ``l`` the values are for.
+    lower, upper : numpy.ndarray of shape (n,) or None
+        With ``certified``, each grasp's certified bracket ``lower <= q <= upper`` (``certify``;
+        the evidence itself is not kept); ``(-inf, inf)`` where no certificate re-checks at
+        all.  Else None.
+    converged : numpy.ndarray of bool, shape (n,), or None
+        With ``certified``, whether the bracket closed to 1e-6; else None.
+    counts : dict of str to int
+        The grasps each stage decided (only the stages that decided some).
+    verdict : numpy.ndarray of str (object), shape (n,), or None
+        With ``certified``, ``"stable"``, ``"unstable"``, ``"marginal"`` or ``"undecided"``:
+        what the re-checked evidence proves; else None.
+
+    See Also
+    --------
+    evaluate
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> ev = gv.evaluate(gv.sample_grasps(100, seed=1), 8)
+    >>> ev.counts, ev.edges, ev.lower is None
+    ({'witness': 82, 'pinch': 3, 'qhull': 15}, 8, True)
+    >>> round(float(ev.values.max()), 4), sorted(ev.timings)[-2:]
+    (0.2309, ['total', 'witness'])
     """
 
     values: np.ndarray
@@ -103,16 +135,103 @@ def evaluate(
     one of its keywords (``client``, ``scheduler``, ``jobs``, ``chunk``, ``out``), is refused
     naming it.
 
-    ``method="naive"`` runs Qhull on every grasp (the baseline).  ``certified=True`` certifies
-    every grasp (``certify``, one grasp at a time): the bracket on ``q`` and the verdict of a
-    certificate that re-checks, the same numbers as ``certify(batch[k])`` (certified with
-    ``classical=False``: ``values`` are the classical ``Q_l^-``, so the certificate does not state
-    them again, which saves most of its Qhull calls).
-    ``progress``, if given, is called with the number of grasps each stage finishes (``n`` in
-    all, ``2 n`` with ``certified``), e.g. ``tqdm.update``.  ``metric`` and ``torque_scale``
-    choose the model (``model/``); every stage runs under it (Linf: the rejections decide the
-    L1 question, which settles ``Q_inf = 0`` too; Qhull then builds the Minkowski sums only for
-    the survivors, ``hull.MAX_POLYTOPE_POINTS``).
+    Parameters
+    ----------
+    g : Grasp or GraspBatch
+        The grasps (contacts and centre of mass in one length unit; inward normals).
+    edges : int, default 8
+        The discretisation ``l`` of ``Q_l^-`` (``3 <= l <= 256``).
+    method : {"pipeline", "naive"}, default "pipeline"
+        ``"pipeline"``: the stages of the module doc.  ``"naive"`` runs Qhull on every grasp
+        (the baseline).
+    certified : bool, default False
+        Certify every grasp (``certify``, one grasp at a time): the bracket on ``q`` and the
+        verdict of a certificate that re-checks, the same numbers as ``certify(batch[k])``
+        (certified with ``classical=False``: ``values`` are the classical ``Q_l^-``, so the
+        certificate does not state them again, which saves most of its Qhull calls).
+    max_iter : int, default 400
+        Evaluations of the support function per grasp for each rejection stage.
+    workers : int, optional
+        Threads for the hull stages (None: one per core).
+    progress : callable, optional
+        Called with the number of grasps each stage finishes (``n`` in all, ``2 n`` with
+        ``certified``), e.g. ``tqdm.update``.
+    metric : {"L1", "Linf"}, default "L1"
+        The metric (``model/``); every stage runs under it (Linf: the rejections decide the L1
+        question, which settles ``Q_inf = 0`` too; Qhull then builds the Minkowski sums only for
+        the survivors, ``classical.MAX_POLYTOPE_POINTS``).
+    torque_scale : float, default 1.0
+        ``lambda > 0``: torques are multiplied by it.
+    model : Model, optional
+        ``metric`` and ``torque_scale`` as one ``Model`` (not together with them).
+    **cluster
+        Only the distributed layer's keywords (``CLUSTER_KEYWORDS``), accepted to be refused
+        by name when not None.
+
+    Returns
+    -------
+    Evaluation
+        Values, the deciding stage and timings per stage; with ``certified``, the brackets and
+        verdicts.
+
+    Raises
+    ------
+    InvalidArgumentError
+        A path or ``Dataset`` for ``g`` (named ``grasp``); one of ``CLUSTER_KEYWORDS`` not None;
+        ``method`` not in ``METHODS``; a bad ``edges``, ``max_iter``, ``workers``,
+        ``certified``, ``metric``, ``torque_scale`` or ``model``; a torque scale that makes the
+        wrench scale overflow; for Linf, a Minkowski polytope beyond
+        ``classical.MAX_POLYTOPE_POINTS`` points where the cutting-plane search did not close.
+    InvalidGraspError
+        ``g`` is not a ``Grasp`` or ``GraspBatch``.
+    HullError
+        Qhull failed on a full-rank survivor under every option set (a certification that
+        fails is not raised: that grasp's bracket is ``(-inf, inf)``, ``undecided``).
+    TypeError
+        A keyword argument that is neither ``evaluate``'s nor one of ``CLUSTER_KEYWORDS``.
+
+    See Also
+    --------
+    quality_lower : The same values, Qhull on every grasp.
+    evaluate_dataset : A chunked dataset on a Dask cluster.
+    certify : One grasp's certificate.
+
+    Notes
+    -----
+    The scheme of Section IV of [1]_ (Figs. 8-10) with two more stages.  A witness ``u`` with
+    ``h_S(u) < 0`` proves ``q < 0`` (Lemma 3.7), so ``Q_l^- = 0`` without Qhull; a separating
+    direction of the ``m * l`` edge wrenches proves the same of ``S_l^-`` itself, which also
+    decides grasps with ``q >= 0`` but ``Q_l^- = 0``.  Every value equals the naive ``Q_l^-``:
+    the same Qhull input where Qhull runs, and 0, which naive Qhull also returns, where a
+    witness proves it.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> batch = gv.sample_grasps(100, seed=1)
+    >>> ev = gv.evaluate(batch, 8)
+    >>> ev.counts
+    {'witness': 82, 'pinch': 3, 'qhull': 15}
+    >>> bool(np.array_equal(ev.values, gv.evaluate(batch, 8, method="naive").values))
+    True
+
+    Certified, a stable grasp and an unstable one:
+
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> two = gv.GraspBatch([c, c[[0, 1, 1]]], [-c, -c[[0, 1, 1]]], 0.5)
+    >>> ev = gv.evaluate(two, 8, certified=True)
+    >>> ev.values.round(4).tolist(), ev.decided_by.tolist(), ev.verdict.tolist()
+    ([0.266, 0.0], ['qhull', 'witness'], ['stable', 'unstable'])
+    >>> bool(np.all(ev.lower <= ev.upper)), bool(ev.lower[0] > ev.values[0])
+    (True, True)
     """
     for name in cluster:
         if name not in CLUSTER_KEYWORDS:
