@@ -73,13 +73,47 @@ def _inside_radius(threshold: np.ndarray) -> np.ndarray:
 class RejectionResult:
     """Outcome of unstable-grasp rejection for every grasp of a batch.
 
-    ``unstable[k]`` is True only with a witness ``witness[k]`` (``|u| <= 1``) whose
-    ``h_S`` re-checked negative; ``q_upper[k] = h_S(u / |u|)`` is then an upper bound on
-    ``q < 0`` (``nan`` where not rejected).  ``q_lower[k]`` is a lower bound on ``q`` where the
-    min-norm method holds the origin (nearly) in ``S``: ``0`` for a pinch (``pinch_pairs``),
-    ``-|x|`` where it found a point ``x`` of ``S`` within its tolerance of the origin; ``nan``
-    elsewhere.  Such a grasp has ``q`` too close to zero, or above it, to reject.
-    ``iterations[k]`` counts the evaluations of ``h_S`` spent on grasp ``k``.
+    What ``reject_unstable`` and ``reject_polytope`` return, one entry per grasp.
+
+    Attributes
+    ----------
+    unstable : numpy.ndarray of bool, shape (n,)
+        ``unstable[k]`` is True only with a witness ``witness[k]`` whose ``h_S`` re-checked
+        negative (below ``-REJECT_MARGIN |u| L``).
+    witness : numpy.ndarray of shape (n, 6)
+        The witness direction ``u`` (``|u| <= 1``; a unit vector from the min-norm method)
+        where ``unstable``; not a witness elsewhere.
+    q_upper : numpy.ndarray of shape (n,)
+        ``q_upper[k] = h_S(u / |u|)``, an upper bound on ``q < 0`` where rejected (``nan``
+        where not rejected); for ``reject_polytope``, ``max_ij <u, w_ij> / |u|``.
+    q_lower : numpy.ndarray of shape (n,)
+        A lower bound on ``q`` where the min-norm method holds the origin (nearly) in ``S``:
+        ``0`` for a pinch (``pinch_pairs``), ``-|x|`` where it found a point ``x`` of ``S``
+        within its tolerance of the origin; ``nan`` elsewhere.  Such a grasp has ``q`` too close
+        to zero, or above it, to reject.
+    iterations : numpy.ndarray of int, shape (n,)
+        ``iterations[k]`` counts the evaluations of ``h_S`` spent on grasp ``k``.
+    method : {"paper", "minnorm", "polytope"}
+        The method that produced the result.
+
+    See Also
+    --------
+    reject_unstable
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> up = np.array([[0.0, 0.0, 1.0], [0.6, 0.0, 0.8], [0.0, 0.6, 0.8]])  # all from above
+    >>> batch = gv.GraspBatch([c, up], [-c, -up], 0.5)
+    >>> res = gv.reject_unstable(batch)
+    >>> res.unstable.tolist(), res.method, round(float(res.q_upper[1]), 4)
+    ([False, True], 'minnorm', -0.6663)
+    >>> bool(np.isnan(res.q_upper[0])), bool(abs(res.q_lower[0]) < 1e-9)
+    (True, True)
     """
 
     unstable: np.ndarray
@@ -411,17 +445,84 @@ def reject_unstable(
 ) -> RejectionResult:
     """Reject grasps with ``q < 0`` by a witness ``u``, ``|u| <= 1``, ``h_S(u) < 0`` (Lemma 3.7).
 
-    ``method="paper"``: Algorithm 1 with ``N = max_iter``.  ``method="minnorm"`` (default):
-    the min-norm point of ``S(g)`` by Gilbert's steps, then Wolfe's algorithm, within
-    ``max_iter`` evaluations of ``h_S`` per grasp, in whitened direction coordinates
-    (``whitening.py``).  A grasp with ``q >= 0`` (in particular one with ``Q_l^- > 0``) is never
-    rejected.
+    A grasp with ``q >= 0`` (in particular one with ``Q_l^- > 0``) is never rejected.
 
-    ``metric`` and ``torque_scale`` choose the model (``model.model_of``); the grasp brings
-    per-contact ``mu`` and ``torsion``.  Every witness re-checks as ``max_i h_i(u) <
-    -REJECT_MARGIN |u| L`` (``L = model.wrench_scale``).  For ``"Linf"`` the question is the
-    same (``_rejection_model``): such a ``u`` proves ``Q_inf = 0``, and ``q_upper = max_i
-    h_i(u / |u|) < 0`` bounds the signed Linf ``q`` (equal to ``q_1`` there).
+    Parameters
+    ----------
+    g : Grasp or GraspBatch
+        The grasps (contacts and centre of mass in one length unit; inward normals).  The
+        grasp brings per-contact ``mu`` and ``torsion``.
+    max_iter : int, default 400
+        ``method="paper"``: Algorithm 1's ``N``.  ``method="minnorm"``: the most evaluations of
+        ``h_S`` per grasp.
+    method : {"minnorm", "paper"}, default "minnorm"
+        ``"paper"``: Algorithm 1 with ``N = max_iter``.  ``"minnorm"``: the min-norm point of
+        ``S(g)`` by Gilbert's steps, then Wolfe's algorithm, within ``max_iter`` evaluations
+        of ``h_S`` per grasp, in whitened direction coordinates (``whitening.py``).
+    metric : {"L1", "Linf"}, default "L1"
+        The metric (``model.model_of``; a ``Model`` is accepted too).
+    torque_scale : float, default 1.0
+        ``lambda > 0``: torques are multiplied by it.
+    model : Model, optional
+        ``metric`` and ``torque_scale`` as one ``Model`` (not together with them).
+
+    Returns
+    -------
+    RejectionResult
+        ``unstable``, ``witness``, ``q_upper``, ``q_lower`` and ``iterations`` per grasp.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``method`` not in ``METHODS``; ``max_iter`` not an integer ``>= 1``; a bad ``metric``,
+        ``torque_scale`` or ``model``; a torque scale that makes the wrench scale overflow.
+    InvalidGraspError
+        ``g`` is neither a ``Grasp`` nor a ``GraspBatch``.
+
+    See Also
+    --------
+    upper_bound : Algorithm 2, an upper bound on ``q`` of any sign.
+    exact_bracket : ``q`` itself, bracketed.
+
+    Notes
+    -----
+    Lemma 3.7 of [1]_: for ``|u| <= 1`` with ``h_S(u) < 0``, ``q <= h_S(u / |u|) < 0``; the
+    support function ``h_S`` is the closed form of Lemma 3.5.  Algorithm 1 runs projected
+    subgradient steps on the unit ball from ``u = 0`` with step ``1 / (1 + i)`` and stops at
+    the first such ``u``.  The min-norm method's iterates ``x`` are points of ``S``; ``u =
+    -x / |x|`` is tried as a witness at every step, and ``|x| ~ 0`` certifies ``q >= -|x|``.
+
+    Every witness re-checks as ``max_i h_i(u) < -REJECT_MARGIN |u| L`` (``L =
+    model.wrench_scale``), so round-off never rejects a grasp with ``q = 0`` (a pinch).  For
+    ``"Linf"`` the question is the same (``_rejection_model``): such a ``u`` proves
+    ``Q_inf = 0``, and ``q_upper = max_i h_i(u / |u|) < 0`` bounds the signed Linf ``q``
+    (equal to ``q_1`` there).
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    A stable grasp and one whose contacts all push from above:
+
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> up = np.array([[0.0, 0.0, 1.0], [0.6, 0.0, 0.8], [0.0, 0.6, 0.8]])  # all from above
+    >>> batch = gv.GraspBatch([c, up], [-c, -up], 0.5)
+    >>> res = gv.reject_unstable(batch)
+    >>> res.unstable.tolist(), res.q_upper.round(4).tolist()
+    ([False, True], [nan, -0.6663])
+    >>> u = res.witness[1]
+    >>> round(float(np.linalg.norm(u)), 12), bool(gv.support_function(batch[1], u) < 0)
+    (1.0, True)
+    >>> paper = gv.reject_unstable(batch, method="paper")
+    >>> paper.unstable.tolist(), paper.iterations.tolist()
+    ([False, True], [400, 2])
     """
     if method not in METHODS:
         raise InvalidArgumentError("method", f"must be one of {METHODS}, got {method!r}")
