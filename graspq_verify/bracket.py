@@ -79,17 +79,58 @@ class Bracket:
     """``lower <= q <= upper``; ``converged`` when ``upper - lower <= tol`` (else ``reason``
     says why).
 
-    Evidence for a later check without any solver:
+    What ``exact_bracket`` returns: the bracket and the evidence for a later check without any
+    solver.
 
-    * ``direction``: a unit ``u`` with ``h(u) = upper`` (the upper bound);
-    * ``inner_contact``, ``inner_angle`` (and, with soft fingers, ``inner_elevation``; for Linf
-      ``inner_group``): the inner polytope's vertices (``model.evidence_points``; hard contacts:
-      ``w_i(n_i + mu (cos a t1_i + sin a t2_i))``), the lower bound when ``lower > 0``;
-    * ``forces`` (and ``moments`` of soft fingers): contact forces in the cones with
-      ``sum <F_i, n_i> = 1`` whose wrench ``x`` gives ``lower = -|x|`` (when ``lower <= 0``);
-    * ``witness``: a direction with every ``h_i < 0`` when the grasp was rejected (``q < 0``).
+    Attributes
+    ----------
+    lower, upper : float
+        The bracket on the signed quality ``q`` (wrench units); ``lower`` may be ``-inf``
+        where a distance program did not solve.
+    converged : bool
+        ``upper - lower <= tol``.
+    reason : str
+        Why the bracket did not close (``""`` when ``converged``).
+    method : str
+        How it was computed: ``"cutting-plane"``, ``"flat"``, ``"pinch"``,
+        ``"socp-distance"``, or ``"cutting-plane+socp-distance"`` / ``"flat+socp-distance"``
+        (the lower end from the distance program's forces).
+    direction : numpy.ndarray of shape (6,) or None
+        A unit ``u`` with ``h(u) = upper`` (the upper bound).
+    inner_contact, inner_angle : numpy.ndarray of shape (k,) or None
+        With, for soft fingers, ``inner_elevation`` and, for Linf, ``inner_group``: the inner
+        polytope's vertices (``model.evidence_points``; hard contacts:
+        ``w_i(n_i + mu (cos a t1_i + sin a t2_i))``), the lower bound when ``lower > 0``.
+    forces : numpy.ndarray of shape (m, 3) or None
+        With ``moments`` of soft fingers: contact forces in the cones with
+        ``sum <F_i, n_i> = 1`` whose wrench ``x`` gives ``lower = -|x|`` (when ``lower <= 0``).
+    witness : numpy.ndarray of shape (6,) or None
+        A direction with every ``h_i < 0`` when the grasp was rejected (``q < 0``).
+    rounds : int
+        Cutting-plane rounds run.
+    solver_status : tuple of str
+        The distance program's attempts, where it ran.
+    inner_elevation, inner_group, moments : numpy.ndarray or None
+        As above (soft fingers; Linf).
+    model : Model
+        The metric and torque scale it was computed under.
+    width : float
+        ``upper - lower`` (a property).
 
-    ``model`` is the metric and torque scale it was computed under.
+    See Also
+    --------
+    exact_bracket, certify
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> up = np.array([[0.0, 0.0, 1.0], [0.6, 0.0, 0.8], [0.0, 0.6, 0.8]])  # all from above
+    >>> br = gv.exact_bracket(gv.Grasp(up, -up, 0.5))
+    >>> br.method, br.converged, round(br.lower, 4), bool(br.width <= 1e-6)
+    ('socp-distance', True, -0.6913, True)
+    >>> br.forces.shape, br.witness is not None
+    ((3, 3), True)
     """
 
     lower: float
@@ -368,6 +409,52 @@ def exact_bracket(
 ) -> Bracket:
     """``lower <= q <= upper``, ``upper - lower <= tol`` unless ``converged`` is False (``reason``).
 
+    Parameters
+    ----------
+    g : Grasp
+        One grasp (contacts and centre of mass in one length unit; inward normals).
+    tol : float, default ``TOLERANCE`` (1e-6)
+        The width ``> 0`` to close the bracket to (wrench units).
+    max_rounds : int, default ``MAX_ROUNDS`` (60)
+        Cutting-plane rounds (Qhull builds) before the bracket gives up.
+    metric : {"L1", "Linf"}, default "L1"
+        The metric (``model/``); ``q`` is its signed value.
+    torque_scale : float, default 1.0
+        ``lambda > 0``: torques are multiplied by it.
+    model : Model, optional
+        ``metric`` and ``torque_scale`` as one ``Model`` (not together with them).
+
+    Returns
+    -------
+    Bracket
+        ``lower <= q <= upper`` with its evidence; ``converged`` False with a ``reason`` where
+        it did not close (a Qhull failure on the inner polytope, a flat set, a stalled
+        search, the round limit, a distance program that did not solve).
+
+    Raises
+    ------
+    InvalidGraspError
+        ``g`` is not a ``Grasp`` (a batch is refused: one grasp at a time).
+    InvalidArgumentError
+        ``tol`` not one finite number ``> 0``; ``max_rounds`` not an integer ``>= 1``; a bad
+        ``metric``, ``torque_scale`` or ``model``; a torque scale that makes the wrench scale
+        overflow.
+
+    See Also
+    --------
+    certify : The bracket as a certificate that re-checks.
+    upper_bound, quality_lower, quality_outer : Cheaper one-sided values.
+
+    Notes
+    -----
+    ``q > 0`` is the inscribed radius of a convex body, not a convex program, so it is
+    bracketed (module doc): below by the inscribed radius of an inner polytope whose vertices
+    lie exactly in ``S``, above by the support value at the unit normal of its facet nearest
+    the origin (any unit direction bounds ``q = min h``), refined by cutting planes as in
+    [2]_ with the closed-form support points of Lemma 3.5 of [1]_.  ``q < 0`` (Lemma 3.7) is
+    ``-dist(0, S)``, a convex program: its primal forces give ``q >= -|x|``, its dual direction
+    ``q <= h(u)``.
+
     A grasp that the min-norm rejection proves unstable is bracketed by the SOCP distance;
     every other grasp by cutting planes.  The order keeps both common cases cheap: a short
     rejection (``QUICK_REJECT`` steps) first, then the first inner polytope, which for most
@@ -375,7 +462,30 @@ def exact_bracket(
     While the inner polytope does not hold the origin,
     the min-norm method's point of ``S`` near the origin bounds ``q`` from below; in the end
     such a lower bound is taken from the SOCP distance's forces, which a check can re-verify.
-    ``metric`` and ``torque_scale`` choose the model (``model/``); ``q`` is its signed value.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+    .. [2] Y. Zheng, "An efficient algorithm for a grasp quality measure", IEEE Transactions
+       on Robotics 29(2), 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)
+    >>> br = gv.exact_bracket(g, tol=0.01)
+    >>> br.converged, br.method, bool(br.width <= 0.01)
+    (True, 'cutting-plane', True)
+    >>> lo, hi = gv.quality_lower(g, 8), gv.quality_outer(g, 8)  # Q_8^- <= Q <= Q_8^+ too
+    >>> bool(lo <= br.upper and br.lower <= hi)
+    True
+    >>> bool(np.isclose(gv.support_function(g, br.direction), br.upper))
+    True
     """
     if not isinstance(g, Grasp):
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
