@@ -23,6 +23,48 @@ def lipschitz_constants(batch: GraspBatch, model: Model = DEFAULT) -> np.ndarray
 
     ``r_i`` the contacts' distances of ``g`` (not ``g'``), ``d`` the paper's distance in the
     contacts' own units.  Defaults: ``(1 + mu)(1 + r)``.  The same ``L`` holds for both metrics.
+
+    Parameters
+    ----------
+    batch : GraspBatch
+        ``n`` grasps (``Grasp.as_batch()`` for one); per-contact ``mu_i`` and soft-finger
+        ``gamma_i`` (``torsion``) come from it.
+    model : Model, default ``Model()``
+        The torque scale ``lambda`` (the metric does not change ``L``).
+
+    Returns
+    -------
+    numpy.ndarray of shape (n,)
+        ``L`` per grasp (dimensionless with ``d`` in the contacts' units).
+
+    See Also
+    --------
+    lipschitz_constant : The paper's ``(1 + mu)(1 + r)`` on numbers.
+    grasp_distance : The distance ``d``.
+
+    Notes
+    -----
+    Theorem 3.6 of [1]_, extended to per-contact friction, soft fingers and a torque scale
+    (``docs/theory.md``, "Contact models").  Hence a grasp with ``q(g) > 0`` stays force closure
+    within ``d < q(g) / L``.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> batch = gv.GraspBatch([c, c], [-c, -c], [0.5, 1.0])
+    >>> gv.lipschitz_constants(batch).tolist()  # (1 + mu)(1 + r), r = 1
+    [3.0, 4.0]
+    >>> gv.lipschitz_constants(batch, gv.Model("L1", 2.0)).tolist()
+    [4.5, 6.0]
     """
     lam = model.torque_scale
     scale = wrench_scale(batch, model)
@@ -37,6 +79,56 @@ def error_bounds(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:
     ``Err_i = (1 - rho_i)(mu_i (1 + lambda r_i) + gamma_i lambda)``, ``rho_i`` the inradius of
     contact ``i``'s samples (``unit_inradius``), and ``Err = max_i Err_i`` (L1) or
     ``sum_i Err_i`` (Linf).  Defaults: ``mu (1 + r)(1 - cos(pi / l))``.
+
+    Parameters
+    ----------
+    batch : GraspBatch
+        ``n`` grasps (``Grasp.as_batch()`` for one); per-contact ``mu_i`` and soft-finger
+        ``gamma_i`` (``torsion``) come from it.
+    model : Model
+        The metric and the torque scale ``lambda``.
+    edges : int
+        The discretisation ``l >= 3`` of ``Q_l^-`` (no upper limit here).
+
+    Returns
+    -------
+    numpy.ndarray of shape (n,)
+        ``Err`` per grasp, in wrench units.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``edges`` not an integer ``>= 3``.
+
+    See Also
+    --------
+    error_bound : The paper's bound on numbers.
+    quality_lower : The ``Q_l^-`` it bounds.
+
+    Notes
+    -----
+    Lemma 3.2 of [1]_ for hard contacts: the inscribed ``l``-gon contains the unit friction disc
+    shrunk by ``rho = cos(pi / l)`` about its centre; a soft finger's samples contain the unit
+    ball shrunk by ``rho_i = unit_inradius(l, soft=True)``.  The bound for every model is
+    derived in ``docs/theory.md``, "Contact models".
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> batch = gv.GraspBatch([c, c], [-c, -c], [0.5, 1.0])
+    >>> gv.error_bounds(batch, gv.Model(), 8).round(4).tolist()  # mu (1 + r)(1 - cos(pi / 8))
+    [0.0761, 0.1522]
+    >>> gv.error_bounds(batch, gv.Model("Linf"), 8).round(4).tolist()  # the sum over 3 contacts
+    [0.2284, 0.4567]
     """
     edges = check_edges(edges, most=None)
     lam = model.torque_scale

@@ -8,8 +8,18 @@
   (``docs/theory.md``, "Contact models").
 
 Each metric is one ``MetricRule`` object in ``RULES``; the other layers call its methods and never
-compare a metric's name.  A third metric is one more subclass registered in ``RULES`` (the README's
-"Extending" shows one).
+compare a metric's name.  A third metric is one more subclass registered in ``RULES`` (the user
+guide's "Extending", ``docs/guide/extending.md``, shows one).
+
+Examples
+--------
+>>> import numpy as np
+>>> from graspq_verify.model.metrics import METRICS, RULES
+>>> METRICS
+('L1', 'Linf')
+>>> h = np.array([[0.5, -0.25, 0.75]])  # h_i(u) of three contacts at one direction
+>>> [float(RULES[name].aggregate(h)[0]) for name in METRICS]  # max_i h_i, sum_i max(0, h_i)
+[0.75, 1.25]
 """
 
 from __future__ import annotations
@@ -21,6 +31,9 @@ import numpy as np
 
 #: The metrics: ``"L1"`` (sum of normal forces at most 1) and ``"Linf"`` (each at most 1).
 Metric = Literal["L1", "Linf"]
+#: The built-in metrics' names, the paper's first: ``"L1"`` (``S = conv(W_1 ∪ .. ∪ W_m)``, the
+#: normal forces sum to 1) and ``"Linf"`` (``S_inf``, the Minkowski sum of ``conv({0} ∪ W_i)``:
+#: each normal force at most 1).  ``register`` adds a metric to ``RULES``, not to this tuple.
 METRICS: tuple[Metric, ...] = ("L1", "Linf")
 
 #: ``point_of(rows, contact)``: the support points ``(k, 6)`` of contact ``contact[j]`` for row
@@ -234,7 +247,7 @@ def register(rule: MetricRule) -> MetricRule:
     """Make ``rule`` a metric every layer accepts by its ``name`` (``Model(metric=name)``).
 
     The built-in metrics are ``METRICS``; a registered one reaches the closed forms, Qhull and
-    the evidence through its methods (the README's "Extending" shows one).  Returns the rule.
+    the evidence through its methods (``docs/guide/extending.md`` shows one).  Returns the rule.
     """
     if not isinstance(rule, MetricRule) or not isinstance(getattr(rule, "name", None), str):
         raise TypeError("register takes a MetricRule with a name")

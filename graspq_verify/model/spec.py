@@ -52,7 +52,64 @@ class Model:
     """How wrenches are measured: the metric and the torque scale ``lambda``.
 
     ``Model()`` is the paper's: L1 and torques in the units of the contacts.  The contact
-    physics (per-contact ``mu``, soft-finger ``torsion``) comes from the grasp.
+    physics (per-contact ``mu``, soft-finger ``torsion``) comes from the grasp.  Every quality
+    function takes one as ``model=``, or its two fields as ``metric=`` and ``torque_scale=``.
+    A frozen dataclass: models compare and hash by their fields.
+
+    Parameters
+    ----------
+    metric : str, default "L1"
+        A registered metric (``METRICS``: ``"L1"`` or ``"Linf"``; ``"L∞"``, ``"linf"``,
+        ``"inf"`` are accepted for the latter), any case; stored by its name.
+    torque_scale : float or "unit", default 1.0
+        A finite ``lambda > 0``: the wrench of a force ``f`` at ``c`` is
+        ``(f, lambda (c - z) x f)`` (``"unit"`` is 1).
+
+    Attributes
+    ----------
+    metric : str
+        The metric's name, ``"L1"`` or ``"Linf"`` (or a registered one).
+    torque_scale : float
+        ``lambda``.
+    is_default : bool
+        The paper's model: L1 and ``lambda = 1``.
+    rule : MetricRule
+        The metric's operations (``metrics.py``).
+    l1 : Model
+        The same torque scale under L1 (the model of ``S`` itself).
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``metric`` not a registered metric (named ``metric``); ``torque_scale`` not one finite
+        number ``> 0``, or ``"graspit"`` / ``"dexnet"``, which are an object's number (the
+        message says to pass ``obj.torque_scale(name)``), or another string (named
+        ``torque_scale``).
+
+    See Also
+    --------
+    METRICS : The built-in metrics.
+
+    Notes
+    -----
+    ``"L1"`` is the paper's ``S(g) = conv(W_1 ∪ .. ∪ W_m)`` (the normal forces sum to 1);
+    ``"Linf"`` is ``S_inf = conv({0} ∪ W_1) ⊕ .. ⊕ conv({0} ∪ W_m)`` (each normal force at
+    most 1), ``docs/theory.md``, "Contact models".  For hard contacts a torque scale ``lambda``
+    is the unscaled model on the contacts moved to ``z + lambda (c_i - z)``.
+
+    Examples
+    --------
+    >>> import graspq_verify as gv
+    >>> gv.Model() == gv.Model("l1", "unit"), gv.Model().is_default
+    (True, True)
+    >>> m = gv.Model("inf", 0.5)
+    >>> m, m.l1.metric, m.to_dict()
+    (Model(metric='Linf', torque_scale=0.5), 'L1', {'metric': 'Linf', 'torque_scale': 0.5})
+    >>> try:
+    ...     gv.Model("L2")
+    ... except gv.InvalidArgumentError as err:
+    ...     print(err)
+    metric: must be one of L1, Linf, got 'L2'
     """
 
     metric: Metric = "L1"
