@@ -26,8 +26,9 @@ only the standard library and numpy.
   their principal axes) when imported, so there ``mx`` is half the extents and its value is
   ``2 / median(extents)`` of the principal-axis box; on a mesh that is not centred ``mx``
   depends on where the origin is.  This convention takes the origin-free ``1 / median(extents)``
-  (the README's convention table); multiply by 2 for Dex-Net's literal number on a centred mesh.
-  Dex-Net's configs mostly set ``torque_scaling`` themselves (0.01), a number to pass as it is.
+  (the conventions table of ``docs/guide/conventions.md``); multiply by 2 for Dex-Net's literal
+  number on a centred mesh.  Dex-Net's configs mostly set ``torque_scaling`` themselves (0.01),
+  a number to pass as it is.
 
 ``"graspit"`` and ``"dexnet"`` are ``OBJECT_CONVENTIONS``: their number comes from the object
 (``GraspObject.torque_scale(name)``), and an API given a grasp alone refuses the name, saying

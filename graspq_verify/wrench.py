@@ -1,6 +1,6 @@
 """Wrench map, grasp matrix and the closed-form support function of ``S(g)`` (Lemma 3.5).
 
-Conventions (the README's "Conventions"): the wrench of a force ``f`` at contact ``c`` is
+Conventions (``docs/guide/conventions.md``): the wrench of a force ``f`` at contact ``c`` is
 ``w(f) = (f, (c - z) x f)``; its adjoint is ``w^t(a, b) = a + b x (c - z)``.  For a direction
 ``u = (a, b)`` and ``v_i = a + b x (c_i - z)``, Lemma 3.5 gives
 

@@ -11,9 +11,9 @@
   most of 20 independent runs;
 - ``p_force_closure`` counts exactly the draws whose friction exceeds the ``l``-edge critical
   friction (found by bisection), and the Wilson interval contains the closed-form probability;
-- Dex-Net's robust-quality parameters (the README's conventions rows) mean what ours do: its
-  rotation ``expm(skew(xi))`` is ours, its translation and friction draws (scipy, called as
-  Dex-Net calls it) have our draws' distributions under the stated mapping;
+- Dex-Net's robust-quality parameters (the rows of ``docs/guide/conventions.md``) mean what ours
+  do: its rotation ``expm(skew(xi))`` is ours, its translation and friction draws (scipy, called
+  as Dex-Net calls it) have our draws' distributions under the stated mapping;
 - a seed reproduces the result bit for bit, translating the whole grasp and centre of mass
   leaves it unchanged to round-off, bad arguments are refused naming them;
 - the pose version (objects extra): with every sigma 0 it is ``evaluate(jaw_from_pose(..))``
@@ -249,8 +249,8 @@ def test_p_counts_the_draws_above_the_critical_friction() -> None:
 
 
 def test_dexnet_parameters_map_onto_ours() -> None:
-    """The README's Dex-Net rows (``random_variables.py`` of BerkeleyAutomation/dex-net), shown
-    with scipy as Dex-Net calls it, 4000 seeded draws each:
+    """The Dex-Net rows of ``docs/guide/conventions.md`` (``random_variables.py`` of
+    BerkeleyAutomation/dex-net), shown with scipy as Dex-Net calls it, 4000 seeded draws each:
 
     - ``sigma_grasp_rot``: Dex-Net turns by ``scipy.linalg.expm(skew(xi))``, ``xi ~
       multivariate_normal(0, sigma_rot**2)``: ``rotations(xi)`` is that matrix (to 1e-14);

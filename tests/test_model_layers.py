@@ -270,11 +270,11 @@ def test_cli_flags_carry_the_model(tmp_path, capsys) -> None:
             assert field in capsys.readouterr().err
 
 
-# --- peers' conventions (README, "Conventions") --------------------------------------------------
+# --- peers' conventions (docs/guide/conventions.md) ---------------------------------------------
 
 
 def test_peer_conventions_map_onto_the_api() -> None:
-    """The README's conventions table, each row shown on a grasp:
+    """The conventions table of ``docs/guide/conventions.md``, each row shown on a grasp:
 
     * outward normals (Dex-Net): taken as given they describe another grasp (pulling, not pushing:
       a different value for the stable example); passing ``-n`` gives this project's value;

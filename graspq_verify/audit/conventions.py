@@ -2,8 +2,8 @@
 
 A claimed number means something only under its implementation's conventions, which
 ``graspq_verify.conventions`` defines (one definition each, with where each peer states its
-own; the README's conventions table, each row shown in ``tests/test_model_layers.py``).  A
-``Convention`` names the four that differ between peers:
+own; the conventions table of ``docs/guide/conventions.md``, each row shown in
+``tests/test_model_layers.py``).  A ``Convention`` names the four that differ between peers:
 
 * ``normals``: ``"inward"`` (this project, GraspIt!, Simox) or ``"outward"`` (Dex-Net's
   ``contacts.py``): outward normals are flipped before anything is computed;
