@@ -66,9 +66,40 @@ SEED_DIRECTIONS = 0
 class FacetSearch:
     """The nearest facet's distance (``Q_l^-``, unsigned), rounds and the inner polytope's size.
 
-    ``value`` is ``d(P) > 0`` or 0 when the origin is not interior to ``P`` (then a facet of
-    the inner polytope with ``h_P(v) <= 0`` separates it).  ``normal`` is the nearest facet's
-    unit normal (zeros when ``value`` is 0).
+    What ``nearest_facet`` returns where the search answers.
+
+    Attributes
+    ----------
+    value : float
+        ``d(P) > 0`` or 0 when the origin is not interior to ``P`` (then a facet of the inner
+        polytope with ``h_P(v) <= 0`` separates it), in the points' wrench units.
+    normal : numpy.ndarray of shape (6,)
+        The nearest facet's unit normal (zeros when ``value`` is 0).
+    rounds : int
+        Qhull builds of the inner polytope (at most ``MAX_ROUNDS``).
+    points : int
+        Points of the last inner polytope (distinct support points and seeds).
+
+    See Also
+    --------
+    nearest_facet
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify.facet_search import discrete_support, nearest_facet
+    >>> from graspq_verify.model import RULES, Model, contact_points
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)
+    >>> points = contact_points(g.as_batch(), Model(), 8)[0]  # (m, N, 6) = (3, 8, 6)
+    >>> found = nearest_facet(points, None)
+    >>> round(found.value, 6) == round(gv.quality_lower(g, 8), 6), found.normal.shape
+    (True, (6,))
+    >>> found.rounds <= 60 and found.points <= 24
+    True
     """
 
     value: float
@@ -96,11 +127,58 @@ def discrete_support(
 ) -> tuple[np.ndarray, np.ndarray]:
     """Support value and a support point of the discretised set ``P`` of one grasp.
 
-    ``points`` are its contacts' discretised ``W_i`` ``(m, N, 6)``, ``directions`` ``(k, 6)``.
-    Returns ``h_P(u)`` ``(k,)`` (``rule.aggregate`` of ``h_i(u) = max_j <w_ij, u>``) and a point
-    of ``P`` ``(k, 6)`` attaining it where ``h_P(u) > 0`` (``rule.support``: the maximising
-    point, or the sum over the contacts with ``h_i > 0``); elsewhere a point of ``P``.
-    ``rule=None`` is the union of the points, ``P = conv(∪ W_i)``: the largest ``<w_ij, u>``.
+    Parameters
+    ----------
+    points : numpy.ndarray of shape (m, N, 6)
+        The grasp's contacts' discretised ``W_i`` (``N`` wrenches each, e.g.
+        ``model.contact_points``).
+    rule : MetricRule or None
+        The metric whose set is ``P`` (``Model.rule``).  ``rule=None`` is the union of the
+        points, ``P = conv(∪ W_i)``: the largest ``<w_ij, u>``.
+    directions : numpy.ndarray of shape (k, 6)
+        Directions ``u`` (not necessarily unit).
+
+    Returns
+    -------
+    h : numpy.ndarray of shape (k,)
+        ``h_P(u)`` (``rule.aggregate`` of ``h_i(u) = max_j <w_ij, u>``).
+    support : numpy.ndarray of shape (k, 6)
+        A point of ``P`` attaining ``h_P(u)`` where ``h_P(u) > 0`` (``rule.support``: the
+        maximising point, or the sum over the contacts with ``h_i > 0``); elsewhere a point of
+        ``P``.  For ``rule=None`` always a maximising point ``w_ij``.
+
+    Notes
+    -----
+    The support function of a polytope is a maximum over its generators, so no hull is
+    needed: ``max_ij <w_ij, u>`` for the union (L1), and, for the Linf polytope
+    ``conv({0} ∪ P_1) ⊕ .. ⊕ conv({0} ∪ P_m)``, ``sum_i max(0, max_j <w_ij, u>)`` without its
+    ``(N + 1)^m`` Minkowski points (``docs/theory.md``, C.1).
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify.facet_search import discrete_support, nearest_facet
+    >>> from graspq_verify.model import RULES, Model, contact_points
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)
+    >>> points = contact_points(g.as_batch(), Model(), 8)[0]  # (m, N, 6) = (3, 8, 6)
+    >>> h, x = discrete_support(points, None, np.eye(6))
+    >>> h.round(4).tolist()
+    [0.9209, 1.1008, 0.626, 0.4215, 0.5, 0.4975]
+    >>> bool(np.allclose(np.einsum("kj,kj->k", x, np.eye(6)), h))  # the points attain h
+    True
+    >>> h, x = discrete_support(points, RULES["Linf"], np.eye(6))
+    >>> h.round(4).tolist()
+    [1.824, 1.6008, 1.4564, 0.8799, 0.994, 1.4575]
+
+    Below the circular cones' ``support_function``, since ``P ⊆ S``:
+
+    >>> h, _ = discrete_support(points, None, np.eye(6))
+    >>> bool(np.all(h <= gv.support_function(g, np.eye(6))))
+    True
     """
     dots = np.einsum("mjk,uk->umj", points, directions)  # (k, m, N)
     best = dots.argmax(axis=2)  # (k, m)
@@ -126,12 +204,79 @@ def nearest_facet(
 ) -> FacetSearch | None:
     """``Q_l^-`` of one grasp's discretised set by cutting planes (module doc; C.1).
 
-    ``points`` ``(m, N, 6)``; ``rule``, the metric whose set is searched (None: the union of
-    the points, ``discrete_support``); ``seed``, extra points of ``P`` for the first inner
-    polytope (e.g. the contacts' points placed in the metric's set, ``rule.place``); ``diag``,
-    Qhull's wrench scaling (``qhull.wrench_scaling``); ``scale``, the points' norm as Qhull
-    sees them (the stopping rule's unit).  Returns None where the search cannot answer (the
-    caller runs Qhull on all of ``P``), always when ``ENABLED`` is False.
+    Parameters
+    ----------
+    points : numpy.ndarray of shape (m, N, 6)
+        The grasp's contacts' discretised ``W_i`` (e.g. ``model.contact_points``).
+    rule : MetricRule or None
+        The metric whose set is searched (None: the union of the points,
+        ``discrete_support``).
+    seed : numpy.ndarray of shape (s, 6), optional
+        Extra points of ``P`` for the first inner polytope (e.g. the contacts' points placed in
+        the metric's set, ``rule.place``).
+    diag : numpy.ndarray of shape (6,), optional
+        Qhull's wrench scaling (``qhull.wrench_scaling``).
+    scale : float, optional
+        The points' norm as Qhull sees them (the stopping rule's unit); by default the
+        largest norm of the first inner polytope's points.
+
+    Returns
+    -------
+    FacetSearch or None
+        The nearest facet's distance and normal (``value`` 0 when the origin is not interior
+        to ``P``).  None where the search cannot answer (a flat inner polytope, a Qhull
+        failure, a round that adds no new point, the round limit ``MAX_ROUNDS``): the caller
+        runs Qhull on all of ``P``.  Always None when ``ENABLED`` is False.  Nothing is raised:
+        a Qhull failure is a None.
+
+    See Also
+    --------
+    discrete_support : The support function searched.
+    graspq_verify.classical.hull_quality : Where the search is used.
+
+    Notes
+    -----
+    ``Q_l^-`` is the distance from the origin to the nearest facet of ``P`` (Eq. 3 of [1]_).
+    The first inner polytope ``I ⊆ P`` is spanned by the support points of ``+-e_k``
+    (``seed_directions``) and ``seed``.  Each round, Qhull's least facet of ``I`` (unit normal
+    ``v``, distance ``b``) gives ``b = d(I) <= d(P) <= h_P(v)`` when the origin is interior
+    (``docs/theory.md``, C.1); the search stops with ``d(P) = b`` when ``h_P(v) - b`` is within
+    ``tol.facet_gap`` of ``scale``, and with 0 when ``b <= 0`` and ``h_P(v) <= 0`` (a
+    hyperplane through or beyond the origin supports ``P``).  Otherwise the support points of
+    up to ``CUTS_PER_ROUND`` nearest facets whose gap is open are added, which cuts those
+    facets off.  The value equals the full hull's to Qhull's round-off (the two Qhull calls
+    see different point sets).
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify.facet_search import discrete_support, nearest_facet
+    >>> from graspq_verify.model import RULES, Model, contact_points
+    >>> a = np.radians([0.0, 120.0, 240.0])
+    >>> c = np.stack([np.cos(a), np.sin(a), [0.1, -0.15, 0.05]], axis=1)
+    >>> c /= np.linalg.norm(c, axis=1, keepdims=True)
+    >>> g = gv.Grasp(c, -c, mu=0.5)
+    >>> points = contact_points(g.as_batch(), Model(), 8)[0]  # (m, N, 6) = (3, 8, 6)
+    >>> found = nearest_facet(points, None)
+    >>> round(found.value, 4), round(gv.quality_lower(g, 8), 4)
+    (0.266, 0.266)
+    >>> found = nearest_facet(points, RULES["Linf"])  # the Minkowski polytope, by support points
+    >>> round(found.value, 4), round(gv.quality_lower(g, 8, metric="Linf"), 4)
+    (0.6533, 0.6533)
+
+    A grasp whose contacts all push from above: the origin is outside ``P``.
+
+    >>> up = np.array([[0.0, 0.0, 1.0], [0.6, 0.0, 0.8], [0.0, 0.6, 0.8]])
+    >>> above = contact_points(gv.Grasp(up, -up, 0.5).as_batch(), Model(), 8)[0]
+    >>> found = nearest_facet(above, None)
+    >>> found.value, bool(np.all(found.normal == 0))
+    (0.0, True)
     """
     if not ENABLED:
         return None
