@@ -240,12 +240,12 @@ def nearest_facet(
     The first inner polytope ``I ⊆ P`` is spanned by the support points of ``+-e_k``
     (``seed_directions``) and ``seed``.  Each round, Qhull's least facet of ``I`` (unit normal
     ``v``, distance ``b``) gives ``b = d(I) <= d(P) <= h_P(v)`` when the origin is interior
-    (``docs/theory.md``, C.1); the search stops with ``d(P) = b`` when ``h_P(v) - b`` is within
-    ``tol.facet_gap`` of ``scale``, and with 0 when ``b <= 0`` and ``h_P(v) <= 0`` (a
-    hyperplane through or beyond the origin supports ``P``).  Otherwise the support points of
-    up to ``CUTS_PER_ROUND`` nearest facets whose gap is open are added, which cuts those
-    facets off.  The value equals the full hull's to Qhull's round-off (the two Qhull calls
-    see different point sets).
+    (``docs/theory.md``, C.1); the search stops with ``d(P) = b`` (0 where ``b <= 0``) when
+    ``h_P(v) - b`` is within ``tol.facet_gap`` of ``scale``, and with 0 when ``b <= 0`` and
+    ``h_P(v) <= 0`` (a hyperplane through or beyond the origin supports ``P``).  Otherwise the
+    support points of up to ``CUTS_PER_ROUND`` nearest facets whose gap is open are added,
+    which cuts those facets off.  The value equals the full hull's to Qhull's round-off (the
+    two Qhull calls see different point sets).
 
     References
     ----------
