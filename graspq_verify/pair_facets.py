@@ -63,7 +63,47 @@ def applies(points: np.ndarray) -> bool:
 def unit_faces(edges: int, circumscribed: bool = False) -> UnitFaces:
     """Facets and edges of the soft finger's sampled ball ``conv(unit_points(l, soft=True))``
     (scaled by ``1 / unit_inradius`` when circumscribed): Qhull's triangles merged by plane,
-    two facets adjacent when they share two of the points."""
+    two facets adjacent when they share two of the points.
+
+    Parameters
+    ----------
+    edges : int
+        The discretisation ``l >= 3`` (``model.unit_points``: rings of ``l`` points and the
+        two poles).
+    circumscribed : bool, default False
+        Scale the samples by ``1 / unit_inradius(l, soft=True)``: their hull then contains the
+        unit ball (the outer discretisation of ``quality_outer``).
+
+    Returns
+    -------
+    UnitFaces
+        ``normals`` ``(F, 3)`` (unit), ``offsets`` ``(F,)`` (``<normals_k, s> <= offsets_k`` on
+        the hull) and ``edges`` ``(E, 2)``, the pairs of adjacent facets; read-only arrays.  The
+        result is cached per argument pair (``functools.cache``): the same object each call.
+
+    Raises
+    ------
+    InvalidArgumentError
+        ``edges`` not an integer ``>= 3``.
+
+    Notes
+    -----
+    The faces of ``U`` are the input of C.2's closed forms (``docs/theory.md``): each pair of
+    facets, and each edge beside a whole ``P_i``, gives one candidate facet normal of
+    ``conv(P_1 ∪ P_2)``.  Qhull triangulates the hull; triangles whose planes agree to 9
+    digits are one facet.
+
+    Examples
+    --------
+    >>> from graspq_verify.pair_facets import unit_faces
+    >>> faces = unit_faces(8)
+    >>> faces.normals.shape, faces.edges.shape, round(float(faces.offsets.min()), 4)  # inradius
+    ((32, 3), (56, 2), 0.8629)
+    >>> round(float(unit_faces(8, circumscribed=True).offsets.min()), 12)  # the unit ball inside
+    1.0
+    >>> unit_faces(8) is faces
+    True
+    """
     s = np.array(unit_points(edges, True))
     if circumscribed:
         s = s / unit_inradius(edges, True)
@@ -88,11 +128,71 @@ def pair_margins(
 ) -> PairResult:
     """The least facet distance of ``conv(P_1 ∪ P_2)`` per grasp, by C.2's closed forms.
 
-    ``e`` ``(n, 2, 6)``, ``maps`` ``(n, 2, 6, 3)`` (``model.contact_maps``), ``points`` the
-    union ``(n, 2 N, 6)`` (``e_i + M_i s`` for the unit points ``s`` whose facets are
-    ``faces``).  Every candidate's value is a support value ``h_P(u) / |u|`` (an upper bound of
-    the least one, whatever round-off does to ``u``); C.2 proves that the candidates hold every
-    facet normal.
+    Parameters
+    ----------
+    e : numpy.ndarray of shape (n, 2, 6)
+        The offsets ``e_i`` of the two contacts' sets (``model.contact_maps``).
+    maps : numpy.ndarray of shape (n, 2, 6, 3)
+        The linear maps ``M_i`` (``model.contact_maps``).
+    points : numpy.ndarray of shape (n, 2 N, 6)
+        The union of the two sets' points, ``e_i + M_i s`` for the unit points ``s`` whose
+        facets are ``faces``.
+    faces : UnitFaces
+        ``unit_faces(l, circumscribed)`` of the same discretisation.
+
+    Returns
+    -------
+    PairResult
+        ``value`` ``(n,)``: the least facet distance (signed: ``<= 0`` when the origin is not
+        interior), in the points' wrench units; ``solved`` ``(n,)``: whether the closed form
+        applied (rank 6, or rank 5 with ``T != 0``); ``value`` is NaN elsewhere, where the
+        caller runs Qhull.  Nothing is raised.
+
+    See Also
+    --------
+    unit_faces : The facets of ``U``.
+    graspq_verify.classical.hull_quality : Where the closed form is used (method ``"pair"``).
+
+    Notes
+    -----
+    ``docs/theory.md``, C.2.  With ``P_i = e_i + M_i U`` and ``L u = (M_1^T u, M_2^T u)``, a
+    facet of ``P`` touches both sets, in faces of dimensions ``(2, 2)``, ``(3, 1)`` or
+    ``(1, 3)``; its normal makes ``M_1^T u`` and ``M_2^T u`` non-negative multiples of facet
+    normals of ``U`` (or 0, or in an edge's normal cone) with ``h_1(u) = h_2(u)``, which fixes
+    ``u`` through the pseudo-inverse of ``L`` (and, on rank 5, the kernel's multiple).  The
+    claim: where ``L`` has rank 6, or rank 5 with ``T = <e_1 - e_2, kappa> != 0`` (``kappa``
+    spanning its kernel: the parallel jaw), every facet normal is among the candidates, so the
+    least ``h_P(u) / |u|`` over them is ``d(P) = Q_l^-`` (Eq. 3 of [1]_) when ``0 ∈ int P`` and
+    ``<= 0`` otherwise.
+
+    Every candidate's value is a support value ``h_P(u) / |u|`` (an upper bound of the least
+    one, whatever round-off does to ``u``); C.2 proves that the candidates hold every facet
+    normal.  The sign tests keep a candidate in doubt (within ``tol.roundoff``), and the least
+    candidate's facet is refitted through the points it touches; the smaller of the two
+    support values is kept.
+
+    References
+    ----------
+    .. [1] F. T. Pokorny and D. Kragic, "Classical Grasp Quality Evaluation: New Algorithms and
+       Theory", IEEE/RSJ IROS, 2013.
+
+    Examples
+    --------
+    Two parallel jaws with soft fingers (``mu`` 0.5 and 1, torsion 0.01), 3 cm from the centre:
+
+    >>> import graspq_verify as gv
+    >>> from graspq_verify.classical import facet_margins
+    >>> from graspq_verify.model import Model, contact_maps, contact_points
+    >>> from graspq_verify.pair_facets import pair_margins, unit_faces
+    >>> jaws = gv.GraspBatch([[[0, 0.03, 0], [0, -0.03, 0]]] * 2, [[[0, -1, 0], [0, 1, 0]]] * 2,
+    ...                      [0.5, 1.0], torsion=0.01)
+    >>> e, maps, _ = contact_maps(jaws, Model(), 8)
+    >>> union = contact_points(jaws, Model(), 8).reshape(2, -1, 6)  # (n, 2 N, 6)
+    >>> res = pair_margins(e, maps, union, unit_faces(8))
+    >>> res.solved.tolist(), res.value.round(6).tolist()
+    ([True, True], [0.009581, 0.00989])
+    >>> facet_margins(union, workers=1).value.round(6).tolist()  # Qhull on the same points
+    [0.009581, 0.00989]
     """
     n = len(e)
     nt = np.swapaxes(np.concatenate([maps[:, 0], maps[:, 1]], axis=-1), -1, -2)  # z = nt u
