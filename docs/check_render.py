@@ -4,10 +4,11 @@ Run after the build (``sphinx-build -W -b html docs docs/_build/html``)::
 
     python docs/check_render.py [--html docs/_build/html] [--out docs/_build/screenshots]
 
-Three pages are checked: the landing page, one API page and one gallery page (the first
-``plot_*.html``, or the one given with ``--gallery``).  For each, Chromium takes a screenshot
-(``<out>/<name>.png``, to look at) and dumps the page's DOM after its scripts ran, and the page
-passes when
+Four pages are checked: the landing page, one API page, one gallery page (the first
+``plot_*.html``, or the one given with ``--gallery``) and the Theory page (``docs/theory.md``,
+the page with the most maths).  For each, Chromium takes a screenshot (``<out>/<name>.png``,
+the Theory page's ``<out>/theory/theory.png``, to look at) and dumps the page's DOM after its
+scripts ran, and the page passes when
 
 * the screenshot is not blank: more than a few distinct colours, and dark text pixels on at
   least 0.2% of it;
@@ -15,7 +16,9 @@ passes when
   ``mjx-container`` each) and no raw TeX delimiter is left in the text;
 * every image the page shows exists, is a PNG or SVG that opens, and is not blank;
 * the page has its content: the landing page its guide links, the API page a numpydoc
-  *Parameters* section, the gallery page at least one figure.
+  *Parameters* section, the gallery page at least one figure, the Theory page at least
+  ``THEORY_MIN_MATHS`` maths elements, no ``$`` that MyST left unparsed and no formula written
+  as inline code (a literal holding ``<=``, ``>=`` or ``sqrt(``).
 
 Prints one line a page and exits 0 when all pass, 1 when one fails, 2 when Chromium or the
 build is missing.  ``tests/test_check_render.py`` runs it where ``/usr/bin/chromium`` and a
@@ -50,15 +53,28 @@ FLAGS = [
 #: Milliseconds of page time Chromium grants the scripts (MathJax typesets in well under 1 s).
 BUDGET_MS = 15_000
 #: The window each page is shot in: the gallery page tall enough to show its first figure.
-WINDOWS = {"landing": (1280, 1600), "api": (1280, 1600), "gallery": (1280, 3600)}
+WINDOWS = {
+    "landing": (1280, 1600),
+    "api": (1280, 1600),
+    "gallery": (1280, 3600),
+    "theory": (1280, 3000),
+}
 #: The API page: a function whose page has Parameters, Returns and Examples sections.
 API_PAGE = "api/generated/graspq_verify.certify.html"
+#: The Theory page (``docs/theory.md``) and the fewest maths elements it may have: its formulas
+#: are MyST ``$...$`` / ``$$...$$`` maths (about 970 elements); a page back to formulas as inline
+#: code would have a handful.
+THEORY_PAGE = "theory.html"
+THEORY_MIN_MATHS = 500
 
 
 @dataclass
 class Page:
     name: str
     path: Path
+    #: Where under ``--out`` the screenshot goes: the Theory page's in ``theory/``, so that the
+    #: top level holds the three pages ``tests/test_check_render.py`` expects.
+    subdir: str = ""
     problems: list[str] = field(default_factory=list)
     notes: list[str] = field(default_factory=list)
 
@@ -117,7 +133,8 @@ def check(page: Page, binary: str, out: Path) -> None:
             binary, [f"--virtual-time-budget={BUDGET_MS}", "--dump-dom", url], Path(profile)
         )
     with tempfile.TemporaryDirectory() as profile:
-        shot = out / f"{page.name}.png"
+        shot = out / page.subdir / f"{page.name}.png"
+        shot.parent.mkdir(parents=True, exist_ok=True)
         chromium(
             binary,
             [
@@ -159,6 +176,19 @@ def check(page: Page, binary: str, out: Path) -> None:
         page.problems.append("no numpydoc Parameters section")
     if page.name == "gallery" and not any("sphx_glr_" in src for src in shown):
         page.problems.append("no gallery figure")
+    if page.name == "theory":
+        if maths < THEORY_MIN_MATHS:
+            page.problems.append(f"only {maths} maths elements (at least {THEORY_MIN_MATHS})")
+        if "$" in text:
+            page.problems.append("a '$' left in the text: maths MyST did not parse")
+        literals = re.findall(r'<code class="docutils literal[^"]*">(.*?)</code>', source, re.S)
+        formulas = [
+            lit
+            for lit in (html.unescape(re.sub(r"<[^>]+>", "", s)) for s in literals)
+            if re.search(r"<=|>=|sqrt\(", lit)
+        ]
+        if formulas:
+            page.problems.append(f"formulas as inline code: {formulas[:3]}")
 
 
 def main(argv: list[str] | None = None) -> int:
@@ -179,6 +209,7 @@ def main(argv: list[str] | None = None) -> int:
         Page("landing", root / "index.html"),
         Page("api", root / API_PAGE),
         Page("gallery", gallery / args.gallery if args.gallery else found[0] if found else gallery),
+        Page("theory", root / THEORY_PAGE, subdir="theory"),
     ]
     missing = [str(p.path) for p in pages if not p.path.is_file()]
     if missing:
