@@ -306,7 +306,9 @@ def hull_quality(
         union = points.reshape(len(part), -1, 6)
         want_signed = signed or rule.decided_by_l1
         maps = (
-            contact_maps(part, mod, edges, circumscribed) if pair_facets.applies(points) else None
+            contact_maps(part, mod, edges, circumscribed)
+            if pair_facets.applies(points, edges)
+            else None
         )
         if maps is not None:
             res = paired_margins(union, maps, edges, circumscribed, want_signed, workers, progress)

@@ -32,6 +32,13 @@ __all__ = ["ENABLED", "PairResult", "UnitFaces", "applies", "pair_margins", "uni
 #: The closed form runs on two soft fingers; False hands them to Qhull, as before it existed
 #: (the benchmarks' baseline, measured in the same run).
 ENABLED = True
+#: Edge counts up to this take the closed form: its candidates grow like the square of the
+#: sampled ball's facets (l = 8: 32 facets, about 1100 candidates; l = 16: 128, about 17 000),
+#: Qhull on the 2 N points only like N.
+MOST_EDGES = 16
+#: Grasps are taken in chunks of at most this many (candidate, point) products (about 160 MB
+#: of doubles for the support values), so a large batch does not hold them all at once.
+CHUNK_ELEMENTS = 20_000_000
 
 
 @dataclass(frozen=True)
@@ -53,10 +60,11 @@ class PairResult:
     solved: np.ndarray
 
 
-def applies(points: np.ndarray) -> bool:
+def applies(points: np.ndarray, edges: int) -> bool:
     """Whether a part's discretised contacts ``(n, m, N, 6)`` are two (the closed form's case;
-    ``model.contact_maps`` then says whether both are soft fingers)."""
-    return ENABLED and points.ndim == 4 and points.shape[1] == 2
+    ``model.contact_maps`` then says whether both are soft fingers), at ``MOST_EDGES`` or
+    fewer."""
+    return ENABLED and points.ndim == 4 and points.shape[1] == 2 and edges <= MOST_EDGES
 
 
 @cache
@@ -111,10 +119,10 @@ def unit_faces(edges: int, circumscribed: bool = False) -> UnitFaces:
     if found is None:  # the sampled ball is never flat
         raise AssertionError("the soft finger's samples span R^3")
     planes = np.concatenate([found.normals, found.offsets[:, None]], axis=1)
-    keys = np.round(planes, 9)
+    keys = np.round(planes / tol.facet_touch)
     _, first = np.unique(keys, axis=0, return_index=True)
     normals, offsets = found.normals[np.sort(first)], found.offsets[np.sort(first)]
-    on = np.abs(s @ normals.T - offsets) <= 1e-9  # (N, F): the points on each facet
+    on = np.abs(s @ normals.T - offsets) <= tol.facet_touch  # (N, F): the points on each facet
     shared = on.T.astype(int) @ on.astype(int)  # (F, F)
     a, b = np.nonzero(np.triu(shared >= 2, k=1))
     pairs = np.stack([a, b], axis=1)
@@ -194,6 +202,23 @@ def pair_margins(
     >>> facet_margins(union, workers=1).value.round(6).tolist()  # Qhull on the same points
     [0.009581, 0.00989]
     """
+    candidates = len(faces.normals) ** 2 + 2 * len(faces.edges)
+    step = max(1, CHUNK_ELEMENTS // (candidates * points.shape[1]))
+    parts = [
+        _pair_chunk(e[k : k + step], maps[k : k + step], points[k : k + step], faces)
+        for k in range(0, len(e), step)
+    ]
+    if not parts:
+        return PairResult(np.zeros(0), np.zeros(0, dtype=bool))
+    return PairResult(
+        np.concatenate([p.value for p in parts]), np.concatenate([p.solved for p in parts])
+    )
+
+
+def _pair_chunk(
+    e: np.ndarray, maps: np.ndarray, points: np.ndarray, faces: UnitFaces
+) -> PairResult:
+    """``pair_margins`` on one chunk of grasps (all arrays at once)."""
     n = len(e)
     nt = np.swapaxes(np.concatenate([maps[:, 0], maps[:, 1]], axis=-1), -1, -2)  # z = nt u
     left, sv, right = np.linalg.svd(nt)
@@ -271,7 +296,7 @@ def _refit(points: np.ndarray, normal: np.ndarray, value: np.ndarray) -> np.ndar
     centred touching points (other rows zeroed), oriented like ``normal``."""
     dots = np.einsum("npj,nj->np", points, normal)
     scale = np.max(np.abs(points), axis=(1, 2))
-    touch = dots >= (value - 1e-9 * scale)[:, None]
+    touch = dots >= (value - tol.facet_touch * scale)[:, None]
     count = touch.sum(axis=1)
     mean = np.einsum("np,npj->nj", touch, points) / np.maximum(count, 1)[:, None]
     centred = (points - mean[:, None]) * touch[..., None]

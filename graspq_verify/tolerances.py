@@ -216,6 +216,11 @@ class Tolerances:
     #: the points' scale: the facet is then one of the discretised set's (facet_search).  Far
     #: below ``roundoff``, so the value is the full hull's to Qhull's own round-off.
     facet_gap: float = 1e-14
+    #: A point within this fraction of the points' scale of a hyperplane lies on it: the soft
+    #: finger's samples on a facet of their hull, and the points a candidate facet touches when
+    #: it is refitted (pair_facets).  The samples are exact to ~1e-16; a facet's next point is
+    #: at least 0.011 away for every edge count the closed form takes (3-16).
+    facet_touch: float = 1e-9
 
 
 #: The tolerances every module uses.

@@ -26,6 +26,19 @@ def error(field: str, message: str, index: tuple[int, ...] | None = None) -> Inv
     return kind(field, message, index)
 
 
+def paper_model(caller: str, batch: Any) -> None:
+    """Refuse a batch outside the paper's model (one ``mu`` per grasp, hard contacts) for a
+    closed form that holds only there: ``InvalidGraspError`` naming ``mu`` or ``torsion``."""
+    if np.ndim(batch.mu) > 1:
+        raise error("mu", f"{caller} is the paper's model: one mu per grasp, not per contact")
+    if batch.has_torsion:
+        raise error(
+            "torsion",
+            f"{caller} is the paper's model (hard contacts): a soft finger's support point "
+            "is not on the friction circle",
+        )
+
+
 def first(bad: np.ndarray) -> tuple[int, ...] | None:
     """The index of the first true entry of ``bad`` (None for a 0-d array)."""
     if bad.ndim == 0:

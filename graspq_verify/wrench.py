@@ -273,16 +273,7 @@ def support_subgradient(g: AnyGrasp, u: npt.ArrayLike) -> np.ndarray:
     (6, 6)
     """
     batch, dirs, shape = batch_directions(g, u)
-    if batch.mu.ndim > 1:
-        raise InvalidArgumentError(
-            "mu", "support_subgradient is the paper's model: one mu per grasp, not per contact"
-        )
-    if batch.has_torsion:
-        raise InvalidArgumentError(
-            "torsion",
-            "support_subgradient is the paper's model (hard contacts): a soft finger's "
-            "support point is not on the friction circle",
-        )
+    validate.paper_model("support_subgradient", batch)
     n, k = dirs.shape[:2]
     frames = np.repeat(contact_frames(batch.offsets, batch.normals), k, axis=0)
     _, grad = frame_support(frames, np.repeat(batch.mu, k), dirs.reshape(n * k, 6), centre=True)

@@ -153,7 +153,7 @@ def test_jaw_grasps_are_decided_in_closed_form() -> None:
     assert np.mean(fast.values > 0) > 0.5
 
 
-@pytest.mark.parametrize("edges", [4, 8, 12, 16])
+@pytest.mark.parametrize("edges", [3, 4, 5, 8, 12, 16])
 def test_unit_faces_are_the_sampled_balls(edges) -> None:
     """The facets hold every sample on or inside (``<nu_k, s> <= c_k``), each has 3 or 4 of
     them, and the edges satisfy Euler's ``V - E + F = 2``."""
@@ -163,3 +163,28 @@ def test_unit_faces_are_the_sampled_balls(edges) -> None:
     on = np.abs(s @ faces.normals.T - faces.offsets) <= 1e-9
     assert set(on.sum(axis=0)) <= {3, 4}
     assert len(s) - len(faces.edges) + len(faces.normals) == 2
+
+
+def test_a_large_batch_is_taken_in_chunks(monkeypatch) -> None:
+    """Chunks of a few grasps give the values of one pass (``CHUNK_ELEMENTS``)."""
+    rng = np.random.default_rng(6)
+    axis = rng.normal(size=(9, 3))
+    axis /= np.linalg.norm(axis, axis=1, keepdims=True)
+    batch = GraspBatch(
+        np.stack([-0.05 * axis, 0.05 * axis], axis=1),
+        np.stack([axis, -axis], axis=1),
+        0.7,
+        rng.normal(scale=0.01, size=(9, 3)),
+        0.01,
+    )
+    whole = quality_lower(batch, 8)
+    monkeypatch.setattr(pf, "CHUNK_ELEMENTS", 1)  # one grasp a chunk
+    np.testing.assert_array_equal(quality_lower(batch, 8), whole)
+    assert np.any(whole > 0)
+
+
+def test_many_edges_go_to_qhull() -> None:
+    """Beyond ``MOST_EDGES`` the candidates (the square of the ball's facets) cost more than
+    Qhull: two soft fingers at l = 20 are hulled (``applies`` is False)."""
+    points = np.zeros((1, 2, 5, 6))
+    assert pf.applies(points, pf.MOST_EDGES) and not pf.applies(points, pf.MOST_EDGES + 1)
