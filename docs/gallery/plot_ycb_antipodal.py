@@ -87,7 +87,7 @@ fig.colorbar(
     plt.cm.ScalarMappable(norm=norm, cmap="viridis"), ax=ax, shrink=0.6, label="certified Q"
 )
 ax.set_title(f"{obj.name}: {len(jaws)} antipodal soft-finger grasps")
-ax.legend(loc="lower left")
+_ = ax.legend(loc="lower left")
 
 # %%
 # The certified values with their brackets
