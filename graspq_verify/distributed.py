@@ -86,6 +86,18 @@ class ChunkSummary:
         Seconds per stage, summed over the tasks.
     verdicts : dict of str to int, optional
         Grasps per verdict (``certified`` only).
+
+    Examples
+    --------
+    ``evaluate_dataset(..., out=DIR)`` returns one (its example runs a cluster); the fields
+    read as their names say:
+
+    >>> from pathlib import Path
+    >>> from graspq_verify.distributed import ChunkSummary
+    >>> s = ChunkSummary(Path("results"), 100, 3, 2, 1, 12, {"witness": 80, "qhull": 20},
+    ...                  1.5, 2.5)
+    >>> s.grasps, s.chunks, s.computed + s.skipped, sum(s.counts.values())
+    (100, 3, 3, 100)
     """
 
     out: Path

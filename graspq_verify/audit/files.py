@@ -69,6 +69,17 @@ class Claims:
         A preset of ``CONVENTIONS`` (NPZ only).
     ids : list of str, optional
         Grasp labels.
+
+    Examples
+    --------
+    What ``read_claims`` returns, made by hand: two grasps and the qualities claimed for them.
+
+    >>> import numpy as np
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import audit
+    >>> claims = audit.Claims(gv.sample_grasps(2, seed=0), np.array([0.0, 0.1]))
+    >>> len(claims), claims.claimed_q.tolist(), claims.ids is None
+    (2, [0.0, 0.1], True)
     """
 
     batch: GraspBatch

@@ -88,6 +88,17 @@ class Violation:
         The grasps' certificates.
     finding : Finding, optional
         The audit's finding, for an impossible value.
+
+    Examples
+    --------
+    The violation ``audit_callable`` found in a function that says 1 whatever the grasp:
+
+    >>> from graspq_verify import audit
+    >>> found = audit.audit_callable(lambda c, n, mu, z: 1.0, n=5, strategies=["generic"],
+    ...                              invariances=[], shrink_seconds=2)
+    >>> v = found.violations[0]
+    >>> v.kind, v.value, v.certificates[0].verdict in ("stable", "unstable", "marginal")
+    ('impossible', 1.0, True)
     """
 
     property: str
@@ -141,6 +152,18 @@ class CallableAudit:
         The claimant's convention.
     properties : list of str, optional
         Every property run.
+
+    Examples
+    --------
+    An honest function (the library's own ``Q_8^-``) passes the soundness property:
+
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import audit
+    >>> def q8(contacts, normals, mu, center_of_mass):
+    ...     return gv.quality_lower(gv.Grasp(contacts, normals, mu, center_of_mass), 8)
+    >>> result = audit.audit_callable(q8, n=5, strategies=["generic"], invariances=[])
+    >>> result.passed, result.violated(), result.properties
+    (True, [], ['sound on generic'])
     """
 
     violations: list[Violation]

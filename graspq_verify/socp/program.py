@@ -119,6 +119,15 @@ class Outcome:
         Whether the program was proven infeasible.
     attempts : tuple of str
         Every attempt's status.
+
+    Examples
+    --------
+    A solve that was optimal at the first attempt:
+
+    >>> from graspq_verify.socp.program import Outcome
+    >>> done = Outcome("optimal", True, False, ("optimal",))
+    >>> done.ok and not done.infeasible, len(done.attempts)
+    (True, 1)
     """
 
     status: str
