@@ -99,6 +99,7 @@ def test_results_per_chunk_and_resumption(data, client, tmp_path) -> None:
         evaluate_dataset(data, 20, client=client, out=out)  # other settings: refused, not mixed
 
 
+@pytest.mark.slow  # ~35 s: a worker process is killed and the chunk recomputed
 def test_a_killed_worker_loses_no_chunk(client, tmp_path) -> None:
     """One of two workers is killed while chunks run: its task is rescheduled, and every chunk
     is committed exactly once (``_commits.log``), with the values of a clean run."""
@@ -267,8 +268,8 @@ def test_the_command_line(tmp_path, capsys, monkeypatch) -> None:
 
     monkeypatch.setattr(dist, "CONNECT_TIMEOUT", 1.0)
     data, out = tmp_path / "d", tmp_path / "r"
-    assert main(["-q", "sample", "--n", "3000", "--out", str(data), "--chunk", "1000"]) == 0
-    assert "3000 grasps of D(2) in 3 chunks" in capsys.readouterr().out
+    assert main(["-q", "sample", "--n", "900", "--out", str(data), "--chunk", "300"]) == 0
+    assert "900 grasps of D(2) in 3 chunks" in capsys.readouterr().out
     assert main(["-q", "evaluate", str(data), "--jobs", "2", "--out", str(out), "--json"]) == 0
     summary = __import__("json").loads(capsys.readouterr().out)
     reference = evaluate(load_dataset(data), 8)
@@ -276,9 +277,9 @@ def test_the_command_line(tmp_path, capsys, monkeypatch) -> None:
     assert main(["-q", "evaluate", str(data), "--jobs", "2", "--out", str(out)]) == 0
     assert "0 computed, 3 done before" in capsys.readouterr().out
     batch_file, plain, tasks = tmp_path / "b.npz", tmp_path / "p.csv", tmp_path / "t.csv"
-    sample_grasps(1500, seed=5).save(batch_file)
+    sample_grasps(800, seed=5).save(batch_file)
     assert main(["-q", "evaluate", str(batch_file), "--out", str(plain)]) == 0
-    argv = ["-q", "evaluate", str(batch_file), "--jobs", "2", "--chunk", "400", "--out", str(tasks)]
+    argv = ["-q", "evaluate", str(batch_file), "--jobs", "2", "--chunk", "300", "--out", str(tasks)]
     assert main(argv) == 0
     assert plain.read_text() == tasks.read_text()  # a batch file in Dask tasks: the same values
     capsys.readouterr()

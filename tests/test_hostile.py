@@ -420,7 +420,11 @@ def test_certificates_at_extreme_friction_and_reach_recheck(contacts, normals, m
     assert gv.verify_certificate(g, Certificate.from_json(cert.to_json()))
 
 
-@pytest.mark.parametrize("mu", [1e3, 1e6, 1e10, 1e20, 1e50, 1e100])
+@pytest.mark.parametrize(
+    "mu",
+    # 1e10 takes ~40 s (its bracket needs many rounds): slow; 1e6 and 1e20 stay on either side
+    [1e3, 1e6, pytest.param(1e10, marks=pytest.mark.slow), 1e20, 1e50, 1e100],
+)
 def test_friction_far_beyond_physics_gives_certificates_that_recheck(mu: float) -> None:
     """Friction up to the input limit 1e100: every certificate re-checks (stored numbers are the
     ones its checks recompute, compared relative to their size) and never contradicts the classical

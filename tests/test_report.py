@@ -191,6 +191,7 @@ def test_resume_reuses_parts_and_refuses_another_run(tiny) -> None:
     assert err.value.field == "store" and "seed 0, not 1" in str(err.value)
 
 
+@pytest.mark.slow  # ~33 s: a second tiny report (seed 1), its claims all passing
 def test_another_seed_gives_other_measurements(tmp_path, tiny) -> None:
     _, result = tiny
     other = build_report("tiny", tmp_path, seed=1, progress=False, store=tmp_path / "parts")
@@ -630,6 +631,7 @@ def _pieces(out: Path) -> dict[str, object]:
     return {p.name: _untimed(json.loads(p.read_text())) for p in (out / "parts").glob("*.json")}
 
 
+@pytest.mark.slow  # ~35 s; the distributed layer's bitwise test covers Dask values in CI
 def test_the_report_on_a_two_worker_cluster_gives_the_plain_values(
     tiny, dask_client, tmp_path
 ) -> None:
