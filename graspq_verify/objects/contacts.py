@@ -124,6 +124,20 @@ class PoseContacts:
         Per pose, the field that failed.
     reason : list of str or None
         Per pose, why.
+
+    Examples
+    --------
+    Two jaw poses on a 4 cm box: one closes across it, one misses it:
+
+    >>> import numpy as np
+    >>> import trimesh
+    >>> from graspq_verify import objects
+    >>> from graspq_verify.objects.contacts import jaw_contacts
+    >>> box = objects.load_object(trimesh.creation.box(extents=[0.04, 0.04, 0.1]), mu=0.5)
+    >>> found = jaw_contacts(box, np.array([[0.0, 0.0, 0.0], [0.0, 0.0, 0.2]]),
+    ...                      np.array([[0.0, 1.0, 0.0], [0.0, 1.0, 0.0]]), np.array([0.06, 0.06]))
+    >>> found.valid.tolist(), found.contacts[0].round(3).tolist(), found.field[1]
+    ([True, False], [[0.0, -0.02, 0.0], [0.0, 0.02, 0.0]], 'finger 0')
     """
 
     valid: np.ndarray

@@ -151,6 +151,19 @@ class Program:
     See Also
     --------
     program : Makes one on a back-end.
+
+    Examples
+    --------
+    ``program`` makes one for a grasp on a back-end (its own example adds the constraints and
+    solves):
+
+    >>> import graspq_verify as gv
+    >>> from graspq_verify import socp
+    >>> g = gv.Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0]], [[-1.0, 0.0, 0.0], [1.0, 0.0, 0.0]],
+    ...              mu=0.5, torsion=0.1)
+    >>> prog = socp.program(socp.GraspSetup(g, gv.Model("L1", 1.0)), "fast")
+    >>> isinstance(prog, socp.Program), prog.path, prog.extra
+    (True, 'fast', 0)
     """
 
     path: SolverPath
