@@ -772,3 +772,19 @@ def test_soft_minus_hard_attains_gamma_lambda(gamma: float) -> None:
     soft_h = _model_support(g, Model("L1", lam), u)[0][0]
     hard_h = _model_support(hard, Model("L1", lam), u)[0][0]
     assert abs((soft_h - hard_h) - gamma * lam) <= 1e-12
+
+
+def test_bounds_take_one_grasp_as_a_batch_of_one() -> None:
+    """``error_bounds`` and ``lipschitz_constants`` of a ``Grasp`` are those of its batch of one
+    (they raised numpy's einsum error); anything else is refused naming ``grasp``."""
+    from graspq_verify import InvalidGraspError
+
+    g = Grasp([[1.0, 0.0, 0.0], [-1.0, 0.0, 0.0], [0.0, 1.0, 0.0]], -np.eye(3), 0.7, torsion=0.1)
+    model = Model("Linf", torque_scale=0.5)
+    np.testing.assert_array_equal(error_bounds(g, model, 8), error_bounds(g.as_batch(), model, 8))
+    np.testing.assert_array_equal(
+        lipschitz_constants(g, model), lipschitz_constants(g.as_batch(), model)
+    )
+    with pytest.raises(InvalidGraspError) as info:
+        error_bounds("not a grasp", model, 8)  # type: ignore[arg-type]
+    assert info.value.field == "grasp"

@@ -10,13 +10,13 @@ import math
 import numpy as np
 
 from ..cones import check_edges
-from ..grasp import GraspBatch
+from ..grasp import AnyGrasp, as_batch
 from .discretise import split_by_kind, unit_inradius
 from .scale import contact_radii, wrench_scale
 from .spec import DEFAULT, Model
 
 
-def lipschitz_constants(batch: GraspBatch, model: Model = DEFAULT) -> np.ndarray:
+def lipschitz_constants(batch: AnyGrasp, model: Model = DEFAULT) -> np.ndarray:
     """Theorem 3.6 for the model: ``|q(g) - q(g')| <= L d(g, g')`` with, per grasp,
 
     ``L = max_i max((1 + mu_i)(1 + lambda r_i) + gamma_i lambda, (1 + mu_i) lambda)``,
@@ -26,8 +26,9 @@ def lipschitz_constants(batch: GraspBatch, model: Model = DEFAULT) -> np.ndarray
 
     Parameters
     ----------
-    batch : GraspBatch
-        ``n`` grasps (``Grasp.as_batch()`` for one); per-contact ``mu_i`` and soft-finger
+    batch : GraspBatch or Grasp
+        ``n`` grasps (a ``Grasp`` is a batch of one; anything else raises
+        ``InvalidGraspError``); per-contact ``mu_i`` and soft-finger
         ``gamma_i`` (``torsion``) come from it.
     model : Model, default ``Model()``
         The torque scale ``lambda`` (the metric does not change ``L``).
@@ -36,6 +37,11 @@ def lipschitz_constants(batch: GraspBatch, model: Model = DEFAULT) -> np.ndarray
     -------
     numpy.ndarray of shape (n,)
         ``L`` per grasp (dimensionless with ``d`` in the contacts' units).
+
+    Raises
+    ------
+    InvalidGraspError
+        ``batch`` neither a ``GraspBatch`` nor a ``Grasp`` (field ``grasp``).
 
     See Also
     --------
@@ -66,6 +72,7 @@ def lipschitz_constants(batch: GraspBatch, model: Model = DEFAULT) -> np.ndarray
     >>> gv.lipschitz_constants(batch, gv.Model("L1", 2.0)).tolist()
     [4.5, 6.0]
     """
+    batch = as_batch(batch)  # a Grasp is a batch of one
     lam = model.torque_scale
     scale = wrench_scale(batch, model)
     if lam <= 1.0:
@@ -73,7 +80,7 @@ def lipschitz_constants(batch: GraspBatch, model: Model = DEFAULT) -> np.ndarray
     return np.maximum(scale, ((1.0 + batch.contact_mu) * lam).max(axis=1))
 
 
-def error_bounds(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:
+def error_bounds(batch: AnyGrasp, model: Model, edges: int) -> np.ndarray:
     """Lemma 3.2 for the model: ``0 <= Q - Q_l^- <= Err`` per grasp, with
 
     ``Err_i = (1 - rho_i)(mu_i (1 + lambda r_i) + gamma_i lambda)``, ``rho_i`` the inradius of
@@ -82,8 +89,9 @@ def error_bounds(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:
 
     Parameters
     ----------
-    batch : GraspBatch
-        ``n`` grasps (``Grasp.as_batch()`` for one); per-contact ``mu_i`` and soft-finger
+    batch : GraspBatch or Grasp
+        ``n`` grasps (a ``Grasp`` is a batch of one; anything else raises
+        ``InvalidGraspError``); per-contact ``mu_i`` and soft-finger
         ``gamma_i`` (``torsion``) come from it.
     model : Model
         The metric and the torque scale ``lambda``.
@@ -99,6 +107,8 @@ def error_bounds(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:
     ------
     InvalidArgumentError
         ``edges`` not an integer ``>= 3``.
+    InvalidGraspError
+        ``batch`` neither a ``GraspBatch`` nor a ``Grasp`` (field ``grasp``).
 
     See Also
     --------
@@ -130,6 +140,7 @@ def error_bounds(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:
     >>> gv.error_bounds(batch, gv.Model("Linf"), 8).round(4).tolist()  # the sum over 3 contacts
     [0.2284, 0.4567]
     """
+    batch = as_batch(batch)  # a Grasp is a batch of one
     edges = check_edges(edges, most=None)
     lam = model.torque_scale
     r = contact_radii(batch)
