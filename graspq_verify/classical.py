@@ -176,6 +176,13 @@ def _flat_signed_distance(points: np.ndarray, rank: int) -> float:
     return min(inner, -off_plane)
 
 
+def _hull_input(points: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """What every margin path needs of point sets ``(n, N, 6)``: Qhull's wrench scaling, the
+    affine ranks of the scaled points and the round-off scale."""
+    diag = wrench_scaling(points)
+    return diag, _affine_ranks(points * diag[:, None, :]), roundoff_scale(points, diag)
+
+
 def _affine_ranks(points: np.ndarray) -> np.ndarray:
     sv = np.linalg.svd(points - points.mean(axis=1, keepdims=True), compute_uv=False)
     return np.sum(sv > RANK_TOLERANCE * sv[:, :1], axis=1)
@@ -307,7 +314,7 @@ def hull_quality(
         want_signed = signed or rule.decided_by_l1
         maps = (
             contact_maps(part, mod, edges, circumscribed)
-            if pair_facets.applies(points, edges)
+            if pair_facets.applies(points.shape[1], edges)
             else None
         )
         if maps is not None:
@@ -437,10 +444,8 @@ def facet_margins(
     >>> res.value.round(6).tolist(), res.rank.tolist()
     ([1.0, -2.0], [6, 6])
     """
-    diag = wrench_scaling(points)
-    ranks = _affine_ranks(points * diag[:, None, :])
+    diag, ranks, scale = _hull_input(points)
     scaled = np.any(diag != 1.0, axis=1)
-    scale = roundoff_scale(points, diag)
     origin = np.zeros(6)
 
     def one(i: int) -> tuple[float, str]:
@@ -472,10 +477,8 @@ def searched_margins(
     Qhull on all the points only where the search cannot answer.  The same rank test and
     round-off rule as ``facet_margins``; the values equal its to Qhull's round-off."""
     union = points.reshape(len(points), -1, 6)
-    diag = wrench_scaling(union)
-    ranks = _affine_ranks(union * diag[:, None, :])
+    diag, ranks, scale = _hull_input(union)
     scaled = np.any(diag != 1.0, axis=1)
-    scale = roundoff_scale(union, diag)
     origin = np.zeros(6)
 
     def one(i: int) -> tuple[float, str]:
@@ -510,9 +513,7 @@ def paired_margins(
     affine-hull ones).  The same round-off rule as ``facet_margins``."""
     e, m, _ = maps
     found = pair_facets.pair_margins(e, m, union, pair_facets.unit_faces(edges, circumscribed))
-    diag = wrench_scaling(union)
-    ranks = _affine_ranks(union * diag[:, None, :])
-    scale = roundoff_scale(union, diag)
+    diag, ranks, scale = _hull_input(union)
     value = found.value.copy()
     method = np.full(len(union), "pair", dtype=object)
     rest = ~found.solved | (ranks < 6) | (signed & ~(value > ROUNDOFF * scale))

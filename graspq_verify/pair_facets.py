@@ -60,11 +60,11 @@ class PairResult:
     solved: np.ndarray
 
 
-def applies(points: np.ndarray, edges: int) -> bool:
-    """Whether a part's discretised contacts ``(n, m, N, 6)`` are two (the closed form's case;
-    ``model.contact_maps`` then says whether both are soft fingers), at ``MOST_EDGES`` or
-    fewer."""
-    return ENABLED and points.ndim == 4 and points.shape[1] == 2 and edges <= MOST_EDGES
+def applies(m: int, edges: int) -> bool:
+    """Whether grasps of ``m`` contacts at ``edges`` take the closed form: two contacts
+    (``model.soft_pairs`` / ``model.contact_maps`` then say whether both are soft fingers), at
+    ``MOST_EDGES`` or fewer, while ``ENABLED``."""
+    return ENABLED and m == 2 and edges <= MOST_EDGES
 
 
 @cache
@@ -257,18 +257,18 @@ def _pair_chunk(
     )
     ok22 = _opposite(r1[:, :, None], r2[:, None, :])
     i, j = faces.edges[:, 0], faces.edges[:, 1]
-    # (3, 1): M_1^T u = 0, M_2^T u in the normal cone of the edge between facets i and j
-    s2 = r2
-    be_i, be_j = np.abs(s2[:, j]), np.abs(s2[:, i])
-    tau31 = kernel(be_i, b_[:, i], be_j, b_[:, j])
-    u31 = be_i[..., None] * q[:, i] + be_j[..., None] * q[:, j] + tau31[..., None] * kappa[:, None]
-    ok31 = _opposite(s2[:, i], s2[:, j])
-    # (1, 3): M_2^T u = 0, M_1^T u in an edge's normal cone
-    s1 = r1
-    ga_i, ga_j = np.abs(s1[:, j]), np.abs(s1[:, i])
-    tau13 = kernel(ga_i, a_[:, i], ga_j, a_[:, j])
-    u13 = ga_i[..., None] * p[:, i] + ga_j[..., None] * p[:, j] + tau13[..., None] * kappa[:, None]
-    ok13 = _opposite(s1[:, i], s1[:, j])
+
+    def edge(r: np.ndarray, h: np.ndarray, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """``(3, 1)`` (``r = R2``, ``h = B``, ``base = q``: ``M_1^T u = 0``) or ``(1, 3)``
+        (``R1``, ``A``, ``p``): the other map's image in the normal cone of the edge between
+        facets ``i`` and ``j``; the candidates and their sign tests."""
+        be_i, be_j = np.abs(r[:, j]), np.abs(r[:, i])
+        tau_e = kernel(be_i, h[:, i], be_j, h[:, j])
+        u_e = be_i[..., None] * base[:, i] + be_j[..., None] * base[:, j]
+        return u_e + tau_e[..., None] * kappa[:, None], _opposite(r[:, i], r[:, j])
+
+    u31, ok31 = edge(r2, b_, q)
+    u13, ok13 = edge(r1, a_, p)
     u = np.concatenate([u22.reshape(n, -1, 6), u31, u13], axis=1)
     ok = np.concatenate([ok22.reshape(n, -1), ok31, ok13], axis=1)
     length = np.linalg.norm(u, axis=-1)

@@ -283,7 +283,8 @@ def evaluate(
         timings["qhull"] = time.perf_counter() - start
     else:
         tick = progress if progress is not None else (lambda k: None)
-        paired = np.flatnonzero(soft_pairs(batch)) if _paired(edges) else np.zeros(0, int)
+        two = pair_facets.applies(batch.contacts.shape[1], edges)
+        paired = np.flatnonzero(soft_pairs(batch)) if two else np.zeros(0, int)
         if paired.size:  # two soft fingers: every facet in closed form, no rejection needed
             res = hull_quality(batch.subset(paired), edges, workers=workers, model=model)
             values[paired] = res.value
@@ -357,11 +358,6 @@ def evaluate(
     return Evaluation(
         values, decided, timings, int(edges), lower, upper, converged, counts, verdict
     )
-
-
-def _paired(edges: int) -> bool:
-    """Whether two soft fingers take the closed form at ``edges`` (``pair_facets.applies``)."""
-    return pair_facets.ENABLED and edges <= pair_facets.MOST_EDGES
 
 
 def _union_points(batch: GraspBatch, model: Model, edges: int) -> np.ndarray:

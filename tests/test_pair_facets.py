@@ -186,5 +186,5 @@ def test_a_large_batch_is_taken_in_chunks(monkeypatch) -> None:
 def test_many_edges_go_to_qhull() -> None:
     """Beyond ``MOST_EDGES`` the candidates (the square of the ball's facets) cost more than
     Qhull: two soft fingers at l = 20 are hulled (``applies`` is False)."""
-    points = np.zeros((1, 2, 5, 6))
-    assert pf.applies(points, pf.MOST_EDGES) and not pf.applies(points, pf.MOST_EDGES + 1)
+    assert pf.applies(2, pf.MOST_EDGES) and not pf.applies(2, pf.MOST_EDGES + 1)
+    assert not pf.applies(3, 8)
