@@ -693,12 +693,27 @@ def _stamp(tag: str, seconds: float, *, workers: int | None, tick: object) -> di
 
 def test_the_store_dispatches_by_priority_on_every_worker(dask_client) -> None:
     """Six long low-priority jobs queued first, then six short high-priority ones from another
-    stage: once the high ones are queued no low job starts before every high one has started
-    (at most one low job per cluster thread was already running), and the low jobs run on both
-    workers (none is left idle)."""
+    stage: once the high ones are queued no low job is submitted before every high one has been
+    (at most one low job per cluster thread was submitted before), and the low jobs run on both
+    workers (none is left idle).  The order checked is the store's submission order, recorded
+    on the client: start times on the workers also carry Dask's dispatch latency, which on a
+    loaded machine can let a job submitted later start first."""
     from graspq_verify.report.store import Job, Store
 
-    store = Store(None, {}, client=dask_client)
+    submitted: list[str] = []
+
+    class Recording:
+        def __init__(self, client) -> None:
+            self._client = client
+
+        def __getattr__(self, name: str):
+            return getattr(self._client, name)
+
+        def submit(self, fn, directory, job, **kwargs):
+            submitted.append(job.args[0])
+            return self._client.submit(fn, directory, job, **kwargs)
+
+    store = Store(None, {}, client=Recording(dask_client))
     out: dict[str, list[dict]] = {}
 
     def stage(name: str, priority: float, seconds: float, queued: threading.Event) -> None:
@@ -711,16 +726,16 @@ def test_the_store_dispatches_by_priority_on_every_worker(dask_client) -> None:
     low = threading.Thread(target=stage, args=("low", -1.0, 0.6, low_queued))
     low.start()
     assert low_queued.wait(30)
-    time.sleep(0.2)  # the first low jobs are running
+    time.sleep(0.2)  # the first low jobs are submitted
     high = threading.Thread(target=stage, args=("high", 3.0, 0.05, high_queued))
     high.start()
+    assert high_queued.wait(30)
     low.join(120)
     high.join(120)
-    first_high = min(r["start"] for r in out["high"])
-    last_high = max(r["start"] for r in out["high"])
-    low_starts = [r["start"] for r in out["low"]]
-    assert sum(t < first_high for t in low_starts) <= 2  # the cluster's two threads
-    assert all(t > last_high for t in low_starts if t > first_high)
+    assert sorted(submitted) == ["high"] * 6 + ["low"] * 6
+    first_high = submitted.index("high")
+    assert first_high <= 2  # the cluster's two threads
+    assert submitted[first_high : first_high + 6] == ["high"] * 6
     assert len({r["pid"] for r in out["low"]}) == 2
 
 
