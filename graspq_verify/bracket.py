@@ -59,6 +59,11 @@ MAX_ROUNDS = 60
 STALL_AFTER, STALL_WINDOW, STALL_MARGIN = 20, 10, 100.0
 #: Evaluations of ``h_S`` for the first, short rejection attempt (Gilbert steps only).
 QUICK_REJECT = 20
+#: Cutting-plane rounds tried on a first polytope that does not hold the origin before the long
+#: rejection (``_bracket``): a stable grasp's polytope usually takes the origin inside in 1-5
+#: rounds (a few ms each), where the 1000-step rejection of a stable grasp runs to its limit
+#: (about 1 s on a soft-finger jaw grasp) and decides nothing.
+PROBE_ROUNDS = 8
 #: Qhull option sets for the inner polytope, tried in turn: scipy's default (``Qx``), then
 #: ``C-0`` with and without exact pre-merges, ``Qs`` (search all points for the initial
 #: simplex), ``Q14`` (merge the vertices of a duplicated ridge), ``Q9`` (process the furthest
@@ -322,13 +327,17 @@ def _cutting_plane(
     frames: Frames,
     first: tuple[Atoms, _InnerHull | None, HullError | None],
     model: Model = DEFAULT,
-) -> Bracket:
+    probe: int = 0,
+) -> Bracket | None:
     """Cutting planes on an inner polytope of exact points of ``S`` (``q`` near or above zero).
 
     ``first`` is ``_first_polytope``'s result; ``floor`` a lower bound on ``q`` known beforehand,
     used only up to 0: a positive lower bound is always the inscribed radius of the polytope
     whose points are returned as evidence (the best one seen, not necessarily the last: a
     rebuilt hull's facet slack can lower its radius by round-off), so that it re-checks.
+
+    ``probe > 0``: None when the polytope does not hold the origin after ``probe`` rounds
+    (``first``'s polytope has then grown: build a new one for another attempt).
     """
     atoms, inner, error = first
     upper, direction = np.inf, None
@@ -370,6 +379,8 @@ def _cutting_plane(
             lower, evidence = float(radii[0]), n_points
         if upper - lower <= tol:
             return bracket(True, "", "cutting-plane", rounds, atoms.prefix(evidence))
+        if probe and rounds >= probe and lower <= 0:
+            return None
         gaps.append(upper - lower)
         stalled = _stalled(gaps, max_rounds, tol)
         if stalled:
@@ -514,7 +525,18 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
         and inner.lam is not None
         and float(np.min(inner.lam)) > 0
     ):
-        return _cutting_plane(g, tol, -np.inf, max_rounds, frames, first, model)
+        result = _cutting_plane(g, tol, -np.inf, max_rounds, frames, first, model)
+        assert result is not None  # no probe
+        return result
+    if inner is not None and not inner.flat:
+        # Not rejected quickly and not inside yet: a few rounds usually put the origin inside
+        # the polytope of a stable grasp (q > 0), and then the bracket goes on from there.
+        result = _cutting_plane(
+            g, tol, -np.inf, max_rounds, frames, first, model, probe=min(PROBE_ROUNDS, max_rounds)
+        )
+        if result is not None and result.lower > 0:  # a negative facet distance bounds nothing
+            return result
+        first = _first_polytope(g, frames)  # the probe grew the polytope: start again
     rejection = reject_unstable(g, max_iter=1000, model=model)
     if rejection.unstable[0]:
         return _negative_bracket(g, frames, model, rejection.witness[0], tol)
@@ -539,6 +561,7 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
         )
     floor = float(rejection.q_lower[0]) if np.isfinite(rejection.q_lower[0]) else -np.inf
     result = _cutting_plane(g, tol, floor, max_rounds, frames, first, model)
+    assert result is not None  # no probe
     if result.lower > 0:
         return result
     # The lower bound is not the inner polytope's: replace it by a re-checkable one.

@@ -21,7 +21,7 @@ from graspq_verify import (
     upper_bound,
     verify_certificate,
 )
-from graspq_verify.model import into_cones
+from graspq_verify.model import Model, into_cones
 
 from .strategies import examples, inward_batch, pinch_grasps
 
@@ -309,3 +309,53 @@ def test_pinch_at_tiny_scales_keeps_its_bracket_ordered() -> None:
     assert -1e-12 <= b.lower <= b.upper <= 1e-6 and not np.signbit(b.lower)
     cert = certify(g)
     assert cert.verdict == "marginal" and verify_certificate(g, cert)
+
+
+def _tilted_jaws(n: int, seed: int) -> list[Grasp]:
+    """Soft-finger jaws 3 cm apart with noisy contacts and normals (torsion 0.005, lambda 20):
+    the first inner polytope of many does not hold the origin though the grasp is stable."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for _ in range(n):
+        c = np.array([[0, 0.03, 0], [0, -0.03, 0]]) + rng.normal(0, 0.005, (2, 3))
+        nrm = np.array([[0, -1.0, 0], [0, 1.0, 0]]) + rng.normal(0, 0.1, (2, 3))
+        out.append(Grasp(c, nrm / np.linalg.norm(nrm, axis=1, keepdims=True), 0.5, torsion=0.005))
+    return out
+
+
+def test_a_stable_grasp_outside_the_first_polytope_is_bracketed_without_the_long_rejection(
+    monkeypatch,
+) -> None:
+    """Stable jaws whose first polytope misses the origin: a few cutting-plane rounds put it
+    inside (``PROBE_ROUNDS``), so the 1000-step rejection does not run; the bracket still
+    closes and contains the classical values, ``Q_8^- <= max(0, upper)`` and
+    ``max(0, lower) <= Q_8^+`` (Lemma 3.1: the inscribed and circumscribed discretisations)."""
+    from graspq_verify import bracket, quality_outer
+    from graspq_verify.model import frames_of
+
+    long_runs: list[int] = []
+    reject = bracket.reject_unstable
+
+    def recording(g, max_iter, model):
+        if max_iter > bracket.QUICK_REJECT:
+            long_runs.append(max_iter)
+        return reject(g, max_iter=max_iter, model=model)
+
+    monkeypatch.setattr(bracket, "reject_unstable", recording)
+    model = Model(torque_scale=20.0)
+    outside = [
+        g
+        for g in _tilted_jaws(80, seed=7)
+        if float(bracket._first_polytope(g, frames_of(g.as_batch(), model))[1].lam.min()) <= 0
+    ][:6]
+    probed = 0
+    for g in outside:
+        runs = len(long_runs)
+        br = exact_bracket(g, model=model)
+        assert br.converged and br.width <= 1e-6, br.reason
+        lo, hi = quality_lower(g, 8, model=model), quality_outer(g, 8, model=model)
+        assert lo <= max(0.0, br.upper) + HULL_ATOL and max(0.0, br.lower) <= hi + HULL_ATOL
+        if br.lower > 0:
+            probed += 1
+            assert len(long_runs) == runs  # decided by the probe
+    assert probed >= 3
