@@ -24,7 +24,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from . import qhull, socp, validate
+from . import pair_facets, qhull, socp, validate
 from .errors import HullError, InvalidArgumentError, InvalidGraspError
 from .grasp import Grasp
 from .model import (
@@ -38,6 +38,7 @@ from .model import (
     frames_of,
     into_cone_set,
     model_from,
+    pair_maps,
     support_cuts,
     wide_faces,
 )
@@ -62,7 +63,8 @@ QUICK_REJECT = 20
 #: Cutting-plane rounds tried on a first polytope that does not hold the origin before the long
 #: rejection (``_bracket``): a stable grasp's polytope usually takes the origin inside in 1-5
 #: rounds (a few ms each), where the 1000-step rejection of a stable grasp runs to its limit
-#: (about 1 s on a soft-finger jaw grasp) and decides nothing.
+#: (about 1 s on a soft-finger jaw grasp) and decides nothing.  0 skips the probe (the benchmarks'
+#: baseline: the path before it).
 PROBE_ROUNDS = 8
 #: Qhull option sets for the inner polytope, tried in turn: scipy's default (``Qx``), then
 #: ``C-0`` with and without exact pre-merges, ``Qs`` (search all points for the initial
@@ -246,32 +248,51 @@ def supporting_facets(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | Non
 class _InnerHull:
     """The inner polytope's facets, rebuilt from its exact points whenever points are added.
 
-    (Qhull's incremental mode is not used: after a precision error in ``add_points`` it can end
-    the whole process.)
+    Two soft fingers (``pair`` = ``model.pair_maps``, with each point's ``contact``) take C.2's
+    closed form (``pair_facets.union_facets``: the faces of two 3-D hulls instead of a 6-D
+    one), and Qhull where it does not apply.  (Qhull's incremental mode is not used: after a
+    precision error in ``add_points`` it can end the whole process.)
     """
 
-    def __init__(self, points: np.ndarray) -> None:
+    def __init__(
+        self,
+        points: np.ndarray,
+        pair: tuple[np.ndarray, np.ndarray] | None = None,
+        contact: np.ndarray | None = None,
+    ) -> None:
         self.points = points
+        self.pair = pair
+        self.contact = contact
         self.lam: np.ndarray | None = None
         self.normals: np.ndarray | None = None
         self.flat = False
         self._rebuild()
 
     def _rebuild(self) -> None:
+        if self.pair is not None and self.contact is not None:
+            found = pair_facets.union_facets(*self.pair, self.points, self.contact)
+            if found is not None:
+                self.lam, self.normals = found
+                return
         facets = supporting_facets(self.points)
         if facets is None:
             self.flat = True
         else:
             self.lam, self.normals = facets
 
-    def add(self, new: np.ndarray) -> None:
-        """Add points; on a Qhull failure the polytope (and its facets) stay as they were."""
-        before = self.points
+    def add(self, new: np.ndarray, contact: np.ndarray | None = None) -> None:
+        """Add points (with their contacts); on a Qhull failure the polytope (and its facets)
+        stay as they were."""
+        before = self.points, self.contact
         self.points = np.concatenate([self.points, new])
+        if self.contact is not None and contact is not None:
+            self.contact = np.concatenate([self.contact, contact])
+        else:
+            self.contact = None
         try:
             self._rebuild()
         except HullError:
-            self.points = before
+            self.points, self.contact = before
             raise
 
     def nearest_facets(self, band: float, most: int) -> tuple[np.ndarray, np.ndarray]:
@@ -283,13 +304,16 @@ class _InnerHull:
         return self.lam[order], self.normals[order]
 
 
-def _first_polytope(g: Grasp, frames: Frames) -> tuple[Atoms, _InnerHull | None, HullError | None]:
+def _first_polytope(
+    g: Grasp, frames: Frames, model: Model = DEFAULT
+) -> tuple[Atoms, _InnerHull | None, HullError | None]:
     """The first inner polytope: ``INITIAL_ANGLES`` circle points per contact and what the model
     adds to them (``model.first_atoms``); or the Qhull error."""
     contact, angle = _initial_angles(g.m, INITIAL_ANGLES)
     atoms = first_atoms(frames, contact, angle)
+    pair = pair_maps(g.as_batch(), model) if atoms.group is None else None
     try:
-        return atoms, _InnerHull(atoms.points(frames)), None
+        return atoms, _InnerHull(atoms.points(frames), pair, atoms.contact), None
     except HullError as exc:
         return atoms, None, exc
 
@@ -394,7 +418,7 @@ def _cutting_plane(
         if not np.any(fresh):
             break
         try:
-            inner.add(new[fresh])
+            inner.add(new[fresh], new_atoms.contact[fresh] if new_atoms.group is None else None)
         except HullError as exc:
             # the evidence stays the polytope whose checked facets gave ``lower``
             return bracket(False, str(exc), "cutting-plane", rounds, atoms.prefix(evidence))
@@ -517,7 +541,7 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
     rejection = reject_unstable(g, max_iter=QUICK_REJECT, model=model)
     if rejection.unstable[0]:
         return _negative_bracket(g, frames, model, rejection.witness[0], tol)
-    first = _first_polytope(g, frames)
+    first = _first_polytope(g, frames, model)
     inner = first[1]
     if (
         inner is not None
@@ -528,7 +552,7 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
         result = _cutting_plane(g, tol, -np.inf, max_rounds, frames, first, model)
         assert result is not None  # no probe
         return result
-    if inner is not None and not inner.flat:
+    if PROBE_ROUNDS and inner is not None and not inner.flat:
         # Not rejected quickly and not inside yet: a few rounds usually put the origin inside
         # the polytope of a stable grasp (q > 0), and then the bracket goes on from there.
         result = _cutting_plane(
@@ -536,7 +560,7 @@ def _bracket(g: Grasp, tol: float, max_rounds: int, model: Model) -> Bracket:
         )
         if result is not None and result.lower > 0:  # a negative facet distance bounds nothing
             return result
-        first = _first_polytope(g, frames)  # the probe grew the polytope: start again
+        first = _first_polytope(g, frames, model)  # the probe grew the polytope: start again
     rejection = reject_unstable(g, max_iter=1000, model=model)
     if rejection.unstable[0]:
         return _negative_bracket(g, frames, model, rejection.witness[0], tol)

@@ -27,7 +27,16 @@ from . import qhull
 from .model import unit_inradius, unit_points
 from .tolerances import tol
 
-__all__ = ["ENABLED", "PairResult", "UnitFaces", "applies", "pair_margins", "unit_faces"]
+__all__ = [
+    "ENABLED",
+    "PairResult",
+    "UnitFaces",
+    "applies",
+    "faces_of",
+    "pair_margins",
+    "union_facets",
+    "unit_faces",
+]
 
 #: The closed form runs on two soft fingers; False hands them to Qhull, as before it existed
 #: (the benchmarks' baseline, measured in the same run).
@@ -115,9 +124,30 @@ def unit_faces(edges: int, circumscribed: bool = False) -> UnitFaces:
     s = np.array(unit_points(edges, True))
     if circumscribed:
         s = s / unit_inradius(edges, True)
-    found = qhull.facets(s, exact=True)
-    if found is None:  # the sampled ball is never flat
+    faces = faces_of(s)
+    if faces is None:  # the sampled ball is never flat
         raise AssertionError("the soft finger's samples span R^3")
+    return faces
+
+
+def faces_of(s: np.ndarray, merged: bool = True) -> UnitFaces | None:
+    """Facets and edges of ``conv(s)`` for points ``s`` ``(N, 3)`` (``UnitFaces``, read-only
+    arrays): Qhull's triangles merged by plane (planes that agree to ``tol.facet_touch``), two
+    facets adjacent when they share two of the points.  None when the points are flat.
+
+    ``merged=False`` keeps Qhull's triangles and their neighbours across each edge: two
+    neighbours in one plane then make a pair that is not an edge of the hull.  C.2 still
+    holds (each facet's normal is a triangle's, each edge of the hull lies between two
+    triangles of different facets; an extra pair only adds a candidate), at a quarter of the
+    cost for the bracket's small, changing sets."""
+    found = qhull.facets(s, exact=True)
+    if found is None:
+        return None
+    if not merged and found.neighbors is not None:
+        k = np.repeat(np.arange(len(found.normals)), 3)
+        other = found.neighbors.ravel()
+        pairs = np.stack([k, other], axis=1)[k < other]
+        return UnitFaces(found.normals, found.offsets, pairs)
     planes = np.concatenate([found.normals, found.offsets[:, None]], axis=1)
     keys = np.round(planes / tol.facet_touch)
     _, first = np.unique(keys, axis=0, return_index=True)
@@ -219,6 +249,22 @@ def _pair_chunk(
     e: np.ndarray, maps: np.ndarray, points: np.ndarray, faces: UnitFaces
 ) -> PairResult:
     """``pair_margins`` on one chunk of grasps (all arrays at once)."""
+    unit, h, solved = _candidates(e, maps, points, faces, faces)
+    n = len(e)
+    best = np.argmin(h, axis=1)
+    rows = np.arange(n)
+    value = np.minimum(h[rows, best], _refit(points, unit[rows, best], h[rows, best]))
+    solved &= np.isfinite(value)
+    return PairResult(np.where(solved, value, np.nan), solved)
+
+
+def _candidates(
+    e: np.ndarray, maps: np.ndarray, points: np.ndarray, faces1: UnitFaces, faces2: UnitFaces
+) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+    """C.2's candidate normals of ``conv(P_1 ∪ P_2)`` with ``P_i = e_i + M_i U_i`` (``faces1``,
+    ``faces2``: the facets of ``conv(U_1)`` and ``conv(U_2)``): unit normals ``(n, C, 6)``,
+    their support values over ``points`` ``(n, C)`` (inf where a sign test or a zero length
+    drops the candidate), and whether the closed form applies ``(n,)`` (the rank test)."""
     n = len(e)
     nt = np.swapaxes(np.concatenate([maps[:, 0], maps[:, 1]], axis=-1), -1, -2)  # z = nt u
     left, sv, right = np.linalg.svd(nt)
@@ -232,15 +278,15 @@ def _pair_chunk(
     scale = np.max(np.linalg.norm(points, axis=-1), axis=-1)
     solved = (nullity == 0) | ((nullity == 1) & (np.abs(t) > tol.rank * scale))
     t = np.where(np.abs(t) > 0, t, 1.0)
-    nu, c = faces.normals, faces.offsets
-    p = nu @ np.swapaxes(pinv[:, :, :3], -1, -2)  # (n, F, 6): M_1^T p_f = nu_f, M_2^T p_f = 0
-    q = nu @ np.swapaxes(pinv[:, :, 3:], -1, -2)  # M_1^T q_f = 0, M_2^T q_f = nu_f
-    a_ = np.einsum("nfi,ni->nf", p, delta) + c  # h_1 - h_2 along p_f (plus the kernel)
-    b_ = np.einsum("nfi,ni->nf", q, delta) - c
+    nu1, nu2 = faces1.normals, faces2.normals
+    p = nu1 @ np.swapaxes(pinv[:, :, :3], -1, -2)  # (n, F1, 6): M_1^T p_f = nu_f, M_2^T p_f = 0
+    q = nu2 @ np.swapaxes(pinv[:, :, 3:], -1, -2)  # (n, F2, 6): M_1^T q_f = 0, M_2^T q_f = nu_f
+    a_ = np.einsum("nfi,ni->nf", p, delta) + faces1.offsets  # h_1 - h_2 along p_f (+ kernel)
+    b_ = np.einsum("nfi,ni->nf", q, delta) - faces2.offsets
     rank5 = (nullity == 1)[:, None]
     # the ratio of the two multiples: h_1 = h_2 (rank 6), or the image's constraint (rank 5)
-    r1 = np.where(rank5, np.einsum("nj,fj->nf", y[:, :3], nu), a_)
-    r2 = np.where(rank5, np.einsum("nj,fj->nf", y[:, 3:], nu), b_)
+    r1 = np.where(rank5, np.einsum("nj,fj->nf", y[:, :3], nu1), a_)
+    r2 = np.where(rank5, np.einsum("nj,fj->nf", y[:, 3:], nu2), b_)
 
     def kernel(mult1: np.ndarray, h1: np.ndarray, mult2: np.ndarray, h2: np.ndarray) -> np.ndarray:
         """The kernel's multiple that makes ``h_1 = h_2`` on the rank-5 map (0 on rank 6)."""
@@ -256,31 +302,105 @@ def _pair_chunk(
         + tau[..., None] * kappa[:, None, None]
     )
     ok22 = _opposite(r1[:, :, None], r2[:, None, :])
-    i, j = faces.edges[:, 0], faces.edges[:, 1]
 
-    def edge(r: np.ndarray, h: np.ndarray, base: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """``(3, 1)`` (``r = R2``, ``h = B``, ``base = q``: ``M_1^T u = 0``) or ``(1, 3)``
-        (``R1``, ``A``, ``p``): the other map's image in the normal cone of the edge between
-        facets ``i`` and ``j``; the candidates and their sign tests."""
+    def edge(
+        r: np.ndarray, h: np.ndarray, base: np.ndarray, edges: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """``(3, 1)`` (``r = R2``, ``h = B``, ``base = q``, ``U_2``'s edges: ``M_1^T u = 0``) or
+        ``(1, 3)`` (``R1``, ``A``, ``p``, ``U_1``'s): the other map's image in the normal cone
+        of the edge between facets ``i`` and ``j``; the candidates and their sign tests."""
+        i, j = edges[:, 0], edges[:, 1]
         be_i, be_j = np.abs(r[:, j]), np.abs(r[:, i])
         tau_e = kernel(be_i, h[:, i], be_j, h[:, j])
         u_e = be_i[..., None] * base[:, i] + be_j[..., None] * base[:, j]
         return u_e + tau_e[..., None] * kappa[:, None], _opposite(r[:, i], r[:, j])
 
-    u31, ok31 = edge(r2, b_, q)
-    u13, ok13 = edge(r1, a_, p)
+    u31, ok31 = edge(r2, b_, q, faces2.edges)
+    u13, ok13 = edge(r1, a_, p, faces1.edges)
     u = np.concatenate([u22.reshape(n, -1, 6), u31, u13], axis=1)
     ok = np.concatenate([ok22.reshape(n, -1), ok31, ok13], axis=1)
     length = np.linalg.norm(u, axis=-1)
     ok &= length > tol.tiny
     unit = u / np.where(ok, length, 1.0)[..., None]
     h = np.max(unit @ np.swapaxes(points, -1, -2), axis=-1)  # (n, candidates)
-    h = np.where(ok, h, np.inf)
-    best = np.argmin(h, axis=1)
-    rows = np.arange(n)
-    value = np.minimum(h[rows, best], _refit(points, unit[rows, best], h[rows, best]))
-    solved &= np.isfinite(value)
-    return PairResult(np.where(solved, value, np.nan), solved)
+    return unit, np.where(ok, h, np.inf), solved
+
+
+def union_facets(
+    e: np.ndarray, maps: np.ndarray, points: np.ndarray, contact: np.ndarray, most: int = 64
+) -> tuple[np.ndarray, np.ndarray] | None:
+    """The facet distances and unit normals of ``conv(points)`` for one grasp of two soft fingers
+    whose points are ``e_i + M_i s`` (any ``s`` per point: the bracket's inner polytope), by C.2's
+    closed forms on the faces of ``conv(U_i)``, ``U_i`` the points' ``s`` of contact ``i``.
+
+    Parameters
+    ----------
+    e : numpy.ndarray of shape (2, 6)
+        The offsets ``e_i`` (``model.pair_maps``).
+    maps : numpy.ndarray of shape (2, 6, 3)
+        The maps ``M_i``.
+    points : numpy.ndarray of shape (k, 6)
+        The polytope's points.
+    contact : numpy.ndarray of shape (k,)
+        The contact (0 or 1) of each point.
+    most : int, default 64
+        How many of the candidates nearest the origin are returned.
+
+    Returns
+    -------
+    tuple of numpy.ndarray or None
+        Distances ``(F,)``, ascending (signed: the least is ``<= 0`` when the origin is not
+        interior), and unit normals ``(F, 6)`` of the ``most`` candidates of C.2 with the least
+        values (every facet is a candidate; one that is not a facet carries its support value,
+        which is no less than the least facet distance when the origin is interior), equal
+        normals once.  None where
+        the closed form does not apply: ``ENABLED`` is False, a point is not ``e_i + M_i s`` to
+        ``tol.facet_touch`` of the points' scale, a ``conv(U_i)`` is flat, the map's rank test
+        fails (C.2), or the points do not span ``R^6``; the caller runs Qhull.
+
+    Notes
+    -----
+    ``docs/theory.md``, C.2 (two polytopes ``U_1``, ``U_2``): every facet normal of
+    ``conv(P_1 ∪ P_2)`` is a candidate and every candidate's value is a support value, so the
+    least value is the inscribed radius ``d(P)`` when ``0 ∈ int P``.  The least candidate is
+    refitted through the points it touches (``_refit``), as in ``pair_margins``.
+    """
+    if not ENABLED:
+        return None
+    points = np.asarray(points, dtype=float)
+    scale = float(np.max(np.abs(points)))
+    centred = points - points.mean(axis=0)
+    sv = np.linalg.svd(centred, compute_uv=False)
+    if len(sv) < 6 or not sv[5] > tol.rank * sv[0]:
+        return None
+    faces = []
+    for i in (0, 1):
+        offset = points[contact == i] - e[i]
+        s = np.linalg.lstsq(maps[i], offset.T, rcond=None)[0].T  # (k_i, 3)
+        if len(s) < 4 or np.max(np.abs(s @ maps[i].T - offset)) > tol.facet_touch * scale:
+            return None
+        found = faces_of(s, merged=False)
+        if found is None:
+            return None
+        faces.append(found)
+    unit, h, solved = _candidates(e[None], maps[None], points[None], faces[0], faces[1])
+    if not solved[0]:
+        return None
+    value, normal = h[0], unit[0]
+    if len(value) > most:
+        near = np.argpartition(value, most)[:most]
+        value, normal = value[near], normal[near]
+    order = np.argsort(value, kind="stable")
+    value, normal = value[order], normal[order]
+    finite = np.isfinite(value)
+    value, normal = value[finite], normal[finite]
+    _, first = np.unique(np.round(normal / tol.facet_touch), axis=0, return_index=True)
+    first = np.sort(first)
+    value, normal = value[first], normal[first]
+    if len(value) == 0:
+        return None
+    value[0] = min(value[0], float(_refit(points[None], normal[:1], value[:1])[0]))
+    return value, normal
 
 
 def _opposite(x: np.ndarray, y: np.ndarray) -> np.ndarray:

@@ -50,12 +50,15 @@ def solid_hull(points: np.ndarray) -> ConvexHull | None:
 @dataclass(frozen=True)
 class Facets:
     """Facets ``normals . x <= offsets`` of ``conv(points)`` (unit normals, ``(k, d)`` and
-    ``(k,)``), the Qhull options that produced them and whether those keep facets exact."""
+    ``(k,)``), the Qhull options that produced them and whether those keep facets exact;
+    ``neighbors`` ``(k, d)``: the facets across each ridge (Qhull's simplicial facets, so two
+    neighbours may lie in one plane)."""
 
     normals: np.ndarray
     offsets: np.ndarray
     options: str | None
     exact: bool
+    neighbors: np.ndarray | None = None
 
     @property
     def method(self) -> str:
@@ -125,7 +128,9 @@ def facets(
             normals, offsets = eq[:, :-1], -eq[:, -1]
         else:
             normals, offsets = scaled_equations(eq, diag)
-        return Facets(normals, offsets, opts, opts in EXACT_OPTIONS)
+        return Facets(
+            normals, offsets, opts, opts in EXACT_OPTIONS, getattr(hull, "neighbors", None)
+        )
     kind = "exact option set" if exact else "option set"
     raise HullError(f"Qhull failed under every {kind}: " + "; ".join(errors))
 

@@ -343,11 +343,13 @@ def test_a_stable_grasp_outside_the_first_polytope_is_bracketed_without_the_long
 
     monkeypatch.setattr(bracket, "reject_unstable", recording)
     model = Model(torque_scale=20.0)
-    outside = [
-        g
-        for g in _tilted_jaws(80, seed=7)
-        if float(bracket._first_polytope(g, frames_of(g.as_batch(), model))[1].lam.min()) <= 0
-    ][:6]
+
+    def first_distance(g: Grasp) -> float:
+        inner = bracket._first_polytope(g, frames_of(g.as_batch(), model), model)[1]
+        assert inner is not None and inner.lam is not None
+        return float(inner.lam.min())
+
+    outside = [g for g in _tilted_jaws(80, seed=7) if first_distance(g) <= 0][:6]
     probed = 0
     for g in outside:
         runs = len(long_runs)
@@ -359,3 +361,37 @@ def test_a_stable_grasp_outside_the_first_polytope_is_bracketed_without_the_long
             probed += 1
             assert len(long_runs) == runs  # decided by the probe
     assert probed >= 3
+
+
+def test_two_soft_fingers_bracket_by_the_closed_form_as_by_qhull(monkeypatch) -> None:
+    """Jaws with exactly opposite normals (rank 5) and tilted ones (rank 6): the bracket whose
+    inner polytope's facets come from C.2 (``pair_facets.union_facets``, used in every round)
+    and the one from Qhull (``ENABLED = False``) bracket the same ``q``: ``max(lower) <=
+    min(upper) + 1e-12``, both closed to 1e-6; the certificate re-checks
+    (``verify_certificate``)."""
+    from graspq_verify import bracket, pair_facets
+
+    solved: list[bool] = []
+    union = pair_facets.union_facets
+
+    def counting(*args, **kwargs):
+        found = union(*args, **kwargs)
+        solved.append(found is not None)
+        return found
+
+    monkeypatch.setattr(pair_facets, "union_facets", counting)
+    model = Model(torque_scale=20.0)
+    opposite = [
+        Grasp([[0, w, 0.004], [0, -w, -0.002]], [[0, -1.0, 0], [0, 1.0, 0]], mu, torsion=0.005)
+        for w, mu in ((0.03, 0.5), (0.05, 1.0), (0.02, 0.3))
+    ]
+    for g in opposite + _tilted_jaws(3, seed=11):
+        solved.clear()
+        on = bracket.exact_bracket(g, model=model)
+        assert solved and all(solved)
+        monkeypatch.setattr(pair_facets, "ENABLED", False)
+        off = bracket.exact_bracket(g, model=model)
+        monkeypatch.setattr(pair_facets, "ENABLED", True)
+        assert on.converged and off.converged, (on.reason, off.reason)
+        assert max(on.lower, off.lower) <= min(on.upper, off.upper) + 1e-12
+        assert verify_certificate(g, certify(g, model=model))

@@ -188,3 +188,75 @@ def test_many_edges_go_to_qhull() -> None:
     Qhull: two soft fingers at l = 20 are hulled (``applies`` is False)."""
     assert pf.applies(2, pf.MOST_EDGES) and not pf.applies(2, pf.MOST_EDGES + 1)
     assert not pf.applies(3, 8)
+
+
+@settings(max_examples=examples(40), deadline=None)
+@given(
+    batch=soft_pairs_of(),
+    sizes=st.tuples(st.integers(6, 40), st.integers(6, 40)),
+    seed=st.integers(0, 2**32 - 1),
+    torque=st.sampled_from([1.0, 0.3, 5.0]),
+)
+def test_two_different_ball_samples_equal_the_full_hull(batch, sizes, seed, torque) -> None:
+    """C.2 for two different 3-polytopes ``U_1, U_2`` (the bracket's inner polytope: each
+    finger's own points on its ellipsoid, ``union_facets``): the least candidate value equals
+    Qhull's least facet distance, ``|d - d_hull| <= max(1e-12 d_hull, 1e-15 scale)``, where the
+    origin is interior, and is ``<= 1e-15 scale`` where Qhull's least distance is ``<= 0``;
+    every returned value is the support value of its normal (``<= max_j <p_j, n_k>`` to 1e-12
+    of the scale, equal except the refitted first), ascending."""
+    model = Model(torque_scale=torque)
+    e, maps, _ = contact_maps(batch, model, 3)
+    rng = np.random.default_rng(seed)
+    parts, contact = [], []
+    for i, k in enumerate(sizes):
+        s = rng.normal(size=(k, 3))
+        s /= np.linalg.norm(s, axis=1, keepdims=True)
+        parts.append(e[0, i] + s @ maps[0, i].T)
+        contact.append(np.full(k, i))
+    points = np.concatenate(parts)
+    found = pf.union_facets(e[0], maps[0], points, np.concatenate(contact))
+    if found is None:  # the rank test failed: the caller runs Qhull
+        return
+    value, normal = found
+    scale = float(np.max(np.linalg.norm(points, axis=1)))
+    assert np.all(np.diff(value) >= -1e-12 * scale)
+    support = np.max(points @ normal.T, axis=0)
+    assert np.all(value <= support + 1e-12 * scale)
+    np.testing.assert_allclose(value[1:], support[1:], rtol=0, atol=1e-12 * scale)
+    for options in (None, "Qx C-0", "Qs", "Q12"):  # the reference's own retries
+        try:
+            hull = ConvexHull(points, qhull_options=options)
+            break
+        except QhullError:
+            continue
+    else:
+        raise AssertionError("scipy's Qhull failed on the points under every option set")
+    want = float(np.min(-hull.equations[:, -1]))
+    if want > 0:
+        assert abs(float(value[0]) - want) <= max(RELATIVE * want, ABSOLUTE * scale)
+    else:
+        assert float(value[0]) <= ABSOLUTE * scale
+
+
+def test_union_facets_refuses_points_that_are_not_the_fingers_images() -> None:
+    """A point off ``e_i + M_i R^3`` (or a flat ``U_i``, or the closed form switched off)
+    gives None: the bracket then runs Qhull."""
+    jaws = GraspBatch([[[0, 0.03, 0], [0, -0.03, 0]]], [[[0, -1, 0], [0, 1, 0]]], 0.5, torsion=0.01)
+    e, maps, _ = contact_maps(jaws, Model(), 3)
+    s = np.array(unit_points(4, True))
+    points = np.concatenate([e[0, 0] + s @ maps[0, 0].T, e[0, 1] + s @ maps[0, 1].T])
+    contact = np.repeat([0, 1], len(s))
+    assert pf.union_facets(e[0], maps[0], points, contact) is not None
+    off = points.copy()
+    off[0, 0] += 1e-3
+    assert pf.union_facets(e[0], maps[0], off, contact) is None
+    flat = s.copy()
+    flat[:, 2] = 0.0
+    flat_points = np.concatenate([e[0, 0] + flat @ maps[0, 0].T, points[len(s) :]])
+    assert pf.union_facets(e[0], maps[0], flat_points, contact) is None
+    pf_enabled = pf.ENABLED
+    try:
+        pf.ENABLED = False
+        assert pf.union_facets(e[0], maps[0], points, contact) is None
+    finally:
+        pf.ENABLED = pf_enabled

@@ -139,6 +139,18 @@ def soft_pairs(batch: GraspBatch) -> np.ndarray:
     return np.asarray(two & np.all(batch.contact_torsion > 0, axis=1))
 
 
+def pair_maps(batch: GraspBatch, model: Model) -> tuple[np.ndarray, np.ndarray] | None:
+    """``(e_i, M_i)`` ``(2, 6)``, ``(2, 6, 3)`` of a one-grasp batch of two soft fingers under a
+    metric whose polytope points are single contact points (L1): the bracket's inner polytope is
+    then ``conv(e_1 + M_1 U_1 ∪ e_2 + M_2 U_2)`` (``pair_facets.union_facets``).  None
+    otherwise."""
+    if model.rule.grouped or not bool(soft_pairs(batch)[0]):
+        return None
+    maps = contact_maps(batch, model, 3)
+    assert maps is not None  # both contacts are soft
+    return maps[0][0], maps[1][0]
+
+
 def contact_maps(
     batch: GraspBatch, model: Model, edges: int, circumscribed: bool = False
 ) -> tuple[np.ndarray, np.ndarray, np.ndarray] | None:
