@@ -3,6 +3,9 @@ cones, the classical polytope, a direction's support value (closed forms and Qhu
 
 from __future__ import annotations
 
+from collections.abc import Iterator
+from contextlib import contextmanager
+from contextvars import ContextVar
 from typing import Any
 
 import numpy as np
@@ -73,6 +76,45 @@ def upper_from_direction(g: Grasp, u: np.ndarray, model: Model = DEFAULT) -> flo
     return h + 2.0 * float_bound(g, model)
 
 
+#: ``reused_facets`` keeps the facets of the point sets seen; False computes every one (the
+#: benchmarks' baseline).
+REUSE_FACETS = True
+#: Within ``reused_facets``: the facets (or Qhull's error) of each point set seen, by its bytes.
+_SEEN: ContextVar[dict[tuple, Any] | None] = ContextVar("graspq_seen_facets", default=None)
+
+
+@contextmanager
+def reused_facets() -> Iterator[None]:
+    """Within this block ``lower_from_points`` computes the facets of a point set once: a second
+    call on the same points (the same shape and bytes) gets the first call's facets.  ``certify``
+    checks the certificate it has just issued in such a block: its check derives the points from
+    the stored evidence again, and only identical points, whose Qhull run would repeat the first
+    exactly, are not rebuilt.  ``verify_certificate`` and ``check_certificate`` outside it
+    compute everything afresh."""
+    token = _SEEN.set({} if REUSE_FACETS else None)
+    try:
+        yield
+    finally:
+        _SEEN.reset(token)
+
+
+def _supporting_facets(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | None:
+    """``supporting_facets``, once per point set within ``reused_facets``."""
+    seen = _SEEN.get()
+    if seen is None:
+        return supporting_facets(points)
+    key = (points.shape, points.dtype.str, np.ascontiguousarray(points).tobytes())
+    if key not in seen:
+        try:
+            seen[key] = supporting_facets(points)
+        except HullError as exc:
+            seen[key] = exc
+    found = seen[key]
+    if isinstance(found, HullError):
+        raise found
+    return found
+
+
 def lower_from_points(points: np.ndarray, margin: float = 0.0) -> float:
     """``min_k lambda_k - margin`` of ``conv(points)``, every facet checked to support it: a lower
     bound on ``q`` when the points lie in ``S`` to within ``margin / 2`` (their round-off: the
@@ -81,7 +123,7 @@ def lower_from_points(points: np.ndarray, margin: float = 0.0) -> float:
     outside ``P`` the facet distances say nothing about ``dist(0, P)``), also when flat or Qhull
     fails.  Certificates pass ``margin = 2 B`` (``float_bound``)."""
     try:
-        facets = supporting_facets(points)
+        facets = _supporting_facets(np.asarray(points, dtype=float))
     except HullError:
         return -np.inf
     if facets is None or not float(np.min(facets[0])) > margin:

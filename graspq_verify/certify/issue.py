@@ -31,6 +31,7 @@ from .evidence import (
     classical_points,
     float_bound,
     lower_from_points,
+    reused_facets,
     unit_direction,
     upper_from_direction,
 )
@@ -388,6 +389,12 @@ def certify(
         raise InvalidGraspError("grasp", f"expected a Grasp, got {type(g).__name__}")
     model = model_from(model, metric, torque_scale)
     classical = validate.flag("classical", classical)
+    with reused_facets():  # the check below reuses the facets of the evidence just computed
+        return _certified(g, tol, model, classical)
+
+
+def _certified(g: Grasp, tol: float, model: Model, classical: bool) -> Certificate:
+    """``certify`` after its arguments are checked."""
     socp.reset_solvers()
     # the stated bounds carry 2 B of round-off margin each (``float_bound``): the bracket aims
     # that much inside ``tol`` so that the certificate's width still reaches it
