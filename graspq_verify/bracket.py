@@ -360,8 +360,9 @@ def _cutting_plane(
     whose points are returned as evidence (the best one seen, not necessarily the last: a
     rebuilt hull's facet slack can lower its radius by round-off), so that it re-checks.
 
-    ``probe > 0``: None when the polytope does not hold the origin after ``probe`` rounds
-    (``first``'s polytope has then grown: build a new one for another attempt).
+    ``probe > 0``: None when the polytope does not hold the origin after ``probe`` rounds, or
+    as soon as a support value ``upper <= 0`` shows that it never will (``first``'s polytope has
+    then grown: build a new one for another attempt).
     """
     atoms, inner, error = first
     upper, direction = np.inf, None
@@ -403,8 +404,8 @@ def _cutting_plane(
             lower, evidence = float(radii[0]), n_points
         if upper - lower <= tol:
             return bracket(True, "", "cutting-plane", rounds, atoms.prefix(evidence))
-        if probe and rounds >= probe and lower <= 0:
-            return None
+        if probe and lower <= 0 and (rounds >= probe or upper <= 0):
+            return None  # not inside yet, or never (q <= upper <= 0): the caller goes on
         gaps.append(upper - lower)
         stalled = _stalled(gaps, max_rounds, tol)
         if stalled:

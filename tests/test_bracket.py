@@ -395,3 +395,40 @@ def test_two_soft_fingers_bracket_by_the_closed_form_as_by_qhull(monkeypatch) ->
         assert on.converged and off.converged, (on.reason, off.reason)
         assert max(on.lower, off.lower) <= min(on.upper, off.upper) + 1e-12
         assert verify_certificate(g, certify(g, model=model))
+
+
+def test_linf_support_cuts_skip_directions_with_no_positive_contact() -> None:
+    """Linf cuts at directions of which some have every ``h_i <= 0`` (no atom: their support
+    point would be the origin) and some do not: the groups of the others are numbered densely,
+    each returned point is the sum of its group's atoms (``Atoms.points``) and one per direction
+    with an atom.  (The probe of an unstable grasp met such a set of directions.)"""
+    from graspq_verify.model import frames_of, support_cuts
+    from graspq_verify.model.evidence import support_atoms
+
+    up = np.array([[0.0, 0.0, 1.0], [0.6, 0.0, 0.8], [0.0, 0.6, 0.8]])  # pushed from above only
+    g = Grasp(up, -up, 0.5)
+    frames = frames_of(g.as_batch(), Model(metric="Linf"))
+    rng = np.random.default_rng(3)
+    v = rng.normal(size=(2, 6))
+    v /= np.linalg.norm(v, axis=1, keepdims=True)
+    # +z (no contact can pull) four times first: with the others' groups not renumbered, the
+    # first drawn direction's would be group 4 of at most three atoms
+    v = np.concatenate([np.repeat(np.eye(6)[2:3], 4, axis=0), v])
+    per = support_atoms(frames, v)[1]
+    none = np.all(per <= 0, axis=1)
+    assert np.all(none[:4]) and not np.all(none)
+    _, new, atoms = support_cuts(frames, v, np.full(len(v), -np.inf))
+    assert atoms.group is not None and len(new) == int(np.sum(~none))
+    assert np.array_equal(np.unique(atoms.group), np.arange(len(new)))
+    np.testing.assert_allclose(atoms.points(frames), new, rtol=0, atol=1e-12)
+
+
+def test_linf_brackets_of_grasps_with_no_discretised_quality() -> None:
+    """Grasps of D(2) with ``Q_8^- = 0`` under Linf (unstable or marginal): each bracket is
+    ordered and contains ``Q_8^-``, ``Q_8^- <= max(0, upper)`` (Lemma 3.1), and closes."""
+    pool = sample_grasps(400, 3, 2.0, 1.0, seed=0)
+    q8 = quality_lower(pool, 8, metric="Linf")
+    for k in np.flatnonzero(q8 == 0)[:20]:
+        br = exact_bracket(pool[int(k)], metric="Linf")
+        assert br.lower <= br.upper and br.converged, br.reason
+        assert q8[k] <= max(0.0, br.upper) + HULL_ATOL

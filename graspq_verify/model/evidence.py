@@ -205,16 +205,19 @@ def support_cuts(
     atoms = Atoms(contact[on], angle[on], elevation[on] if soft else None, group)
     if len(group) == 0:
         return h, np.zeros((0, 6)), atoms
-    new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, atoms.group)
+    # a direction where no h_i > 0 has no atoms (its support point would be the origin): the
+    # groups of the others are numbered densely
     present = np.unique(group)
+    dense = np.searchsorted(present, group)
+    new = evidence_points(frames, atoms.contact, atoms.angle, atoms.elevation, dense)
     cuts = np.einsum("fj,fj->f", new, normals[present]) > radii[present] + tol.cut_margin
-    keep = np.isin(group, present[cuts])
-    renumber = np.cumsum(np.isin(np.arange(k), present[cuts])) - 1
+    keep = cuts[dense]
+    renumber = np.cumsum(cuts) - 1
     atoms = Atoms(
         atoms.contact[keep],
         atoms.angle[keep],
         None if atoms.elevation is None else atoms.elevation[keep],
-        renumber[group[keep]],
+        renumber[dense[keep]],
     )
     return h, new[cuts], atoms
 
