@@ -18,7 +18,10 @@ On grasps of D(2) (m = 3, mu = 1), for hard contacts under L1 (the paper's model
     same grasps: time per grasp, ratios, equal values, and ``Q_inf,8^- <= Q_inf``.
 
 (d) soft-finger parallel jaws on YCB objects (``sample_antipodal``; Dex-Net's case): ``evaluate``
-    naive, before (Qhull) and now (the closed form of two soft fingers), and ``certify`` on five.
+    naive, before (Qhull) and now (the closed form of two soft fingers); ``certify`` and
+    ``min_friction`` on ten, before (the bracket's Qhull inner polytope, no probe before the long
+    rejection, every check's hull rebuilt: ``pair_facets.ENABLED``, ``bracket.PROBE_ROUNDS``,
+    ``certify.evidence.REUSE_FACETS`` off) and now, with equal verdicts.
 
 Every ratio is of two times measured in this run (the machine is shared and noisy).
 """
@@ -27,6 +30,7 @@ from __future__ import annotations
 
 import argparse
 import time
+from functools import partial
 
 import numpy as np
 
@@ -57,7 +61,8 @@ def _batch(n: int, seed: int, torsion: float) -> GraspBatch:
 
 def _search(on: bool) -> None:
     """The cutting-plane search and the two-finger closed form on (today) or off (Qhull on
-    every set whole, as before them)."""
+    every set whole, as before them); the bracket's probe and the certificate check's reused
+    hulls with them."""
     facet_search.ENABLED = on
     pair_facets.ENABLED = on
 
@@ -91,8 +96,10 @@ def pipeline_rows(n: int, seed: int) -> None:
 
 
 def bracket_rows(n: int, seed: int) -> None:
-    print(f"\n(b) exact_bracket at 1e-6 per grasp ({n} stable, {n} not, as ranked by Q_8^-)")
-    print(f"{'model':>10} {'group':>9} {'ms/grasp':>9} {'closed':>7} {'max width':>10}")
+    print(f"\n(b) exact_bracket at 1e-6 per grasp ({n} stable, {n} not, as ranked by Q_8^-);")
+    print("    'before': no probe rounds before the long rejection (bracket.PROBE_ROUNDS = 0)")
+    print(f"{'model':>10} {'group':>9} {'before':>9} {'now':>9} {'ratio':>6} {'closed':>7} "
+          f"{'max width':>10}")  # fmt: skip
     for name, metric, torsion, _ in MODELS:
         pool = _batch(40 * n, seed, torsion)
         q8 = evaluate(pool, 4 if name == "soft Linf" else 8, metric=metric).values
@@ -100,16 +107,15 @@ def bracket_rows(n: int, seed: int) -> None:
             ("stable", np.flatnonzero(q8 > 0)[:n]),
             ("other", np.flatnonzero(q8 == 0)[:n]),
         ):
-            times, closed, widths = [], 0, []
-            for k in idx:
-                start = time.perf_counter()
-                b = exact_bracket(pool[int(k)], metric=metric)
-                times.append(time.perf_counter() - start)
-                closed += b.converged
-                widths.append(b.width)
+            grasps = [pool[int(k)] for k in idx]
+            _bracket_speedups(False)
+            before, _ = _timed(partial(_exact, metric=metric), grasps)
+            _bracket_speedups(True)
+            now, brackets = _timed(partial(_exact, metric=metric), grasps)
+            closed = sum(b.converged for b in brackets)
             print(
-                f"{name:>10} {group:>9} {1e3 * np.mean(times):>9.1f} {closed:>4}/{len(idx):<3}"
-                f"{max(widths):>10.2e}"
+                f"{name:>10} {group:>9} {before:>9.1f} {now:>9.1f} {before / now:>6.1f} "
+                f"{closed:>4}/{len(idx):<3}{max(b.width for b in brackets):>10.2e}"
             )
 
 
@@ -148,18 +154,42 @@ def linf_rows(n: int, seed: int) -> None:
     )
 
 
+def _bracket_speedups(on: bool) -> None:
+    """The bracket's closed form for two soft fingers, its probe before the long rejection and
+    the certificate check's reused hulls on (today) or off (as before them)."""
+    from graspq_verify import bracket
+    from graspq_verify.certify import evidence
+
+    pair_facets.ENABLED = on
+    bracket.PROBE_ROUNDS = 8 if on else 0
+    evidence.REUSE_FACETS = on
+
+
+def _exact(g, metric: str):
+    return exact_bracket(g, metric=metric)
+
+
+def _timed(fn, grasps) -> tuple[float, list]:
+    """Mean ms per grasp of ``fn`` over ``grasps`` and the results."""
+    start = time.perf_counter()
+    out = [fn(g) for g in grasps]
+    return 1e3 * (time.perf_counter() - start) / max(1, len(grasps)), out
+
+
 def jaw_rows(n: int, seed: int, objects: tuple[str, ...]) -> None:
     """(d) soft-finger parallel jaws (``sample_antipodal``, torsion 0.005, GraspIt!'s torque
-    scale) on YCB objects: ``evaluate`` before and now, and ``certify`` on a few."""
+    scale) on YCB objects: ``evaluate`` before and now; ``certify`` and ``min_friction`` before
+    and now on ten."""
     try:
-        from graspq_verify import certify
+        from graspq_verify import certify, min_friction
         from graspq_verify.objects import load_object, sample_antipodal
     except ImportError:
         print("\n(d) skipped: the objects extra is not installed")
         return
     print(f"\n(d) soft-finger parallel jaws on YCB objects ({n} grasps each), ms per grasp:")
     print(f"{'object':>22} {'naive':>8} {'before':>8} {'now':>8} {'before/now':>10} {'equal':>6} "
-          f"{'stable %':>8} {'certify':>8}  decided by   (certify: ms, 5 grasps)")  # fmt: skip
+          f"{'stable %':>8}  decided by")  # fmt: skip
+    rows = []
     for name in objects:
         obj = load_object(name)
         scale = obj.torque_scale("graspit")
@@ -170,11 +200,6 @@ def jaw_rows(n: int, seed: int, objects: tuple[str, ...]) -> None:
         _search(True)
         now = evaluate(jaws, 8, torque_scale=scale)
         t = [1e3 * e.timings["total"] / len(jaws) for e in (naive, before, now)]
-        start = time.perf_counter()
-        few = min(5, len(jaws))
-        for k in range(few):
-            certify(jaws[k], torque_scale=scale)
-        t_cert = 1e3 * (time.perf_counter() - start) / few
         # C.2's tolerance: 1e-12 relative or 1e-15 of the points' largest norm
         points = contact_points(jaws, Model(torque_scale=scale), 8).reshape(len(jaws), -1, 6)
         unit = np.linalg.norm(points, axis=-1).max(axis=-1)
@@ -182,7 +207,29 @@ def jaw_rows(n: int, seed: int, objects: tuple[str, ...]) -> None:
         same = bool(np.all(np.abs(now.values - naive.values) <= bound))
         print(
             f"{name:>22} {t[0]:>8.2f} {t[1]:>8.2f} {t[2]:>8.2f} {t[1] / t[2]:>10.1f} "
-            f"{str(same):>6} {100 * np.mean(now.values > 0):>8.1f} {t_cert:>8.0f}  {now.counts}"
+            f"{str(same):>6} {100 * np.mean(now.values > 0):>8.1f}  {now.counts}"
+        )
+        few = [jaws[k] for k in range(min(10, len(jaws)))]
+        timings = {}
+        for on in (False, True):
+            _bracket_speedups(on)
+            timings[on] = (
+                _timed(partial(certify, torque_scale=scale), few),
+                _timed(min_friction, few),
+            )
+        _bracket_speedups(True)
+        rows.append((name, timings, len(few)))
+    print("\nms per grasp:")
+    print(f"{'object':>22} {'certify before':>14} {'now':>7} {'ratio':>6} {'same':>5} "
+          f"{'min_friction before':>19} {'now':>7} {'ratio':>6} {'same':>5}")  # fmt: skip
+    for name, timings, k in rows:
+        (cb, cert_b), (mb, mf_b) = timings[False]
+        (cn, cert_n), (mn, mf_n) = timings[True]
+        same_c = all(a.verdict == b.verdict for a, b in zip(cert_b, cert_n, strict=True))
+        same_m = all(a.status == b.status for a, b in zip(mf_b, mf_n, strict=True))
+        print(
+            f"{name:>22} {cb:>14.0f} {cn:>7.0f} {cb / cn:>6.1f} {str(same_c):>5} "
+            f"{mb:>19.0f} {mn:>7.0f} {mb / mn:>6.1f} {str(same_m):>5}  ({k} grasps)"
         )
 
 
