@@ -53,11 +53,21 @@ TOLERANCE = tol.bracket
 DUPLICATE = tol.duplicate_point
 #: Friction-circle points per contact in the first inner polytope.
 INITIAL_ANGLES = 4
-#: Cutting-plane rounds (Qhull builds) before the bracket gives up.
-MAX_ROUNDS = 60
-#: From this round on, a bracket stops early when the gap's rate over the last ``STALL_WINDOW``
-#: rounds cannot close it within ``max_rounds`` (``_stalled``).
-STALL_AFTER, STALL_WINDOW, STALL_MARGIN = 20, 10, 100.0
+#: Cutting-plane rounds (Qhull builds) before the bracket gives up.  Soft fingers and Linf close
+#: late: their gap can shrink only 1.2-1.5x per 10 rounds for 60 rounds and then collapse (the
+#: named examples of issue 29 close in 40-76 rounds); 100 closes 99 of 100 soft Linf grasps of
+#: D(2) (``benchmarks/stalls.py``).
+MAX_ROUNDS = 100
+#: From round ``STALL_AFTER`` on, a bracket stops early when the gap's rate over the last
+#: ``STALL_WINDOW`` rounds cannot close it within ``STALL_HORIZON`` rounds (``_stalled``).  Only
+#: for bodies without wide faces (``model.wide_faces``: hard contacts under L1), whose brackets
+#: close in about 10 rounds and whose true stalls (an exactly symmetric grasp: 3e-4 left after 100
+#: rounds of ever larger hulls, 200 s) the rule stops at round 20; for soft fingers and Linf the
+#: rate cannot tell a stall from a late collapse, and they run to ``max_rounds``.
+STALL_AFTER, STALL_WINDOW, STALL_MARGIN, STALL_HORIZON = 20, 10, 100.0, 60
+#: The stall rule for soft fingers and Linf too (False; True is the rule before issue 29, with
+#: ``max_rounds = 60``: the benchmarks' baseline).
+STALL_WIDE_FACES = False
 #: Evaluations of ``h_S`` for the first, short rejection attempt (Gilbert steps only).
 QUICK_REJECT = 20
 #: Cutting-plane rounds tried on a first polytope that does not hold the origin before the long
@@ -320,8 +330,8 @@ def _first_polytope(
 
 def _stalled(gaps: list[float], max_rounds: int, tol: float) -> str:
     """Why further rounds are futile, or ``""``: from round ``STALL_AFTER`` on, the gap of the last
-    ``STALL_WINDOW`` rounds, extrapolated at its rate over the rounds left, stays above
-    ``STALL_MARGIN * tol``.
+    ``STALL_WINDOW`` rounds, extrapolated at its rate over the rounds left of
+    ``min(max_rounds, STALL_HORIZON)``, stays above ``STALL_MARGIN * tol``.
 
     Ordinary grasps close in about 10 rounds at about 4x per round and never stop here.  The
     margin leaves room for a late speed-up: the stable example scaled by 1e6 shrinks its gap only
@@ -330,16 +340,15 @@ def _stalled(gaps: list[float], max_rounds: int, tol: float) -> str:
     """
     if len(gaps) < STALL_AFTER or not np.isfinite(gaps[-1 - STALL_WINDOW]):
         return ""
+    horizon = min(max_rounds, STALL_HORIZON)
     rate = gaps[-1] / gaps[-1 - STALL_WINDOW]
-    projected = (
-        gaps[-1] * rate ** ((max_rounds - len(gaps)) / STALL_WINDOW) if rate < 1 else gaps[-1]
-    )
+    projected = gaps[-1] * rate ** ((horizon - len(gaps)) / STALL_WINDOW) if rate < 1 else gaps[-1]
     if projected <= STALL_MARGIN * tol:
         return ""
     return (
         f"the gap of {gaps[-1]:.3g} shrank only {1 / rate:.3g}x in the last {STALL_WINDOW} "
         "cutting-plane "
-        f"rounds: at that rate {max_rounds} rounds cannot close it to {tol:g}"
+        f"rounds: at that rate {horizon} rounds cannot close it to {tol:g}"
     )
 
 
@@ -407,7 +416,8 @@ def _cutting_plane(
         if probe and lower <= 0 and (rounds >= probe or upper <= 0):
             return None  # not inside yet, or never (q <= upper <= 0): the caller goes on
         gaps.append(upper - lower)
-        stalled = _stalled(gaps, max_rounds, tol)
+        stalls = STALL_WIDE_FACES or not wide_faces(frames)
+        stalled = _stalled(gaps, max_rounds, tol) if stalls else ""
         if stalled:
             return bracket(False, stalled, "cutting-plane", rounds, atoms.prefix(evidence))
         # keep the points that are new: not within DUPLICATE of a point already there or of an
@@ -451,8 +461,9 @@ def exact_bracket(
         One grasp (contacts and centre of mass in one length unit; inward normals).
     tol : float, default ``TOLERANCE`` (1e-6)
         The width ``> 0`` to close the bracket to (wrench units).
-    max_rounds : int, default ``MAX_ROUNDS`` (60)
-        Cutting-plane rounds (Qhull builds) before the bracket gives up.
+    max_rounds : int, default ``MAX_ROUNDS`` (100)
+        Cutting-plane rounds (Qhull builds) before the bracket gives up (hard contacts under
+        L1 stop earlier when their gap stalls: ``STALL_AFTER``).
     metric : {"L1", "Linf"}, default "L1"
         The metric (``model/``); ``q`` is its signed value.
     torque_scale : float, default 1.0
