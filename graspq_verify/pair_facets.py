@@ -11,9 +11,9 @@ fixed by the faces: ``M_1^T u`` and ``M_2^T u`` are non-negative multiples of fa
 grasps at once.  The least candidate's facet is then refitted through the points it touches
 (the same hyperplane, to round-off of the points themselves).
 
-``pair_margins`` answers where the map ``u -> (M_1^T u, M_2^T u)`` has rank 6 or 5 (a
-rank-5 map is the parallel jaw's: opposite normals share the moment axis); elsewhere it says
-it did not solve, and the caller runs Qhull.
+``pair_margins`` answers where the map ``u -> (M_1^T u, M_2^T u)`` has rank 6 or 5 (two soft
+fingers of this model always give rank 5: C.2); elsewhere it says it did not solve, and the
+caller runs Qhull.
 """
 
 from __future__ import annotations
@@ -24,6 +24,7 @@ from functools import cache
 import numpy as np
 
 from . import qhull
+from .errors import HullError
 from .model import unit_inradius, unit_points
 from .tolerances import tol
 
@@ -353,9 +354,11 @@ def union_facets(
         interior), and unit normals ``(F, 6)`` of the ``most`` candidates of C.2 with the least
         values (every facet is a candidate; one that is not a facet carries its support value,
         which is no less than the least facet distance when the origin is interior), equal
-        normals once.  None where
-        the closed form does not apply: ``ENABLED`` is False, a point is not ``e_i + M_i s`` to
-        ``tol.facet_touch`` of the points' scale, a ``conv(U_i)`` is flat, the map's rank test
+        normals once.  The first is lowered by twice the points' distance ``delta`` from the
+        images (round-off: the closed form is exact for the projected points, and each support
+        value moves by at most ``delta``).  None where the closed form does not apply:
+        ``ENABLED`` is False, a point is farther than ``tol.roundoff`` of the points' scale from
+        ``e_i + M_i R^3``, a ``conv(U_i)`` is flat or Qhull fails on it, the map's rank test
         fails (C.2), or the points do not span ``R^6``; the caller runs Qhull.
 
     Notes
@@ -374,15 +377,22 @@ def union_facets(
     if len(sv) < 6 or not sv[5] > tol.rank * sv[0]:
         return None
     faces = []
+    off = 0.0  # how far the points are from the two images (their round-off)
     for i in (0, 1):
         offset = points[contact == i] - e[i]
         s = np.linalg.lstsq(maps[i], offset.T, rcond=None)[0].T  # (k_i, 3)
-        if len(s) < 4 or np.max(np.abs(s @ maps[i].T - offset)) > tol.facet_touch * scale:
+        if len(s) < 4:
             return None
-        found = faces_of(s, merged=False)
+        off = max(off, float(np.max(np.linalg.norm(s @ maps[i].T - offset, axis=1))))
+        try:
+            found = faces_of(s, merged=False)
+        except HullError:
+            return None
         if found is None:
             return None
         faces.append(found)
+    if off > tol.roundoff * scale:
+        return None
     unit, h, solved = _candidates(e[None], maps[None], points[None], faces[0], faces[1])
     if not solved[0]:
         return None
@@ -400,6 +410,9 @@ def union_facets(
     if len(value) == 0:
         return None
     value[0] = min(value[0], float(_refit(points[None], normal[:1], value[:1])[0]))
+    # C.2 is exact for the points' projections onto the images, each within ``off`` of its
+    # point: the candidates' support values and the projected hull's radius move by <= off each
+    value[0] -= 2.0 * off
     return value, normal
 
 

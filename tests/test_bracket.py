@@ -364,7 +364,7 @@ def test_a_stable_grasp_outside_the_first_polytope_is_bracketed_without_the_long
 
 
 def test_two_soft_fingers_bracket_by_the_closed_form_as_by_qhull(monkeypatch) -> None:
-    """Jaws with exactly opposite normals (rank 5) and tilted ones (rank 6): the bracket whose
+    """Jaws with exactly opposite normals and tilted ones (both rank 5, C.2): the bracket whose
     inner polytope's facets come from C.2 (``pair_facets.union_facets``, used in every round)
     and the one from Qhull (``ENABLED = False``) bracket the same ``q``: ``max(lower) <=
     min(upper) + 1e-12``, both closed to 1e-6; the certificate re-checks

@@ -33,9 +33,10 @@ RELATIVE, ABSOLUTE = 1e-12, 1e-15
 
 @st.composite
 def soft_pairs_of(draw) -> GraspBatch:
-    """A batch of one two-finger grasp: a jaw (normals exactly opposite along the line, the
-    rank-5 case) or two contacts with drawn normals (rank 6), torsion and ``mu`` per contact,
-    ``z`` off the line."""
+    """A batch of one two-finger grasp: a jaw (normals exactly opposite along the line) or two
+    contacts with drawn normals, torsion and ``mu`` per contact, ``z`` off the line.  Both have
+    a rank-5 map ``L`` (``docs/theory.md`` C.2: two soft fingers always do): the jaws' moment
+    columns are parallel, the tilted ones have the kernel ``(f, n_1 x n_2)``."""
     axis = draw(unit_vectors())
     width = draw(st.floats(0.02, 2.0))
     centre = draw(points_in_ball(0.5))
@@ -203,7 +204,9 @@ def test_two_different_ball_samples_equal_the_full_hull(batch, sizes, seed, torq
     Qhull's least facet distance, ``|d - d_hull| <= max(1e-12 d_hull, 1e-15 scale)``, where the
     origin is interior, and is ``<= 1e-15 scale`` where Qhull's least distance is ``<= 0``;
     every returned value is the support value of its normal (``<= max_j <p_j, n_k>`` to 1e-12
-    of the scale, equal except the refitted first), ascending."""
+    of the scale, equal except the refitted first), ascending.  The least value may lie below
+    Qhull's by twice the points' round-off distance from the images, which ``union_facets``
+    subtracts (a lower bound must not rise by it)."""
     model = Model(torque_scale=torque)
     e, maps, _ = contact_maps(batch, model, 3)
     rng = np.random.default_rng(seed)
@@ -232,10 +235,22 @@ def test_two_different_ball_samples_equal_the_full_hull(batch, sizes, seed, torq
     else:
         raise AssertionError("scipy's Qhull failed on the points under every option set")
     want = float(np.min(-hull.equations[:, -1]))
+    # union_facets lowers the least value by twice the points' distance from the images (the
+    # round-off of recovering s, a few 1e-15 of the scale here)
+    delta = max(
+        float(np.max(np.linalg.norm(part - _recovered(part, e[0, i], maps[0, i]), axis=1)))
+        for i, part in enumerate(parts)
+    )
     if want > 0:
-        assert abs(float(value[0]) - want) <= max(RELATIVE * want, ABSOLUTE * scale)
+        assert -2 * delta - ABSOLUTE * scale <= float(value[0]) - want
+        assert float(value[0]) - want <= max(RELATIVE * want, ABSOLUTE * scale)
     else:
         assert float(value[0]) <= ABSOLUTE * scale
+
+
+def _recovered(part: np.ndarray, e: np.ndarray, m: np.ndarray) -> np.ndarray:
+    """``e + M s`` for the least-squares ``s`` of ``part - e = s M^T`` (as ``union_facets``)."""
+    return e + np.linalg.lstsq(m, (part - e).T, rcond=None)[0].T @ m.T
 
 
 def test_union_facets_refuses_points_that_are_not_the_fingers_images() -> None:
@@ -260,3 +275,41 @@ def test_union_facets_refuses_points_that_are_not_the_fingers_images() -> None:
         assert pf.union_facets(e[0], maps[0], points, contact) is None
     finally:
         pf.ENABLED = pf_enabled
+
+
+@settings(max_examples=examples(40), deadline=None)
+@given(batch=soft_pairs_of(), torque=st.sampled_from([1.0, 0.3, 5.0]))
+def test_two_soft_fingers_always_have_a_rank_5_map(batch, torque) -> None:
+    """C.2's remark: ``rank L <= 5`` for two soft fingers, ``L u = (M_1^T u, M_2^T u)``:
+    ``sigma_6 <= 1e-12 sigma_1`` (parallel moment columns for a jaw, else the kernel
+    ``(f, n_1 x n_2)``)."""
+    _, maps, _ = contact_maps(batch, Model(torque_scale=torque), 3)
+    sv = np.linalg.svd(np.concatenate([maps[0, 0], maps[0, 1]], axis=1), compute_uv=False)
+    assert sv[-1] <= 1e-12 * sv[0]
+
+
+@settings(max_examples=examples(30), deadline=None)
+@given(batch=soft_pairs_of(), seed=st.integers(0, 2**32 - 1))
+def test_points_near_the_images_give_a_lower_value(batch, seed) -> None:
+    """Points moved off ``e_i + M_i R^3`` by up to ``delta = 5e-13`` of the scale (accepted:
+    below ``tol.roundoff``): the least value, lowered by ``2 delta``, is at most the inscribed
+    radius of the moved points (Qhull) + 1e-15 of the scale; moved by 1e-9, they are refused."""
+    e, maps, _ = contact_maps(batch, Model(), 3)
+    rng = np.random.default_rng(seed)
+    s = rng.normal(size=(24, 3))
+    s /= np.linalg.norm(s, axis=1, keepdims=True)
+    points = np.concatenate([e[0, i] + s[12 * i : 12 * i + 12] @ maps[0, i].T for i in (0, 1)])
+    contact = np.repeat([0, 1], 12)
+    scale = float(np.max(np.linalg.norm(points, axis=1)))
+    step = rng.normal(size=points.shape)
+    step *= 5e-13 * scale / np.linalg.norm(step, axis=1, keepdims=True)
+    found = pf.union_facets(e[0], maps[0], points + step, contact)
+    if found is None:
+        return
+    try:
+        want = float(np.min(-ConvexHull(points + step).equations[:, -1]))
+    except QhullError:
+        return
+    if want > 0:
+        assert float(found[0][0]) <= want + ABSOLUTE * scale
+    assert pf.union_facets(e[0], maps[0], points + 2000 * step, contact) is None

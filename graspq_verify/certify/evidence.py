@@ -106,9 +106,13 @@ def _supporting_facets(points: np.ndarray) -> tuple[np.ndarray, np.ndarray] | No
     key = (points.shape, points.dtype.str, np.ascontiguousarray(points).tobytes())
     if key not in seen:
         try:
-            seen[key] = supporting_facets(points)
+            found = supporting_facets(points)
         except HullError as exc:
             seen[key] = exc
+        else:
+            for arr in found or ():
+                arr.setflags(write=False)  # shared by every caller of the block
+            seen[key] = found
     found = seen[key]
     if isinstance(found, HullError):
         raise found
