@@ -75,6 +75,9 @@ HOSTILE = [
     (lambda: socp.contains_wrench(G3, [NAN] * 6), "w"),
     (lambda: socp.support_function(G3, [1.0] * 6, path="x"), "path"),
     (lambda: socp.contains_ball(G3, 0.1, [[NAN] * 6] * 7), "points"),
+    (lambda: socp.contains_ball(G3, NAN, np.ones((7, 6))), "r"),
+    (lambda: socp.contains_ball(G3, "0.1", np.ones((7, 6))), "r"),
+    (lambda: socp.contains_ball(G3, [0.1, 0.2], np.ones((7, 6))), "r"),
     (
         lambda: socp.contains_ball(G3, 0.1, np.ones((7, 6)), contact=[9] * 7, angle=[0.0] * 7),
         "contact",

@@ -696,7 +696,8 @@ def contains_ball(
     g : Grasp
         One grasp (loop over a batch).
     r : float
-        The radius to certify.
+        The radius to certify: one finite number (a negative one is compared with the hull's
+        signed radius as it is).
     points : array_like, shape (k, 6)
         At least 7 points of R^6.
     contact : array_like of int, shape (k,), optional
@@ -728,7 +729,8 @@ def contains_ball(
     InvalidGraspError
         ``g`` is not a ``Grasp``.
     InvalidArgumentError
-        A bad ``path``, model keyword or vector argument, naming it.
+        A bad ``path``, model keyword, ``r`` (not one finite number) or vector argument, naming
+        it.
 
     Notes
     -----
@@ -754,6 +756,10 @@ def contains_ball(
     """
     g = _check(g, path)
     model = contact_model.model_from(model, metric, torque_scale)
+    radius_asked = validate.number("r", r)
+    if radius_asked.ndim:
+        raise InvalidArgumentError("r", f"must be one number, got shape {radius_asked.shape}")
+    r = float(radius_asked)
     pts = validate.number("points", points)
     if pts.ndim != 2 or pts.shape[1] != 6 or pts.shape[0] < 7:
         raise InvalidArgumentError(
