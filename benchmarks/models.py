@@ -61,8 +61,7 @@ def _batch(n: int, seed: int, torsion: float) -> GraspBatch:
 
 def _search(on: bool) -> None:
     """The cutting-plane search and the two-finger closed form on (today) or off (Qhull on
-    every set whole, as before them); the bracket's probe and the certificate check's reused
-    hulls with them."""
+    every set whole, as before them); ``_bracket_speedups`` switches the bracket's parts."""
     facet_search.ENABLED = on
     pair_facets.ENABLED = on
 

@@ -148,6 +148,8 @@ def faces_of(s: np.ndarray, merged: bool = True) -> UnitFaces | None:
         k = np.repeat(np.arange(len(found.normals)), 3)
         other = found.neighbors.ravel()
         pairs = np.stack([k, other], axis=1)[k < other]
+        for arr in (found.normals, found.offsets, pairs):
+            arr.setflags(write=False)
         return UnitFaces(found.normals, found.offsets, pairs)
     planes = np.concatenate([found.normals, found.offsets[:, None]], axis=1)
     keys = np.round(planes / tol.facet_touch)
